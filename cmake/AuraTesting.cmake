@@ -1,0 +1,44 @@
+# aura_add_test(<name> SOURCES <src>... [LIBRARIES <lib>...])
+#   A Catch2 (v2) test program registered with CTest under <name>. Tests get the
+#   definitions AURA_SOURCE_DIR and AURA_BINARY_DIR to find fixtures and built plugins.
+# aura_add_bench(<name> SOURCES <src>... [LIBRARIES <lib>...])
+#   A Google Benchmark program; CTest runs it once, briefly, as a smoke test (label
+#   "bench"); real figures come from running it by hand (docs/performance.md).
+function(aura_add_test name)
+  if(NOT AURA_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE aura_test_main ${ARG_LIBRARIES})
+  target_compile_definitions(${name} PRIVATE
+    AURA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AURA_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+function(aura_add_bench name)
+  if(NOT AURA_BUILD_BENCHMARKS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark_main ${ARG_LIBRARIES})
+  target_compile_definitions(${name} PRIVATE
+    AURA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AURA_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name} --benchmark_min_time=0.001)
+  set_tests_properties(${name} PROPERTIES LABELS bench)
+endfunction()
+
+# aura_add_fuzzer(<name> SOURCES <src>... [LIBRARIES <lib>...])
+#   A libFuzzer target (AURA_BUILD_FUZZERS=ON, clang). scripts/fuzz.sh runs each for a
+#   bounded time on its seed corpus tests/fuzz/corpus/<name>.
+function(aura_add_fuzzer name)
+  if(NOT AURA_BUILD_FUZZERS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBRARIES})
+endfunction()

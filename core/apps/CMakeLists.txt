@@ -1,0 +1,11 @@
+# Thin mains over the core library.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/aura-host.cpp)
+  add_executable(aura-host aura-host.cpp)
+  target_link_libraries(aura-host PRIVATE aura_core CLI11::CLI11 spdlog::spdlog)
+  install(TARGETS aura-host RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/aura-eval.cpp)
+  add_executable(aura-eval aura-eval.cpp)
+  target_link_libraries(aura-eval PRIVATE aura_eval CLI11::CLI11 spdlog::spdlog)
+  install(TARGETS aura-eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

@@ -1,0 +1,71 @@
+// aura/plugin/workflow_config.hpp -- which plugins a task activates (task_profile.json's
+// "workflow_config") and with what config.
+//
+//   "workflow_config": {
+//     "monitors": [
+//       {"name": "intent", "plugin": "intent", "enabled": true, "priority": 50,
+//        "slow": true, "every_n_frames": 30, "every_s": 2.0, "gate": "activity.active",
+//        "fatal_when_degraded": false, "config": {...}}
+//     ],
+//     "decision_engine": {"plugin": "hybrid_bt", "mode": "hybrid", "config": {...}},
+//     "skill_executors": [{"name": "prog", "plugin": "prog", "config": {...}}],
+//     "loop": {"rate_hz": 30, "max_cycles": 0}
+//   }
+//
+// "name" (the instance name, unique in the task) defaults to "plugin". "enabled" defaults
+// to true; a disabled entry is kept (and listed) but never loaded.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/json/diagnostic.hpp"
+
+namespace aura::plugin {
+
+enum class Kind { monitor, skill_executor, decision_engine };
+const char* to_string(Kind kind);
+
+struct PluginUse {
+  Kind kind = Kind::monitor;
+  std::string name;    // instance name, unique within the task
+  std::string plugin;  // plugin name: the file aura_<plugin>.so
+  bool enabled = true;
+  nlohmann::json config = nlohmann::json::object();
+  std::string pointer;  // where in the profile this entry is ("/workflow_config/monitors/0")
+
+  // Monitor scheduling, overriding what the plugin declares (see plugin.h capabilities).
+  int priority = 0;  // evidence conflict rule: higher wins within a cycle
+  std::optional<bool> slow;
+  std::optional<int> every_n_frames;
+  std::optional<double> every_s;
+  std::optional<std::string> gate;
+  bool fatal_when_degraded = false;
+
+  std::string mode;  // decision engine: "hybrid" | "bt-only" | "llm-only"
+};
+
+struct LoopConfig {
+  double rate_hz = 30.0;
+  long max_cycles = 0;  // 0 = unlimited
+};
+
+struct WorkflowConfig {
+  std::vector<PluginUse> monitors;
+  std::optional<PluginUse> decision_engine;
+  std::vector<PluginUse> skill_executors;
+  LoopConfig loop;
+
+  // Every use, monitors first, then executors, then the engine.
+  std::vector<const PluginUse*> all() const;
+};
+
+// Parses a "workflow_config" object. `file` and `pointer` locate it for diagnostics;
+// every problem found is appended to `out` (the result is partial when any was).
+WorkflowConfig parse_workflow_config(const nlohmann::json& value, const std::string& file,
+                                     const std::string& pointer, std::vector<Diagnostic>& out);
+
+}  // namespace aura::plugin

@@ -1,0 +1,10 @@
+# First-party plugins: plugins/<kind>/<name>/, each built with aura_add_plugin().
+foreach(kind monitors engines skills)
+  file(GLOB _children LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*)
+  list(SORT _children)
+  foreach(dir IN LISTS _children)
+    if(EXISTS ${dir}/CMakeLists.txt)
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+endforeach()

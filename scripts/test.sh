@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Sets everything up, builds with a CMake preset (default: "default") and runs its tests.
+#   scripts/test.sh            Release build, all tests (what the README and CI run)
+#   scripts/test.sh asan       the ASan+UBSan build of the tests
+set -euo pipefail
+cd "$(dirname "$0")/.."
+preset="${1:-default}"
+scripts/setup.sh
+cmake --preset "$preset"
+cmake --build --preset "$preset"
+ctest --preset "$preset"

@@ -1,0 +1,310 @@
+/*
+ * aura/plugin.h -- the stable C ABI between the AURA host and its plugins.
+ *
+ * A plugin is a shared object that exports one symbol, AURA_PLUGIN_ENTRY_NAME. The host
+ * calls it with its own ABI version; the plugin answers with a static descriptor (or NULL
+ * when it cannot serve that host). Three kinds exist: monitor, skill executor, decision
+ * engine. The host offers its services (log, clock, evidence, world model, model chat)
+ * through aura_host_api.
+ *
+ * Rules of the contract:
+ *  - C99, only <stdint.h> and <stddef.h>. Only C types cross: fixed-width integers,
+ *    {ptr,len} string views, opaque handles and function pointers. Structured data crosses
+ *    as UTF-8 JSON text.
+ *  - Every struct starts with `uint32_t struct_size`. Structs and tables only grow at the
+ *    end; a field appended after 1.0 is optional (NULL / absent = not supported). A reader
+ *    must check struct_size before touching a field (AURA_HAS_FIELD).
+ *  - Major versions must match. A plugin built for a newer minor than the host is refused.
+ *  - No exception, no allocator and no C++ type ever crosses. Whoever receives a string
+ *    copies it before the call returns if it needs it later.
+ *  - Calls into one plugin instance are serialized by the host. A plugin may call the host
+ *    services from its own threads, but never after its `stop` (monitors) or `destroy`
+ *    returned.
+ *  - The host never unloads a library while any instance, descriptor or string from it
+ *    is alive.
+ *
+ * Each function documents OWNERSHIP (who owns what is passed and for how long) and THREAD
+ * (from which threads it may be called). This header is append-only: never reorder,
+ * remove or retype a field; add new ones at the end of a struct and bump the minor.
+ */
+#ifndef AURA_PLUGIN_H
+#define AURA_PLUGIN_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---------------------------------------------------------------- versions ---------- */
+
+#define AURA_ABI_VERSION_MAJOR 1
+#define AURA_ABI_VERSION_MINOR 0
+
+/* The one symbol a plugin exports. */
+#define AURA_PLUGIN_ENTRY_NAME "aura_plugin_entry"
+
+#if defined(_WIN32)
+#define AURA_PLUGIN_EXPORT __declspec(dllexport)
+#else
+#define AURA_PLUGIN_EXPORT __attribute__((visibility("default")))
+#endif
+
+/* True when `ptr` (a pointer to a struct whose first member is struct_size) is large
+ * enough to contain `field`. Use before reading any field appended after 1.0. */
+#define AURA_HAS_FIELD(ptr, type, field) \
+  ((ptr) != NULL && (ptr)->struct_size >= offsetof(type, field) + sizeof(((type *)0)->field))
+
+/* ---------------------------------------------------------------- basic types ------- */
+
+/* Status codes returned by every fallible function. */
+typedef int32_t aura_status;
+#define AURA_OK 0
+#define AURA_ERROR 1             /* generic failure; details via last_error */
+#define AURA_INVALID_ARGUMENT 2  /* the input (JSON, handle, value) was not acceptable */
+#define AURA_NOT_SUPPORTED 3     /* the function or service is not available */
+#define AURA_NOT_FOUND 4         /* an id (run, skill, key) is unknown */
+#define AURA_BUSY 5              /* cannot take this now; try again later */
+#define AURA_STOPPED 6           /* the instance is stopped; the call was refused */
+
+/* A borrowed UTF-8 string: `data` need not be NUL-terminated. {NULL, 0} is the empty
+ * string. */
+typedef struct aura_string_view {
+  const char *data;
+  size_t size;
+} aura_string_view;
+
+/* Receives a string the callee owns. OWNERSHIP: `text` is valid only during the
+ * callback; copy it to keep it. THREAD: called synchronously, on the caller's thread,
+ * before the function that takes the callback returns. */
+typedef void (*aura_string_callback)(void *user, aura_string_view text);
+
+/* Plugin kinds. */
+typedef int32_t aura_plugin_kind;
+#define AURA_KIND_MONITOR 1
+#define AURA_KIND_SKILL_EXECUTOR 2
+#define AURA_KIND_DECISION_ENGINE 3
+
+/* Log levels, as spdlog's. */
+typedef int32_t aura_log_level;
+#define AURA_LOG_TRACE 0
+#define AURA_LOG_DEBUG 1
+#define AURA_LOG_INFO 2
+#define AURA_LOG_WARN 3
+#define AURA_LOG_ERROR 4
+
+/* Opaque handles. aura_instance is the plugin's object; the host only passes it back.
+ * aura_host_context is the host's per-instance context; the plugin only passes it back. */
+typedef struct aura_instance aura_instance;
+typedef struct aura_host_context aura_host_context;
+
+/* ---------------------------------------------------------------- host services ----- */
+
+typedef struct aura_host_api {
+  uint32_t struct_size;
+  uint32_t abi_major;
+  uint32_t abi_minor;
+
+  /* Writes a log line attributed to the instance behind `ctx`.
+   * OWNERSHIP: `message` is borrowed for the call. THREAD: any thread. */
+  void (*log)(aura_host_context *ctx, aura_log_level level, aura_string_view message);
+
+  /* The host's monotonic clock in nanoseconds: wall-clock based in live runs, media time
+   * of the recording in offline runs. Plugins must use it (not their own clock) for
+   * anything that ends up in outputs, so offline runs stay deterministic.
+   * THREAD: any thread. */
+  int64_t (*now_ns)(aura_host_context *ctx);
+
+  /* Submits evidence: a JSON patch for the world model, e.g.
+   *   {"state": {"resin_added": true}, "objects": {"resin_bottle": {"location": "workplace"}},
+   *    "steps": {"add_resin": "completed"}, "events": [...], "confidence": 0.9}
+   * The host copies it and applies it later through its single writer; validation errors
+   * are logged and counted per source, not returned here.
+   * Returns AURA_OK when queued, AURA_STOPPED after the monitor's stop returned,
+   * AURA_INVALID_ARGUMENT when `patch_json` is not a JSON object.
+   * OWNERSHIP: borrowed for the call. THREAD: any thread, until stop/destroy returns. */
+  aura_status (*emit_evidence)(aura_host_context *ctx, aura_string_view patch_json);
+
+  /* Passes the current world snapshot (JSON) to `callback`.
+   * OWNERSHIP: the text is the host's, valid during the callback only.
+   * THREAD: any thread. */
+  aura_status (*read_world)(aura_host_context *ctx, aura_string_callback callback, void *user);
+
+  /* Passes the loaded task (JSON: dag, profile, state_schema, skills, scene) to
+   * `callback`. Available from create on. OWNERSHIP and THREAD as read_world. */
+  aura_status (*read_task)(aura_host_context *ctx, aura_string_callback callback, void *user);
+
+  /* Asks the configured model endpoint for a chat completion. `request_json` is an
+   * OpenAI-style chat request body (messages, optional response_format); the host adds
+   * the model, key and limits from the task profile, and may answer from its
+   * record/replay cache. Blocks until done; the response body (JSON) goes to `callback`.
+   * Returns AURA_NOT_SUPPORTED when no model client is configured.
+   * OWNERSHIP: request borrowed for the call; response valid during the callback only.
+   * THREAD: any thread; may block for the endpoint's timeout. */
+  aura_status (*model_chat)(aura_host_context *ctx, aura_string_view request_json,
+                            aura_string_callback callback, void *user);
+
+  /* Reports that a skill run finished (executors). `state` is one of AURA_RUN_*; the
+   * host also learns it by polling status. OWNERSHIP: `message` borrowed for the call.
+   * THREAD: any thread, until destroy returns. */
+  void (*run_finished)(aura_host_context *ctx, uint64_t run, int32_t state,
+                       aura_string_view message);
+} aura_host_api;
+
+/* ---------------------------------------------------------------- monitor ----------- */
+
+/* Pixel formats of frames. */
+typedef int32_t aura_pixel_format;
+#define AURA_PIXEL_BGR8 1
+#define AURA_PIXEL_RGB8 2
+#define AURA_PIXEL_GRAY8 3
+#define AURA_PIXEL_BGRA8 4
+
+/* One video frame. OWNERSHIP: the pixels and strings are the host's, borrowed for the
+ * duration of on_frame only; copy what you keep. */
+typedef struct aura_frame {
+  uint32_t struct_size;
+  uint32_t width;
+  uint32_t height;
+  uint32_t stride; /* bytes per row */
+  aura_pixel_format pixel_format;
+  int64_t timestamp_ns; /* on the host clock (media time offline) */
+  uint64_t sequence;    /* frame index within its stream */
+  aura_string_view stream; /* "workspace", "wrist", ... */
+  const uint8_t *data;
+} aura_frame;
+
+typedef struct aura_monitor_api {
+  uint32_t struct_size;
+
+  /* Begins work (threads, devices). THREAD: host thread, serialized per instance. */
+  aura_status (*start)(aura_instance *self);
+
+  /* Ends work. After it returns the plugin must not call emit_evidence any more; the
+   * host refuses such calls with AURA_STOPPED. THREAD: serialized per instance. */
+  aura_status (*stop)(aura_instance *self);
+
+  /* Receives a frame. Evidence is emitted through host->emit_evidence, during the call or
+   * later from the plugin's own threads. OWNERSHIP: `frame` borrowed for the call.
+   * THREAD: a host worker thread, serialized per instance; a slow monitor gets only the
+   * newest frame when it is free. */
+  aura_status (*on_frame)(aura_instance *self, const aura_frame *frame);
+
+  /* Optional (NULL = not interested). Receives a host event as JSON: utterances,
+   * gestures, robot status, skill completions. OWNERSHIP: borrowed for the call.
+   * THREAD: serialized per instance. */
+  aura_status (*on_event)(aura_instance *self, aura_string_view event_json);
+
+  /* Optional (NULL = every frame, fast, no gate). The monitor's scheduling needs as JSON:
+   *   {"every_n_frames": 1} or {"every_s": 2.0}, "slow": true|false,
+   *   "gate": "activity.active", "streams": ["workspace"]
+   * The task profile may override each. OWNERSHIP: the plugin's, valid until the next
+   * call into the instance. THREAD: serialized per instance. */
+  aura_string_view (*capabilities)(aura_instance *self);
+} aura_monitor_api;
+
+/* ---------------------------------------------------------------- skill executor ---- */
+
+/* States of a skill run. */
+#define AURA_RUN_RUNNING 1
+#define AURA_RUN_SUCCEEDED 2
+#define AURA_RUN_FAILED 3
+#define AURA_RUN_CANCELLED 4
+
+typedef struct aura_run_status {
+  uint32_t struct_size;
+  int32_t state;     /* AURA_RUN_* */
+  double progress;   /* 0..1 */
+  aura_string_view message; /* OWNERSHIP: the plugin's, valid until the next call */
+} aura_run_status;
+
+typedef struct aura_skill_executor_api {
+  uint32_t struct_size;
+
+  /* Which executors and skills this instance serves, as JSON:
+   *   {"executors": ["prog"], "skills": ["move_resin_to_workplace", ...]}  ("*" = any).
+   * OWNERSHIP: the plugin's, valid until the next call. THREAD: serialized. */
+  aura_string_view (*served)(aura_instance *self);
+
+  /* Starts a skill. `invocation_json` = {"skill": id, "parameters": {...}, "program":
+   * path or null, "skill_definition": {...}}. Writes a run id (never 0) to `out_run`.
+   * AURA_BUSY when it cannot take another run now. OWNERSHIP: borrowed for the call.
+   * THREAD: serialized per instance. */
+  aura_status (*start)(aura_instance *self, aura_string_view invocation_json, uint64_t *out_run);
+
+  /* Fills `out` (whose struct_size the host has set) with the run's state.
+   * AURA_NOT_FOUND for an unknown run. THREAD: serialized per instance. */
+  aura_status (*status)(aura_instance *self, uint64_t run, aura_run_status *out);
+
+  /* Asks a run to stop; it ends CANCELLED (or FAILED). Safe on a finished run.
+   * THREAD: serialized per instance. */
+  aura_status (*cancel)(aura_instance *self, uint64_t run);
+} aura_skill_executor_api;
+
+/* ---------------------------------------------------------------- decision engine --- */
+
+typedef struct aura_decision_engine_api {
+  uint32_t struct_size;
+
+  /* Decides on a world snapshot (JSON). Writes a decision (JSON) to `out_decision`:
+   *   {"type": "WAIT|EXECUTE_ACTION|ASK_HUMAN|SPEAK|COMPLETE_TASK|ABORT",
+   *    "action": id|null, "target": ..., "confidence": 0..1, "trace": [...]}
+   * OWNERSHIP: input borrowed for the call; output owned by the plugin, valid until the
+   * next call into the instance. THREAD: serialized per instance. */
+  aura_status (*decide)(aura_instance *self, aura_string_view world_json,
+                        aura_string_view *out_decision);
+
+  /* Forgets any state kept between decisions. THREAD: serialized per instance. */
+  aura_status (*reset)(aura_instance *self);
+} aura_decision_engine_api;
+
+/* ---------------------------------------------------------------- descriptor -------- */
+
+typedef struct aura_plugin_descriptor {
+  uint32_t struct_size;
+  uint32_t abi_major; /* the ABI the plugin was built against */
+  uint32_t abi_minor;
+  aura_plugin_kind kind;
+
+  /* Static, NUL-terminated UTF-8, alive as long as the library is loaded. */
+  const char *name;          /* unique plugin name, [a-z0-9_]+ */
+  const char *version;       /* the plugin's own version, e.g. "1.2.0" */
+  const char *description;   /* one line */
+  const char *config_schema; /* JSON Schema of the plugin's config; the host validates */
+
+  /* Creates an instance from its config (JSON, already valid against config_schema).
+   * `host` and `ctx` stay valid until destroy returns; the plugin keeps them to call
+   * host services. On failure returns non-OK, leaves *out NULL, and the host reads the
+   * reason with last_error(NULL) on the same thread.
+   * OWNERSHIP: config borrowed for the call; *out is the plugin's until destroy.
+   * THREAD: a host thread. */
+  aura_status (*create)(const aura_host_api *host, aura_host_context *ctx,
+                        aura_string_view config_json, aura_instance **out);
+
+  /* Destroys an instance; afterwards nothing of it may call the host.
+   * THREAD: serialized per instance; the last call on it. */
+  void (*destroy)(aura_instance *self);
+
+  /* The reason of the last failed call on `self` (or of the last failed create on this
+   * thread when `self` is NULL). OWNERSHIP: the plugin's, valid until the next call into
+   * the instance (or the next create on this thread). THREAD: as the failed call. */
+  aura_string_view (*last_error)(aura_instance *self);
+
+  /* Exactly one of these is set, matching `kind`. Static. */
+  const aura_monitor_api *monitor;
+  const aura_skill_executor_api *skill_executor;
+  const aura_decision_engine_api *decision_engine;
+} aura_plugin_descriptor;
+
+/* The entry point. The host passes its ABI version; the plugin returns its descriptor,
+ * or NULL when it refuses that host. OWNERSHIP: the descriptor is static in the plugin.
+ * THREAD: called once per load, on a host thread. */
+typedef const aura_plugin_descriptor *(*aura_plugin_entry_fn)(uint32_t host_abi_major,
+                                                              uint32_t host_abi_minor);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* AURA_PLUGIN_H */
