@@ -1,0 +1,44 @@
+// aura/task/loader.hpp -- loading and validating a task folder, and what the host prints
+// about it (aura-host --task DIR --check / --dag-dot).
+//
+// load_task() reads every file, validates each against its JSON Schema (the schemas are
+// embedded in the library and published in core/src/task/schemas/), then runs the
+// cross-file checks. It collects every problem and throws one aura::DiagnosticError
+// listing all of them; each Diagnostic names the file, the JSON pointer (or YAML
+// line:column) and what was found and expected. It never returns a partially valid task.
+#pragma once
+
+#include <filesystem>
+#include <ostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/json/diagnostic.hpp"
+#include "aura/task/task.hpp"
+
+namespace aura::task {
+
+// Throws aura::DiagnosticError (never empty) when anything is wrong.
+Task load_task(const std::filesystem::path& dir);
+
+// The file names of a task folder, and the schema each is validated against.
+struct TaskFileSchema {
+  std::string_view file;    // "task_dag.json"
+  std::string_view schema;  // the JSON Schema text
+};
+const std::vector<TaskFileSchema>& task_file_schemas();
+
+// What plugins get from host->read_task: {"name", "task_dir", "dag", "profile",
+// "state_schema", "skills", "scene", "named_positions"}, each a file's content as loaded.
+nlohmann::json to_read_task_json(const Task& task);
+
+// The --check summary: nodes per phase, skills, state variables, active plugins.
+void write_summary(std::ostream& out, const Task& task);
+
+// The DAG as Graphviz DOT, one cluster per phase (the paper's Figure 11).
+std::string dag_to_dot(const Task& task);
+
+}  // namespace aura::task
