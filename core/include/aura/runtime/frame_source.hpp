@@ -1,0 +1,66 @@
+// aura/runtime/frame_source.hpp -- where frames (and timed events) come from.
+//
+// A FrameSource yields FrameSets in media-time order: the frames of every stream due at
+// one tick plus the recorded events (utterances, gestures, ...) that fall before it.
+// Kinds: a video file (any FFmpeg format, opened with cv::CAP_FFMPEG), a camera index, an
+// image folder, and an episode folder (episodes/<id>/: workspace video, optional wrist
+// video, annotations.json, events.jsonl). Offline sources timestamp frames by frame index
+// and frame rate (never by decoder-reported times), so runs are reproducible.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+namespace aura::runtime {
+
+struct StreamFrame {
+  std::string stream;  // "workspace", "wrist", ...
+  std::uint64_t sequence = 0;
+  cv::Mat image;       // BGR8
+};
+
+struct FrameSet {
+  std::int64_t t_ns = 0;      // media time (offline) or time since start (live)
+  std::uint64_t index = 0;    // tick index within the source
+  std::vector<StreamFrame> frames;
+  std::vector<nlohmann::json> events;  // events with t <= this tick, not delivered before
+};
+
+struct SourceInfo {
+  std::string kind;         // "video", "camera", "images", "episode"
+  std::string location;     // what the user gave
+  double fps = 0.0;
+  bool live = false;        // a camera: frames arrive in wall time
+  std::optional<double> duration_s;     // known length (offline)
+  std::optional<std::filesystem::path> annotations;  // episode annotations.json
+};
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // The next tick, or nullopt at the end of the media.
+  virtual std::optional<FrameSet> next() = 0;
+  virtual const SourceInfo& info() const = 0;
+};
+
+struct SourceOptions {
+  double image_folder_fps = 10.0;  // images carry no rate of their own
+  double camera_fps = 30.0;
+};
+
+// Opens `spec`: "camera:N", a directory holding workspace.* (episode), a directory of
+// images, or a video file. Throws std::runtime_error naming the path and what is wrong.
+std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options = {});
+
+// Reads an events.jsonl file: one JSON object per line with a numeric "t" (seconds).
+// Returns them sorted by t (stable). Errors name the file and line.
+std::vector<nlohmann::json> read_events_jsonl(const std::filesystem::path& file);
+
+}  // namespace aura::runtime

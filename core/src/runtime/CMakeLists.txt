@@ -1,0 +1,6 @@
+# aura_runtime: the sense-decide-act cycle, its sources, clocks and outputs.
+add_library(aura_runtime STATIC frame_source.cpp)
+target_include_directories(aura_runtime PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
+target_link_libraries(aura_runtime PUBLIC aura_json aura_opencv nlohmann_json::nlohmann_json
+  spdlog::spdlog Threads::Threads)
+target_link_libraries(aura_core INTERFACE aura_runtime)

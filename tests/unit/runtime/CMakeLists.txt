@@ -1,0 +1,1 @@
+aura_add_test(test_runtime SOURCES test_frame_source.cpp LIBRARIES aura_runtime)
