@@ -1,0 +1,160 @@
+// aura-eval: offline evaluation of recorded runs (docs/evaluation.md). A thin main over
+// aura_eval: parse the command line, load the inputs, print tables or JSON.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "aura/eval/adversaries.hpp"
+#include "aura/eval/ascore.hpp"
+#include "aura/eval/baselines.hpp"
+#include "aura/eval/decisions.hpp"
+#include "aura/eval/intent.hpp"
+#include "aura/eval/plot.hpp"
+#include "aura/eval/report.hpp"
+#include "aura/eval/track.hpp"
+
+namespace {
+
+using namespace aura::eval;
+
+void add_params(CLI::App& command, AScoreParams& params) {
+  command.add_option("--alpha", params.alpha, "timing scale: sigma_i = alpha * L_i (default 1)");
+  command.add_option("--beta", params.beta, "wait pollution scale (default 1)");
+  command.add_option("--wait-weight", params.wait_weight, "weight w_w of the WAIT slice (default 0.6)");
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error(path + ": cannot write file");
+}
+
+void warn_duration_mismatch(const Track& gt, const Track& predictions, const std::string& pred_path) {
+  if (predictions.duration != gt.duration)
+    spdlog::warn("{}: duration {} differs from the ground truth's {}; predictions are clipped to [0, {}]", pred_path,
+                 format_seconds(predictions.duration), format_seconds(gt.duration), format_seconds(gt.duration));
+}
+
+std::set<std::string> split_types(const std::string& list) {
+  std::set<std::string> types;
+  std::stringstream stream(list);
+  std::string item;
+  while (std::getline(stream, item, ','))
+    if (!item.empty()) types.insert(item);
+  return types;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_default_logger(spdlog::stderr_color_st("aura-eval"));
+  spdlog::set_pattern("aura-eval: %l: %v");
+
+  CLI::App app{"aura-eval: score recorded runs with the A-Score and the baseline metrics"};
+  app.require_subcommand(1);
+
+  AScoreParams params;
+  bool json = false;
+
+  std::string gt_path, pred_path;
+  auto* score = app.add_subcommand("score", "A-Score and baselines of one prediction track");
+  score->add_option("--gt", gt_path, "ground truth: a track or an episode's annotations.json")->required();
+  score->add_option("--pred", pred_path, "prediction track")->required();
+  add_params(*score, params);
+  score->add_flag("--json", json, "machine-readable output");
+
+  std::string decisions_path, merge_output, decision_types = "EXECUTE_ACTION";
+  double duration = 0.0;
+  auto* merge = app.add_subcommand("merge", "merge a decision log's ticks into a prediction track");
+  merge->add_option("--decisions", decisions_path, "decision log (JSON Lines)")->required();
+  merge->add_option("--duration", duration, "episode duration T in seconds")->required();
+  merge->add_option("-o,--output", merge_output, "track file to write")->required();
+  merge->add_option("--decision-types", decision_types,
+                    "comma-separated decision types whose ticks are interventions (default EXECUTE_ACTION)");
+
+  std::string svg_path;
+  auto* adversaries = app.add_subcommand("adversaries", "the synthetic adversary suite (paper Table 2)");
+  adversaries->add_flag("--json", json, "machine-readable output");
+  adversaries->add_option("--svg", svg_path, "also draw the prediction timelines (paper Figure 15)");
+  add_params(*adversaries, params);
+
+  std::string annotations_path, intent_path;
+  auto* intent = app.add_subcommand("intent", "score the intent monitor's per-call outputs");
+  intent->add_option("--gt", annotations_path, "the episode's annotations.json (steps, state_keyframes)")->required();
+  intent->add_option("--pred", intent_path, "intent log (JSON Lines)")->required();
+  intent->add_flag("--json", json, "machine-readable output");
+
+  std::vector<std::string> plot_preds;
+  std::string plot_output, plot_title = "Interventions";
+  auto* plot = app.add_subcommand("plot", "draw GT and predicted timelines, one row per track");
+  plot->add_option("--gt", gt_path, "ground truth: a track or annotations.json")->required();
+  plot->add_option("--pred", plot_preds, "prediction track (repeatable)")->required();
+  plot->add_option("-o,--output", plot_output, "figure to write (.svg or .png)")->required();
+  plot->add_option("--title", plot_title, "figure title");
+
+  std::string runs_dir, report_path;
+  auto* batch = app.add_subcommand("batch", "score RUNS_DIR/<configuration>/<episode>/ into a markdown report");
+  batch->add_option("runs_dir", runs_dir, "directory of runs")->required();
+  batch->add_option("-o,--output", report_path, "report to write (markdown)")->required();
+  add_params(*batch, params);
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (score->parsed()) {
+      const Track gt = load_ground_truth(gt_path);
+      const Track predictions = load_track(pred_path);
+      warn_duration_mismatch(gt, predictions, pred_path);
+      const AScoreResult result = compute_ascore(gt, predictions, params);
+      const Baselines baselines = compute_baselines(gt, predictions);
+      std::cout << (json ? to_json(result, baselines).dump(2) + "\n" : format_score_table(result, baselines, params));
+    } else if (merge->parsed()) {
+      if (!std::isfinite(duration) || duration <= 0.0)
+        throw std::invalid_argument("--duration: found " + format_seconds(duration) + ", expected seconds > 0");
+      const auto ticks = parse_decision_log(read_text_file(decisions_path), decisions_path);
+      const Track track = merge_ticks(ticks, duration, split_types(decision_types));
+      write_file(merge_output, to_json(track).dump(2) + "\n");
+      spdlog::info("{}: {} ticks -> {} intervals in {}", decisions_path, ticks.size(), track.events.size(),
+                   merge_output);
+    } else if (adversaries->parsed()) {
+      const auto scores = score_adversaries(params);
+      std::cout << (json ? to_json(scores).dump(2) + "\n" : format_adversary_table(scores));
+      if (!svg_path.empty()) {
+        std::vector<TimelineRow> rows{{"ground truth", adversary_ground_truth()}};
+        for (const auto& s : scores) rows.push_back({s.adversary.name, s.adversary.predictions});
+        write_timeline(rows, "Synthetic ground truth and adversary predictions", svg_path);
+      }
+    } else if (intent->parsed()) {
+      const Annotations annotations = load_annotations(annotations_path);
+      const auto records = parse_intent_log(read_text_file(intent_path), intent_path);
+      const IntentMetrics metrics = score_intent(annotations, records);
+      std::cout << (json ? to_json(metrics).dump(2) + "\n" : format_intent_table(metrics));
+    } else if (plot->parsed()) {
+      std::vector<TimelineRow> rows{{"ground truth", load_ground_truth(gt_path)}};
+      for (const auto& path : plot_preds) {
+        Track predictions = load_track(path);
+        warn_duration_mismatch(rows.front().track, predictions, path);
+        rows.push_back({path.substr(path.find_last_of('/') + 1), normalize_predictions(predictions, rows.front().track.duration)});
+      }
+      write_timeline(rows, plot_title, plot_output);
+    } else if (batch->parsed()) {
+      write_file(report_path, format_batch_report(evaluate_runs(runs_dir, params), params));
+    }
+  } catch (const aura::DiagnosticError& error) {
+    for (const auto& diagnostic : error.diagnostics()) std::cerr << "aura-eval: error: " << diagnostic.to_string() << "\n";
+    return 2;
+  } catch (const std::exception& error) {
+    std::cerr << "aura-eval: error: " << error.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,84 @@
+// aura/eval/track.hpp -- intervention tracks and episode annotations (DESIGN §9).
+//
+// A Track is a timeline of skill intervals on [0, duration] in seconds: either the ground
+// truth G of an episode or a prediction P. Loaders validate everything the scorer relies
+// on (finite numbers, 0 <= start < end <= duration, duration > 0, non-empty skill ids) and
+// report each problem as an aura::Diagnostic naming the file and JSON pointer; they throw
+// aura::DiagnosticError with every problem found. A ground-truth file may be a track or an
+// episode's annotations.json (its "interventions" are the events).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/json/diagnostic.hpp"
+
+namespace aura::eval {
+
+struct Event {
+  std::string skill;
+  double start = 0.0;
+  double end = 0.0;
+  double length() const { return end - start; }
+  bool operator==(const Event&) const = default;
+};
+
+struct Track {
+  double duration = 0.0;
+  std::vector<Event> events;
+  bool operator==(const Track&) const = default;
+};
+
+struct Step {
+  std::string step;
+  double start = 0.0;
+  double end = 0.0;
+};
+
+struct StateKeyframe {
+  double t = 0.0;
+  nlohmann::json state;  // an object: variable -> value (a partial update, see docs)
+};
+
+struct Annotations {
+  double duration = 0.0;
+  std::vector<Event> interventions;
+  std::vector<Step> steps;
+  std::vector<StateKeyframe> state_keyframes;
+  Track track() const { return Track{duration, interventions}; }
+};
+
+// Checks a track built in code; `file` only labels the diagnostics. Empty when valid.
+std::vector<Diagnostic> validate_track(const Track& track, const std::string& file);
+
+// Ground truth must also leave a non-negative wait time (sum of event lengths <= T).
+std::vector<Diagnostic> validate_ground_truth(const Track& track, const std::string& file);
+
+// Parse a track document ({"duration", "events"}) or, when it has "interventions" instead
+// of "events", an annotations document. Throws DiagnosticError.
+Track parse_track(const nlohmann::json& document, const std::string& file);
+Annotations parse_annotations(const nlohmann::json& document, const std::string& file);
+
+// Parse JSON text, reporting syntax errors with line:column. Throws DiagnosticError.
+nlohmann::json parse_json_text(const std::string& text, const std::string& file);
+// Read a whole file; an unreadable file is a DiagnosticError naming it.
+std::string read_text_file(const std::string& path);
+
+Track load_track(const std::string& path);
+Track load_ground_truth(const std::string& path);  // load_track + validate_ground_truth
+Annotations load_annotations(const std::string& path);
+
+// The prediction set P the A-Score is defined on: every interval clipped to [0, horizon],
+// empty ones dropped, and same-skill intervals that overlap or touch merged into one.
+// Result ordered by (start, skill, end).
+Track normalize_predictions(const Track& predictions, double horizon);
+
+nlohmann::json to_json(const Track& track);
+
+// Seconds as the diagnostics print them: shortest round-trip form, always with a point
+// ("4.0", "12.25", "1e+20").
+std::string format_seconds(double seconds);
+
+}  // namespace aura::eval

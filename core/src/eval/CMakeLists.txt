@@ -1,0 +1,15 @@
+# aura_eval: offline evaluation (paper §3.1.3, §5): tracks, A-Score, baseline and intent
+# metrics, the adversary suite, timeline figures and batch reports.
+add_library(aura_eval STATIC
+  adversaries.cpp
+  ascore.cpp
+  baselines.cpp
+  decisions.cpp
+  intent.cpp
+  json_fields.cpp
+  plot.cpp
+  report.cpp
+  track.cpp)
+target_include_directories(aura_eval PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
+target_link_libraries(aura_eval PUBLIC aura_json nlohmann_json::nlohmann_json spdlog::spdlog PRIVATE aura_opencv)
+target_link_libraries(aura_core INTERFACE aura_eval)

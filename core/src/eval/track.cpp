@@ -1,0 +1,283 @@
+#include "aura/eval/track.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <spdlog/fmt/fmt.h>
+
+#include "json_fields.hpp"
+
+namespace aura::eval {
+
+std::string format_seconds(double seconds) {
+  std::string text = fmt::format("{}", seconds);
+  if (text.find_first_of(".en") == std::string::npos) text += ".0";
+  return text;
+}
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DiagnosticError({Diagnostic{path, "", 0, 0, "cannot open file for reading"}});
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& file) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& error) {
+    const std::size_t offset = std::min<std::size_t>(error.byte == 0 ? 0 : error.byte - 1, text.size());
+    int line = 1;
+    int column = 1;
+    for (std::size_t i = 0; i < offset; ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    std::string what = error.what();
+    // nlohmann prefixes "[json.exception.parse_error.101] parse error at line 1, column 2: ".
+    if (const auto colon = what.find(": "); colon != std::string::npos) what = what.substr(colon + 2);
+    throw DiagnosticError({Diagnostic{file, "", line, column, "invalid JSON: " + what}});
+  }
+}
+
+namespace {
+
+void check_interval(double start, double end, double duration, const std::string& file,
+                    const std::string& pointer, std::vector<Diagnostic>& out) {
+  bool finite = true;
+  if (!std::isfinite(start)) {
+    out.push_back({file, pointer + "/start", 0, 0,
+                   "found " + format_seconds(start) + ", expected a finite number of seconds"});
+    finite = false;
+  }
+  if (!std::isfinite(end)) {
+    out.push_back({file, pointer + "/end", 0, 0,
+                   "found " + format_seconds(end) + ", expected a finite number of seconds"});
+    finite = false;
+  }
+  if (!finite) return;
+  if (start < 0.0)
+    out.push_back({file, pointer + "/start", 0, 0,
+                   "found " + format_seconds(start) + ", expected a time >= 0"});
+  if (end <= start)
+    out.push_back({file, pointer + "/end", 0, 0,
+                   "end " + format_seconds(end) + " <= start " + format_seconds(start)});
+  if (std::isfinite(duration) && duration > 0.0 && end > duration)
+    out.push_back({file, pointer + "/end", 0, 0,
+                   "end " + format_seconds(end) + " is past the duration " + format_seconds(duration)});
+}
+
+void check_duration(double duration, const std::string& file, std::vector<Diagnostic>& out) {
+  if (!std::isfinite(duration) || duration <= 0.0)
+    out.push_back({file, "/duration", 0, 0,
+                   "found " + format_seconds(duration) + ", expected a duration > 0 seconds"});
+}
+
+std::vector<Event> parse_events(const nlohmann::json& array, const std::string& file,
+                                const std::string& pointer, std::vector<Diagnostic>& out) {
+  std::vector<Event> events;
+  if (!array.is_array()) {
+    out.push_back({file, pointer, 0, 0, "found " + json_kind(array) + ", expected an array of events"});
+    return events;
+  }
+  for (std::size_t i = 0; i < array.size(); ++i) {
+    const std::string at = pointer + "/" + std::to_string(i);
+    const auto& item = array[i];
+    if (!item.is_object()) {
+      out.push_back({file, at, 0, 0, "found " + json_kind(item) + ", expected an event object"});
+      continue;
+    }
+    Event event;
+    const bool ok = read_string(item, "skill", file, at, event.skill, out) &
+                    read_number(item, "start", file, at, event.start, out) &
+                    read_number(item, "end", file, at, event.end, out);
+    if (ok) events.push_back(std::move(event));
+  }
+  return events;
+}
+
+double parse_duration(const nlohmann::json& document, const std::string& file,
+                      std::vector<Diagnostic>& out) {
+  double duration = 0.0;
+  if (read_number(document, "duration", file, "", duration, out)) check_duration(duration, file, out);
+  return duration;
+}
+
+}  // namespace
+
+std::vector<Diagnostic> validate_track(const Track& track, const std::string& file) {
+  std::vector<Diagnostic> out;
+  check_duration(track.duration, file, out);
+  for (std::size_t i = 0; i < track.events.size(); ++i) {
+    const auto& event = track.events[i];
+    const std::string at = "/events/" + std::to_string(i);
+    if (event.skill.empty()) out.push_back({file, at + "/skill", 0, 0, "found \"\", expected a skill id"});
+    check_interval(event.start, event.end, track.duration, file, at, out);
+  }
+  return out;
+}
+
+std::vector<Diagnostic> validate_ground_truth(const Track& track, const std::string& file) {
+  auto out = validate_track(track, file);
+  if (!out.empty()) return out;
+  double total = 0.0;
+  for (const auto& event : track.events) total += event.length();
+  if (total > track.duration * (1.0 + 1e-12))
+    out.push_back({file, "/events", 0, 0,
+                   "event lengths sum to " + format_seconds(total) + " s, more than the duration " +
+                       format_seconds(track.duration) + " s (T_wait would be negative)"});
+  return out;
+}
+
+Track parse_track(const nlohmann::json& document, const std::string& file) {
+  if (document.is_object() && !document.contains("events") && document.contains("interventions"))
+    return parse_annotations(document, file).track();
+  std::vector<Diagnostic> out;
+  if (!document.is_object())
+    throw DiagnosticError({{file, "", 0, 0, "found " + json_kind(document) +
+                                                ", expected a track object {\"duration\", \"events\"}"}});
+  Track track;
+  track.duration = parse_duration(document, file, out);
+  if (!document.contains("events"))
+    out.push_back({file, "/events", 0, 0, "missing, expected an array of events (or \"interventions\" for annotations)"});
+  else
+    track.events = parse_events(document["events"], file, "/events", out);
+  if (out.empty()) out = validate_track(track, file);
+  if (!out.empty()) throw DiagnosticError(std::move(out));
+  return track;
+}
+
+Annotations parse_annotations(const nlohmann::json& document, const std::string& file) {
+  if (!document.is_object())
+    throw DiagnosticError({{file, "", 0, 0, "found " + json_kind(document) + ", expected an annotations object"}});
+  std::vector<Diagnostic> out;
+  Annotations annotations;
+  annotations.duration = parse_duration(document, file, out);
+  const double duration = annotations.duration;
+  const std::size_t errors_before = out.size();
+  if (!document.contains("interventions"))
+    out.push_back({file, "/interventions", 0, 0, "missing, expected an array of events"});
+  else
+    annotations.interventions = parse_events(document["interventions"], file, "/interventions", out);
+  // Indices only line up with the document when every event parsed.
+  const bool events_parsed = out.size() == errors_before;
+  for (std::size_t i = 0; events_parsed && i < annotations.interventions.size(); ++i) {
+    const auto& event = annotations.interventions[i];
+    const std::string at = "/interventions/" + std::to_string(i);
+    if (event.skill.empty()) out.push_back({file, at + "/skill", 0, 0, "found \"\", expected a skill id"});
+    check_interval(event.start, event.end, duration, file, at, out);
+  }
+  if (document.contains("steps")) {
+    const auto& steps = document["steps"];
+    if (!steps.is_array()) {
+      out.push_back({file, "/steps", 0, 0, "found " + json_kind(steps) + ", expected an array of steps"});
+    } else {
+      for (std::size_t i = 0; i < steps.size(); ++i) {
+        const std::string at = "/steps/" + std::to_string(i);
+        if (!steps[i].is_object()) {
+          out.push_back({file, at, 0, 0, "found " + json_kind(steps[i]) + ", expected a step object"});
+          continue;
+        }
+        Step step;
+        if (read_string(steps[i], "step", file, at, step.step, out) &
+            read_number(steps[i], "start", file, at, step.start, out) &
+            read_number(steps[i], "end", file, at, step.end, out)) {
+          if (step.step.empty()) out.push_back({file, at + "/step", 0, 0, "found \"\", expected a step id"});
+          check_interval(step.start, step.end, duration, file, at, out);
+          annotations.steps.push_back(std::move(step));
+        }
+      }
+    }
+  }
+  if (document.contains("state_keyframes")) {
+    const auto& frames = document["state_keyframes"];
+    if (!frames.is_array()) {
+      out.push_back({file, "/state_keyframes", 0, 0,
+                     "found " + json_kind(frames) + ", expected an array of {t, state}"});
+    } else {
+      double previous = -1.0;
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        const std::string at = "/state_keyframes/" + std::to_string(i);
+        if (!frames[i].is_object()) {
+          out.push_back({file, at, 0, 0, "found " + json_kind(frames[i]) + ", expected {t, state}"});
+          continue;
+        }
+        StateKeyframe frame;
+        if (!read_number(frames[i], "t", file, at, frame.t, out)) continue;
+        if (!std::isfinite(frame.t) || frame.t < 0.0 || (duration > 0.0 && frame.t > duration))
+          out.push_back({file, at + "/t", 0, 0,
+                         "found " + format_seconds(frame.t) + ", expected a time in [0, duration]"});
+        else if (frame.t < previous)
+          out.push_back({file, at + "/t", 0, 0,
+                         "t " + format_seconds(frame.t) + " is before the previous keyframe's " +
+                             format_seconds(previous) + ", expected keyframes in time order"});
+        previous = std::max(previous, frame.t);
+        if (!frames[i].contains("state") || !frames[i]["state"].is_object()) {
+          out.push_back({file, at + "/state", 0, 0,
+                         frames[i].contains("state") ? "found " + json_kind(frames[i]["state"]) + ", expected an object"
+                                                     : "missing, expected an object"});
+          continue;
+        }
+        frame.state = frames[i]["state"];
+        annotations.state_keyframes.push_back(std::move(frame));
+      }
+    }
+  }
+  if (!out.empty()) throw DiagnosticError(std::move(out));
+  return annotations;
+}
+
+Track load_track(const std::string& path) { return parse_track(parse_json_text(read_text_file(path), path), path); }
+
+Track load_ground_truth(const std::string& path) {
+  Track track = load_track(path);
+  auto out = validate_ground_truth(track, path);
+  if (!out.empty()) throw DiagnosticError(std::move(out));
+  return track;
+}
+
+Annotations load_annotations(const std::string& path) {
+  return parse_annotations(parse_json_text(read_text_file(path), path), path);
+}
+
+Track normalize_predictions(const Track& predictions, double horizon) {
+  std::map<std::string, std::vector<std::pair<double, double>>> by_skill;
+  for (const auto& event : predictions.events) {
+    const double start = std::max(0.0, event.start);
+    const double end = std::min(horizon, event.end);
+    if (end > start) by_skill[event.skill].emplace_back(start, end);
+  }
+  Track out{horizon, {}};
+  for (auto& [skill, intervals] : by_skill) {
+    std::sort(intervals.begin(), intervals.end());
+    for (const auto& [start, end] : intervals) {
+      if (!out.events.empty() && out.events.back().skill == skill && start <= out.events.back().end)
+        out.events.back().end = std::max(out.events.back().end, end);
+      else
+        out.events.push_back({skill, start, end});
+    }
+  }
+  std::sort(out.events.begin(), out.events.end(), [](const Event& a, const Event& b) {
+    if (a.start != b.start) return a.start < b.start;
+    if (a.skill != b.skill) return a.skill < b.skill;
+    return a.end < b.end;
+  });
+  return out;
+}
+
+nlohmann::json to_json(const Track& track) {
+  nlohmann::json events = nlohmann::json::array();
+  for (const auto& event : track.events)
+    events.push_back({{"skill", event.skill}, {"start", event.start}, {"end", event.end}});
+  return {{"duration", track.duration}, {"events", std::move(events)}};
+}
+
+}  // namespace aura::eval
