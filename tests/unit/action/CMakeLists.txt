@@ -1,3 +1,3 @@
 aura_add_test(test_action
-  SOURCES test_kinematics.cpp
+  SOURCES test_kinematics.cpp test_program.cpp
   LIBRARIES aura_action)

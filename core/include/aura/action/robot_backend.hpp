@@ -1,0 +1,64 @@
+// aura/action/robot_backend.hpp -- the one interface every robot backend implements.
+//
+// Implementations: SimulatedUr5 (sim_robot.hpp, the kinematic twin) and, later, the real UR
+// controller (URScript over TCP 30002, state over RTDE, the gripper over its socket).
+//
+// Contract:
+//  - Commands are asynchronous: they return a CommandId at once; the motion runs in the
+//    backend. A command is finished when state().completed >= its id; if it failed,
+//    state().failed >= its id and state().fault says why. Issuing a motion while one is
+//    running replaces nothing: it fails with a fault (the interpreter never does this).
+//  - Time is the host's: sync(until_ns) brings the backend's state up to host time
+//    `until_ns` (the twin integrates its model period by period; a real controller drains
+//    its state stream up to that time). state().time_ns never passes the last until_ns.
+//  - pause() brings the arm to rest within its acceleration limits and holds the rest of
+//    the command; resume() continues it. stop() halts everything within one control
+//    period (the safety path) and ends the current commands as failed with fault "stopped".
+//  - Not thread-safe: one owner calls it (the interpreter, under the executor's lock).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "aura/action/kinematics.hpp"
+
+namespace aura::action {
+
+using CommandId = std::uint64_t;
+
+struct RobotState {
+  std::int64_t time_ns = 0;  // host time of this sample
+  Joints joints = Joints::Zero();
+  Joints velocities = Joints::Zero();
+  double gripper = 0.0;      // 0 open .. 1 closed
+  bool compliant = false;    // force mode active
+  bool moving = false;       // an arm motion is active (running or paused)
+  bool gripper_moving = false;
+  bool paused = false;
+  CommandId completed = 0;   // every command with id <= completed has finished
+  CommandId failed = 0;      // the last command that failed (0 = none)
+  std::string fault;         // why `failed` failed
+};
+
+class RobotBackend {
+ public:
+  virtual ~RobotBackend() = default;
+
+  virtual std::int64_t control_period_ns() const = 0;
+  virtual void sync(std::int64_t until_ns) = 0;
+  virtual const RobotState& state() const = 0;
+
+  // Joint-space move to `target` at `speed` (fraction of the velocity/acceleration limits).
+  virtual CommandId move_joints(const Joints& target, double speed) = 0;
+  // Straight-line Cartesian move of the flange to `target` at `speed`.
+  virtual CommandId move_linear(const Pose& target, double speed) = 0;
+  // Gripper closure 0 (open) .. 1 (closed).
+  virtual CommandId set_gripper(double position) = 0;
+  virtual CommandId set_compliant(bool on) = 0;
+
+  virtual void pause() = 0;
+  virtual void resume() = 0;
+  virtual void stop() = 0;
+};
+
+}  // namespace aura::action
