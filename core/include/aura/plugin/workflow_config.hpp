@@ -63,6 +63,9 @@ struct WorkflowConfig {
   std::vector<const PluginUse*> all() const;
 };
 
+// The JSON Schema of a "workflow_config" object (for embedding in the task profile's).
+const nlohmann::json& workflow_config_schema();
+
 // Parses a "workflow_config" object. `file` and `pointer` locate it for diagnostics;
 // every problem found is appended to `out` (the result is partial when any was).
 WorkflowConfig parse_workflow_config(const nlohmann::json& value, const std::string& file,

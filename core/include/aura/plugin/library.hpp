@@ -1,0 +1,77 @@
+// aura/plugin/library.hpp -- one plugin shared object, loaded and negotiated.
+//
+// load_plugin_library() opens the file with Boost.DLL, calls its entry with this host's
+// ABI version, and checks the answer once: versions (major must match; a plugin built for
+// a newer minor is refused), kind, name, every required function, and the config schema
+// (compiled here). Tables are copied into full-size, zero-initialised structs so that a
+// field beyond the plugin's struct_size reads as absent (NULL) everywhere afterwards.
+//
+// OWNERSHIP: a LoadedPlugin owns the library handle. Everything that came from the
+// library (instances, descriptor strings, function pointers) must hold a
+// shared_ptr<const LoadedPlugin>, so the library is unloaded only after the last of them.
+// THREAD: immutable after loading; safe to share between threads.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <aura/plugin.h>
+
+#include "aura/json/schema.hpp"
+#include "aura/plugin/workflow_config.hpp"
+
+namespace aura::plugin {
+
+struct PluginInfo {
+  std::string name;
+  std::string version;
+  std::string description;
+  Kind kind = Kind::monitor;
+  std::uint32_t abi_major = 0;
+  std::uint32_t abi_minor = 0;
+  std::filesystem::path path;  // absolute
+  nlohmann::json config_schema;
+};
+
+class LoadedPlugin {
+ public:
+  ~LoadedPlugin();
+  LoadedPlugin(const LoadedPlugin&) = delete;
+  LoadedPlugin& operator=(const LoadedPlugin&) = delete;
+
+  const PluginInfo& info() const { return info_; }
+  const aura::json::Schema& config_schema() const { return schema_; }
+
+  // Normalised copies: fields beyond the plugin's struct_size are NULL.
+  const aura_plugin_descriptor& descriptor() const { return descriptor_; }
+  const aura_monitor_api& monitor() const { return monitor_; }
+  const aura_skill_executor_api& skill_executor() const { return skill_executor_; }
+  const aura_decision_engine_api& decision_engine() const { return decision_engine_; }
+
+  struct Library;  // the Boost.DLL handle (implementation detail)
+
+ private:
+  friend std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::path&,
+                                                                 const std::string&);
+  LoadedPlugin(std::unique_ptr<Library> library, PluginInfo info, aura::json::Schema schema);
+
+  std::unique_ptr<Library> library_;  // first member: destroyed last
+  PluginInfo info_;
+  aura::json::Schema schema_;
+  aura_plugin_descriptor descriptor_{};
+  aura_monitor_api monitor_{};
+  aura_skill_executor_api skill_executor_{};
+  aura_decision_engine_api decision_engine_{};
+};
+
+// Loads and negotiates `path`. `expected_name` (may be empty) is the name the file was
+// found under; a descriptor naming itself differently is refused. Throws PluginError.
+std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::path& path,
+                                                        const std::string& expected_name);
+
+// The file name a plugin called `name` has: "aura_<name>.so".
+std::string plugin_file_name(const std::string& name);
+
+}  // namespace aura::plugin

@@ -1,0 +1,50 @@
+// aura/plugin/task_plugins.hpp -- every plugin instance a task's workflow_config names.
+//
+// instantiate_task_plugins() goes through the enabled uses in the order of
+// WorkflowConfig::all(): loads the plugin through the Registry, checks the kind, validates
+// the use's config against the plugin's schema, and creates the instance. It never stops
+// at the first problem: every error is collected (one message per use) and every use gets
+// a row for the summary table, so `aura-host --check` shows all mistakes in one run.
+#pragma once
+
+#include <memory>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "aura/plugin/host_services.hpp"
+#include "aura/plugin/instance.hpp"
+#include "aura/plugin/registry.hpp"
+#include "aura/plugin/workflow_config.hpp"
+
+namespace aura::plugin {
+
+struct InstanceRow {
+  std::string instance;
+  std::string kind;
+  std::string plugin;
+  std::string version;  // "-" when not loaded
+  std::string path;     // "-" when not loaded
+  std::string status;   // "ok", "disabled" or "error"
+};
+
+struct TaskPlugins {
+  std::vector<std::unique_ptr<MonitorInstance>> monitors;
+  std::vector<std::unique_ptr<SkillExecutorInstance>> skill_executors;
+  std::unique_ptr<DecisionEngineInstance> decision_engine;
+
+  std::vector<InstanceRow> rows;    // one per use, in WorkflowConfig::all() order
+  std::vector<std::string> errors;  // every problem, in the same order
+
+  bool ok() const { return errors.empty(); }
+};
+
+// `profile_file` names the file the workflow_config came from, for config diagnostics.
+// The instances keep a reference to `services`: it must outlive them.
+TaskPlugins instantiate_task_plugins(const WorkflowConfig& workflow, const std::string& profile_file,
+                                     Registry& registry, HostServices& services);
+
+// A fixed-width text table of the rows (header line, then one line per row).
+void write_instance_table(std::ostream& out, const std::vector<InstanceRow>& rows);
+
+}  // namespace aura::plugin

@@ -1,0 +1,231 @@
+// Loading one plugin shared object and negotiating with it (see aura/plugin/library.hpp).
+#define BOOST_DLL_USE_STD_FS
+#include "aura/plugin/library.hpp"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstring>
+#include <regex>
+#include <stdexcept>
+#include <system_error>
+
+#include <boost/dll/shared_library.hpp>
+
+#include "aura/plugin/errors.hpp"
+
+namespace aura::plugin {
+
+struct LoadedPlugin::Library {
+  boost::dll::shared_library handle;
+};
+
+LoadedPlugin::LoadedPlugin(std::unique_ptr<Library> library, PluginInfo info, aura::json::Schema schema)
+    : library_(std::move(library)), info_(std::move(info)), schema_(std::move(schema)) {}
+
+// Members are destroyed in reverse order; library_ is declared first, so the library is
+// closed after everything else here. Instances keep this object alive.
+LoadedPlugin::~LoadedPlugin() = default;
+
+std::string plugin_file_name(const std::string& name) { return "aura_" + name + ".so"; }
+
+namespace {
+
+// Copies the first struct_size bytes of a plugin table into a zeroed full-size struct:
+// fields the plugin's (older, smaller) struct does not have read as NULL.
+template <class T>
+T normalized(const T* table) {
+  T out{};
+  if (table == nullptr) return out;
+  const std::size_t n = std::min<std::size_t>(table->struct_size, sizeof(T));
+  std::memcpy(static_cast<void*>(&out), table, n);
+  out.struct_size = static_cast<std::uint32_t>(n);
+  return out;
+}
+
+std::string version_text(std::uint32_t major, std::uint32_t minor) {
+  return std::to_string(major) + "." + std::to_string(minor);
+}
+
+class Checker {
+ public:
+  Checker(std::string plugin, const std::filesystem::path& path)
+      : prefix_("plugin \"" + plugin + "\" (" + path.string() + ")") {}
+
+  template <class T>
+  void field(T* value, const char* table, const char* name) const {
+    if (value == nullptr) {
+      throw PluginError(ErrorCode::missing_function,
+                        prefix_ + ": required " + std::string(table) + "." + name +
+                            " is missing (NULL or beyond the struct_size the plugin was built with); "
+                            "the plugin is incomplete, rebuild it against the AURA SDK " +
+                            version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR));
+    }
+  }
+
+  [[noreturn]] void invalid(const std::string& what) const {
+    throw PluginError(ErrorCode::invalid_descriptor, prefix_ + ": " + what);
+  }
+
+ private:
+  std::string prefix_;
+};
+
+Kind kind_of(aura_plugin_kind kind, const Checker& check) {
+  switch (kind) {
+    case AURA_KIND_MONITOR:
+      return Kind::monitor;
+    case AURA_KIND_SKILL_EXECUTOR:
+      return Kind::skill_executor;
+    case AURA_KIND_DECISION_ENGINE:
+      return Kind::decision_engine;
+    default:
+      check.invalid("unknown plugin kind " + std::to_string(kind) +
+                    " (expected 1 monitor, 2 skill executor or 3 decision engine)");
+  }
+}
+
+boost::dll::shared_library open_library(const std::filesystem::path& path) {
+  std::error_code ec;
+  boost::dll::shared_library lib(path, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local, ec);
+  if (ec) {
+    throw PluginError(ErrorCode::not_a_plugin, path.string() + " is not an AURA plugin: it cannot be loaded (" +
+                                                   ec.message() + ")");
+  }
+  return lib;
+}
+
+}  // namespace
+
+std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::path& path,
+                                                        const std::string& expected_name) {
+  auto library = std::make_unique<LoadedPlugin::Library>();
+  library->handle = open_library(path);
+
+  if (!library->handle.has(AURA_PLUGIN_ENTRY_NAME)) {
+    throw PluginError(ErrorCode::not_a_plugin, path.string() + " is not an AURA plugin: it does not export " +
+                                                   AURA_PLUGIN_ENTRY_NAME +
+                                                   " (build it with aura_add_plugin() or AURA_PLUGIN(T))");
+  }
+  auto entry = library->handle.get<std::remove_pointer_t<aura_plugin_entry_fn>>(AURA_PLUGIN_ENTRY_NAME);
+  const aura_plugin_descriptor* raw = nullptr;
+  try {
+    raw = entry(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR);
+  } catch (...) {
+    throw PluginError(ErrorCode::not_a_plugin,
+                      path.string() + ": its entry point threw a C++ exception across the C ABI");
+  }
+  if (raw == nullptr) {
+    throw PluginError(ErrorCode::not_a_plugin,
+                      path.string() + " refused this host: its entry returned no descriptor for AURA ABI " +
+                          version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR) +
+                          " (the plugin was probably built for another ABI major; rebuild it against the AURA SDK " +
+                          version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR) + ")");
+  }
+  // The first fields (struct_size, abi_major, abi_minor) exist in every ABI version.
+  if (raw->struct_size < offsetof(aura_plugin_descriptor, kind)) {
+    throw PluginError(ErrorCode::not_a_plugin, path.string() + " is not an AURA plugin: its descriptor is " +
+                                                   std::to_string(raw->struct_size) +
+                                                   " bytes, too small to hold even the ABI version");
+  }
+  const std::string label = expected_name.empty() ? path.filename().string() : expected_name;
+  const std::string where = "plugin \"" + label + "\" (" + path.string() + ")";
+  if (raw->abi_major != AURA_ABI_VERSION_MAJOR) {
+    throw PluginError(ErrorCode::abi_major_mismatch,
+                      where + " was built for AURA ABI " + version_text(raw->abi_major, raw->abi_minor) +
+                          " but this host speaks ABI " +
+                          version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR) +
+                          "; major versions must match: rebuild the plugin against the AURA SDK " +
+                          std::to_string(AURA_ABI_VERSION_MAJOR) + ".x");
+  }
+  if (raw->abi_minor > AURA_ABI_VERSION_MINOR) {
+    throw PluginError(ErrorCode::newer_minor,
+                      where + " needs AURA ABI " + version_text(raw->abi_major, raw->abi_minor) +
+                          " but this host provides only " +
+                          version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR) +
+                          ": upgrade aura-host, or rebuild the plugin against the SDK of this host");
+  }
+
+  const aura_plugin_descriptor d = normalized(raw);
+  const Checker check(label, path);
+  check.field(d.name, "descriptor", "name");
+  const std::string name = d.name;
+  static const std::regex kName("^[a-z0-9_]+$");
+  if (!std::regex_match(name, kName)) {
+    check.invalid("its name \"" + name + "\" is not [a-z0-9_]+");
+  }
+  if (!expected_name.empty() && name != expected_name) {
+    throw PluginError(ErrorCode::invalid_descriptor,
+                      path.string() + " declares the plugin name \"" + name + "\" but its file name says \"" +
+                          expected_name + "\"; rename the file to " + plugin_file_name(name) +
+                          " or fix the descriptor");
+  }
+  const Checker named(name, path);
+  named.field(d.version, "descriptor", "version");
+  named.field(d.config_schema, "descriptor", "config_schema");
+  named.field(d.create, "descriptor", "create");
+  named.field(d.destroy, "descriptor", "destroy");
+  named.field(d.last_error, "descriptor", "last_error");
+  const Kind kind = kind_of(d.kind, named);
+
+  PluginInfo info;
+  info.name = name;
+  info.version = d.version;
+  info.description = d.description ? d.description : "";
+  info.kind = kind;
+  info.abi_major = d.abi_major;
+  info.abi_minor = d.abi_minor;
+  info.path = std::filesystem::absolute(path).lexically_normal();
+
+  try {
+    info.config_schema = nlohmann::json::parse(d.config_schema);
+  } catch (const nlohmann::json::parse_error& e) {
+    named.invalid(std::string("its config_schema is not JSON: ") + e.what());
+  }
+  std::optional<aura::json::Schema> schema;
+  try {
+    schema = aura::json::Schema::compile(info.config_schema);
+  } catch (const std::invalid_argument& e) {
+    named.invalid(std::string("its config_schema is not a usable JSON Schema: ") + e.what());
+  }
+
+  const int tables = (d.monitor != nullptr) + (d.skill_executor != nullptr) + (d.decision_engine != nullptr);
+  if (tables != 1) {
+    named.invalid("exactly one of monitor, skill_executor, decision_engine must be set, found " +
+                  std::to_string(tables));
+  }
+
+  std::shared_ptr<LoadedPlugin> plugin(new LoadedPlugin(std::move(library), std::move(info), std::move(*schema)));
+  plugin->descriptor_ = d;
+  switch (kind) {
+    case Kind::monitor: {
+      named.field(d.monitor, "descriptor", "monitor");
+      plugin->monitor_ = normalized(d.monitor);
+      const auto& m = plugin->monitor_;
+      named.field(m.start, "monitor", "start");
+      named.field(m.stop, "monitor", "stop");
+      named.field(m.on_frame, "monitor", "on_frame");
+      break;
+    }
+    case Kind::skill_executor: {
+      named.field(d.skill_executor, "descriptor", "skill_executor");
+      plugin->skill_executor_ = normalized(d.skill_executor);
+      const auto& s = plugin->skill_executor_;
+      named.field(s.served, "skill_executor", "served");
+      named.field(s.start, "skill_executor", "start");
+      named.field(s.status, "skill_executor", "status");
+      named.field(s.cancel, "skill_executor", "cancel");
+      break;
+    }
+    case Kind::decision_engine: {
+      named.field(d.decision_engine, "descriptor", "decision_engine");
+      plugin->decision_engine_ = normalized(d.decision_engine);
+      const auto& e = plugin->decision_engine_;
+      named.field(e.decide, "decision_engine", "decide");
+      named.field(e.reset, "decision_engine", "reset");
+      break;
+    }
+  }
+  return plugin;
+}
+
+}  // namespace aura::plugin

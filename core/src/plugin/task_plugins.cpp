@@ -1,0 +1,82 @@
+#include "aura/plugin/task_plugins.hpp"
+
+#include <algorithm>
+#include <array>
+
+namespace aura::plugin {
+namespace {
+
+void create_instance(const PluginUse& use, std::shared_ptr<const LoadedPlugin> plugin, HostServices& services,
+                     TaskPlugins& out) {
+  switch (use.kind) {
+    case Kind::monitor:
+      out.monitors.push_back(std::make_unique<MonitorInstance>(std::move(plugin), use.name, use.config, services));
+      break;
+    case Kind::skill_executor:
+      out.skill_executors.push_back(
+          std::make_unique<SkillExecutorInstance>(std::move(plugin), use.name, use.config, services));
+      break;
+    case Kind::decision_engine:
+      out.decision_engine = std::make_unique<DecisionEngineInstance>(std::move(plugin), use.name, use.config, services);
+      break;
+  }
+}
+
+}  // namespace
+
+TaskPlugins instantiate_task_plugins(const WorkflowConfig& workflow, const std::string& profile_file,
+                                     Registry& registry, HostServices& services) {
+  TaskPlugins out;
+  for (const PluginUse* use : workflow.all()) {
+    InstanceRow row{use->name, to_string(use->kind), use->plugin, "-", "-", "disabled"};
+    if (!use->enabled) {
+      out.rows.push_back(std::move(row));
+      continue;
+    }
+    row.status = "error";
+    const std::string where = profile_file + ": " + use->pointer + ": ";
+    try {
+      auto plugin = registry.load(use->plugin);
+      row.version = plugin->info().version;
+      row.path = plugin->info().path.string();
+      const auto diagnostics = validate_config(*plugin, use->config, profile_file, use->pointer);
+      for (const auto& d : diagnostics) {
+        out.errors.push_back(d.file + ": " + d.pointer + ": invalid config for plugin \"" + use->plugin +
+                             "\": " + d.message);
+      }
+      if (diagnostics.empty()) {
+        create_instance(*use, std::move(plugin), services, out);
+        row.status = "ok";
+      }
+    } catch (const PluginError& e) {
+      out.errors.push_back(where + e.what());
+    }
+    out.rows.push_back(std::move(row));
+  }
+  return out;
+}
+
+void write_instance_table(std::ostream& out, const std::vector<InstanceRow>& rows) {
+  const std::array<const char*, 6> header{"INSTANCE", "KIND", "PLUGIN", "VERSION", "STATUS", "PATH"};
+  std::array<std::size_t, 6> width{};
+  for (std::size_t i = 0; i < header.size(); ++i) width[i] = std::char_traits<char>::length(header[i]);
+  auto cells = [](const InstanceRow& r) {
+    return std::array<const std::string*, 6>{&r.instance, &r.kind, &r.plugin, &r.version, &r.status, &r.path};
+  };
+  for (const auto& r : rows) {
+    const auto c = cells(r);
+    for (std::size_t i = 0; i < c.size(); ++i) width[i] = std::max(width[i], c[i]->size());
+  }
+  auto line = [&](const std::array<std::string, 6>& values) {
+    std::string text;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      text += values[i];
+      if (i + 1 < values.size()) text += std::string(width[i] - values[i].size() + 2, ' ');
+    }
+    out << text << '\n';
+  };
+  line({header[0], header[1], header[2], header[3], header[4], header[5]});
+  for (const auto& r : rows) line({r.instance, r.kind, r.plugin, r.version, r.status, r.path});
+}
+
+}  // namespace aura::plugin

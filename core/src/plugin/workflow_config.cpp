@@ -1,0 +1,175 @@
+// Parsing of task_profile.json's "workflow_config": a JSON Schema check for shape and
+// types (so messages read like every other loader's), then extraction and the checks a
+// schema cannot express (unique instance names).
+#include "aura/plugin/workflow_config.hpp"
+
+#include <map>
+#include <utility>
+
+#include "aura/json/schema.hpp"
+
+namespace aura::plugin {
+namespace {
+
+using nlohmann::json;
+
+const char* const kSchemaText = R"({
+  "$defs": {
+    "instance_name": {"type": "string", "pattern": "^[A-Za-z0-9_.-]+$"},
+    "plugin_name": {"type": "string", "pattern": "^[a-z0-9_]+$"},
+    "monitor": {
+      "type": "object",
+      "properties": {
+        "name": {"$ref": "#/$defs/instance_name"},
+        "plugin": {"$ref": "#/$defs/plugin_name"},
+        "enabled": {"type": "boolean"},
+        "config": {"type": "object"},
+        "priority": {"type": "integer"},
+        "slow": {"type": "boolean"},
+        "every_n_frames": {"type": "integer", "minimum": 1},
+        "every_s": {"type": "number", "exclusiveMinimum": 0},
+        "gate": {"type": "string", "minLength": 1},
+        "fatal_when_degraded": {"type": "boolean"}
+      },
+      "patternProperties": {"^x-": true},
+      "required": ["plugin"],
+      "additionalProperties": false
+    },
+    "skill_executor": {
+      "type": "object",
+      "properties": {
+        "name": {"$ref": "#/$defs/instance_name"},
+        "plugin": {"$ref": "#/$defs/plugin_name"},
+        "enabled": {"type": "boolean"},
+        "config": {"type": "object"}
+      },
+      "patternProperties": {"^x-": true},
+      "required": ["plugin"],
+      "additionalProperties": false
+    },
+    "decision_engine": {
+      "type": "object",
+      "properties": {
+        "name": {"$ref": "#/$defs/instance_name"},
+        "plugin": {"$ref": "#/$defs/plugin_name"},
+        "enabled": {"type": "boolean"},
+        "config": {"type": "object"},
+        "mode": {"enum": ["hybrid", "bt-only", "llm-only"]}
+      },
+      "patternProperties": {"^x-": true},
+      "required": ["plugin"],
+      "additionalProperties": false
+    }
+  },
+  "type": "object",
+  "properties": {
+    "monitors": {"type": "array", "items": {"$ref": "#/$defs/monitor"}},
+    "decision_engine": {"$ref": "#/$defs/decision_engine"},
+    "skill_executors": {"type": "array", "items": {"$ref": "#/$defs/skill_executor"}},
+    "loop": {
+      "type": "object",
+      "properties": {
+        "rate_hz": {"type": "number", "exclusiveMinimum": 0},
+        "max_cycles": {"type": "integer", "minimum": 0}
+      },
+      "patternProperties": {"^x-": true},
+      "additionalProperties": false
+    }
+  },
+  "patternProperties": {"^x-": true},
+  "additionalProperties": false
+})";
+
+const aura::json::Schema& compiled_schema() {
+  static const aura::json::Schema schema = aura::json::Schema::compile(workflow_config_schema());
+  return schema;
+}
+
+PluginUse parse_use(Kind kind, const json& entry, const std::string& pointer) {
+  PluginUse use;
+  use.kind = kind;
+  use.pointer = pointer;
+  use.plugin = entry.at("plugin").get<std::string>();
+  use.name = entry.value("name", use.plugin);
+  use.enabled = entry.value("enabled", true);
+  if (auto it = entry.find("config"); it != entry.end()) use.config = *it;
+  if (kind == Kind::monitor) {
+    use.priority = entry.value("priority", 0);
+    if (entry.contains("slow")) use.slow = entry.at("slow").get<bool>();
+    if (entry.contains("every_n_frames")) use.every_n_frames = entry.at("every_n_frames").get<int>();
+    if (entry.contains("every_s")) use.every_s = entry.at("every_s").get<double>();
+    if (entry.contains("gate")) use.gate = entry.at("gate").get<std::string>();
+    use.fatal_when_degraded = entry.value("fatal_when_degraded", false);
+  }
+  if (kind == Kind::decision_engine) use.mode = entry.value("mode", std::string("hybrid"));
+  return use;
+}
+
+}  // namespace
+
+const char* to_string(Kind kind) {
+  switch (kind) {
+    case Kind::monitor:
+      return "monitor";
+    case Kind::skill_executor:
+      return "skill_executor";
+    case Kind::decision_engine:
+      return "decision_engine";
+  }
+  return "unknown";
+}
+
+std::vector<const PluginUse*> WorkflowConfig::all() const {
+  std::vector<const PluginUse*> out;
+  for (const auto& m : monitors) out.push_back(&m);
+  for (const auto& e : skill_executors) out.push_back(&e);
+  if (decision_engine) out.push_back(&*decision_engine);
+  return out;
+}
+
+const nlohmann::json& workflow_config_schema() {
+  static const nlohmann::json schema = nlohmann::json::parse(kSchemaText);
+  return schema;
+}
+
+WorkflowConfig parse_workflow_config(const nlohmann::json& value, const std::string& file,
+                                     const std::string& pointer, std::vector<Diagnostic>& out) {
+  WorkflowConfig config;
+  const auto errors = compiled_schema().validate(value);
+  if (!errors.empty()) {
+    for (const auto& e : errors) out.push_back(Diagnostic{file, pointer + e.pointer, 0, 0, e.message});
+    return config;
+  }
+
+  if (auto it = value.find("monitors"); it != value.end()) {
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      config.monitors.push_back(parse_use(Kind::monitor, (*it)[i], pointer + "/monitors/" + std::to_string(i)));
+    }
+  }
+  if (auto it = value.find("skill_executors"); it != value.end()) {
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      config.skill_executors.push_back(
+          parse_use(Kind::skill_executor, (*it)[i], pointer + "/skill_executors/" + std::to_string(i)));
+    }
+  }
+  if (auto it = value.find("decision_engine"); it != value.end()) {
+    config.decision_engine = parse_use(Kind::decision_engine, *it, pointer + "/decision_engine");
+  }
+  if (auto it = value.find("loop"); it != value.end()) {
+    config.loop.rate_hz = it->value("rate_hz", config.loop.rate_hz);
+    config.loop.max_cycles = it->value("max_cycles", config.loop.max_cycles);
+  }
+
+  std::map<std::string, std::string> first_use;  // instance name -> pointer of its first use
+  for (const PluginUse* use : config.all()) {
+    auto [it, inserted] = first_use.emplace(use->name, use->pointer);
+    if (!inserted) {
+      out.push_back(Diagnostic{file, use->pointer + (use->name == use->plugin ? "/plugin" : "/name"), 0, 0,
+                               "found instance name \"" + use->name + "\" again (first at " + it->second +
+                                   "), expected unique instance names; give one of them a \"name\""});
+    }
+  }
+  return config;
+}
+
+}  // namespace aura::plugin
