@@ -9,6 +9,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -21,8 +22,22 @@
 
 namespace aura::task {
 
+struct LoadOptions {
+  // Empty: the folder's task_profile.json|yaml. Otherwise profiles/<profile>.json|yaml, an
+  // alternative profile of the same task (another goal, another set of plugins).
+  std::string profile;
+};
+
 // Throws aura::DiagnosticError (never empty) when anything is wrong.
-Task load_task(const std::filesystem::path& dir);
+Task load_task(const std::filesystem::path& dir, const LoadOptions& options = {});
+
+// A template skill (one with parameter_kinds) bound to arguments, as when the model asks
+// for pick_and_place_item(cup, counter): parameters merged over the template's defaults,
+// {param} tokens substituted in its preconditions and effects, which are then parsed and
+// bound against the task. An instance or a plain skill is returned as it is when
+// `arguments` is empty. Throws DiagnosticError (file robot_skills.json, pointer of the
+// skill) for an unknown skill, a missing, unknown or ill-typed argument.
+Skill instantiate_skill(const Task& task, std::string_view skill_id, const std::map<std::string, Value>& arguments);
 
 // The file names of a task folder, and the schema each is validated against.
 struct TaskFileSchema {

@@ -87,7 +87,7 @@ struct Variable {
 };
 
 struct StateSchema {
-  std::vector<Variable> variables;  // in file order
+  std::vector<Variable> variables;  // sorted by name (a JSON object has no order)
   const Variable* find(std::string_view name) const;
 };
 
@@ -225,6 +225,13 @@ struct IntentConfig {
   double confidence_threshold = 0.5;  // below it the engine falls back to the model
 };
 
+// The declared goal of a task whose behaviour is steered by configuration (cuboid_sorting):
+// the text is given to the model; when `achieved` holds the engine completes the task.
+struct Goal {
+  std::string description;
+  Expression achieved;
+};
+
 struct Profile {
   std::string name;
   std::string description;
@@ -235,6 +242,7 @@ struct Profile {
   std::map<std::string, ModelEndpoint> model_endpoints;  // by name; "default" is used unless a plugin names another
   std::map<std::string, std::string> action_mapping;     // abstract action -> skill id
   IntentConfig intent;
+  std::optional<Goal> goal;
 };
 
 // ---- the task ----------------------------------------------------------------------------

@@ -1,0 +1,205 @@
+// Reading task files: JSON with line:column syntax errors, YAML converted to JSON with a
+// map from JSON pointer to source position.
+#include "documents.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <regex>
+
+#include <yaml-cpp/yaml.h>
+
+namespace aura::task::detail {
+
+Diagnostic Document::at(const std::string& pointer, std::string message) const {
+  Diagnostic d;
+  d.file = file;
+  d.pointer = pointer;
+  d.message = std::move(message);
+  if (yaml) {
+    // The closest enclosing node that has a position.
+    std::string p = pointer;
+    while (true) {
+      auto it = positions.find(p);
+      if (it != positions.end()) {
+        d.line = it->second.first;
+        d.column = it->second.second;
+        break;
+      }
+      if (p.empty()) break;
+      p = p.substr(0, p.rfind('/'));
+    }
+  }
+  return d;
+}
+
+std::string pointer_token(std::string_view token) {
+  std::string out;
+  for (char c : token) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
+
+std::string child(const std::string& pointer, std::string_view key) { return pointer + "/" + pointer_token(key); }
+std::string child(const std::string& pointer, std::size_t index) { return pointer + "/" + std::to_string(index); }
+
+std::string describe_json(const nlohmann::json& value) {
+  switch (value.type()) {
+    case nlohmann::json::value_t::null: return "null";
+    case nlohmann::json::value_t::boolean: return std::string("boolean ") + (value.get<bool>() ? "true" : "false");
+    case nlohmann::json::value_t::string: {
+      std::string text = value.get<std::string>();
+      if (text.size() > 60) text = text.substr(0, 57) + "...";
+      return "string " + nlohmann::json(text).dump();
+    }
+    case nlohmann::json::value_t::number_integer:
+    case nlohmann::json::value_t::number_unsigned:
+    case nlohmann::json::value_t::number_float: return "number " + value.dump();
+    case nlohmann::json::value_t::array: return "an array";
+    case nlohmann::json::value_t::object: return "an object";
+    default: return "a value of unsupported type";
+  }
+}
+
+std::optional<Document> parse_json_document(std::string_view text, const std::string& file,
+                                            std::vector<Diagnostic>& out) {
+  Document document;
+  document.file = file;
+  try {
+    document.json = nlohmann::json::parse(text.begin(), text.end());
+  } catch (const nlohmann::json::parse_error& e) {
+    // byte is 1-based, the offset just past the offending character.
+    const std::size_t byte = e.byte == 0 ? 0 : std::min<std::size_t>(e.byte - 1, text.size());
+    int line = 1, column = 1;
+    for (std::size_t i = 0; i < byte; ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    std::string what = e.what();
+    // nlohmann's text: "[json.exception.parse_error.101] parse error at line 1, column 2: <detail>"
+    const std::size_t colon = what.find(": ", what.find("parse error"));
+    std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
+    out.push_back(Diagnostic{file, "", line, column, "invalid JSON: " + detail});
+    return std::nullopt;
+  }
+  return document;
+}
+
+namespace {
+
+std::optional<nlohmann::json> plain_scalar(const std::string& text) {
+  if (text == "true" || text == "True" || text == "TRUE") return nlohmann::json(true);
+  if (text == "false" || text == "False" || text == "FALSE") return nlohmann::json(false);
+  if (text.empty() || text == "~" || text == "null" || text == "Null" || text == "NULL") return nlohmann::json(nullptr);
+  static const std::regex integer(R"([-+]?[0-9]+)");
+  static const std::regex number(R"([-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?)");
+  if (std::regex_match(text, integer)) {
+    std::int64_t v = 0;
+    const char* first = text.data() + (text[0] == '+' ? 1 : 0);
+    auto result = std::from_chars(first, text.data() + text.size(), v);
+    if (result.ec == std::errc()) return nlohmann::json(v);
+  }
+  if (std::regex_match(text, number)) {
+    double v = 0;
+    const char* first = text.data() + (text[0] == '+' ? 1 : 0);
+    auto result = std::from_chars(first, text.data() + text.size(), v);
+    if (result.ec == std::errc() && std::isfinite(v)) return nlohmann::json(v);
+  }
+  return std::nullopt;
+}
+
+constexpr int kMaxYamlDepth = 64;
+
+nlohmann::json convert(const YAML::Node& node, const std::string& pointer, Document& document,
+                       std::vector<Diagnostic>& out, int depth) {
+  const YAML::Mark mark = node.Mark();
+  if (mark.line >= 0) document.positions.emplace(pointer, std::make_pair(mark.line + 1, mark.column + 1));
+  if (depth > kMaxYamlDepth) {
+    out.push_back(document.at(pointer, "found nesting deeper than " + std::to_string(kMaxYamlDepth) + " levels, expected a flatter document"));
+    return nullptr;
+  }
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+    case YAML::NodeType::Undefined: return nullptr;
+    case YAML::NodeType::Scalar: {
+      const std::string& text = node.Scalar();
+      if (node.Tag() == "!") return text;  // quoted
+      if (auto typed = plain_scalar(text)) return *typed;
+      return text;
+    }
+    case YAML::NodeType::Sequence: {
+      nlohmann::json array = nlohmann::json::array();
+      std::size_t index = 0;
+      for (const auto& item : node) array.push_back(convert(item, child(pointer, index++), document, out, depth + 1));
+      return array;
+    }
+    case YAML::NodeType::Map: {
+      nlohmann::json object = nlohmann::json::object();
+      for (const auto& entry : node) {
+        if (!entry.first.IsScalar()) {
+          const YAML::Mark key_mark = entry.first.Mark();
+          out.push_back(Diagnostic{document.file, pointer, key_mark.line + 1, key_mark.column + 1,
+                                   "found a non-scalar mapping key, expected a field name"});
+          continue;
+        }
+        const std::string key = entry.first.Scalar();
+        const std::string at = child(pointer, key);
+        if (object.contains(key)) {
+          const YAML::Mark key_mark = entry.first.Mark();
+          out.push_back(Diagnostic{document.file, at, key_mark.line + 1, key_mark.column + 1,
+                                   "found the field \"" + key + "\" a second time, expected each field once"});
+          continue;
+        }
+        object[key] = convert(entry.second, at, document, out, depth + 1);
+        const YAML::Mark key_mark = entry.first.Mark();
+        if (key_mark.line >= 0) document.positions[at] = {key_mark.line + 1, key_mark.column + 1};
+      }
+      return object;
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+std::optional<Document> parse_yaml_document(std::string_view text, const std::string& file,
+                                            std::vector<Diagnostic>& out) {
+  Document document;
+  document.file = file;
+  document.yaml = true;
+  // yaml-cpp recurses per flow level; refuse absurd nesting before it does.
+  int depth = 0, line = 1, column = 0;
+  for (char c : text) {
+    ++column;
+    if (c == '\n') {
+      ++line;
+      column = 0;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxYamlDepth) {
+        out.push_back(Diagnostic{file, "", line, column, "found flow nesting deeper than " + std::to_string(kMaxYamlDepth) + " levels, expected a flatter document"});
+        return std::nullopt;
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(text));
+  } catch (const YAML::Exception& e) {
+    out.push_back(Diagnostic{file, "", e.mark.line + 1, e.mark.column + 1, "invalid YAML: " + e.msg});
+    return std::nullopt;
+  }
+  const std::size_t before = out.size();
+  document.json = convert(root, "", document, out, 0);
+  if (out.size() != before) return std::nullopt;
+  return document;
+}
+
+}  // namespace aura::task::detail

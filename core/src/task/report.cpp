@@ -1,0 +1,130 @@
+// What the host shows about a task: the read_task JSON, the --check summary, DOT output.
+#include <iomanip>
+#include <sstream>
+
+#include "aura/task/loader.hpp"
+
+namespace aura::task {
+
+nlohmann::json to_read_task_json(const Task& task) {
+  return nlohmann::json{{"name", task.name},
+                        {"task_dir", task.dir.string()},
+                        {"dag", task.dag_json},
+                        {"profile", task.profile_json},
+                        {"state_schema", task.state_schema_json},
+                        {"skills", task.skills_json},
+                        {"scene", task.scene_json},
+                        {"named_positions", task.named_positions_json}};
+}
+
+namespace {
+std::string describe_variable(const Variable& v) {
+  std::string out = to_string(v.type);
+  if (v.type == VariableType::enumeration) {
+    out += " {";
+    for (std::size_t i = 0; i < v.values.size(); ++i) out += (i ? "|" : "") + v.values[i];
+    out += "}";
+  }
+  if (v.minimum || v.maximum)
+    out += " [" + (v.minimum ? format_value(Value(*v.minimum)) : std::string("-inf")) + ", " +
+           (v.maximum ? format_value(Value(*v.maximum)) : std::string("inf")) + "]";
+  out += " = " + describe_value(v.default_value);
+  return out;
+}
+
+void write_use(std::ostream& out, const char* role, const aura::plugin::PluginUse& use) {
+  out << "    " << std::left << std::setw(16) << role << use.name << " (plugin " << use.plugin;
+  if (!use.mode.empty()) out << ", mode " << use.mode;
+  out << ")" << (use.enabled ? "" : "  [disabled]") << "\n";
+}
+
+std::string dot_quote(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+}  // namespace
+
+void write_summary(std::ostream& out, const Task& task) {
+  out << "task " << task.name << " (" << task.dir.string() << ")\n";
+  out << "  DAG: " << task.dag.nodes.size() << " nodes in " << task.dag.phases.size() << " phases, start "
+      << task.dag.start << ", terminal";
+  for (const std::string& t : task.dag.terminal) out << " " << t;
+  out << "\n";
+  for (const Phase& phase : task.dag.phases) {
+    const auto nodes = task.dag.nodes_in_phase(phase.id);
+    out << "    " << std::left << std::setw(22) << phase.id << nodes.size() << ":";
+    for (const Node* node : nodes) out << " " << node->id;
+    out << "\n";
+  }
+  std::size_t automatic = 0;
+  for (const Skill& skill : task.skills) automatic += skill.auto_dispatch() ? 1 : 0;
+  out << "  skills: " << task.skills.size() << " (" << automatic << " dispatched automatically)\n";
+  for (const Skill& skill : task.skills) {
+    out << "    " << std::left << std::setw(32) << skill.id << std::setw(10) << skill.category;
+    if (skill.instance_of) out << " instance of " << *skill.instance_of;
+    if (skill.auto_dispatch()) {
+      out << " after";
+      for (const std::string& step : skill.trigger_after_steps) out << " " << step;
+      if (!skill.preconditions.always_true()) out << " if " << skill.preconditions.to_string();
+    }
+    out << "\n";
+  }
+  out << "  state variables: " << task.state.variables.size() << "\n";
+  for (const Variable& v : task.state.variables) out << "    " << std::left << std::setw(34) << v.name << describe_variable(v) << "\n";
+  out << "  scene: " << task.scene.regions.size() << " regions, " << task.scene.objects.size() << " objects, "
+      << task.scene.agents.size() << " agents, " << task.scene.relations.size() << " relations\n";
+  out << "  named positions: " << task.named_positions.size() << "\n";
+  out << "  safety rules: " << task.profile.safety_rules.size() << ", reactive rules: " << task.profile.reactive_rules.size()
+      << ", model endpoints: " << task.profile.model_endpoints.size() << "\n";
+  const auto& workflow = task.profile.workflow;
+  std::size_t active = 0;
+  for (const auto* use : workflow.all()) active += use->enabled ? 1 : 0;
+  out << "  plugins: " << active << " active of " << workflow.all().size() << "\n";
+  for (const auto& use : workflow.monitors) write_use(out, "monitor", use);
+  if (workflow.decision_engine) write_use(out, "decision engine", *workflow.decision_engine);
+  for (const auto& use : workflow.skill_executors) write_use(out, "skill executor", use);
+}
+
+std::string dag_to_dot(const Task& task) {
+  std::ostringstream out;
+  out << "digraph " << dot_quote(task.name) << " {\n";
+  out << "  rankdir=LR;\n  compound=true;\n";
+  out << "  node [shape=box, style=\"rounded,filled\", fontname=\"Helvetica\", fontsize=10];\n";
+  out << "  label=" << dot_quote(task.name + (task.dag.description.empty() ? "" : ": " + task.dag.description))
+      << ";\n  labelloc=t;\n";
+  auto fill = [](Assignee a) {
+    switch (a) {
+      case Assignee::human: return "#dbe9f6";
+      case Assignee::robot: return "#f9dcc4";
+      case Assignee::either: return "#e2f0d9";
+    }
+    return "white";
+  };
+  std::size_t cluster = 0;
+  for (const Phase& phase : task.dag.phases) {
+    out << "  subgraph cluster_" << cluster++ << " {\n";
+    out << "    label=" << dot_quote(phase.id) << ";\n    style=\"rounded,dashed\";\n";
+    for (const Node* node : task.dag.nodes_in_phase(phase.id)) {
+      std::string shape;
+      if (node->id == task.dag.start) shape = ", shape=oval";
+      else if (task.dag.is_terminal(node->id)) shape = ", shape=doubleoctagon";
+      out << "    " << dot_quote(node->id) << " [label=" << dot_quote(node->id + "\n(" + to_string(node->assignee) + ")")
+          << ", fillcolor=\"" << fill(node->assignee) << "\"" << shape << "];\n";
+    }
+    out << "  }\n";
+  }
+  for (const Node& node : task.dag.nodes)
+    for (const std::string& dep : node.depends_on) out << "  " << dot_quote(dep) << " -> " << dot_quote(node.id) << ";\n";
+  out << "}\n";
+  return out.str();
+}
+
+}  // namespace aura::task
