@@ -1,0 +1,113 @@
+#include <catch2/catch.hpp>
+
+#include "aura/plugin/workflow_config.hpp"
+
+using aura::Diagnostic;
+using aura::plugin::Kind;
+using aura::plugin::parse_workflow_config;
+using nlohmann::json;
+
+namespace {
+
+std::vector<std::string> messages(const std::vector<Diagnostic>& diagnostics) {
+  std::vector<std::string> out;
+  for (const auto& d : diagnostics) out.push_back(d.to_string());
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("workflow_config: every field is read, defaults fill the rest") {
+  const json value = json::parse(R"({
+    "monitors": [
+      {"name": "intent", "plugin": "intent_vlm", "priority": 50, "slow": true, "every_n_frames": 30,
+       "every_s": 2.0, "gate": "activity.active", "fatal_when_degraded": true, "config": {"k": 1}},
+      {"plugin": "gesture", "enabled": false, "x-note": "off for now"}
+    ],
+    "decision_engine": {"plugin": "hybrid_bt", "config": {"a": true}},
+    "skill_executors": [{"name": "prog", "plugin": "prog"}],
+    "loop": {"rate_hz": 15, "max_cycles": 100}
+  })");
+  std::vector<Diagnostic> diagnostics;
+  const auto config = parse_workflow_config(value, "task_profile.json", "/workflow_config", diagnostics);
+  REQUIRE(diagnostics.empty());
+  REQUIRE(config.monitors.size() == 2);
+  const auto& intent = config.monitors[0];
+  CHECK(intent.kind == Kind::monitor);
+  CHECK(intent.name == "intent");
+  CHECK(intent.plugin == "intent_vlm");
+  CHECK(intent.priority == 50);
+  CHECK(intent.slow == true);
+  CHECK(intent.every_n_frames == 30);
+  CHECK(intent.every_s == 2.0);
+  CHECK(intent.gate == "activity.active");
+  CHECK(intent.fatal_when_degraded);
+  CHECK(intent.config == json{{"k", 1}});
+  CHECK(intent.pointer == "/workflow_config/monitors/0");
+  const auto& gesture = config.monitors[1];
+  CHECK(gesture.name == "gesture");
+  CHECK_FALSE(gesture.enabled);
+  CHECK(gesture.config == json::object());
+  CHECK_FALSE(gesture.slow.has_value());
+  REQUIRE(config.decision_engine);
+  CHECK(config.decision_engine->mode == "hybrid");
+  CHECK(config.decision_engine->kind == Kind::decision_engine);
+  CHECK(config.decision_engine->pointer == "/workflow_config/decision_engine");
+  REQUIRE(config.skill_executors.size() == 1);
+  CHECK(config.skill_executors[0].kind == Kind::skill_executor);
+  CHECK(config.loop.rate_hz == 15.0);
+  CHECK(config.loop.max_cycles == 100);
+
+  const auto all = config.all();
+  REQUIRE(all.size() == 4);
+  CHECK(all[0]->name == "intent");
+  CHECK(all[2]->name == "prog");
+  CHECK(all[3]->name == "hybrid_bt");
+}
+
+TEST_CASE("workflow_config: mistakes are reported with file and pointer, all at once") {
+  const json value = json::parse(R"({
+    "monitors": [{"plugin": "intent", "slow": "yes", "colour": 1}, {"name": "x"}],
+    "decision_engine": {"plugin": "Hybrid BT", "mode": "fast"},
+    "skill_executors": [{"plugin": "prog", "every_s": 2}],
+    "loop": {"rate_hz": 0}
+  })");
+  std::vector<Diagnostic> diagnostics;
+  parse_workflow_config(value, "t/task_profile.json", "/workflow_config", diagnostics);
+  CHECK(messages(diagnostics) ==
+        std::vector<std::string>{
+            "t/task_profile.json: /workflow_config/decision_engine/mode: found string \"fast\", expected one of "
+            "\"hybrid\", \"bt-only\", \"llm-only\"",
+            "t/task_profile.json: /workflow_config/decision_engine/plugin: found string \"Hybrid BT\", expected a "
+            "string matching \"^[a-z0-9_]+$\"",
+            "t/task_profile.json: /workflow_config/loop/rate_hz: found integer 0, expected more than 0",
+            "t/task_profile.json: /workflow_config/monitors/0/colour: unknown field \"colour\" (allowed: config, "
+            "enabled, every_n_frames, every_s, fatal_when_degraded, gate, name, plugin, priority, slow, names "
+            "matching \"^x-\")",
+            "t/task_profile.json: /workflow_config/monitors/0/slow: found string \"yes\", expected boolean",
+            "t/task_profile.json: /workflow_config/monitors/1: missing required field \"plugin\"",
+            "t/task_profile.json: /workflow_config/skill_executors/0/every_s: unknown field \"every_s\" (allowed: "
+            "config, enabled, name, plugin, names matching \"^x-\")",
+        });
+}
+
+TEST_CASE("workflow_config: instance names must be unique across kinds") {
+  const json value = json::parse(R"({
+    "monitors": [{"plugin": "intent"}, {"plugin": "intent"}],
+    "skill_executors": [{"name": "intent", "plugin": "prog"}]
+  })");
+  std::vector<Diagnostic> diagnostics;
+  parse_workflow_config(value, "p.json", "/workflow_config", diagnostics);
+  CHECK(messages(diagnostics) ==
+        std::vector<std::string>{
+            "p.json: /workflow_config/monitors/1/plugin: found instance name \"intent\" again (first at "
+            "/workflow_config/monitors/0), expected unique instance names; give one of them a \"name\"",
+            "p.json: /workflow_config/skill_executors/0/name: found instance name \"intent\" again (first at "
+            "/workflow_config/monitors/0), expected unique instance names; give one of them a \"name\""});
+}
+
+TEST_CASE("workflow_config: not an object") {
+  std::vector<Diagnostic> diagnostics;
+  parse_workflow_config(json::array(), "p.json", "/workflow_config", diagnostics);
+  CHECK(messages(diagnostics) == std::vector<std::string>{"p.json: /workflow_config: found array, expected object"});
+}
