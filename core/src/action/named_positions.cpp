@@ -58,6 +58,10 @@ std::optional<Eigen::Matrix<double, N, 1>> numbers(const nlohmann::json& v, cons
 
 bool is_extension(const std::string& key) { return key.rfind("x-", 0) == 0; }
 
+void check_description(const nlohmann::json& v, const std::string& ptr, Collector& out) {
+  if (!v.is_string()) out.add(ptr, "found " + type_name(v) + ", expected a string");
+}
+
 std::optional<Pose> read_pose(const nlohmann::json& v, const std::string& ptr, Collector& out) {
   if (!v.is_object()) {
     out.add(ptr, "found " + type_name(v) + ", expected an object with position and orientation");
@@ -150,9 +154,11 @@ NamedPositions NamedPositions::from_json(const nlohmann::json& document, const s
     out.add("", "found " + type_name(document) + ", expected an object with \"positions\"");
     out.raise();
   }
-  for (const auto& [key, _] : document.items())
-    if (key != "positions" && !is_extension(key))
-      out.add("/" + escape_pointer(key), "unknown field \"" + key + "\", expected positions");
+  for (const auto& [key, value] : document.items()) {
+    if (key == "description") check_description(value, "/description", out);
+    else if (key != "positions" && !is_extension(key))
+      out.add("/" + escape_pointer(key), "unknown field \"" + key + "\", expected positions or description");
+  }
   if (!document.contains("positions")) {
     out.add("", "missing field \"positions\"");
     out.raise();
@@ -170,9 +176,11 @@ NamedPositions NamedPositions::from_json(const nlohmann::json& document, const s
       continue;
     }
     NamedPosition p;
-    for (const auto& [key, _] : entry.items())
-      if (key != "joints" && key != "pose" && !is_extension(key))
-        out.add(ptr + "/" + escape_pointer(key), "unknown field \"" + key + "\", expected joints or pose");
+    for (const auto& [key, value] : entry.items()) {
+      if (key == "description") check_description(value, ptr + "/description", out);
+      else if (key != "joints" && key != "pose" && !is_extension(key))
+        out.add(ptr + "/" + escape_pointer(key), "unknown field \"" + key + "\", expected joints, pose or description");
+    }
     if (entry.contains("joints")) p.joints = numbers<6>(entry["joints"], ptr + "/joints", out);
     if (entry.contains("pose")) p.pose = read_pose(entry["pose"], ptr + "/pose", out);
     if (!entry.contains("joints") && !entry.contains("pose"))

@@ -3,8 +3,9 @@
 // named_positions.json: {"positions": {"home": {"joints": [6 radians]},
 //   "storage_pick": {"pose": {"position": [x, y, z], "orientation": [qw, qx, qy, qz]},
 //                    "joints": [optional IK reference]}}}
-// Every entry has joints, a pose, or both; quaternions must be unit (1e-3). Unknown fields
-// are errors unless prefixed "x-". Loading reports every problem as a Diagnostic with its
+// Every entry has joints, a pose, or both; quaternions must be unit (1e-3). The file and each
+// entry may carry a "description" string; other unknown fields are errors unless prefixed
+// "x-". Loading reports every problem as a Diagnostic with its
 // JSON pointer.
 //
 // Teach-in: append_named_position() adds (or replaces) one entry and rewrites the file
