@@ -1,0 +1,145 @@
+// The plugin ABI's layout: C and C++ agree on every struct, and the layout is the one
+// published for ABI 1.0 on LP64 (x86_64, aarch64). A change here breaks every plugin
+// already built: plugin.h is append-only.
+#include <catch2/catch.hpp>
+
+#include <cstddef>
+#include <map>
+#include <string>
+
+#include <aura/plugin.h>
+
+#include "layout_c99.h"
+
+namespace {
+
+std::map<std::string, std::size_t> facts_cpp() {
+  std::map<std::string, std::size_t> out;
+#define AURA_SIZE(type) out["sizeof(" #type ")"] = sizeof(type);
+#define AURA_FIELD(type, field) out["offsetof(" #type ", " #field ")"] = offsetof(type, field);
+#include "layout_list.h"
+#undef AURA_SIZE
+#undef AURA_FIELD
+  out["AURA_ABI_VERSION_MAJOR"] = AURA_ABI_VERSION_MAJOR;
+  out["AURA_ABI_VERSION_MINOR"] = AURA_ABI_VERSION_MINOR;
+  return out;
+}
+
+std::map<std::string, std::size_t> facts_c() {
+  std::size_t n = 0;
+  const aura_abi_fact* facts = aura_abi_facts_c(&n);
+  std::map<std::string, std::size_t> out;
+  for (std::size_t i = 0; i < n; ++i) out[facts[i].name] = facts[i].value;
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("abi: the C compiler and the C++ compiler lay out every struct alike") {
+  const auto c = facts_c();
+  const auto cpp = facts_cpp();
+  CHECK(c.size() == 63);  // 8 sizes, 53 fields, 2 versions
+  CHECK(c == cpp);
+}
+
+TEST_CASE("abi: the published 1.0 layout (LP64)") {
+  static_assert(sizeof(void*) == 8, "the published layout is for LP64 targets");
+  const std::map<std::string, std::size_t> published = {
+      {"sizeof(aura_string_view)", 16},
+      {"offsetof(aura_string_view, data)", 0},
+      {"offsetof(aura_string_view, size)", 8},
+      {"sizeof(aura_host_api)", 72},
+      {"offsetof(aura_host_api, struct_size)", 0},
+      {"offsetof(aura_host_api, abi_major)", 4},
+      {"offsetof(aura_host_api, abi_minor)", 8},
+      {"offsetof(aura_host_api, log)", 16},
+      {"offsetof(aura_host_api, now_ns)", 24},
+      {"offsetof(aura_host_api, emit_evidence)", 32},
+      {"offsetof(aura_host_api, read_world)", 40},
+      {"offsetof(aura_host_api, read_task)", 48},
+      {"offsetof(aura_host_api, model_chat)", 56},
+      {"offsetof(aura_host_api, run_finished)", 64},
+      {"sizeof(aura_frame)", 64},
+      {"offsetof(aura_frame, struct_size)", 0},
+      {"offsetof(aura_frame, width)", 4},
+      {"offsetof(aura_frame, height)", 8},
+      {"offsetof(aura_frame, stride)", 12},
+      {"offsetof(aura_frame, pixel_format)", 16},
+      {"offsetof(aura_frame, timestamp_ns)", 24},
+      {"offsetof(aura_frame, sequence)", 32},
+      {"offsetof(aura_frame, stream)", 40},
+      {"offsetof(aura_frame, data)", 56},
+      {"sizeof(aura_monitor_api)", 48},
+      {"offsetof(aura_monitor_api, struct_size)", 0},
+      {"offsetof(aura_monitor_api, start)", 8},
+      {"offsetof(aura_monitor_api, stop)", 16},
+      {"offsetof(aura_monitor_api, on_frame)", 24},
+      {"offsetof(aura_monitor_api, on_event)", 32},
+      {"offsetof(aura_monitor_api, capabilities)", 40},
+      {"sizeof(aura_run_status)", 32},
+      {"offsetof(aura_run_status, struct_size)", 0},
+      {"offsetof(aura_run_status, state)", 4},
+      {"offsetof(aura_run_status, progress)", 8},
+      {"offsetof(aura_run_status, message)", 16},
+      {"sizeof(aura_skill_executor_api)", 40},
+      {"offsetof(aura_skill_executor_api, struct_size)", 0},
+      {"offsetof(aura_skill_executor_api, served)", 8},
+      {"offsetof(aura_skill_executor_api, start)", 16},
+      {"offsetof(aura_skill_executor_api, status)", 24},
+      {"offsetof(aura_skill_executor_api, cancel)", 32},
+      {"sizeof(aura_decision_engine_api)", 24},
+      {"offsetof(aura_decision_engine_api, struct_size)", 0},
+      {"offsetof(aura_decision_engine_api, decide)", 8},
+      {"offsetof(aura_decision_engine_api, reset)", 16},
+      {"sizeof(aura_plugin_descriptor)", 96},
+      {"offsetof(aura_plugin_descriptor, struct_size)", 0},
+      {"offsetof(aura_plugin_descriptor, abi_major)", 4},
+      {"offsetof(aura_plugin_descriptor, abi_minor)", 8},
+      {"offsetof(aura_plugin_descriptor, kind)", 12},
+      {"offsetof(aura_plugin_descriptor, name)", 16},
+      {"offsetof(aura_plugin_descriptor, version)", 24},
+      {"offsetof(aura_plugin_descriptor, description)", 32},
+      {"offsetof(aura_plugin_descriptor, config_schema)", 40},
+      {"offsetof(aura_plugin_descriptor, create)", 48},
+      {"offsetof(aura_plugin_descriptor, destroy)", 56},
+      {"offsetof(aura_plugin_descriptor, last_error)", 64},
+      {"offsetof(aura_plugin_descriptor, monitor)", 72},
+      {"offsetof(aura_plugin_descriptor, skill_executor)", 80},
+      {"offsetof(aura_plugin_descriptor, decision_engine)", 88},
+      {"AURA_ABI_VERSION_MAJOR", 1},
+      {"AURA_ABI_VERSION_MINOR", 0},
+  };
+  const auto actual = facts_cpp();
+  CHECK(actual.size() == published.size());  // every struct and field has a published value
+  for (const auto& [name, value] : published) {
+    INFO(name);
+    REQUIRE(actual.count(name) == 1);
+    CHECK(actual.at(name) == value);
+  }
+}
+
+TEST_CASE("abi: status codes, kinds and run states keep their values") {
+  CHECK(AURA_OK == 0);
+  CHECK(AURA_ERROR == 1);
+  CHECK(AURA_INVALID_ARGUMENT == 2);
+  CHECK(AURA_NOT_SUPPORTED == 3);
+  CHECK(AURA_NOT_FOUND == 4);
+  CHECK(AURA_BUSY == 5);
+  CHECK(AURA_STOPPED == 6);
+  CHECK(AURA_KIND_MONITOR == 1);
+  CHECK(AURA_KIND_SKILL_EXECUTOR == 2);
+  CHECK(AURA_KIND_DECISION_ENGINE == 3);
+  CHECK(AURA_RUN_RUNNING == 1);
+  CHECK(AURA_RUN_SUCCEEDED == 2);
+  CHECK(AURA_RUN_FAILED == 3);
+  CHECK(AURA_RUN_CANCELLED == 4);
+  CHECK(std::string(AURA_PLUGIN_ENTRY_NAME) == "aura_plugin_entry");
+}
+
+TEST_CASE("abi: AURA_HAS_FIELD from C sees only fields inside struct_size") {
+  const auto old_size = static_cast<std::uint32_t>(offsetof(aura_monitor_api, on_event));  // ends after on_frame
+  CHECK(aura_abi_has_field_c(old_size, 0) == 1);
+  CHECK(aura_abi_has_field_c(old_size, 1) == 0);
+  CHECK(aura_abi_has_field_c(old_size, 2) == 0);
+  CHECK(aura_abi_has_field_c(sizeof(aura_monitor_api), 2) == 1);
+}
