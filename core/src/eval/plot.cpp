@@ -47,6 +47,8 @@ struct Text {
 struct Figure {
   double width = 1000.0;
   double height = 0.0;
+  std::vector<Rect> backgrounds;  // drawn first: row bands, then the grid, then the bars
+  std::vector<Line> grid;
   std::vector<Rect> rects;
   std::vector<Line> lines;
   std::vector<Text> texts;
@@ -83,7 +85,7 @@ Figure layout(const std::vector<TimelineRow>& rows, const std::string& title) {
   figure.texts.push_back({figure.width / 2.0, 26.0, title, 16.0, Anchor::middle});
   double y = top;
   for (const auto& row : rows) {
-    figure.rects.push_back({left, y, plot_width, row_height, kRowBackground});
+    figure.backgrounds.push_back({left, y, plot_width, row_height, kRowBackground});
     figure.texts.push_back({left - 8.0, y + row_height * 0.7, row.label, 13.0, Anchor::end});
     for (const auto& e : row.track.events) {
       const double x0 = x_of(e.start);
@@ -97,7 +99,7 @@ Figure layout(const std::vector<TimelineRow>& rows, const std::string& title) {
   const double step = tick_step(duration);
   for (int k = 0; k * step <= duration + 1e-9; ++k) {
     const double t = k * step;
-    figure.lines.push_back({x_of(t), top - 4.0, x_of(t), axis_y, kGrid});
+    figure.grid.push_back({x_of(t), top - 4.0, x_of(t), axis_y, kGrid});
     figure.lines.push_back({x_of(t), axis_y, x_of(t), axis_y + 5.0, kInk});
     figure.texts.push_back({x_of(t), axis_y + 19.0, tick_label(t), 11.0, Anchor::middle});
   }
@@ -140,12 +142,18 @@ std::string svg_of(const Figure& figure) {
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" viewBox=\"0 0 {:.0f} {:.0f}\" "
       "font-family=\"Helvetica, Arial, sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n",
       figure.width, figure.height, figure.width, figure.height);
-  for (const auto& r : figure.rects)
-    out += fmt::format("<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\"/>\n", r.x, r.y,
-                       r.w, r.h, r.fill.hex());
-  for (const auto& l : figure.lines)
-    out += fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"{}\" stroke-width=\"1\"/>\n",
+  const auto svg_line = [](const Line& l) {
+    return fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"{}\" stroke-width=\"1\"/>\n",
                        l.x1, l.y1, l.x2, l.y2, l.colour.hex());
+  };
+  const auto svg_rect = [](const Rect& r) {
+    return fmt::format("<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\"/>\n", r.x, r.y,
+                       r.w, r.h, r.fill.hex());
+  };
+  for (const auto& r : figure.backgrounds) out += svg_rect(r);
+  for (const auto& l : figure.grid) out += svg_line(l);
+  for (const auto& r : figure.rects) out += svg_rect(r);
+  for (const auto& l : figure.lines) out += svg_line(l);
   for (const auto& t : figure.texts) {
     const char* anchor = t.anchor == Anchor::start ? "start" : t.anchor == Anchor::middle ? "middle" : "end";
     out += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"{:.0f}\" text-anchor=\"{}\" fill=\"{}\">{}</text>\n",
@@ -160,6 +168,9 @@ cv::Scalar bgr(const Colour& c) { return cv::Scalar(c.b, c.g, c.r); }
 cv::Mat raster_of(const Figure& figure) {
   cv::Mat image(static_cast<int>(std::ceil(figure.height)), static_cast<int>(figure.width), CV_8UC3,
                 cv::Scalar(255, 255, 255));
+  for (const auto& r : figure.backgrounds)
+    cv::rectangle(image, cv::Point2d(r.x, r.y), cv::Point2d(r.x + r.w, r.y + r.h), bgr(r.fill), cv::FILLED);
+  for (const auto& l : figure.grid) cv::line(image, cv::Point2d(l.x1, l.y1), cv::Point2d(l.x2, l.y2), bgr(l.colour), 1);
   for (const auto& r : figure.rects)
     cv::rectangle(image, cv::Point2d(r.x, r.y), cv::Point2d(r.x + r.w, r.y + r.h), bgr(r.fill), cv::FILLED);
   for (const auto& l : figure.lines)
