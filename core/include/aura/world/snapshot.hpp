@@ -1,0 +1,67 @@
+// aura/world/snapshot.hpp -- the world model as JSON, diffs between snapshots, and the
+// bounded history of them.
+//
+// A Snapshot is immutable once published and shared (std::shared_ptr<const Snapshot>), so
+// any thread may read it while the writer goes on. Its JSON schema is documented in
+// docs/world-model.md ("Snapshot"); keys are sorted (nlohmann::json objects are ordered
+// maps), so the same model state always serializes to the same bytes.
+// A diff is an RFC 6902 JSON Patch taking one snapshot's JSON to another's; apply_diff()
+// applies it. SnapshotHistory keeps the last N snapshots and is safe to use from any thread.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace aura::world {
+
+struct Snapshot {
+  std::uint64_t cycle = 0;
+  double t = 0.0;
+  std::uint64_t digest = 0;
+  nlohmann::json json;
+
+  std::string text() const { return json.dump(); }
+};
+
+struct SnapshotDiff {
+  std::uint64_t from_cycle = 0;
+  std::uint64_t to_cycle = 0;
+  nlohmann::json operations = nlohmann::json::array();  // RFC 6902
+
+  bool empty() const { return operations.empty(); }
+  // {"from_cycle": a, "to_cycle": b, "operations": [...]}
+  nlohmann::json to_json() const;
+};
+
+SnapshotDiff diff(const Snapshot& from, const Snapshot& to);
+// Throws nlohmann::json::exception when the operations do not fit `from`.
+nlohmann::json apply_diff(const nlohmann::json& from, const SnapshotDiff& diff);
+
+class SnapshotHistory {
+ public:
+  explicit SnapshotHistory(std::size_t capacity);
+
+  // Adds a snapshot; one with the same cycle as the newest replaces it.
+  void push(std::shared_ptr<const Snapshot> snapshot);
+  std::shared_ptr<const Snapshot> latest() const;
+  // nullptr when that cycle is older than the history or was never published.
+  std::shared_ptr<const Snapshot> at_cycle(std::uint64_t cycle) const;
+  // Oldest first.
+  std::vector<std::shared_ptr<const Snapshot>> all() const;
+  std::size_t size() const;
+  std::size_t capacity() const { return capacity_; }
+
+ private:
+  std::size_t capacity_;
+  mutable std::mutex mutex_;
+  std::deque<std::shared_ptr<const Snapshot>> snapshots_;
+};
+
+}  // namespace aura::world

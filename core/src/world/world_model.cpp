@@ -1,0 +1,425 @@
+// WorldModel: the single-writer fold of evidence into the scene graph, the digest and the
+// snapshots.
+#include "aura/world/world_model.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <tuple>
+
+#include <spdlog/spdlog.h>
+
+#include "aura/world/digest.hpp"
+
+namespace aura::world {
+
+namespace {
+
+int step_rank(const Value& value) {
+  if (value.kind() != Value::Kind::string) return -1;  // unknown
+  const auto& statuses = step_statuses();
+  auto it = std::find(statuses.begin(), statuses.end(), value.as_string());
+  return it == statuses.end() ? -1 : static_cast<int>(it - statuses.begin());
+}
+
+nlohmann::json relation_json(const RelationSpec& relation) {
+  return {{"subject", relation.subject}, {"relation", relation.relation}, {"object", relation.object}};
+}
+
+}  // namespace
+
+WorldModel::WorldModel(WorldSpec spec)
+    : spec_(std::move(spec)),
+      fields_(spec_),
+      frames_(std::max<std::size_t>(spec_.options.frame_buffer_size, 1)),
+      history_(std::max<std::size_t>(spec_.options.history_size, 1)) {
+  values_.reserve(fields_.size());
+  for (const auto& field : fields_.fields()) values_.push_back(field.initial);
+  for (const auto& relation : spec_.relations) {
+    if (!fields_.is_entity(relation.subject) || !fields_.is_entity(relation.object)) {
+      throw std::invalid_argument("world model: relation " + relation.subject + " " + relation.relation + " " +
+                                  relation.object + " names an entity the scene does not have");
+    }
+    relations_.insert(relation);
+  }
+
+  // Digest inputs: fields are sorted by path, so objects' "<id>.location" come in a fixed
+  // order; steps likewise.
+  for (FieldId id = 0; id < fields_.size(); ++id) {
+    const Field& field = fields_[id];
+    if (field.section == Section::object && field.key == "location") location_fields_.push_back(id);
+    if (field.section == Section::step) step_fields_.push_back(id);
+  }
+  if (!fields_.robot_id().empty()) robot_status_field_ = fields_.find(Section::agent, fields_.robot_id(), "status");
+  phase_field_ = fields_.find(Section::state, "", spec_.options.phase_variable);
+  for (const auto& terminal : spec_.terminal_steps) {
+    auto id = fields_.find(Section::step, terminal, "status");
+    if (!id) throw std::invalid_argument("world model: terminal step " + terminal + " is not a step");
+    terminal_fields_.push_back(*id);
+  }
+  digest_ = compute_digest();
+  publish();
+}
+
+// ---- any thread ----------------------------------------------------------------------------
+
+WorldModel::Pending WorldModel::prepare(Evidence evidence) const {
+  Pending pending;
+  pending.parsed = parse_patch(fields_, evidence.patch);
+  if (pending.parsed.t) evidence.t = *pending.parsed.t;
+  if (pending.parsed.confidence) evidence.confidence = *pending.parsed.confidence;
+  if (pending.parsed.partial) evidence.partial = *pending.parsed.partial;
+  auto priority = spec_.source_priority.find(evidence.source);
+  pending.priority = priority == spec_.source_priority.end() ? 0 : priority->second;
+  pending.evidence = std::move(evidence);
+  return pending;
+}
+
+void WorldModel::submit(Evidence evidence) {
+  Pending pending = prepare(std::move(evidence));  // parsing happens on the caller's thread
+  {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_[pending.evidence.source].submitted;
+  }
+  std::lock_guard lock(queue_mutex_);
+  auto& next = next_sequence_[pending.evidence.source];
+  if (pending.evidence.sequence == 0) pending.evidence.sequence = ++next;
+  else next = std::max(next, pending.evidence.sequence);
+  queue_.push_back(std::move(pending));
+}
+
+bool WorldModel::submit_text(std::string source, double t, std::string_view patch_json) {
+  nlohmann::json patch = nlohmann::json::parse(patch_json, nullptr, /*allow_exceptions=*/false);
+  if (patch.is_discarded() || !patch.is_object()) {
+    std::string message = patch.is_discarded() ? "the evidence is not valid JSON"
+                                               : std::string("found ") + patch.type_name() + ", expected a JSON object";
+    spdlog::warn("world: evidence from '{}' refused: {}", source, message);
+    std::lock_guard lock(stats_mutex_);
+    auto& stats = stats_[source];
+    ++stats.submitted;
+    ++stats.rejected;
+    ++stats.refused_writes;
+    ++stats.by_reason[static_cast<std::size_t>(RejectReason::malformed)];
+    stats.last_rejection = "/: malformed: " + message;
+    return false;
+  }
+  Evidence evidence;
+  evidence.source = std::move(source);
+  evidence.t = t;
+  evidence.patch = std::move(patch);
+  submit(std::move(evidence));
+  return true;
+}
+
+std::shared_ptr<const Snapshot> WorldModel::snapshot() const {
+  std::lock_guard lock(publish_mutex_);
+  return published_;
+}
+
+std::map<std::string, SourceStats> WorldModel::source_stats() const {
+  std::lock_guard lock(stats_mutex_);
+  return stats_;
+}
+
+std::size_t WorldModel::queued() const {
+  std::lock_guard lock(queue_mutex_);
+  return queue_.size();
+}
+
+// ---- writer thread -------------------------------------------------------------------------
+
+ApplyResult WorldModel::apply_pending(const Pending& pending) {
+  const Evidence& evidence = pending.evidence;
+  const ParsedPatch& parsed = pending.parsed;
+  ApplyResult result;
+  result.rejections = parsed.rejections;
+  const bool atomic_refusal = !parsed.ok() && !evidence.partial;
+
+  if (!atomic_refusal) {
+    const bool authority = spec_.options.step_authorities.contains(evidence.source);
+    for (const auto& write : parsed.writes) {
+      Value& current = values_[write.field];
+      if (fields_[write.field].reducer == Reducer::advance && !authority &&
+          step_rank(write.value) < step_rank(current)) {
+        ++result.stale;
+        continue;
+      }
+      current = write.value;
+      ++result.writes;
+    }
+    for (std::size_t i = 0; i < parsed.events.size(); ++i) {
+      nlohmann::json event = parsed.events[i];
+      event["source"] = evidence.source;
+      event["t"] = evidence.t;
+      event["cycle"] = cycle_;
+      cycle_events_.push_back(std::move(event));
+    }
+    for (const auto& relation : parsed.relations_removed) relations_.erase(relation);
+    for (const auto& relation : parsed.relations_added) relations_.insert(relation);
+    for (const auto& [name, patch] : parsed.extensions) {
+      nlohmann::json& target = extensions_[name];
+      if (!target.is_object()) target = nlohmann::json::object();
+      target.merge_patch(patch);
+      if (target.empty()) extensions_.erase(name);
+    }
+    result.applied = true;
+  }
+
+  SourceResult& latest = results_[evidence.source];
+  latest.t = evidence.t;
+  latest.confidence = evidence.confidence;
+  latest.cycle = cycle_;
+  latest.status = atomic_refusal ? "rejected" : (parsed.ok() ? "applied" : "partial");
+  latest.patch = evidence.patch;
+
+  count(evidence.source, result, evidence.partial);
+  check_completion();
+  return result;
+}
+
+void WorldModel::count(const std::string& source, const ApplyResult& result, bool partial) {
+  for (const auto& rejection : result.rejections) {
+    spdlog::warn("world: evidence from '{}'{}: {}", source,
+                 partial ? " (partial, write dropped)" : " refused", rejection.to_string());
+  }
+  std::lock_guard lock(stats_mutex_);
+  SourceStats& stats = stats_[source];
+  if (!result.applied) ++stats.rejected;
+  else if (result.rejections.empty()) ++stats.applied;
+  else ++stats.partially_applied;
+  stats.stale_writes += result.stale;
+  stats.refused_writes += result.rejections.size();
+  for (const auto& rejection : result.rejections) ++stats.by_reason[static_cast<std::size_t>(rejection.reason)];
+  if (!result.rejections.empty()) stats.last_rejection = result.rejections.front().to_string();
+}
+
+void WorldModel::check_completion() {
+  if (complete_) return;
+  for (FieldId id : terminal_fields_) {
+    if (step_rank(values_[id]) == 2) {
+      complete_ = true;
+      return;
+    }
+  }
+}
+
+ApplyResult WorldModel::apply(const Evidence& evidence) {
+  {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_[evidence.source].submitted;
+  }
+  ApplyResult result = apply_pending(prepare(evidence));
+  digest_ = compute_digest();
+  return result;
+}
+
+Evidence WorldModel::effects_evidence(std::string source, double t,
+                                      const std::vector<std::pair<std::string, nlohmann::json>>& assignments) const {
+  std::vector<std::string> unknown;
+  Evidence evidence;
+  evidence.source = std::move(source);
+  evidence.t = t;
+  evidence.patch = patch_from_assignments(fields_, assignments, &unknown);
+  if (!unknown.empty()) throw std::invalid_argument("world model: effect on unknown field " + unknown.front());
+  return evidence;
+}
+
+CycleReport WorldModel::commit_cycle(std::uint64_t cycle, double t) {
+  std::vector<Pending> batch;
+  {
+    std::lock_guard lock(queue_mutex_);
+    batch.swap(queue_);
+  }
+  std::sort(batch.begin(), batch.end(), [](const Pending& a, const Pending& b) {
+    return std::tie(a.priority, a.evidence.t, a.evidence.source, a.evidence.sequence) <
+           std::tie(b.priority, b.evidence.t, b.evidence.source, b.evidence.sequence);
+  });
+
+  const std::uint64_t previous_digest = digest_;
+  cycle_ = cycle;
+  t_ = t;
+  cycle_events_.clear();
+
+  CycleReport report;
+  report.cycle = cycle;
+  report.evidence = batch.size();
+  for (const auto& pending : batch) {
+    ApplyResult result = apply_pending(pending);
+    if (result.applied) ++report.applied;
+    else ++report.rejected;
+  }
+  // Events of the cycle read in time order, whatever the priorities of their sources.
+  std::stable_sort(cycle_events_.begin(), cycle_events_.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+    return a["t"].get<double>() < b["t"].get<double>();
+  });
+  for (const auto& event : cycle_events_) event_log_.push_back(event);
+  while (event_log_.size() > spec_.options.event_log_limit) event_log_.pop_front();
+
+  digest_ = compute_digest();
+  report.digest = digest_;
+  report.digest_changed = digest_ != previous_digest;
+  publish();
+  return report;
+}
+
+void WorldModel::push_frame(Frame frame) { frames_.push(std::move(frame)); }
+
+void WorldModel::record_decision(nlohmann::json decision) {
+  nlohmann::json entry = {{"cycle", cycle_}, {"t", t_}, {"decision", decision}};
+  decisions_.push_back(std::move(entry));
+  ++decisions_recorded_;
+  if (spec_.options.decision_history_limit && decisions_.size() > spec_.options.decision_history_limit) {
+    decisions_.pop_front();
+  }
+  last_decision_ = std::move(decision);
+  last_decided_digest_ = digest_;
+  publish();
+}
+
+void WorldModel::mark_decided() { last_decided_digest_ = digest_; }
+
+bool WorldModel::changed_since_decision() const { return !last_decided_digest_ || *last_decided_digest_ != digest_; }
+
+void WorldModel::set_error(std::string message) {
+  error_ = std::move(message);
+  publish();
+}
+
+void WorldModel::set_complete() {
+  complete_ = true;
+  publish();
+}
+
+std::optional<Value> WorldModel::value(std::string_view path) const {
+  auto id = fields_.find(path);
+  if (!id) return std::nullopt;
+  return values_[*id];
+}
+
+std::uint64_t WorldModel::compute_digest() const {
+  Fnv1a64 hash;
+  hash.field("aura-digest-v1");
+  auto put_value = [&](const Value& value) {
+    if (value.kind() == Value::Kind::string) hash.field(value.as_string());
+    else hash.field(value.to_string());
+  };
+  for (FieldId id : location_fields_) {
+    hash.field("L");
+    hash.field(fields_[id].entity);
+    put_value(values_[id]);
+  }
+  if (robot_status_field_) {
+    hash.field("R");
+    put_value(values_[*robot_status_field_]);
+  }
+  for (FieldId id : step_fields_) {
+    if (step_rank(values_[id]) == 2) {
+      hash.field("S");
+      hash.field(fields_[id].entity);
+    }
+  }
+  if (phase_field_) {
+    hash.field("P");
+    put_value(values_[*phase_field_]);
+  }
+  return hash.value();
+}
+
+nlohmann::json WorldModel::to_json() const {
+  using json = nlohmann::json;
+  json out = json::object();
+  out["cycle"] = cycle_;
+  out["t"] = t_;
+  out["task"] = spec_.task;
+
+  json state = json::object();
+  json objects = json::object();
+  json agents = json::object();
+  json steps = json::object();
+  for (const auto& object : spec_.objects) objects[object.id] = {{"class", object.object_class}};
+  for (const auto& agent : spec_.agents) agents[agent.id] = {{"kind", agent.kind}};
+  for (FieldId id = 0; id < fields_.size(); ++id) {
+    const Field& field = fields_[id];
+    switch (field.section) {
+      case Section::state: state[field.key] = values_[id].to_json(); break;
+      case Section::object: objects[field.entity][field.key] = values_[id].to_json(); break;
+      case Section::agent: agents[field.entity][field.key] = values_[id].to_json(); break;
+      case Section::step: steps[field.entity] = values_[id].to_json(); break;
+    }
+  }
+  json robot = json::object();
+  if (!fields_.robot_id().empty()) {
+    robot = agents[fields_.robot_id()];
+    robot.erase("kind");
+    robot["id"] = fields_.robot_id();
+  }
+
+  json regions = json::object();
+  for (const auto& region : spec_.regions) {
+    regions[region.id] = {{"kind", region.kind}, {"description", region.description}};
+  }
+  json relations = json::array();
+  for (const auto& relation : relations_) relations.push_back(relation_json(relation));
+
+  json monitors = json::object();
+  {
+    std::lock_guard lock(stats_mutex_);
+    for (const auto& [source, stats] : stats_) {
+      json entry = {{"submitted", stats.submitted},
+                    {"applied", stats.applied},
+                    {"partial", stats.partially_applied},
+                    {"rejected", stats.rejected},
+                    {"stale_writes", stats.stale_writes}};
+      auto latest = results_.find(source);
+      if (latest != results_.end()) {
+        entry["t"] = latest->second.t;
+        entry["age_s"] = t_ - latest->second.t;
+        entry["confidence"] = latest->second.confidence;
+        entry["cycle"] = latest->second.cycle;
+        entry["status"] = latest->second.status;
+        entry["result"] = latest->second.patch;
+      }
+      if (!stats.last_rejection.empty()) entry["last_rejection"] = stats.last_rejection;
+      monitors[source] = std::move(entry);
+    }
+  }
+
+  json frames = json::array();
+  for (std::size_t i = 0; i < frames_.size(); ++i) {
+    const Frame& frame = frames_[i];
+    frames.push_back({{"index", frame.index}, {"t", frame.t}, {"width", frame.width}, {"height", frame.height},
+                      {"source", frame.source}});
+  }
+
+  out["state"] = std::move(state);
+  out["objects"] = std::move(objects);
+  out["agents"] = std::move(agents);
+  out["robot"] = std::move(robot);
+  out["steps"] = std::move(steps);
+  out["regions"] = std::move(regions);
+  out["relations"] = std::move(relations);
+  out["monitors"] = std::move(monitors);
+  out["frames"] = std::move(frames);
+  out["events"] = cycle_events_;
+  out["extensions"] = extensions_;
+  out["last_decision"] = last_decision_;
+  out["decisions"] = decisions_recorded_;
+  out["complete"] = complete_;
+  out["error"] = error_;
+  out["digest"] = digest_hex(digest_);
+  out["last_decided_digest"] = last_decided_digest_ ? digest_hex(*last_decided_digest_) : std::string();
+  return out;
+}
+
+void WorldModel::publish() {
+  auto snapshot = std::make_shared<Snapshot>();
+  snapshot->cycle = cycle_;
+  snapshot->t = t_;
+  snapshot->digest = digest_;
+  snapshot->json = to_json();
+  std::shared_ptr<const Snapshot> shared = std::move(snapshot);
+  history_.push(shared);
+  std::lock_guard lock(publish_mutex_);
+  published_ = std::move(shared);
+}
+
+}  // namespace aura::world
