@@ -1,0 +1,93 @@
+// aura/model/chat_client.hpp -- POSTs chat requests to an OpenAI-compatible endpoint.
+//
+// ChatClient sends {base_url}/chat/completions over libcurl (HTTP or HTTPS; proxies per
+// EndpointConfig::proxy), with "Authorization: Bearer <key>" when the environment variable
+// named by api_key_env is set and non-empty. Each attempt is bounded by timeout_s (whole
+// transfer) and connect_timeout_s. 429, 5xx and transport errors (including timeouts) are
+// retried up to max_retries times with exponential backoff and deterministic jitter; a
+// Retry-After header (seconds) is honoured, capped at backoff_max_s. Other 4xx answers and
+// malformed bodies are not retried.
+//
+// Cancellation: cancel() makes every in-flight call abort within about 50 ms (the transfer
+// loop polls the flag; a progress callback checks it too) and every later call fail at once
+// with ErrorKind::cancelled; a backoff sleep is interrupted as well. cancel() is final.
+//
+// THREAD: complete() may be called from several threads at once; each call uses its own
+// curl handles, the config is immutable and the cancel flag is atomic. The key is read
+// from the environment on every call and is never logged or put into an error message.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "aura/model/chat_response.hpp"
+#include "aura/model/endpoint_config.hpp"
+
+namespace aura::model {
+
+// The delay before retry number `retry` (1-based), for a given config. Deterministic:
+// the jitter factor comes from a hash of (jitter_seed, retry). A Retry-After value (in
+// seconds) replaces the computed delay; either is capped at backoff_max_s.
+std::chrono::milliseconds retry_delay(const EndpointConfig& config, int retry,
+                                      std::optional<double> retry_after_s);
+
+// Parses a Retry-After header value given in seconds ("3", "1.5"); std::nullopt for an
+// HTTP date or anything else.
+std::optional<double> parse_retry_after(const std::string& value);
+
+// A shutdown flag that in-flight calls and backoff sleeps observe.
+class Cancellation {
+ public:
+  void cancel();
+  bool cancelled() const;
+  // Sleeps for `duration` unless cancelled first; returns false when cancelled.
+  bool sleep_for(std::chrono::milliseconds duration) const;
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::condition_variable changed_;
+  bool cancelled_ = false;
+};
+
+struct CallResult {
+  ChatResponse response;
+  std::string body_text;  // the response body as received
+  int http_status = 0;
+  int attempts = 0;       // HTTP attempts made, >= 1
+  double latency_ms = 0;  // from the first attempt's start to the final answer, incl. backoff
+};
+
+class ChatClient {
+ public:
+  explicit ChatClient(EndpointConfig config);
+  ~ChatClient();
+  ChatClient(const ChatClient&) = delete;
+  ChatClient& operator=(const ChatClient&) = delete;
+
+  // Sends `body` (a complete request body, "model" included) and parses the answer.
+  // Throws ModelError: transport, timeout, http_status, bad_response, cancelled.
+  CallResult complete(const std::string& body) const;
+
+  void cancel();
+  bool cancelled() const;
+
+  const EndpointConfig& config() const { return config_; }
+  std::string url() const;  // base_url + "/chat/completions"
+
+ private:
+  struct Attempt;
+  Attempt attempt_once(const std::string& body, const std::string& key) const;
+
+  EndpointConfig config_;
+  std::shared_ptr<Cancellation> cancellation_;
+};
+
+// Replaces every occurrence of `secret` in `text` with "***" (no-op for an empty secret).
+std::string redact(std::string text, const std::string& secret);
+
+}  // namespace aura::model

@@ -1,0 +1,44 @@
+// aura/model/errors.hpp -- the one exception type of the model client.
+//
+// Every failure of a model call (bad request from a plugin, transport error, HTTP error,
+// malformed response, replay miss, cancellation) is a ModelError whose kind says which, so
+// a caller can map it (e.g. to an aura_status at the C ABI) without parsing text. Messages
+// name the endpoint and what went wrong; they never contain an API key (the client redacts
+// the key from anything it puts into a message).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace aura::model {
+
+enum class ErrorKind {
+  invalid_request,   // the request body is not a valid chat request (caller's fault)
+  transport,         // connect/send/receive failed (after all retries)
+  timeout,           // the endpoint did not answer within timeout_s (after all retries)
+  http_status,       // the endpoint answered with a non-2xx status (after retries where retryable)
+  bad_response,      // the response is not JSON or lacks choices[0].message.content etc.
+  replay_miss,       // replay mode and the cache has no entry for the request
+  cache_io,          // the cache directory or a cache file could not be read/written
+  cancelled,         // shutdown was requested while (or before) the call ran
+  not_configured,    // no endpoint with the requested name
+};
+
+const char* to_string(ErrorKind kind);
+
+class ModelError : public std::runtime_error {
+ public:
+  ModelError(ErrorKind kind, const std::string& message, int http_status = 0, int attempts = 0)
+      : std::runtime_error(message), kind_(kind), http_status_(http_status), attempts_(attempts) {}
+
+  ErrorKind kind() const { return kind_; }
+  int http_status() const { return http_status_; }  // 0 when no HTTP answer was involved
+  int attempts() const { return attempts_; }        // HTTP attempts made (0 = none)
+
+ private:
+  ErrorKind kind_;
+  int http_status_;
+  int attempts_;
+};
+
+}  // namespace aura::model

@@ -1,0 +1,83 @@
+// aura/model/model_service.hpp -- what the host exposes to plugins as host->model_chat.
+//
+// A plugin sends an OpenAI-style request body (messages, optional response_format, and any
+// generation parameter). The service
+//   1. checks its shape (ModelError(invalid_request) naming the JSON pointer),
+//   2. picks the endpoint: the request's optional "x-aura-endpoint" (removed before
+//      sending), else "default", else the only endpoint configured,
+//   3. sets "model" from the endpoint (always: the integrator, not the plugin, chooses the
+//      model) and "temperature" / "max_tokens" from it when the request has none,
+//   4. goes through the record/replay cache (ResponseCache, keyed by request_key of the
+//      body as sent) and the ChatClient,
+//   5. records a CallRecord in its Accounting, and returns the response body as JSON.
+// A record-then-replay of the same request returns an identical response body.
+//
+// THREAD: chat() and model_chat() may be called from several threads at once. shutdown()
+// cancels in-flight calls (they end with ErrorKind::cancelled) and refuses later ones.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include <aura/plugin.h>
+
+#include "aura/model/accounting.hpp"
+#include "aura/model/chat_client.hpp"
+#include "aura/model/endpoint_config.hpp"
+#include "aura/model/response_cache.hpp"
+
+namespace aura::model {
+
+struct ModelServiceOptions {
+  CacheMode cache_mode = CacheMode::off;
+  std::filesystem::path cache_dir;         // required unless cache_mode is off
+  std::filesystem::path accounting_jsonl;  // empty: accounting in memory only
+};
+
+struct ChatOutcome {
+  nlohmann::json response;  // the response body
+  CallRecord record;        // as stored in the accounting
+};
+
+class ModelService {
+ public:
+  // ModelError(cache_io) when the cache directory or accounting file cannot be used.
+  ModelService(std::map<std::string, EndpointConfig> endpoints, ModelServiceOptions options);
+  ~ModelService();
+  ModelService(const ModelService&) = delete;
+  ModelService& operator=(const ModelService&) = delete;
+
+  // The body that would be sent for `request` to `endpoint` (steps 1 and 3 above).
+  nlohmann::json prepare(const nlohmann::json& request, const EndpointConfig& endpoint) const;
+
+  // Steps 1-5. Throws ModelError; failures are recorded in the accounting first.
+  ChatOutcome chat(const nlohmann::json& request);
+
+  // The HostServices::model_chat shape: parses `request_json`, calls chat(), writes the
+  // response body text into `response`. Never throws. Errors are logged (with the
+  // instance name) and mapped: invalid_request -> AURA_INVALID_ARGUMENT, not_configured
+  // -> AURA_NOT_SUPPORTED, replay_miss -> AURA_NOT_FOUND, cancelled -> AURA_STOPPED,
+  // anything else -> AURA_ERROR.
+  aura_status model_chat(const std::string& instance, std::string_view request_json, std::string& response) noexcept;
+
+  void shutdown();
+
+  const Accounting& accounting() const { return accounting_; }
+  const ResponseCache& cache() const { return cache_; }
+  const std::map<std::string, EndpointConfig>& endpoints() const { return endpoints_; }
+
+ private:
+  const EndpointConfig& select_endpoint(const nlohmann::json& request) const;
+
+  std::map<std::string, EndpointConfig> endpoints_;
+  std::map<std::string, std::unique_ptr<ChatClient>> clients_;
+  ResponseCache cache_;
+  Accounting accounting_;
+};
+
+}  // namespace aura::model

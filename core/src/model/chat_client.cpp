@@ -1,0 +1,360 @@
+#include "aura/model/chat_client.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <mutex>
+
+#include <curl/curl.h>
+#include <spdlog/spdlog.h>
+
+#include "aura/model/errors.hpp"
+
+namespace aura::model {
+
+namespace {
+
+constexpr std::size_t kMaxResponseBytes = 64u << 20;  // a chat answer is far smaller
+constexpr long kPollMs = 50;                          // how often an in-flight call checks cancel
+
+void ensure_curl_initialized() {
+  static std::once_flag once;
+  // Process-wide and never cleaned up: other libraries may use libcurl too, and a global
+  // cleanup at exit would race with them.
+  std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
+}
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+bool is_retryable_transport(CURLcode code) {
+  switch (code) {
+    case CURLE_COULDNT_RESOLVE_PROXY:
+    case CURLE_COULDNT_RESOLVE_HOST:
+    case CURLE_COULDNT_CONNECT:
+    case CURLE_PARTIAL_FILE:
+    case CURLE_OPERATION_TIMEDOUT:
+    case CURLE_SSL_CONNECT_ERROR:
+    case CURLE_GOT_NOTHING:
+    case CURLE_SEND_ERROR:
+    case CURLE_RECV_ERROR:
+    case CURLE_HTTP2:
+    case CURLE_HTTP2_STREAM:
+      return true;
+    default:
+      return false;
+  }
+}
+
+std::string trim(std::string text) {
+  const auto not_space = [](unsigned char c) { return !std::isspace(c); };
+  text.erase(text.begin(), std::find_if(text.begin(), text.end(), not_space));
+  text.erase(std::find_if(text.rbegin(), text.rend(), not_space).base(), text.end());
+  return text;
+}
+
+std::string excerpt(const std::string& text, std::size_t limit = 300) {
+  std::string out = text.substr(0, limit);
+  for (char& c : out) {
+    if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+  }
+  if (text.size() > limit) out += "...";
+  return out;
+}
+
+struct Transfer {
+  std::string body;
+  std::optional<std::string> retry_after;
+  const Cancellation* cancellation = nullptr;
+  bool too_large = false;
+};
+
+std::size_t on_body(char* data, std::size_t size, std::size_t count, void* user) {
+  auto* transfer = static_cast<Transfer*>(user);
+  const std::size_t bytes = size * count;
+  if (transfer->body.size() + bytes > kMaxResponseBytes) {
+    transfer->too_large = true;
+    return 0;  // aborts the transfer with CURLE_WRITE_ERROR
+  }
+  transfer->body.append(data, bytes);
+  return bytes;
+}
+
+std::size_t on_header(char* data, std::size_t size, std::size_t count, void* user) {
+  auto* transfer = static_cast<Transfer*>(user);
+  const std::size_t bytes = size * count;
+  const std::string line(data, bytes);
+  if (line.rfind("HTTP/", 0) == 0) {
+    transfer->retry_after.reset();  // a new response (after 100 Continue or a redirect)
+    return bytes;
+  }
+  const auto colon = line.find(':');
+  if (colon == std::string::npos) return bytes;
+  std::string name = line.substr(0, colon);
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (name == "retry-after") transfer->retry_after = trim(line.substr(colon + 1));
+  return bytes;
+}
+
+int on_progress(void* user, curl_off_t, curl_off_t, curl_off_t, curl_off_t) {
+  const auto* transfer = static_cast<const Transfer*>(user);
+  return transfer->cancellation->cancelled() ? 1 : 0;  // non-zero aborts the transfer
+}
+
+struct EasyDeleter {
+  void operator()(CURL* handle) const { curl_easy_cleanup(handle); }
+};
+struct MultiDeleter {
+  void operator()(CURLM* handle) const { curl_multi_cleanup(handle); }
+};
+struct HeaderListDeleter {
+  void operator()(curl_slist* list) const { curl_slist_free_all(list); }
+};
+
+}  // namespace
+
+std::string redact(std::string text, const std::string& secret) {
+  if (secret.empty()) return text;
+  for (std::size_t at = text.find(secret); at != std::string::npos; at = text.find(secret, at + 3)) {
+    text.replace(at, secret.size(), "***");
+  }
+  return text;
+}
+
+std::optional<double> parse_retry_after(const std::string& value) {
+  const std::string text = trim(value);
+  if (text.empty() || text.size() > 12) return std::nullopt;
+  bool dot = false;
+  for (char c : text) {
+    if (c == '.' && !dot) dot = true;
+    else if (!std::isdigit(static_cast<unsigned char>(c))) return std::nullopt;
+  }
+  if (text == ".") return std::nullopt;
+  return std::strtod(text.c_str(), nullptr);
+}
+
+std::chrono::milliseconds retry_delay(const EndpointConfig& config, int retry,
+                                      std::optional<double> retry_after_s) {
+  double seconds = 0;
+  if (retry_after_s) {
+    seconds = std::min(*retry_after_s, config.backoff_max_s);
+  } else {
+    const double exponential = config.backoff_initial_s * std::pow(2.0, std::max(0, retry - 1));
+    const double capped = std::min(exponential, config.backoff_max_s);
+    const std::uint64_t bits = splitmix64(config.jitter_seed ^ (0x100000001b3ull * static_cast<std::uint64_t>(retry)));
+    const double unit = static_cast<double>(bits >> 11) / static_cast<double>(1ull << 53);  // [0, 1)
+    seconds = capped * (1.0 - config.backoff_jitter * unit);
+  }
+  return std::chrono::milliseconds(static_cast<long long>(std::llround(std::max(0.0, seconds) * 1000.0)));
+}
+
+void Cancellation::cancel() {
+  {
+    std::lock_guard lock(mutex_);
+    cancelled_ = true;
+  }
+  changed_.notify_all();
+}
+
+bool Cancellation::cancelled() const {
+  std::lock_guard lock(mutex_);
+  return cancelled_;
+}
+
+bool Cancellation::sleep_for(std::chrono::milliseconds duration) const {
+  std::unique_lock lock(mutex_);
+  return !changed_.wait_for(lock, duration, [this] { return cancelled_; });
+}
+
+struct ChatClient::Attempt {
+  enum class Outcome { answered, transport, cancelled };
+  Outcome outcome = Outcome::transport;
+  CURLcode code = CURLE_OK;
+  int http_status = 0;
+  std::string body;
+  std::string error;  // transport error text
+  std::optional<double> retry_after_s;
+};
+
+ChatClient::ChatClient(EndpointConfig config)
+    : config_(std::move(config)), cancellation_(std::make_shared<Cancellation>()) {
+  ensure_curl_initialized();
+}
+
+ChatClient::~ChatClient() = default;
+
+void ChatClient::cancel() { cancellation_->cancel(); }
+bool ChatClient::cancelled() const { return cancellation_->cancelled(); }
+
+std::string ChatClient::url() const { return config_.base_url + "/chat/completions"; }
+
+ChatClient::Attempt ChatClient::attempt_once(const std::string& body, const std::string& key) const {
+  Attempt attempt;
+  Transfer transfer;
+  transfer.cancellation = cancellation_.get();
+  std::unique_ptr<CURL, EasyDeleter> easy(curl_easy_init());
+  std::unique_ptr<CURLM, MultiDeleter> multi(curl_multi_init());
+  if (!easy || !multi) {
+    attempt.error = "libcurl could not create a handle";
+    return attempt;
+  }
+  curl_slist* raw_headers = nullptr;
+  raw_headers = curl_slist_append(raw_headers, "Content-Type: application/json");
+  raw_headers = curl_slist_append(raw_headers, "Accept: application/json");
+  raw_headers = curl_slist_append(raw_headers, "Expect:");  // no 100-continue round trip
+  if (!key.empty()) raw_headers = curl_slist_append(raw_headers, ("Authorization: Bearer " + key).c_str());
+  std::unique_ptr<curl_slist, HeaderListDeleter> headers(raw_headers);
+
+  char error_buffer[CURL_ERROR_SIZE] = {0};
+  const std::string target = url();
+  CURL* h = easy.get();
+  curl_easy_setopt(h, CURLOPT_URL, target.c_str());
+  curl_easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https");
+  curl_easy_setopt(h, CURLOPT_POST, 1L);
+  curl_easy_setopt(h, CURLOPT_POSTFIELDS, body.data());
+  curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
+  curl_easy_setopt(h, CURLOPT_HTTPHEADER, headers.get());
+  curl_easy_setopt(h, CURLOPT_USERAGENT, "aura-model-client/1");
+  curl_easy_setopt(h, CURLOPT_ACCEPT_ENCODING, "");
+  curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, on_body);
+  curl_easy_setopt(h, CURLOPT_WRITEDATA, &transfer);
+  curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, on_header);
+  curl_easy_setopt(h, CURLOPT_HEADERDATA, &transfer);
+  curl_easy_setopt(h, CURLOPT_NOPROGRESS, 0L);
+  curl_easy_setopt(h, CURLOPT_XFERINFOFUNCTION, on_progress);
+  curl_easy_setopt(h, CURLOPT_XFERINFODATA, &transfer);
+  curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);
+  curl_easy_setopt(h, CURLOPT_TIMEOUT_MS, static_cast<long>(std::llround(config_.timeout_s * 1000.0)));
+  curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS,
+                   static_cast<long>(std::max(1LL, std::llround(config_.connect_timeout_s * 1000.0))));
+  curl_easy_setopt(h, CURLOPT_ERRORBUFFER, error_buffer);
+  if (config_.proxy) curl_easy_setopt(h, CURLOPT_PROXY, config_.proxy->c_str());
+  if (!config_.ca_file.empty()) curl_easy_setopt(h, CURLOPT_CAINFO, config_.ca_file.c_str());
+
+  curl_multi_add_handle(multi.get(), h);
+  int running = 0;
+  CURLMcode multi_code = curl_multi_perform(multi.get(), &running);
+  while (multi_code == CURLM_OK && running > 0) {
+    if (cancellation_->cancelled()) break;
+    multi_code = curl_multi_poll(multi.get(), nullptr, 0, kPollMs, nullptr);
+    if (multi_code == CURLM_OK) multi_code = curl_multi_perform(multi.get(), &running);
+  }
+  CURLcode result = CURLE_OK;
+  bool finished = false;
+  int queued = 0;
+  while (CURLMsg* message = curl_multi_info_read(multi.get(), &queued)) {
+    if (message->msg == CURLMSG_DONE && message->easy_handle == h) {
+      result = message->data.result;
+      finished = true;
+    }
+  }
+  curl_multi_remove_handle(multi.get(), h);
+
+  if (cancellation_->cancelled() || result == CURLE_ABORTED_BY_CALLBACK) {
+    attempt.outcome = Attempt::Outcome::cancelled;
+    return attempt;
+  }
+  if (multi_code != CURLM_OK || !finished) {
+    attempt.error = std::string("libcurl multi error: ") + curl_multi_strerror(multi_code);
+    return attempt;
+  }
+  if (result != CURLE_OK) {
+    attempt.code = result;
+    attempt.error = curl_easy_strerror(result);
+    if (transfer.too_large) attempt.error = "the response exceeded " + std::to_string(kMaxResponseBytes) + " bytes";
+    else if (error_buffer[0] != '\0') attempt.error += std::string(" (") + error_buffer + ")";
+    return attempt;
+  }
+  long status = 0;
+  curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &status);
+  attempt.outcome = Attempt::Outcome::answered;
+  attempt.http_status = static_cast<int>(status);
+  attempt.body = std::move(transfer.body);
+  if (transfer.retry_after) attempt.retry_after_s = parse_retry_after(*transfer.retry_after);
+  return attempt;
+}
+
+CallResult ChatClient::complete(const std::string& body) const {
+  const std::string prefix = "model endpoint \"" + config_.name + "\" (" + url() + "): ";
+  if (cancellation_->cancelled()) {
+    throw ModelError(ErrorKind::cancelled, prefix + "cancelled: the model client is shutting down");
+  }
+  std::string key;
+  if (!config_.api_key_env.empty()) {
+    if (const char* value = std::getenv(config_.api_key_env.c_str())) key = value;
+  }
+  const int max_attempts = 1 + config_.max_retries;
+  const auto start = std::chrono::steady_clock::now();
+  for (int attempt_number = 1;; ++attempt_number) {
+    Attempt attempt = attempt_once(body, key);
+    if (attempt.outcome == Attempt::Outcome::cancelled) {
+      throw ModelError(ErrorKind::cancelled, prefix + "cancelled during attempt " + std::to_string(attempt_number) +
+                                                 ": the model client is shutting down",
+                       0, attempt_number);
+    }
+    bool retryable = false;
+    std::string last_error;
+    ErrorKind last_kind = ErrorKind::transport;
+    int last_status = 0;
+    if (attempt.outcome == Attempt::Outcome::answered) {
+      const int status = attempt.http_status;
+      if (status >= 200 && status < 300) {
+        CallResult result;
+        try {
+          result.response = parse_chat_response(attempt.body);
+        } catch (const ModelError& error) {
+          throw ModelError(ErrorKind::bad_response, redact(prefix + "HTTP " + std::to_string(status) + ", " + error.what(), key),
+                           status, attempt_number);
+        }
+        result.body_text = std::move(attempt.body);
+        result.http_status = status;
+        result.attempts = attempt_number;
+        result.latency_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        return result;
+      }
+      last_kind = ErrorKind::http_status;
+      last_status = status;
+      last_error = "HTTP " + std::to_string(status);
+      if (!attempt.body.empty()) last_error += ": " + excerpt(attempt.body);
+      if ((status == 401 || status == 403)) {
+        if (config_.api_key_env.empty()) last_error += " (no api_key_env is configured for this endpoint)";
+        else if (key.empty()) last_error += " (environment variable " + config_.api_key_env + ", named by api_key_env, is not set)";
+        else last_error += " (the key from environment variable " + config_.api_key_env + " was refused)";
+      }
+      retryable = status == 429 || status >= 500;
+    } else {
+      last_kind = attempt.code == CURLE_OPERATION_TIMEDOUT ? ErrorKind::timeout : ErrorKind::transport;
+      last_status = 0;
+      last_error = attempt.code == CURLE_OPERATION_TIMEDOUT
+                       ? "no complete answer within timeout_s " + nlohmann::json(config_.timeout_s).dump() +
+                             " (" + attempt.error + ")"
+                       : "transport error: " + attempt.error;
+      retryable = is_retryable_transport(attempt.code);
+    }
+    last_error = redact(std::move(last_error), key);
+    if (!retryable) {
+      throw ModelError(last_kind, prefix + last_error + " (attempt " + std::to_string(attempt_number) + ", not retried)",
+                       last_status, attempt_number);
+    }
+    if (attempt_number == max_attempts) {
+      throw ModelError(last_kind, prefix + last_error + " (gave up after " + std::to_string(attempt_number) +
+                                      (attempt_number == 1 ? " attempt)" : " attempts)"),
+                       last_status, attempt_number);
+    }
+    const auto delay = retry_delay(config_, attempt_number, attempt.retry_after_s);
+    spdlog::warn("{}attempt {}/{} failed: {}; retrying in {} ms{}", prefix, attempt_number, max_attempts,
+                 last_error, delay.count(), attempt.retry_after_s ? " (Retry-After)" : "");
+    if (!cancellation_->sleep_for(delay)) {
+      throw ModelError(ErrorKind::cancelled, prefix + "cancelled while waiting to retry: the model client is shutting down",
+                       last_status, attempt_number);
+    }
+  }
+}
+
+}  // namespace aura::model

@@ -1,0 +1,20 @@
+#include "aura/model/errors.hpp"
+
+namespace aura::model {
+
+const char* to_string(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::invalid_request: return "invalid_request";
+    case ErrorKind::transport: return "transport";
+    case ErrorKind::timeout: return "timeout";
+    case ErrorKind::http_status: return "http_status";
+    case ErrorKind::bad_response: return "bad_response";
+    case ErrorKind::replay_miss: return "replay_miss";
+    case ErrorKind::cache_io: return "cache_io";
+    case ErrorKind::cancelled: return "cancelled";
+    case ErrorKind::not_configured: return "not_configured";
+  }
+  return "unknown";
+}
+
+}  // namespace aura::model

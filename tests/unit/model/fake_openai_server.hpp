@@ -1,0 +1,91 @@
+// A local HTTP/1.1 server that speaks the OpenAI chat-completions protocol, for tests.
+//
+// Listens on 127.0.0.1 with an ephemeral port (Boost.Beast, two I/O threads). Every
+// request is recorded, and its shape is checked: POST to the expected path, JSON content
+// type, "Authorization: Bearer <expected key>" exactly when a key is expected, a JSON body
+// with a "model" string and non-empty "messages", content parts of type text or image_url,
+// image data URLs that decode (base64, then JPEG) to a real image, and a response_format in
+// the nested {"type": "json_schema", "json_schema": {"name", "schema", "strict"}} form. A
+// request with shape errors is answered 400 with the errors in the message.
+//
+// Replies follow a script (a queue; once empty, every request gets the canned answer): a
+// canned chat completion whose content is a JSON object derived from the request, an HTTP
+// status with optional Retry-After, malformed JSON, a body without choices, a slow answer,
+// a disconnect in the middle of the body, a connection closed without an answer, or a 401
+// that echoes the Authorization header back (a hostile server, for redaction tests).
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace aura::test {
+
+struct Reply {
+  enum class Kind { canned, status, malformed_json, missing_choices, slow, disconnect, hang_up, echo_authorization };
+  Kind kind = Kind::canned;
+  int status = 200;
+  std::string body;                        // for Kind::status
+  std::optional<std::string> retry_after;  // Retry-After header value
+  std::chrono::milliseconds delay{0};      // for Kind::slow
+
+  static Reply canned() { return {}; }
+  static Reply http_status(int status, std::string body = "", std::optional<std::string> retry_after = std::nullopt);
+  static Reply malformed_json();
+  static Reply missing_choices();
+  static Reply slow(std::chrono::milliseconds delay);
+  static Reply disconnect();
+  static Reply hang_up();
+  static Reply echo_authorization();
+};
+
+struct ReceivedRequest {
+  std::string method;
+  std::string target;
+  std::map<std::string, std::string> headers;  // lower-case names
+  std::string body;
+  nlohmann::json json;                      // the parsed body (null when not JSON)
+  std::vector<std::string> shape_errors;    // empty = the request is well formed
+  std::vector<std::pair<int, int>> images;  // decoded image sizes (width, height), in order
+  std::chrono::steady_clock::time_point received;
+};
+
+// The canned answer's content for a request body (what the server puts into
+// choices[0].message.content), so tests can predict it.
+std::string canned_content(const nlohmann::json& request);
+
+class FakeOpenAIServer {
+ public:
+  struct Options {
+    std::string expected_key;                     // "" = no Authorization header allowed
+    std::string path = "/v1/chat/completions";
+  };
+
+  FakeOpenAIServer();
+  explicit FakeOpenAIServer(Options options);
+  ~FakeOpenAIServer();
+  FakeOpenAIServer(const FakeOpenAIServer&) = delete;
+  FakeOpenAIServer& operator=(const FakeOpenAIServer&) = delete;
+
+  unsigned short port() const;
+  std::string base_url() const;  // "http://127.0.0.1:<port>/v1"
+
+  void script(std::vector<Reply> replies);  // appended to the queue
+  std::vector<ReceivedRequest> requests() const;
+  std::size_t request_count() const;
+
+  void stop();  // closes the listener and every connection; idempotent
+
+  struct Impl;  // defined in the .cpp (public only so its connection sessions can name it)
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace aura::test
