@@ -193,7 +193,7 @@ std::optional<Document> parse_yaml_document(std::string_view text, const std::st
   try {
     root = YAML::Load(std::string(text));
   } catch (const YAML::Exception& e) {
-    out.push_back(Diagnostic{file, "", e.mark.line + 1, e.mark.column + 1, "invalid YAML: " + e.msg});
+    out.push_back(Diagnostic{file, "", e.mark.line + 1, e.mark.column + 1, "invalid YAML: " + e.msg + ", expected well-formed YAML (check the indentation and quoting)"});
     return std::nullopt;
   }
   const std::size_t before = out.size();

@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "aura/action/program.hpp"
 #include "aura/task/loader.hpp"
 
 using namespace aura::task;
@@ -141,4 +142,29 @@ TEST_CASE("initial fields cover variables, scene objects, robot status and steps
   REQUIRE(order.size() == 18);
   CHECK(order.front() == "start");
   CHECK(order.back() == "task_complete");
+}
+
+TEST_CASE("every skill program of every task parses in the robot-program language", "[task][tasks][programs]") {
+  for (const char* name : {"hand_layup", "tea_preparation", "cuboid_sorting"}) {
+    const Task task = load_or_report(kTasks / name);
+    const auto positions = aura::action::NamedPositions::load(task.files.named_positions);
+    for (const Skill& skill : task.skills) {
+      if (!skill.program) continue;
+      aura::action::ParseOptions options;
+      options.positions = &positions;
+      const bool is_template = !skill.parameter_kinds.empty() && !skill.instance_of;
+      if (is_template) {
+        options.parameters = std::nullopt;  // template check: tokens stay unresolved
+      } else {
+        std::map<std::string, std::string> parameters;
+        for (const auto& [key, value] : skill.parameters) parameters.emplace(key, format_value(value));
+        options.parameters = parameters;
+      }
+      const auto result = aura::action::load_program(task.dir / *skill.program, options);
+      std::string diagnostics;
+      for (const auto& d : result.diagnostics) diagnostics += d.to_string() + "\n";
+      INFO(name << ": " << skill.id << "\n" << diagnostics);
+      CHECK(result.ok());
+    }
+  }
 }
