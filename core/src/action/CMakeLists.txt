@@ -1,12 +1,12 @@
 # aura_action: the .prog language, named positions, UR5 kinematics, robot backends and the
 # program interpreter (paper §3.6, §4.1.1).
 add_library(aura_action STATIC
+  check.cpp
   interpreter.cpp
   kinematics.cpp
   named_positions.cpp
   program.cpp
   sim_robot.cpp)
 target_include_directories(aura_action PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
-target_link_libraries(aura_action PUBLIC aura_json Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE spdlog::spdlog)
+target_link_libraries(aura_action PUBLIC aura_json Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_link_libraries(aura_core INTERFACE aura_action)

@@ -1,0 +1,381 @@
+// The "prog" skill executor (paper §3.6, §4.1.1): maps a skill invocation to its .prog
+// program, runs it on the robot backend and reports running / succeeded / failed.
+//
+// Time and determinism: the twin advances only on the host clock (host->now_ns: media time
+// offline, wall clock live). Offline (live_thread false, the default) the executor steps the
+// twin and the program up to "now" whenever the host calls start, status or cancel, in whole
+// control periods, so a run is a pure function of the task, the invocations and the times
+// of those calls: bit for bit reproducible. Live (live_thread true) an own thread does the
+// same every control period of wall time; the host's calls then only read.
+//
+// Evidence: {"robot": {"joints": [...], "gripper": g, "compliant": b, "moving": b,
+// "run": id, "program": name, "instruction": text, "line": n, "program_state": s}} at
+// evidence_rate_hz of host time, plus one when a run ends (evidence_rate_hz 0: none).
+#include <aura/plugin.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/action/interpreter.hpp"
+#include "aura/action/sim_robot.hpp"
+#include "aura/json/schema.hpp"
+
+namespace {
+
+using aura::sdk::Error;
+using nlohmann::json;
+namespace fs = std::filesystem;
+namespace act = aura::action;
+
+constexpr const char* kSchema = R"({
+  "type": "object",
+  "additionalProperties": false,
+  "properties": {
+    "backend": {"enum": ["sim"], "description": "robot backend; the UR controller backend comes with its own issue"},
+    "speed_scale": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+    "control_period_s": {"type": "number", "minimum": 0.001, "maximum": 0.1},
+    "joint_velocity": {"type": "number", "exclusiveMinimum": 0, "maximum": 3.15},
+    "joint_acceleration": {"type": "number", "exclusiveMinimum": 0, "maximum": 40},
+    "linear_velocity": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+    "linear_acceleration": {"type": "number", "exclusiveMinimum": 0, "maximum": 10},
+    "gripper_stroke_time_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 10},
+    "initial_position": {"type": "string", "minLength": 1},
+    "initial_joints": {"type": "array", "items": {"type": "number"}, "minItems": 6, "maxItems": 6},
+    "live_thread": {"type": "boolean"},
+    "evidence_rate_hz": {"type": "number", "minimum": 0, "maximum": 125},
+    "event_log": {"type": "string", "minLength": 1},
+    "programs": {"type": "string", "minLength": 1},
+    "named_positions": {"type": "string", "minLength": 1}
+  }
+})";
+
+struct Config {
+  double speed_scale = 1.0;
+  act::SimConfig sim;
+  std::string initial_position;
+  bool live_thread = false;
+  double evidence_rate_hz = 5.0;
+  std::string event_log;
+  std::string programs = "programs";
+  std::string named_positions;
+};
+
+Config read_config(std::string_view text) {
+  const json config = text.empty() ? json::object() : json::parse(text, nullptr, false);
+  if (config.is_discarded()) throw Error(AURA_INVALID_ARGUMENT, "prog: the config is not valid JSON");
+  const auto schema = aura::json::Schema::compile(json::parse(kSchema));
+  const auto errors = schema.validate(config);
+  if (!errors.empty()) {
+    std::string m = "prog: invalid config:";
+    for (const auto& e : errors) m += "\n  " + (e.pointer.empty() ? std::string("/") : e.pointer) + ": " + e.message;
+    throw Error(AURA_INVALID_ARGUMENT, m);
+  }
+  Config c;
+  c.speed_scale = config.value("speed_scale", 1.0);
+  c.sim.control_period_ns = static_cast<std::int64_t>(std::llround(config.value("control_period_s", 0.008) * 1e9));
+  c.sim.limits.max_velocity.setConstant(config.value("joint_velocity", 1.05));
+  c.sim.limits.max_acceleration.setConstant(config.value("joint_acceleration", 1.4));
+  c.sim.linear_velocity = config.value("linear_velocity", 0.25);
+  c.sim.linear_acceleration = config.value("linear_acceleration", 1.2);
+  c.sim.gripper_stroke_time_s = config.value("gripper_stroke_time_s", 0.7);
+  if (config.contains("initial_joints"))
+    for (int i = 0; i < 6; ++i) c.sim.initial_joints[i] = config["initial_joints"][static_cast<std::size_t>(i)].get<double>();
+  c.initial_position = config.value("initial_position", "");
+  c.live_thread = config.value("live_thread", false);
+  c.evidence_rate_hz = config.value("evidence_rate_hz", 5.0);
+  c.event_log = config.value("event_log", "");
+  c.programs = config.value("programs", "programs");
+  c.named_positions = config.value("named_positions", "");
+  return c;
+}
+
+std::string join(const std::vector<aura::Diagnostic>& diagnostics) {
+  std::string m;
+  for (const auto& d : diagnostics) m += (m.empty() ? "" : "\n") + d.to_string();
+  return m;
+}
+
+json joints_json(const act::Joints& q) {
+  json a = json::array();
+  for (int i = 0; i < 6; ++i) a.push_back(q[i]);
+  return a;
+}
+
+class ProgExecutor final : public aura::sdk::SkillExecutor {
+ public:
+  static constexpr const char* kName = "prog";
+  static constexpr const char* kVersion = "1.0.0";
+  static constexpr const char* kDescription = "runs skills' .prog robot programs on the simulated UR5 twin";
+  static constexpr const char* kConfigSchema = kSchema;
+
+  ProgExecutor(aura::sdk::Host host, std::string_view config_json)
+      : SkillExecutor(host), config_(read_config(config_json)) {
+    const json task = json::parse(host.read_task(), nullptr, false);
+    if (task.is_discarded() || !task.is_object()) throw Error(AURA_ERROR, "prog: read_task did not return a JSON object");
+    task_dir_ = task.value("task_dir", std::string("."));
+    if (task.contains("skills") && task["skills"].is_object()) skills_ = task["skills"].value("skills", json::array());
+    try {
+      if (!config_.named_positions.empty())
+        positions_ = act::NamedPositions::load(fs::path(task_dir_) / config_.named_positions);
+      else if (task.contains("named_positions") && !task["named_positions"].is_null())
+        positions_ = act::NamedPositions::from_json(task["named_positions"], (fs::path(task_dir_) / "named_positions.json").string());
+    } catch (const aura::DiagnosticError& e) {
+      throw Error(AURA_INVALID_ARGUMENT, std::string("prog: named positions: ") + e.what());
+    }
+    if (!config_.initial_position.empty()) {
+      const act::NamedPosition* p = positions_.find(config_.initial_position);
+      if (!p || !p->joints)
+        throw Error(AURA_INVALID_ARGUMENT, "prog: /initial_position: '" + config_.initial_position +
+                                               "' is not a named position with joints");
+      config_.sim.initial_joints = *p->joints;
+    }
+    if (!config_.sim.limits.contains(config_.sim.initial_joints))
+      throw Error(AURA_INVALID_ARGUMENT, "prog: /initial_joints: outside the joint limits");
+    if (!config_.event_log.empty()) {
+      const fs::path log = fs::path(config_.event_log).is_absolute() ? fs::path(config_.event_log) : fs::path(task_dir_) / config_.event_log;
+      event_log_.open(log, std::ios::app);
+      if (!event_log_) throw Error(AURA_INVALID_ARGUMENT, "prog: /event_log: cannot open " + log.string());
+    }
+    robot_ = std::make_unique<act::SimulatedUr5>(config_.sim, host.now_ns());
+    if (config_.live_thread) worker_ = std::thread([this] { live_loop(); });
+  }
+
+  ~ProgExecutor() override {
+    {
+      std::lock_guard lock(mutex_);
+      quit_ = true;
+    }
+    wake_.notify_all();
+    if (worker_.joinable()) worker_.join();
+    std::lock_guard lock(mutex_);
+    if (interpreter_ && !act::is_terminal(interpreter_->state())) {
+      interpreter_->stop();
+      finish();
+    }
+  }
+
+  std::string served() const override { return R"({"executors": ["prog"], "skills": "*"})"; }
+
+  std::uint64_t start(std::string_view invocation_json) override {
+    std::lock_guard lock(mutex_);
+    advance();
+    if (interpreter_ && !act::is_terminal(interpreter_->state()))
+      throw Error(AURA_BUSY, "prog: run " + std::to_string(current_run_) + " is still running");
+    const json inv = json::parse(invocation_json, nullptr, false);
+    if (inv.is_discarded() || !inv.is_object()) throw Error(AURA_INVALID_ARGUMENT, "prog: the invocation is not a JSON object");
+    if (!inv.contains("skill") || !inv["skill"].is_string())
+      throw Error(AURA_INVALID_ARGUMENT, "prog: invocation /skill: expected the skill id (a string)");
+    const std::string skill = inv["skill"].get<std::string>();
+    json definition = inv.value("skill_definition", json());
+    if (!definition.is_object()) definition = find_skill(skill);
+
+    // Parameters: the skill's defaults, overridden by the invocation's.
+    std::map<std::string, std::string> parameters;
+    if (definition.is_object()) parameters = act::parameters_from_json(definition.value("parameters", json::object()));
+    if (inv.contains("parameters") && !inv["parameters"].is_null()) {
+      if (!inv["parameters"].is_object()) throw Error(AURA_INVALID_ARGUMENT, "prog: invocation /parameters: expected an object");
+      for (auto& [k, v] : act::parameters_from_json(inv["parameters"])) parameters[k] = v;
+    }
+
+    act::ParseOptions options;
+    options.positions = &positions_;
+    options.parameters = parameters;
+    act::ParseResult parsed;
+    if (const auto file = program_file(inv, definition)) {
+      parsed = act::load_program(*file, options);
+    } else if (definition.is_object() && definition.contains("x-inline-program")) {
+      const json& inline_program = definition["x-inline-program"];
+      std::string text;
+      if (inline_program.is_string()) {
+        text = inline_program.get<std::string>();
+      } else if (inline_program.is_array()) {
+        for (const auto& line : inline_program) text += (line.is_string() ? line.get<std::string>() : std::string("#")) + "\n";
+      } else {
+        throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "' /x-inline-program: expected a string or an array of lines");
+      }
+      parsed = act::parse_program(text, (fs::path(task_dir_) / config_.programs / (skill + ".inline.prog")).string(), options);
+    } else {
+      throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill +
+                                             "' has no program: give it \"program\" in robot_skills.json, or "
+                                             "\"x-inline-program\" with the program text");
+    }
+    if (!parsed.ok()) throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "': the program is refused:\n" + join(parsed.diagnostics));
+
+    act::InterpreterOptions io;
+    io.speed_scale = config_.speed_scale;
+    io.limits = config_.sim.limits;
+    interpreter_ = std::make_unique<act::Interpreter>(std::move(*parsed.program), *robot_, positions_, io);
+    current_run_ = ++last_run_;
+    current_skill_ = skill;
+    reported_ = false;
+    interpreter_->set_event_sink([this](const act::ProgramEvent& e) { log_event(e); });
+    host().info("prog: run " + std::to_string(current_run_) + " starts skill '" + skill + "' (" + interpreter_->program().file + ")");
+    advance();
+    return current_run_;
+  }
+
+  aura::sdk::RunStatus status(std::uint64_t run) override {
+    std::lock_guard lock(mutex_);
+    advance();
+    return status_of(run);
+  }
+
+  void cancel(std::uint64_t run) override {
+    std::lock_guard lock(mutex_);
+    advance();
+    if (run == current_run_ && interpreter_ && !act::is_terminal(interpreter_->state())) {
+      interpreter_->stop();
+      finish();
+      return;
+    }
+    (void)status_of(run);  // throws NOT_FOUND for an unknown run
+  }
+
+ private:
+  json find_skill(const std::string& id) const {
+    for (const auto& s : skills_)
+      if (s.is_object() && s.value("id", "") == id) return s;
+    return json();
+  }
+
+  std::optional<fs::path> program_file(const json& inv, const json& definition) const {
+    fs::path file;
+    if (inv.contains("program") && inv["program"].is_string()) file = inv["program"].get<std::string>();
+    else if (definition.is_object() && definition.contains("program") && definition["program"].is_string())
+      file = definition["program"].get<std::string>();
+    else return std::nullopt;
+    return file.is_absolute() ? file : fs::path(task_dir_) / file;
+  }
+
+  // Brings the twin and the program up to host time (offline mode; live mode's thread does it).
+  void advance() {
+    if (config_.live_thread) return;
+    step_to(host().now_ns());
+  }
+
+  void step_to(std::int64_t now) {
+    if (interpreter_ && !reported_) {
+      interpreter_->advance_to(now);
+      if (act::is_terminal(interpreter_->state())) finish();
+    } else {
+      robot_->sync(now);
+    }
+    maybe_emit();
+  }
+
+  void live_loop() {
+    std::unique_lock lock(mutex_);
+    const auto period = std::chrono::nanoseconds(config_.sim.control_period_ns);
+    while (!quit_) {
+      step_to(host().now_ns());
+      wake_.wait_for(lock, period, [this] { return quit_; });
+    }
+  }
+
+  static std::int32_t run_state(act::RunState s) {
+    switch (s) {
+      case act::RunState::running:
+      case act::RunState::paused: return AURA_RUN_RUNNING;
+      case act::RunState::succeeded: return AURA_RUN_SUCCEEDED;
+      case act::RunState::stopped: return AURA_RUN_CANCELLED;
+      case act::RunState::failed:
+      case act::RunState::interrupted: return AURA_RUN_FAILED;
+    }
+    return AURA_RUN_FAILED;
+  }
+
+  aura::sdk::RunStatus status_of(std::uint64_t run) {
+    if (run == current_run_ && interpreter_) {
+      aura::sdk::RunStatus st;
+      st.state = run_state(interpreter_->state());
+      st.progress = interpreter_->progress();
+      if (act::is_terminal(interpreter_->state())) {
+        st.message = interpreter_->message();
+      } else if (const act::Step* s = interpreter_->current_step()) {
+        st.message = s->program + ":" + std::to_string(s->line) + ": " + s->text;
+      }
+      return st;
+    }
+    const auto it = finished_.find(run);
+    if (it == finished_.end()) throw Error(AURA_NOT_FOUND, "prog: no run " + std::to_string(run));
+    return it->second;
+  }
+
+  // Records the end of the current run once: history, run_finished, a last evidence.
+  void finish() {
+    if (reported_ || !interpreter_) return;
+    reported_ = true;
+    aura::sdk::RunStatus st = status_of(current_run_);
+    finished_[current_run_] = st;
+    host().info("prog: run " + std::to_string(current_run_) + " (" + current_skill_ + ") ended " +
+                act::to_string(interpreter_->state()) + (st.message.empty() ? "" : ": " + st.message));
+    host().run_finished(current_run_, st.state, st.message);
+    emit();
+  }
+
+  void maybe_emit() {
+    if (config_.evidence_rate_hz <= 0) return;
+    const auto period = static_cast<std::int64_t>(1e9 / config_.evidence_rate_hz);
+    const std::int64_t t = robot_->state().time_ns;
+    if (last_evidence_ns_ && t < *last_evidence_ns_ + period) return;
+    emit();
+  }
+
+  void emit() {
+    if (config_.evidence_rate_hz <= 0) return;
+    const act::RobotState& s = robot_->state();
+    json robot = {{"joints", joints_json(s.joints)}, {"gripper", s.gripper}, {"compliant", s.compliant},
+                  {"moving", s.moving || s.gripper_moving}};
+    if (interpreter_) {
+      robot["run"] = current_run_;
+      robot["skill"] = current_skill_;
+      robot["program_state"] = act::to_string(interpreter_->state());
+      const act::Step* step = act::is_terminal(interpreter_->state()) ? nullptr : interpreter_->current_step();
+      robot["program"] = step ? json(step->program) : json(nullptr);
+      robot["instruction"] = step ? json(step->text) : json(nullptr);
+      robot["line"] = step ? json(step->line) : json(nullptr);
+    }
+    last_evidence_ns_ = s.time_ns;
+    host().emit_evidence(json{{"robot", robot}}.dump());
+  }
+
+  void log_event(const act::ProgramEvent& e) {
+    if (!event_log_) return;
+    event_log_ << json{{"run", current_run_}, {"skill", current_skill_}, {"program", e.program}, {"file", e.file},
+                       {"line", e.line}, {"instruction", e.instruction}, {"start", e.start_s}, {"end", e.end_s},
+                       {"result", e.result}}
+                      .dump()
+               << '\n';
+    event_log_.flush();
+  }
+
+  Config config_;
+  std::string task_dir_;
+  json skills_ = json::array();
+  act::NamedPositions positions_;
+  std::unique_ptr<act::SimulatedUr5> robot_;
+  std::unique_ptr<act::Interpreter> interpreter_;
+  std::uint64_t current_run_ = 0, last_run_ = 0;
+  std::string current_skill_;
+  bool reported_ = false;
+  std::map<std::uint64_t, aura::sdk::RunStatus> finished_;
+  std::optional<std::int64_t> last_evidence_ns_;
+  std::ofstream event_log_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool quit_ = false;
+  std::thread worker_;
+};
+
+}  // namespace
+
+AURA_PLUGIN(ProgExecutor)

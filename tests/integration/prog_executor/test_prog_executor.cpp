@@ -1,0 +1,312 @@
+// Loads build/lib/aura/plugins/aura_prog.so with dlopen and drives it through the C ABI
+// with a small host table whose clock the test controls.
+#include <catch2/catch.hpp>
+
+#include <aura/plugin.h>
+#include <dlfcn.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kFixtures = fs::path(AURA_SOURCE_DIR) / "tests/fixtures/programs";
+const fs::path kPlugin = fs::path(AURA_BINARY_DIR) / "lib/aura/plugins/aura_prog.so";
+constexpr std::int64_t kMs = 1'000'000;
+
+std::string view(aura_string_view s) { return {s.data ? s.data : "", s.size}; }
+aura_string_view view(const std::string& s) { return {s.data(), s.size()}; }
+
+// The test's host: a controllable clock, recorded evidence, logs and completions.
+struct TestHost {
+  std::mutex mutex;
+  std::atomic<std::int64_t> now{1'000 * kMs};
+  bool wall_clock = false;
+  std::string task;
+  std::vector<json> evidence;
+  std::vector<std::string> logs;
+  std::vector<std::pair<std::uint64_t, std::int32_t>> finished;
+  std::vector<std::string> finished_messages;
+  aura_host_api api{};
+
+  TestHost() {
+    json named;
+    std::ifstream(kFixtures / "named_positions.json") >> named;
+    json skills = {{"skills",
+                    {{{"id", "wait_a_bit"}, {"executor", "prog"}, {"x-inline-program", {"wait({seconds})"}},
+                      {"parameters", {{"seconds", 0.5}}}},
+                     {{"id", "nothing"}, {"executor", "prog"}}}}};
+    task = json{{"name", "fixture"}, {"task_dir", kFixtures.string()}, {"named_positions", named}, {"skills", skills}}.dump();
+    api.struct_size = sizeof(aura_host_api);
+    api.abi_major = AURA_ABI_VERSION_MAJOR;
+    api.abi_minor = AURA_ABI_VERSION_MINOR;
+    api.log = [](aura_host_context* c, aura_log_level, aura_string_view m) {
+      auto* h = reinterpret_cast<TestHost*>(c);
+      std::lock_guard l(h->mutex);
+      h->logs.push_back(view(m));
+    };
+    api.now_ns = [](aura_host_context* c) -> std::int64_t {
+      auto* h = reinterpret_cast<TestHost*>(c);
+      if (h->wall_clock)
+        return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+      return h->now.load();
+    };
+    api.emit_evidence = [](aura_host_context* c, aura_string_view patch) -> aura_status {
+      auto* h = reinterpret_cast<TestHost*>(c);
+      std::lock_guard l(h->mutex);
+      h->evidence.push_back(json::parse(view(patch)));
+      return AURA_OK;
+    };
+    api.read_world = [](aura_host_context*, aura_string_callback cb, void* user) -> aura_status {
+      cb(user, view(std::string("{}")));
+      return AURA_OK;
+    };
+    api.read_task = [](aura_host_context* c, aura_string_callback cb, void* user) -> aura_status {
+      cb(user, view(reinterpret_cast<TestHost*>(c)->task));
+      return AURA_OK;
+    };
+    api.model_chat = nullptr;
+    api.run_finished = [](aura_host_context* c, std::uint64_t run, std::int32_t state, aura_string_view m) {
+      auto* h = reinterpret_cast<TestHost*>(c);
+      std::lock_guard l(h->mutex);
+      h->finished.emplace_back(run, state);
+      h->finished_messages.push_back(view(m));
+    };
+  }
+  aura_host_context* ctx() { return reinterpret_cast<aura_host_context*>(this); }
+};
+
+struct Library {
+  void* handle = nullptr;
+  const aura_plugin_descriptor* d = nullptr;
+  Library() {
+    handle = ::dlopen(kPlugin.c_str(), RTLD_NOW | RTLD_LOCAL);
+    REQUIRE(handle != nullptr);
+    auto entry = reinterpret_cast<aura_plugin_entry_fn>(::dlsym(handle, AURA_PLUGIN_ENTRY_NAME));
+    REQUIRE(entry != nullptr);
+    d = entry(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR);
+    REQUIRE(d != nullptr);
+  }
+  ~Library() { ::dlclose(handle); }
+};
+
+Library& library() {
+  static Library lib;
+  return lib;
+}
+
+struct Instance {
+  const aura_plugin_descriptor* d;
+  aura_instance* self = nullptr;
+  Instance(TestHost& host, const std::string& config) : d(library().d) {
+    const aura_status s = d->create(&host.api, host.ctx(), view(config), &self);
+    INFO(view(d->last_error(nullptr)));
+    REQUIRE(s == AURA_OK);
+  }
+  ~Instance() { d->destroy(self); }
+  const aura_skill_executor_api& x() const { return *d->skill_executor; }
+  std::string error() const { return view(d->last_error(self)); }
+  aura_status start(const json& invocation, std::uint64_t& run) {
+    const std::string text = invocation.dump();
+    return x().start(self, view(text), &run);
+  }
+  aura_run_status status(std::uint64_t run, aura_status* rc = nullptr) {
+    aura_run_status st{};
+    st.struct_size = sizeof(st);
+    const aura_status s = x().status(self, run, &st);
+    if (rc) *rc = s;
+    return st;
+  }
+};
+
+json pick_invocation() {
+  return {{"skill", "pick"},
+          {"parameters", {{"source", "storage_pick"}, {"destination", "workplace_drop"}, {"lift", 0.08}}},
+          {"program", (kFixtures / "pick_and_place.prog").string()},
+          {"skill_definition", {{"id", "pick"}, {"executor", "prog"}, {"program", "pick_and_place.prog"}}}};
+}
+
+// Polls status every `step` of host time until the run ends.
+aura_run_status run_to_end(TestHost& host, Instance& in, std::uint64_t run, std::int64_t step = 100 * kMs) {
+  aura_run_status st = in.status(run);
+  double progress = st.progress;
+  for (int i = 0; i < 2000 && st.state == AURA_RUN_RUNNING; ++i) {
+    host.now += step;
+    st = in.status(run);
+    REQUIRE(st.progress >= progress);
+    progress = st.progress;
+  }
+  return st;
+}
+
+}  // namespace
+
+TEST_CASE("the plugin describes itself as the prog skill executor") {
+  const aura_plugin_descriptor* d = library().d;
+  CHECK(d->kind == AURA_KIND_SKILL_EXECUTOR);
+  CHECK(std::string(d->name) == "prog");
+  CHECK(json::parse(d->config_schema)["properties"].contains("speed_scale"));
+  TestHost host;
+  Instance in(host, "{}");
+  const json served = json::parse(view(in.x().served(in.self)));
+  CHECK(served["executors"] == json::array({"prog"}));
+  CHECK(served["skills"] == "*");
+}
+
+TEST_CASE("a bad config is refused with the field named") {
+  TestHost host;
+  aura_instance* self = nullptr;
+  const aura_plugin_descriptor* d = library().d;
+  const std::string config = R"({"speed_scale": 2.0, "colour": "red"})";
+  CHECK(d->create(&host.api, host.ctx(), view(config), &self) != AURA_OK);
+  CHECK(self == nullptr);
+  const std::string why = view(d->last_error(nullptr));
+  CHECK_THAT(why, Catch::Contains("/speed_scale"));
+  CHECK_THAT(why, Catch::Contains("colour"));
+  const std::string bad_start = R"({"initial_position": "nowhere"})";
+  CHECK(d->create(&host.api, host.ctx(), view(bad_start), &self) == AURA_INVALID_ARGUMENT);
+  CHECK_THAT(view(d->last_error(nullptr)), Catch::Contains("nowhere"));
+}
+
+TEST_CASE("a skill runs its program to success, with evidence and run_finished") {
+  TestHost host;
+  Instance in(host, R"({"evidence_rate_hz": 2, "initial_position": "home"})");
+  std::uint64_t run = 0;
+  REQUIRE(in.start(pick_invocation(), run) == AURA_OK);
+  CHECK(run != 0);
+  aura_run_status st = in.status(run);
+  CHECK(st.state == AURA_RUN_RUNNING);
+  CHECK_THAT(view(st.message), Catch::StartsWith("pick_and_place:"));
+  // A second run while this one is going is refused as busy.
+  std::uint64_t other = 0;
+  CHECK(in.start(pick_invocation(), other) == AURA_BUSY);
+  st = run_to_end(host, in, run);
+  CHECK(st.state == AURA_RUN_SUCCEEDED);
+  CHECK(st.progress == 1.0);
+  REQUIRE(host.finished.size() == 1);
+  CHECK(host.finished[0] == std::make_pair(run, AURA_RUN_SUCCEEDED));
+  // Evidence: the robot's state at a modest rate, naming the running instruction.
+  REQUIRE(host.evidence.size() > 5);
+  bool saw_instruction = false;
+  for (const json& e : host.evidence) {
+    REQUIRE(e["robot"]["joints"].size() == 6);
+    saw_instruction |= e["robot"].value("instruction", json()).is_string();
+  }
+  CHECK(saw_instruction);
+  CHECK(host.evidence.back()["robot"]["program_state"] == "succeeded");
+  // Finished runs stay queryable; a new run may start.
+  CHECK(in.status(run).state == AURA_RUN_SUCCEEDED);
+  REQUIRE(in.start(pick_invocation(), other) == AURA_OK);
+  CHECK(other == run + 1);
+}
+
+TEST_CASE("a program with errors is refused whole with file:line:column") {
+  TestHost host;
+  Instance in(host, "{}");
+  json inv = pick_invocation();
+  inv["parameters"].erase("lift");
+  std::uint64_t run = 0;
+  CHECK(in.start(inv, run) == AURA_INVALID_ARGUMENT);
+  CHECK_THAT(in.error(), Catch::Contains("pick_and_place.prog:8:") && Catch::Contains("missing parameter 'lift'"));
+  CHECK(host.finished.empty());
+  CHECK(in.start(json{{"skill", "nothing"}, {"program", nullptr}}, run) == AURA_INVALID_ARGUMENT);
+  CHECK_THAT(in.error(), Catch::Contains("has no program"));
+  const std::string garbage = "not json";
+  CHECK(in.x().start(in.self, view(garbage), &run) == AURA_INVALID_ARGUMENT);
+  aura_status rc = AURA_OK;
+  in.status(12345, &rc);
+  CHECK(rc == AURA_NOT_FOUND);
+}
+
+TEST_CASE("a skill without a program file runs its x-inline-program") {
+  TestHost host;
+  Instance in(host, R"({"evidence_rate_hz": 0})");
+  std::uint64_t run = 0;
+  // The definition comes from read_task's skills when the invocation has none.
+  REQUIRE(in.start(json{{"skill", "wait_a_bit"}, {"parameters", {{"seconds", 1.5}}}, {"program", nullptr}}, run) == AURA_OK);
+  host.now += 1400 * kMs;
+  CHECK(in.status(run).state == AURA_RUN_RUNNING);
+  host.now += 200 * kMs;
+  CHECK(in.status(run).state == AURA_RUN_SUCCEEDED);
+  CHECK(host.evidence.empty());
+}
+
+TEST_CASE("cancel stops a run mid-motion and reports it cancelled") {
+  TestHost host;
+  fs::remove(fs::temp_directory_path() / "aura_prog_events.jsonl");
+  Instance in(host, R"({"event_log": ")" + (fs::temp_directory_path() / "aura_prog_events.jsonl").string() + R"("})");
+  std::uint64_t run = 0;
+  REQUIRE(in.start(pick_invocation(), run) == AURA_OK);
+  host.now += 1500 * kMs;
+  REQUIRE(in.status(run).state == AURA_RUN_RUNNING);
+  REQUIRE(in.x().cancel(in.self, run) == AURA_OK);
+  CHECK(in.status(run).state == AURA_RUN_CANCELLED);
+  REQUIRE(host.finished.size() == 1);
+  CHECK(host.finished[0].second == AURA_RUN_CANCELLED);
+  CHECK(in.x().cancel(in.self, run) == AURA_OK);  // safe on a finished run
+  CHECK(in.x().cancel(in.self, 999) == AURA_NOT_FOUND);
+  // The event log has one JSON line per instruction that ran.
+  std::ifstream log(fs::temp_directory_path() / "aura_prog_events.jsonl");
+  std::string line;
+  std::vector<json> events;
+  while (std::getline(log, line)) events.push_back(json::parse(line));
+  REQUIRE(events.size() >= 2);
+  CHECK(events.front()["instruction"] == "set_speed(0.5)");
+  CHECK(events.back()["result"] == "stopped");
+  CHECK(events.back()["end"].get<double>() >= events.back()["start"].get<double>());
+  fs::remove(fs::temp_directory_path() / "aura_prog_events.jsonl");
+}
+
+TEST_CASE("offline runs are reproducible bit for bit") {
+  auto record = [] {
+    TestHost host;
+    Instance in(host, R"({"evidence_rate_hz": 10})");
+    std::uint64_t run = 0;
+    REQUIRE(in.start(pick_invocation(), run) == AURA_OK);
+    run_to_end(host, in, run, 33 * kMs);
+    std::string all;
+    for (const json& e : host.evidence) all += e.dump() + "\n";
+    return all;
+  };
+  const std::string a = record(), b = record();
+  CHECK(a.size() > 1000);
+  CHECK(a == b);
+}
+
+TEST_CASE("live mode steps the twin on its own thread and stops it in destroy") {
+  TestHost host;
+  host.wall_clock = true;
+  {
+    Instance in(host, R"({"live_thread": true, "evidence_rate_hz": 20})");
+    std::uint64_t run = 0;
+    REQUIRE(in.start(json{{"skill", "wait_a_bit"}, {"parameters", {{"seconds", 0.3}}}}, run) == AURA_OK);
+    for (int i = 0; i < 200; ++i) {
+      {
+        std::lock_guard l(host.mutex);
+        if (!host.finished.empty()) break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    std::lock_guard l(host.mutex);
+    REQUIRE(host.finished.size() == 1);
+    CHECK(host.finished[0].second == AURA_RUN_SUCCEEDED);
+  }
+  // After destroy nothing calls the host any more.
+  std::size_t evidence;
+  {
+    std::lock_guard l(host.mutex);
+    evidence = host.evidence.size();
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::lock_guard l(host.mutex);
+  CHECK(host.evidence.size() == evidence);
+}
