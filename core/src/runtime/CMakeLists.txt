@@ -1,6 +1,12 @@
 # aura_runtime: the sense-decide-act cycle, its sources, clocks and outputs.
-add_library(aura_runtime STATIC frame_source.cpp)
+add_library(aura_runtime STATIC
+  frame_source.cpp
+  monitor_runner.cpp
+  run_outputs.cpp
+  runtime.cpp
+  runtime_services.cpp
+  skill_dispatcher.cpp)
 target_include_directories(aura_runtime PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
-target_link_libraries(aura_runtime PUBLIC aura_json aura_opencv nlohmann_json::nlohmann_json
-  spdlog::spdlog Threads::Threads)
+target_link_libraries(aura_runtime PUBLIC aura_plugin aura_task aura_world aura_json aura_opencv
+  nlohmann_json::nlohmann_json spdlog::spdlog Boost::headers Threads::Threads)
 target_link_libraries(aura_core INTERFACE aura_runtime)

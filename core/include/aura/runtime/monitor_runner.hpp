@@ -1,0 +1,105 @@
+// aura/runtime/monitor_runner.hpp -- hosting one monitor instance in the cycle.
+//
+// A runner decides whether its monitor is due on a tick (rate: every N frames or every T
+// seconds; gate: a world field that must be truthy; the streams it wants), hands it the
+// frame, and keeps its health: calls, drops, failures in a row (degraded after N), deadline
+// misses (stale), and call latencies for the summary's percentiles.
+//
+// Fast monitors are called on a pool worker and awaited within the cycle. Slow monitors:
+//  - live: run in the background on the newest frame; a frame that arrives while the
+//    monitor is busy is dropped (latest frame wins); the cycle never waits;
+//  - offline blocking: awaited like fast monitors;
+//  - offline latency: awaited, but their evidence is held until t + latency_s and the
+//    monitor counts as busy until then (so it skips the frames a live run would skip).
+// THREAD: due()/note_*() on the cycle thread; call() on a worker.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/plugin/instance.hpp"
+#include "aura/plugin/workflow_config.hpp"
+#include "aura/runtime/frame_source.hpp"
+#include "aura/world/world_model.hpp"
+
+namespace aura::runtime {
+
+struct MonitorSchedule {
+  int every_n_frames = 1;
+  std::optional<double> every_s;
+  std::optional<std::string> gate;       // world field (or extensions.a.b) that must be truthy
+  bool slow = false;
+  std::optional<double> latency_s;       // offline latency mode
+  std::optional<double> deadline_s;      // a call longer than this is stale
+  std::vector<std::string> streams{"workspace"};
+  bool fatal_when_degraded = false;
+  int priority = 0;
+};
+
+// The plugin's declared capabilities overridden by the profile's use entry. Throws
+// std::runtime_error naming the instance for a malformed capabilities object.
+MonitorSchedule resolve_schedule(const plugin::PluginUse& use,
+                                 const std::optional<nlohmann::json>& capabilities);
+
+struct MonitorHealth {
+  std::uint64_t calls = 0;
+  std::uint64_t skipped_rate = 0;   // not due by its rate
+  std::uint64_t skipped_gate = 0;   // gate closed
+  std::uint64_t dropped_busy = 0;   // due but still busy with an earlier frame
+  std::uint64_t failures = 0;
+  std::uint64_t stale = 0;          // calls past their deadline
+  int consecutive_failures = 0;
+  bool degraded = false;
+  std::string last_error;
+  std::vector<double> latencies_ms;  // every call
+};
+
+class MonitorRunner {
+ public:
+  MonitorRunner(plugin::MonitorInstance& instance, MonitorSchedule schedule, int max_failures);
+
+  const std::string& name() const { return instance_.name(); }
+  const MonitorSchedule& schedule() const { return schedule_; }
+  plugin::MonitorInstance& instance() { return instance_; }
+
+  // Whether to call on this tick; counts the reason when not. `t` in seconds.
+  bool due(const FrameSet& frames, double t, const world::WorldModel& world);
+
+  // Calls on_frame for each wanted stream of `frames`; records latency and failures.
+  // Returns false when the call failed. Worker thread; never throws.
+  bool call(const FrameSet& frames);
+
+  bool busy() const { return busy_.load(); }
+  void set_busy(bool busy) { busy_.store(busy); }
+  // Latency mode: busy until this media time.
+  void set_busy_until(double t) { busy_until_ = t; }
+  double busy_until() const { return busy_until_; }
+
+  MonitorHealth health() const;
+  // Delivers an event if the plugin takes events; failures count like frame failures.
+  void deliver_event(const nlohmann::json& event);
+
+ private:
+  void record(bool ok, double ms, const std::string& error);
+
+  plugin::MonitorInstance& instance_;
+  MonitorSchedule schedule_;
+  int max_failures_;
+  std::uint64_t ticks_seen_ = 0;
+  std::optional<double> last_run_t_;
+  std::atomic<bool> busy_{false};
+  double busy_until_ = -1.0;
+  mutable std::mutex mutex_;
+  MonitorHealth health_;
+};
+
+// p in [0, 100]; nearest-rank percentile of `values` (0 when empty).
+double percentile(std::vector<double> values, double p);
+
+}  // namespace aura::runtime

@@ -1,0 +1,63 @@
+// aura/runtime/runtime.hpp -- one run of a task: the sense-decide-act cycle (paper §3.5.1).
+//
+// Each cycle: take the next frame set from the source; deliver its events; run the due
+// monitors (fast ones awaited on the worker pool, slow ones per the clock mode, see
+// monitor_runner.hpp); release deferred evidence that is due; poll the running skill and,
+// when it finished, apply its effects; fold all evidence through the world model's single
+// writer; ask the decision engine when the digest changed, an event or run completion
+// happened, or the decide timer is due; act on the decision (dispatch, cancel, speak,
+// complete); stop at a terminal DAG step (once the robot is idle), an error, the cycle
+// limit, the end of the source, or a signal.
+//
+// Offline runs are deterministic: with the same source, plugins and recorded model
+// answers, decisions.jsonl, evidence.jsonl, snapshots.jsonl and predicted_track.json are
+// byte-identical (summary.json too, except its "timing" section).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/plugin/registry.hpp"
+#include "aura/runtime/run_options.hpp"
+#include "aura/runtime/runtime_services.hpp"
+#include "aura/task/task.hpp"
+
+namespace aura::runtime {
+
+// How a run ended.
+struct RunResult {
+  std::string stopped_by;  // terminal | source_end | max_cycles | signal | error
+  std::string error;       // set when stopped_by == "error"
+  std::uint64_t cycles = 0;
+  nlohmann::json summary;  // what summary.json holds
+  int exit_code() const { return stopped_by == "error" ? 1 : 0; }
+};
+
+class Runtime {
+ public:
+  // Loads and creates every enabled plugin of the task's workflow_config and opens the
+  // source. Throws std::runtime_error with every problem when anything cannot start.
+  Runtime(const task::Task& task, RunOptions options, plugin::Registry& registry);
+  ~Runtime();
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+
+  // Plugs a model service in behind host->model_chat (before run()).
+  void set_model_chat(ModelChatFn fn);
+
+  RunResult run();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+// SIGINT / SIGTERM end the current run cleanly (outputs flushed).
+void install_signal_handlers();
+bool stop_requested();
+void request_stop();
+
+}  // namespace aura::runtime

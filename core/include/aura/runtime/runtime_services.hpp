@@ -1,0 +1,97 @@
+// aura/runtime/runtime_services.hpp -- the host services plugins get during a run.
+//
+// Evidence goes to the world model's queue (its single writer folds it at the next
+// commit) and to the evidence log; while a monitor's call is being "deferred" (offline
+// latency mode) its evidence is held back with a release time instead. read_world serves
+// the latest published snapshot, read_task the task as loaded, model_chat the model
+// service when one is configured (AURA_NOT_SUPPORTED otherwise). Run completions are
+// remembered so the dispatcher polls the run at once.
+// THREAD: every member is safe from any thread.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/plugin/host_services.hpp"
+#include "aura/runtime/run_clock.hpp"
+#include "aura/world/world_model.hpp"
+
+namespace aura::runtime {
+
+// One submission as logged in evidence.jsonl.
+struct EvidenceRecord {
+  std::string source;
+  double t = 0.0;
+  std::uint64_t sequence = 0;  // per source, in submission order
+  nlohmann::json patch;
+};
+
+// Evidence held back until media time `release_t` (offline latency mode).
+struct DeferredEvidence {
+  double release_t = 0.0;
+  EvidenceRecord record;
+};
+
+// The model service behind host->model_chat: request body in, response body out; throws
+// on failure (the message goes to the plugin's log, the plugin gets AURA_ERROR).
+using ModelChatFn = std::function<std::string(const std::string& instance, const std::string& request)>;
+
+class RuntimeServices final : public plugin::HostServices {
+ public:
+  RuntimeServices(world::WorldModel& world, const RunClock& clock, std::string task_json);
+
+  void log(const std::string& instance, aura_log_level level, std::string_view message) override;
+  std::int64_t now_ns() override;
+  aura_status emit_evidence(const std::string& instance, nlohmann::json patch) override;
+  std::string read_world() override;
+  std::string read_task() override;
+  aura_status model_chat(const std::string& instance, std::string_view request_json,
+                         std::string& response) override;
+  void run_finished(const std::string& instance, std::uint64_t run, std::int32_t state,
+                    std::string_view message) override;
+
+  void set_model_chat(ModelChatFn fn);
+
+  // Evidence of `instance` emitted from now on is held until `release_t` (latency mode);
+  // end_deferral() stops that and returns what was held.
+  void begin_deferral(const std::string& instance, double release_t);
+  std::vector<DeferredEvidence> end_deferral(const std::string& instance);
+
+  // Submits held evidence now (its time becomes the release time).
+  void release(DeferredEvidence deferred);
+
+  // What was submitted since the last call, in a deterministic order (time, source,
+  // sequence) -- never in thread-arrival order.
+  std::vector<EvidenceRecord> take_evidence_log();
+
+  // Instances that reported a finished run since the last call.
+  std::set<std::string> take_finished_runs();
+
+ private:
+  void submit(EvidenceRecord record);
+
+  world::WorldModel& world_;
+  const RunClock& clock_;
+  std::string task_json_;
+
+  mutable std::mutex mutex_;
+  std::map<std::string, std::uint64_t> sequence_;
+  std::map<std::string, double> deferring_;  // instance -> release time
+  std::map<std::string, std::vector<DeferredEvidence>> deferred_;
+  std::vector<EvidenceRecord> log_;
+  std::set<std::string> finished_runs_;
+  ModelChatFn model_chat_;
+
+  std::mutex snapshot_mutex_;
+  const void* snapshot_identity_ = nullptr;
+  std::string snapshot_text_;
+};
+
+}  // namespace aura::runtime

@@ -1,0 +1,68 @@
+// aura/runtime/skill_dispatcher.hpp -- from EXECUTE_ACTION to a skill run and back.
+//
+// The dispatcher maps each skill to the executor instance named by the skill's
+// "executor" (a workflow_config skill_executors entry) and checks at start that the
+// executor serves it. start() sends the invocation JSON
+//   {"skill", "parameters", "program": absolute path|null, "skill_definition"}
+// and remembers the run; poll() asks every running run for its status. A finished run is
+// returned once, with its interval, so the runtime applies the skill's effects (only on
+// success) and the robot becomes idle again. One run at a time: the robot is one arm.
+// THREAD: cycle thread only.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/plugin/instance.hpp"
+#include "aura/task/task.hpp"
+
+namespace aura::runtime {
+
+struct SkillRun {
+  std::string skill;
+  std::string executor;  // instance name
+  std::uint64_t run = 0;
+  nlohmann::json parameters = nlohmann::json::object();
+  double start_t = 0.0;
+  double end_t = 0.0;
+  std::int32_t state = AURA_RUN_RUNNING;  // AURA_RUN_*
+  std::string message;
+  double progress = 0.0;
+};
+
+const char* run_state_name(std::int32_t state);  // "running", "succeeded", ...
+
+class SkillDispatcher {
+ public:
+  // Throws std::runtime_error listing every skill whose executor is missing or does not
+  // serve it.
+  SkillDispatcher(const task::Task& task, const std::vector<plugin::SkillExecutorInstance*>& executors);
+
+  bool busy() const { return current_.has_value(); }
+  const std::optional<SkillRun>& current() const { return current_; }
+
+  // Starts `skill`; `parameters` override the skill's bound ones. Throws
+  // std::runtime_error when busy, unknown, or the executor refuses (its reason included).
+  const SkillRun& start(const std::string& skill, const nlohmann::json& parameters, double t);
+
+  // Polls the running run; returns it once when it has finished.
+  std::optional<SkillRun> poll(double t);
+
+  // Cancels the running run (if any) and returns it as finished (cancelled).
+  std::optional<SkillRun> cancel(double t, const std::string& reason);
+
+  const std::vector<SkillRun>& finished() const { return finished_; }
+
+ private:
+  const task::Task& task_;
+  std::map<std::string, plugin::SkillExecutorInstance*> executors_;
+  std::optional<SkillRun> current_;
+  std::vector<SkillRun> finished_;
+};
+
+}  // namespace aura::runtime

@@ -1,0 +1,133 @@
+#include "aura/runtime/runtime_services.hpp"
+
+#include <algorithm>
+#include <tuple>
+
+#include <spdlog/spdlog.h>
+
+namespace aura::runtime {
+
+namespace {
+spdlog::level::level_enum to_spdlog(aura_log_level level) {
+  switch (level) {
+    case AURA_LOG_TRACE: return spdlog::level::trace;
+    case AURA_LOG_DEBUG: return spdlog::level::debug;
+    case AURA_LOG_INFO: return spdlog::level::info;
+    case AURA_LOG_WARN: return spdlog::level::warn;
+    default: return spdlog::level::err;
+  }
+}
+}  // namespace
+
+RuntimeServices::RuntimeServices(world::WorldModel& world, const RunClock& clock, std::string task_json)
+    : world_(world), clock_(clock), task_json_(std::move(task_json)) {}
+
+void RuntimeServices::log(const std::string& instance, aura_log_level level, std::string_view message) {
+  spdlog::log(to_spdlog(level), "[{}] {}", instance, message);
+}
+
+std::int64_t RuntimeServices::now_ns() { return clock_.now_ns(); }
+
+aura_status RuntimeServices::emit_evidence(const std::string& instance, nlohmann::json patch) {
+  EvidenceRecord record{instance, clock_.now_s(), 0, std::move(patch)};
+  std::unique_lock lock(mutex_);
+  record.sequence = ++sequence_[instance];
+  if (auto it = deferring_.find(instance); it != deferring_.end()) {
+    record.t = it->second;
+    deferred_[instance].push_back(DeferredEvidence{it->second, std::move(record)});
+    return AURA_OK;
+  }
+  lock.unlock();
+  submit(std::move(record));
+  return AURA_OK;
+}
+
+void RuntimeServices::submit(EvidenceRecord record) {
+  world::Evidence evidence;
+  evidence.source = record.source;
+  evidence.t = record.t;
+  evidence.sequence = record.sequence;
+  evidence.patch = record.patch;
+  world_.submit(std::move(evidence));
+  std::lock_guard lock(mutex_);
+  log_.push_back(std::move(record));
+}
+
+std::string RuntimeServices::read_world() {
+  auto snapshot = world_.snapshot();
+  if (!snapshot) return "{}";
+  std::lock_guard lock(snapshot_mutex_);
+  if (snapshot.get() != snapshot_identity_) {
+    snapshot_text_ = snapshot->text();
+    snapshot_identity_ = snapshot.get();
+  }
+  return snapshot_text_;
+}
+
+std::string RuntimeServices::read_task() { return task_json_; }
+
+aura_status RuntimeServices::model_chat(const std::string& instance, std::string_view request_json,
+                                        std::string& response) {
+  ModelChatFn fn;
+  {
+    std::lock_guard lock(mutex_);
+    fn = model_chat_;
+  }
+  if (!fn) return AURA_NOT_SUPPORTED;
+  try {
+    response = fn(instance, std::string(request_json));
+    return AURA_OK;
+  } catch (const std::exception& e) {
+    spdlog::warn("[{}] model call failed: {}", instance, e.what());
+    return AURA_ERROR;
+  }
+}
+
+void RuntimeServices::run_finished(const std::string& instance, std::uint64_t /*run*/,
+                                   std::int32_t /*state*/, std::string_view /*message*/) {
+  std::lock_guard lock(mutex_);
+  finished_runs_.insert(instance);
+}
+
+void RuntimeServices::set_model_chat(ModelChatFn fn) {
+  std::lock_guard lock(mutex_);
+  model_chat_ = std::move(fn);
+}
+
+void RuntimeServices::begin_deferral(const std::string& instance, double release_t) {
+  std::lock_guard lock(mutex_);
+  deferring_[instance] = release_t;
+}
+
+std::vector<DeferredEvidence> RuntimeServices::end_deferral(const std::string& instance) {
+  std::lock_guard lock(mutex_);
+  deferring_.erase(instance);
+  auto node = deferred_.extract(instance);
+  return node.empty() ? std::vector<DeferredEvidence>{} : std::move(node.mapped());
+}
+
+void RuntimeServices::release(DeferredEvidence deferred) {
+  deferred.record.t = deferred.release_t;
+  submit(std::move(deferred.record));
+}
+
+std::vector<EvidenceRecord> RuntimeServices::take_evidence_log() {
+  std::vector<EvidenceRecord> out;
+  {
+    std::lock_guard lock(mutex_);
+    out.swap(log_);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const EvidenceRecord& a, const EvidenceRecord& b) {
+    return std::tie(a.t, a.source, a.sequence) < std::tie(b.t, b.source, b.sequence);
+  });
+  return out;
+}
+
+std::set<std::string> RuntimeServices::take_finished_runs() {
+  std::lock_guard lock(mutex_);
+  std::set<std::string> out;
+  out.swap(finished_runs_);
+  return out;
+}
+
+}  // namespace aura::runtime

@@ -1,0 +1,132 @@
+// Plugins for the runtime integration test, one per behaviour the cycle must handle.
+// Built several times with a different RUNTIME_TEST_PLUGIN each (see CMakeLists.txt).
+#include <aura/plugin.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+namespace {
+
+// Finds `"key": <number>` in a flat JSON object (enough for these configs).
+double config_number(std::string_view json, const std::string& key, double fallback) {
+  const auto at = json.find("\"" + key + "\"");
+  if (at == std::string_view::npos) return fallback;
+  const auto colon = json.find(':', at);
+  return std::stod(std::string(json.substr(colon + 1, 32)));
+}
+
+// Sees every frame; reports how many it has seen and completes the "observe" step after
+// 60 frames.
+class CountingMonitor : public aura::sdk::Monitor {
+ public:
+  static constexpr const char* kName = "rt_counting";
+  static constexpr const char* kVersion = "1.0.0";
+  static constexpr const char* kDescription = "counts frames (runtime test)";
+  static constexpr const char* kConfigSchema = R"({"type": "object", "additionalProperties": false})";
+  CountingMonitor(aura::sdk::Host host, std::string_view) : Monitor(host) {}
+  void on_frame(const aura::sdk::Frame& frame) override {
+    if (frame.width == 0 || frame.data == nullptr) throw std::runtime_error("empty frame");
+    ++seen_;
+    std::string patch = "{\"state\": {\"frames_seen\": " + std::to_string(seen_) + "}";
+    if (seen_ == 60) patch += ", \"steps\": {\"observe\": \"completed\"}";
+    host().emit_evidence(patch + "}");
+  }
+
+ private:
+  std::int64_t seen_ = 0;
+};
+
+// A slow monitor: sleeps sleep_s of wall time per call, then reports a result.
+class SleepyMonitor : public aura::sdk::Monitor {
+ public:
+  static constexpr const char* kName = "rt_sleepy";
+  static constexpr const char* kVersion = "1.0.0";
+  static constexpr const char* kDescription = "sleeps per call (runtime test)";
+  static constexpr const char* kConfigSchema =
+      R"({"type": "object", "properties": {"sleep_s": {"type": "number", "minimum": 0}}, "additionalProperties": false})";
+  SleepyMonitor(aura::sdk::Host host, std::string_view config)
+      : Monitor(host), sleep_s_(config_number(config, "sleep_s", 2.0)) {}
+  std::string capabilities() const override {
+    return R"({"slow": true, "latency_s": 2.0})";
+  }
+  void on_frame(const aura::sdk::Frame&) override {
+    std::this_thread::sleep_for(std::chrono::duration<double>(sleep_s_));
+    ++calls_;
+    host().emit_evidence("{\"state\": {\"slow_results\": " + std::to_string(calls_) + "}}");
+  }
+
+ private:
+  double sleep_s_;
+  std::int64_t calls_ = 0;
+};
+
+// Throws from every on_frame.
+class FailingMonitor : public aura::sdk::Monitor {
+ public:
+  static constexpr const char* kName = "rt_failing";
+  static constexpr const char* kVersion = "1.0.0";
+  static constexpr const char* kDescription = "fails every call (runtime test)";
+  static constexpr const char* kConfigSchema = R"({"type": "object"})";
+  FailingMonitor(aura::sdk::Host host, std::string_view) : Monitor(host) {}
+  void on_frame(const aura::sdk::Frame&) override { throw std::runtime_error("camera cable unplugged"); }
+};
+
+// Asks for "wave" once the observe step is done and the robot is idle; otherwise WAIT.
+class TestEngine : public aura::sdk::DecisionEngine {
+ public:
+  static constexpr const char* kName = "rt_engine";
+  static constexpr const char* kVersion = "1.0.0";
+  static constexpr const char* kDescription = "a minimal engine (runtime test)";
+  static constexpr const char* kConfigSchema = R"({"type": "object"})";
+  TestEngine(aura::sdk::Host host, std::string_view) : DecisionEngine(host) {}
+  std::string decide(std::string_view text) override {
+    const auto world = nlohmann::json::parse(text);
+    const bool observed = world["steps"].value("observe", "") == "completed";
+    const bool waved = world["state"].value("waved", false);
+    const bool idle = world["robot"].value("status", "") == "idle";
+    if (observed && !waved && idle)
+      return R"({"type": "EXECUTE_ACTION", "action": "wave", "target": null, "confidence": 1.0, "trace": ["observe done; robot idle"]})";
+    return R"({"type": "WAIT", "action": null, "target": null, "confidence": 1.0, "trace": ["nothing to do"]})";
+  }
+};
+
+// Runs each skill for duration_s of host time (media time offline).
+class TimedExecutor : public aura::sdk::SkillExecutor {
+ public:
+  static constexpr const char* kName = "rt_executor";
+  static constexpr const char* kVersion = "1.0.0";
+  static constexpr const char* kDescription = "skills that take a fixed time (runtime test)";
+  static constexpr const char* kConfigSchema =
+      R"({"type": "object", "properties": {"duration_s": {"type": "number", "minimum": 0}}, "additionalProperties": false})";
+  TimedExecutor(aura::sdk::Host host, std::string_view config)
+      : SkillExecutor(host), duration_ns_(static_cast<std::int64_t>(config_number(config, "duration_s", 1.0) * 1e9)) {}
+  std::string served() const override { return R"({"executors": ["rt_executor"], "skills": "*"})"; }
+  std::uint64_t start(std::string_view) override {
+    started_ns_ = host().now_ns();
+    return ++run_;
+  }
+  aura::sdk::RunStatus status(std::uint64_t run) override {
+    if (run != run_) throw aura::sdk::Error(AURA_NOT_FOUND, "no such run");
+    const std::int64_t elapsed = host().now_ns() - started_ns_;
+    aura::sdk::RunStatus s;
+    s.progress = std::min(1.0, static_cast<double>(elapsed) / static_cast<double>(duration_ns_));
+    s.state = elapsed >= duration_ns_ ? AURA_RUN_SUCCEEDED : AURA_RUN_RUNNING;
+    return s;
+  }
+  void cancel(std::uint64_t) override {}
+
+ private:
+  std::int64_t duration_ns_;
+  std::int64_t started_ns_ = 0;
+  std::uint64_t run_ = 0;
+};
+
+}  // namespace
+
+AURA_PLUGIN(RUNTIME_TEST_PLUGIN)
