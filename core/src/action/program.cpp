@@ -752,6 +752,7 @@ ParseResult parse_program(std::string_view text, const std::string& file, const 
   Program program;
   program.file = file;
   program.name = std::filesystem::path(file).stem().string();
+  program.steps.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1);
   Parser parser(options, result.diagnostics, program.steps);
   std::vector<std::string> call_stack{std::filesystem::path(file).lexically_normal().string()};
   parser.parse(text, file, program.name, options.parameters ? &*options.parameters : nullptr, call_stack);

@@ -1,0 +1,3 @@
+aura_add_bench(bench_action
+  SOURCES bench_action.cpp
+  LIBRARIES aura_action)

@@ -1,0 +1,3 @@
+aura_add_fuzzer(fuzz_prog_parser
+  SOURCES fuzz_prog_parser.cpp
+  LIBRARIES aura_action)
