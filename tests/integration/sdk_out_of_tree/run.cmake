@@ -53,5 +53,3 @@ foreach(expected
   endif()
 endforeach()
 
-# The examples are where the tests of their behaviour find them.
-file(WRITE ${WORK_DIR}/plugin_dirs.txt "${WORK_DIR}/heart_rate_monitor\n${WORK_DIR}/timed_executor\n")
