@@ -1,0 +1,47 @@
+// aura/hybrid_bt/config.hpp -- the engine's configuration (workflow_config.decision_engine).
+//
+// The host merges workflow_config.decision_engine.mode into the config as "mode"; every
+// other key is the engine's own (docs/decision-engine.md, "Configuration"):
+//   {"mode": "hybrid|bt-only|llm-only",
+//    "model_endpoint": "default",            host model endpoint name (x-aura-endpoint)
+//    "max_attempts": 1,                      runs of a skill before it is never dispatched again
+//    "intent": {"source": "intent",          evidence source whose report gates the check
+//               "confidence_field": "...",   state variable with the intent confidence
+//               "fallback_on_low_confidence": true},
+//    "active_work": {"condition": "expr",    when it holds the human is actively working
+//                    "held_objects": true}}  a skill touching an object a human holds waits
+// Unknown keys are errors unless they start with "x-". parse_engine_config() validates
+// against engine_config_schema() and throws aura::DiagnosticError naming the pointer.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+namespace aura::hybrid_bt {
+
+enum class Mode { hybrid, bt_only, llm_only };
+const char* to_string(Mode mode);  // "hybrid", "bt-only", "llm-only"
+std::optional<Mode> mode_from_string(std::string_view text);
+
+struct EngineConfig {
+  Mode mode = Mode::hybrid;
+  std::string model_endpoint;           // empty: the host's default endpoint
+  int max_attempts = 1;                 // >= 1
+  std::string intent_source = "intent";
+  std::string intent_confidence_field;  // empty: predicted_next_action_confidence when declared
+  bool fallback_on_low_confidence = true;
+  std::string active_work_condition;    // empty: none (expression text, bound at compile)
+  bool held_objects_block = true;
+};
+
+// The JSON Schema the plugin publishes (config_schema) and validates against.
+const char* engine_config_schema();
+
+// `where` names the config in diagnostics (a file or "decision_engine config").
+// Throws aura::DiagnosticError listing every problem.
+EngineConfig parse_engine_config(const nlohmann::json& config, const std::string& where);
+
+}  // namespace aura::hybrid_bt

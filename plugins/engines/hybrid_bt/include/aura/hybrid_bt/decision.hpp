@@ -1,0 +1,43 @@
+// aura/hybrid_bt/decision.hpp -- what the engine answers on every tick (paper §3.5.2).
+//
+// A Decision is a value: its type, the skill it runs (EXECUTE_ACTION only), the target
+// (the skill's parameters), a confidence in [0, 1], the text to say (SPEAK / ASK_HUMAN /
+// ABORT), the leaf that produced it ("source") and the trace -- one line per branch or leaf
+// visited, naming the facts it read, e.g.
+//   auto:move_resin_to_workplace ✓ trigger place_cup_on_scale done; resin_added == false
+// Its JSON form is the decision of plugin.h (see docs/decision-engine.md, "Decisions").
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace aura::hybrid_bt {
+
+enum class DecisionType { wait, execute_action, ask_human, speak, complete_task, abort };
+
+const char* to_string(DecisionType type);  // "WAIT", "EXECUTE_ACTION", ...
+std::optional<DecisionType> decision_type_from_string(std::string_view text);
+
+struct Decision {
+  DecisionType type = DecisionType::wait;
+  std::string action;                       // skill id; empty = null
+  nlohmann::json target;                    // the skill's parameters; null when none
+  double confidence = 1.0;
+  std::string message;                      // text to say or show; may be empty
+  std::string source;                       // the deciding leaf: "safety:ppe", "auto:<skill>", ...
+  std::vector<std::string> trace;           // branches and leaves visited, in order
+  std::size_t nodes_visited = 0;            // tree nodes ticked for this decision
+  std::map<std::string, double> timers;     // timer rule id -> time it last fired (s)
+
+  // {"type", "action" (string|null), "target", "confidence", "message", "source", "trace",
+  //  "nodes_visited", "timers" (only when the task has timer rules)}.
+  nlohmann::json to_json(bool with_timers) const;
+};
+
+}  // namespace aura::hybrid_bt

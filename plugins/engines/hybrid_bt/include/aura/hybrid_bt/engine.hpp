@@ -1,0 +1,57 @@
+// aura/hybrid_bt/engine.hpp -- ticking the compiled tree on a world snapshot.
+//
+// Engine::decide() walks the priority selector of tree.hpp over one snapshot and returns a
+// Decision with its trace. The principles of paper §3.5.3 are enforced by the gates every
+// skill passes before it can run, whoever chose it (dispatch leaf, reactive rule or model):
+//   - safety first: the safety leaves are ticked before anything else, in every mode;
+//   - human priority: a skill that touches an object a human holds (its location is a
+//     human agent, or its held_by attribute names one), or any skill while the config's
+//     active_work condition holds, is held back -- unless a gesture or utterance asked;
+//   - DAG dependencies: every trigger_after_steps step is completed;
+//   - no repetition: a skill that is running, succeeded, or has used max_attempts runs
+//     (extensions.skills in the snapshot) never starts again;
+//   - the robot is idle and the skill's preconditions hold.
+// A model answer that is malformed, outside the catalog or the candidates, or fails a
+// gate becomes WAIT with the reason in the trace; it never reaches the robot.
+//
+// Timers keep the time each timer rule last fired. In hybrid and llm-only modes the engine
+// keeps them itself (reset() clears them). In bt-only mode the engine is a pure function of
+// the snapshot: it reads them from the snapshot's last_decision.timers, which is the
+// "timers" member of the decision it returned before (the runtime records every decision).
+// THREAD: one Engine is used by one thread at a time (the host serializes calls).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/hybrid_bt/decision.hpp"
+#include "aura/hybrid_bt/tree.hpp"
+
+namespace aura::hybrid_bt {
+
+// Sends an OpenAI-style chat request body to the model service and returns the response
+// body. Throws (any std::exception) when the service fails or is absent.
+using ModelChat = std::function<std::string(const std::string& request_json)>;
+
+class Engine {
+ public:
+  explicit Engine(CompiledTree tree, ModelChat chat = {});
+
+  Decision decide(const nlohmann::json& snapshot);
+  void reset();
+
+  const CompiledTree& tree() const { return tree_; }
+  std::uint64_t model_calls() const { return model_calls_; }
+
+ private:
+  CompiledTree tree_;
+  ModelChat chat_;
+  std::map<std::string, double> timers_;
+  std::uint64_t model_calls_ = 0;
+};
+
+}  // namespace aura::hybrid_bt

@@ -1,0 +1,59 @@
+// aura/hybrid_bt/model_prompt.hpp -- the model path of the engine: the request sent to the
+// host's model service and the checking of its answer (docs/decision-engine.md, "Model").
+//
+// The request is an OpenAI-style chat body: a system message with the SOP, the decision
+// principles and the answer format; a user message with the situation (why the model is
+// asked), the candidate skills and a compact view of the snapshot; and a structured-output
+// response_format whose schema is answer_schema(). The model service adds the model name.
+// The answer is the content of choices[0].message.content, parsed as JSON (a ```json
+// fence around it is tolerated) and validated against answer_schema(). parse_model_answer()
+// never throws: a malformed body or answer comes back as an error text, so it can never
+// reach the robot.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/hybrid_bt/decision.hpp"
+#include "aura/hybrid_bt/snapshot_view.hpp"
+#include "aura/hybrid_bt/tree.hpp"
+
+namespace aura::hybrid_bt {
+
+enum class ModelReason { conflict, unhandled_gesture, unhandled_utterance, low_confidence, every_decision };
+const char* to_string(ModelReason reason);  // "conflict", "unhandled_gesture", ..., "llm_only"
+
+struct ModelSituation {
+  ModelReason reason = ModelReason::every_decision;
+  std::string detail;                  // "move_a, move_b both eligible", "utterance \"...\""
+  std::vector<std::size_t> candidates;  // indices into CompiledTree::skills the answer may run
+  bool asked_by_human = false;          // a gesture or utterance led here
+};
+
+// {"decision": WAIT|EXECUTE_ACTION|ASK_HUMAN|SPEAK, "action": string|null,
+//  "message": string, "confidence": 0..1, "reason": string}
+const nlohmann::json& answer_schema();
+
+nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView& view, const ModelSituation& situation);
+
+struct ModelAnswer {
+  DecisionType type = DecisionType::wait;
+  std::string action;  // EXECUTE_ACTION only
+  std::string message;
+  double confidence = 0.0;
+  std::string reason;
+};
+
+struct ParsedAnswer {
+  std::optional<ModelAnswer> answer;
+  std::string error;  // set when answer is empty: what was wrong, with the JSON pointer
+};
+
+// `body` is the chat completion response body (JSON text).
+ParsedAnswer parse_model_answer(std::string_view body);
+
+}  // namespace aura::hybrid_bt

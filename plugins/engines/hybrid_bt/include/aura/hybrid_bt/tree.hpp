@@ -1,0 +1,81 @@
+// aura/hybrid_bt/tree.hpp -- the behaviour tree compiled from a task (paper §3.5.2).
+//
+// compile_tree() turns a loaded task and the engine config into a priority selector:
+//   1 safety     one leaf per profile safety rule (ABORT or the rule's decision)
+//   2 reactive   one leaf per reactive rule (gesture, utterance, timer, event)
+//   3 dispatch   one leaf per skill with trigger_after_steps; two or more eligible = conflict
+//   4 fallback   the model (hybrid) or a clarifying question (bt-only), taken on a
+//                conflict, an unhandled gesture/utterance or low intent confidence
+//   5 idle       COMPLETE_TASK once a terminal step is completed, else WAIT
+// In llm-only mode the tree is safety, then the model for every other decision.
+// The tree is a value that shares the task (std::shared_ptr<const Task>); its leaves
+// point into that task. tree_to_text() / tree_to_dot() print it (aura-host --tree).
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/hybrid_bt/config.hpp"
+#include "aura/hybrid_bt/decision.hpp"
+#include "aura/task/task.hpp"
+
+namespace aura::hybrid_bt {
+
+struct SafetyLeaf {
+  const task::SafetyRule* rule = nullptr;
+  DecisionType decision = DecisionType::abort;
+};
+
+struct SkillLeaf {
+  const task::Skill* skill = nullptr;
+  std::vector<std::string> touched_objects;  // scene objects named by parameters or effects, sorted
+  nlohmann::json target;                     // the skill's parameters; null when none
+};
+
+struct ReactiveLeaf {
+  const task::ReactiveRule* rule = nullptr;
+  DecisionType decision = DecisionType::wait;
+  std::vector<std::string> keywords;  // utterance rules: lower-case alternatives of `match` (split on '|')
+  std::size_t skill = 0;              // EXECUTE_ACTION: index into CompiledTree::skills
+  nlohmann::json target;              // EXECUTE_ACTION: skill parameters overridden by the rule's
+};
+
+struct CompiledTree {
+  std::shared_ptr<const task::Task> task;
+  EngineConfig config;
+  std::vector<SafetyLeaf> safety;
+  std::vector<ReactiveLeaf> reactive;
+  std::vector<SkillLeaf> skills;      // the whole catalog, in file order (model candidates)
+  std::vector<std::size_t> dispatch;  // indices into skills: the automatic-dispatch leaves
+  std::vector<std::string> human_agents;
+  std::vector<std::string> terminal_steps;
+  std::optional<task::Expression> active_work;  // bound config.active_work_condition
+  std::string intent_confidence_field;          // empty: no low-confidence check
+  double confidence_threshold = 0.5;
+  bool has_timers = false;
+
+  const SkillLeaf* find_skill(std::string_view id) const;
+  std::size_t node_count() const;  // every node of the printed tree
+};
+
+// Throws aura::DiagnosticError when the config does not fit the task (an active_work
+// condition that does not parse or bind, a confidence field that is no numeric variable).
+CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineConfig& config);
+
+// Indented text, one node per line, with each leaf's condition and outcome.
+std::string tree_to_text(const CompiledTree& tree);
+// Graphviz DOT: the selector and its branches, leaves as boxes, edges in priority order.
+std::string tree_to_dot(const CompiledTree& tree);
+
+// What aura-host --tree needs: loads nothing, compiles `task` with the engine config
+// found in its workflow_config (decision_engine.config with "mode" merged in; defaults
+// when the task has no decision engine entry). Throws aura::DiagnosticError.
+CompiledTree compile_task_tree(std::shared_ptr<const task::Task> task);
+
+}  // namespace aura::hybrid_bt

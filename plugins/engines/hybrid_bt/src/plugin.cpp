@@ -1,0 +1,81 @@
+// The hybrid_bt decision-engine plugin: the C ABI face of aura_hybrid_bt_core.
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include <aura/plugin.hpp>
+#include <nlohmann/json.hpp>
+
+#include "aura/hybrid_bt/config.hpp"
+#include "aura/hybrid_bt/engine.hpp"
+#include "aura/hybrid_bt/tree.hpp"
+#include "aura/json/diagnostic.hpp"
+#include "aura/task/loader.hpp"
+
+namespace {
+
+using aura::hybrid_bt::CompiledTree;
+using aura::hybrid_bt::Engine;
+
+std::string describe(const aura::DiagnosticError& error) {
+  std::string out;
+  for (const auto& d : error.diagnostics()) {
+    if (!out.empty()) out += "\n";
+    out += d.to_string();
+  }
+  return out;
+}
+
+nlohmann::json parse_object(std::string_view text, const char* what) {
+  nlohmann::json value = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (value.is_discarded() || !value.is_object())
+    throw aura::sdk::Error(AURA_INVALID_ARGUMENT, std::string(what) + " is not a JSON object");
+  return value;
+}
+
+CompiledTree compile_for_host(const aura::sdk::Host& host, std::string_view config_json) {
+  const nlohmann::json config_value = parse_object(config_json, "the decision engine config");
+  const nlohmann::json task_json = parse_object(host.read_task(), "read_task");
+  const auto dir = task_json.find("task_dir");
+  if (dir == task_json.end() || !dir->is_string())
+    throw aura::sdk::Error(AURA_INVALID_ARGUMENT, "read_task: missing \"task_dir\", expected the task folder's absolute path");
+  if (auto overrides = task_json.find("overrides"); overrides != task_json.end() && overrides->is_array() && !overrides->empty())
+    host.warn("hybrid_bt: the task loader offers no way to apply \"overrides\"; the engine uses the task folder as written");
+  try {
+    const auto config = aura::hybrid_bt::parse_engine_config(config_value, "decision_engine config");
+    auto task = std::make_shared<const aura::task::Task>(aura::task::load_task(dir->get<std::string>()));
+    return aura::hybrid_bt::compile_tree(std::move(task), config);
+  } catch (const aura::DiagnosticError& error) {
+    throw aura::sdk::Error(AURA_INVALID_ARGUMENT, describe(error));
+  }
+}
+
+class HybridBtEngine final : public aura::sdk::DecisionEngine {
+ public:
+  static constexpr const char* kName = "hybrid_bt";
+  static constexpr const char* kVersion = "1.0.0";
+  static constexpr const char* kDescription =
+      "Hybrid behaviour tree compiled from the task (safety, reactive, dispatch, model fallback, idle)";
+  static inline const char* const kConfigSchema = aura::hybrid_bt::engine_config_schema();
+
+  HybridBtEngine(aura::sdk::Host host, std::string_view config_json)
+      : DecisionEngine(host),
+        engine_(compile_for_host(host, config_json), [host](const std::string& request) { return host.model_chat(request); }) {
+    host.info(std::string("hybrid_bt: ") + std::to_string(engine_.tree().node_count()) + " nodes, mode " +
+              aura::hybrid_bt::to_string(engine_.tree().config.mode));
+  }
+
+  std::string decide(std::string_view world_json) override {
+    const nlohmann::json snapshot = parse_object(world_json, "the world snapshot");
+    return engine_.decide(snapshot).to_json(engine_.tree().has_timers).dump();
+  }
+
+  void reset() override { engine_.reset(); }
+
+ private:
+  Engine engine_;
+};
+
+}  // namespace
+
+AURA_PLUGIN(HybridBtEngine)

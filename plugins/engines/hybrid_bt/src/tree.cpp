@@ -1,0 +1,322 @@
+#include "aura/hybrid_bt/tree.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <set>
+#include <sstream>
+
+#include "aura/json/diagnostic.hpp"
+
+namespace aura::hybrid_bt {
+
+namespace {
+
+std::string lower(std::string_view text) {
+  std::string out(text);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+std::string trim(std::string_view text) {
+  std::size_t begin = 0;
+  std::size_t end = text.size();
+  while (begin < end && std::isspace(static_cast<unsigned char>(text[begin]))) ++begin;
+  while (end > begin && std::isspace(static_cast<unsigned char>(text[end - 1]))) --end;
+  return std::string(text.substr(begin, end - begin));
+}
+
+std::vector<std::string> split_keywords(std::string_view match) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= match.size()) {
+    const std::size_t bar = match.find('|', start);
+    const std::size_t end = bar == std::string_view::npos ? match.size() : bar;
+    std::string keyword = lower(trim(match.substr(start, end - start)));
+    if (!keyword.empty()) out.push_back(std::move(keyword));
+    if (bar == std::string_view::npos) break;
+    start = bar + 1;
+  }
+  return out;
+}
+
+nlohmann::json parameters_json(const std::map<std::string, task::Value>& parameters) {
+  if (parameters.empty()) return nullptr;
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, value] : parameters) out[name] = task::to_json(value);
+  return out;
+}
+
+std::vector<std::string> touched_objects(const task::Task& task, const task::Skill& skill) {
+  std::set<std::string> out;
+  for (const auto& [name, value] : skill.parameters) {
+    if (const auto* text = std::get_if<std::string>(&value); text && task.scene.find_object(*text)) out.insert(*text);
+  }
+  for (const auto& effect : skill.effects) {
+    const auto dot = effect.field.find('.');
+    if (dot == std::string::npos) continue;
+    std::string head = effect.field.substr(0, dot);
+    if (task.scene.find_object(head)) out.insert(std::move(head));
+  }
+  return {out.begin(), out.end()};
+}
+
+DecisionType safety_decision(const std::string& text) {
+  return decision_type_from_string(text).value_or(DecisionType::abort);
+}
+
+Diagnostic config_problem(const std::string& pointer, std::string message) {
+  Diagnostic d;
+  d.file = "decision_engine config";
+  d.pointer = pointer;
+  d.message = std::move(message);
+  return d;
+}
+
+std::string resolve_confidence_field(const task::Task& task, const EngineConfig& config, std::vector<Diagnostic>& problems) {
+  auto numeric = [&](const std::string& name) {
+    const auto* variable = task.state.find(name);
+    return variable && (variable->type == task::VariableType::number || variable->type == task::VariableType::integer);
+  };
+  if (!config.intent_confidence_field.empty()) {
+    if (!numeric(config.intent_confidence_field)) {
+      problems.push_back(config_problem("/intent/confidence_field",
+                                        "found \"" + config.intent_confidence_field +
+                                            "\", expected a number or integer state variable of the task"));
+      return {};
+    }
+    return config.intent_confidence_field;
+  }
+  const std::string fallback = "predicted_next_action_confidence";
+  return numeric(fallback) ? fallback : std::string();
+}
+
+}  // namespace
+
+const SkillLeaf* CompiledTree::find_skill(std::string_view id) const {
+  for (const auto& leaf : skills)
+    if (leaf.skill->id == id) return &leaf;
+  return nullptr;
+}
+
+std::size_t CompiledTree::node_count() const {
+  // root + safety branch and its leaves; then either the model node (llm-only) or the
+  // reactive, dispatch, fallback and idle branches.
+  std::size_t count = 2 + safety.size();
+  if (config.mode == Mode::llm_only) return count + 1;
+  return count + 1 + reactive.size() + 1 + dispatch.size() + 1 + 1;
+}
+
+CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineConfig& config) {
+  if (!task) throw std::invalid_argument("compile_tree: no task");
+  CompiledTree tree;
+  tree.task = task;
+  tree.config = config;
+  std::vector<Diagnostic> problems;
+
+  for (const auto& rule : task->profile.safety_rules) tree.safety.push_back({&rule, safety_decision(rule.decision)});
+
+  for (const auto& skill : task->skills) {
+    tree.skills.push_back({&skill, touched_objects(*task, skill), parameters_json(skill.parameters)});
+  }
+  for (std::size_t i = 0; i < tree.skills.size(); ++i)
+    if (tree.skills[i].skill->auto_dispatch()) tree.dispatch.push_back(i);
+
+  for (std::size_t r = 0; r < task->profile.reactive_rules.size(); ++r) {
+    const auto& rule = task->profile.reactive_rules[r];
+    ReactiveLeaf leaf;
+    leaf.rule = &rule;
+    leaf.decision = decision_type_from_string(rule.decision).value_or(DecisionType::wait);
+    if (rule.on == task::ReactiveRule::Trigger::utterance) leaf.keywords = split_keywords(rule.match);
+    if (rule.on == task::ReactiveRule::Trigger::timer) tree.has_timers = true;
+    if (leaf.decision == DecisionType::execute_action) {
+      bool found = false;
+      for (std::size_t i = 0; rule.skill && i < tree.skills.size(); ++i) {
+        if (tree.skills[i].skill->id == *rule.skill) {
+          leaf.skill = i;
+          found = true;
+        }
+      }
+      if (!found) {
+        problems.push_back(config_problem("", "reactive rule \"" + rule.id + "\" runs the skill \"" + rule.skill.value_or("") +
+                                                  "\", expected a skill of robot_skills.json"));
+        continue;
+      }
+      nlohmann::json target = tree.skills[leaf.skill].target;
+      for (const auto& [name, value] : rule.parameters) {
+        if (!target.is_object()) target = nlohmann::json::object();
+        target[name] = task::to_json(value);
+      }
+      leaf.target = std::move(target);
+    }
+    tree.reactive.push_back(std::move(leaf));
+  }
+
+  for (const auto& agent : task->scene.agents)
+    if (agent.kind == task::AgentKind::human) tree.human_agents.push_back(agent.id);
+  tree.terminal_steps = task->dag.terminal;
+
+  if (!config.active_work_condition.empty()) {
+    try {
+      task::Expression expression = task::Expression::parse(config.active_work_condition);
+      const auto issues = expression.bind(task::TaskFieldTypes(*task));
+      for (const auto& issue : issues)
+        problems.push_back(config_problem("/active_work/condition",
+                                          "column " + std::to_string(issue.column) + ": " + issue.message));
+      if (issues.empty()) tree.active_work = std::move(expression);
+    } catch (const task::ExpressionError& error) {
+      problems.push_back(config_problem("/active_work/condition",
+                                        "column " + std::to_string(error.column()) + ": " + error.detail()));
+    }
+  }
+  tree.intent_confidence_field = resolve_confidence_field(*task, config, problems);
+  tree.confidence_threshold = task->profile.intent.confidence_threshold;
+
+  if (!problems.empty()) throw DiagnosticError(std::move(problems));
+  return tree;
+}
+
+CompiledTree compile_task_tree(std::shared_ptr<const task::Task> task) {
+  if (!task) throw std::invalid_argument("compile_task_tree: no task");
+  nlohmann::json config = nlohmann::json::object();
+  if (const auto& engine = task->profile.workflow.decision_engine) {
+    config = engine->config.is_object() ? engine->config : nlohmann::json::object();
+    if (!engine->mode.empty()) config["mode"] = engine->mode;
+  }
+  const std::string where = task->files.profile.string() + " /workflow_config/decision_engine/config";
+  return compile_tree(std::move(task), parse_engine_config(config, where));
+}
+
+// ---- printing ----------------------------------------------------------------------------
+
+namespace {
+
+struct PrintNode {
+  std::string id;     // DOT node id
+  std::string label;  // first line
+  std::string detail; // condition / outcome
+  int depth = 0;
+  bool leaf = false;
+};
+
+std::string join(const std::vector<std::string>& items, std::string_view separator) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i) out += separator;
+    out += items[i];
+  }
+  return out;
+}
+
+std::string in_quotes(std::string_view text) { return "\"" + std::string(text) + "\""; }
+
+std::string reactive_trigger(const ReactiveLeaf& leaf) {
+  const auto& rule = *leaf.rule;
+  std::string out;
+  switch (rule.on) {
+    case task::ReactiveRule::Trigger::gesture: out = "on gesture " + rule.match; break;
+    case task::ReactiveRule::Trigger::utterance: out = "on utterance containing " + join(leaf.keywords, " | "); break;
+    case task::ReactiveRule::Trigger::event: out = "on event " + rule.match; break;
+    case task::ReactiveRule::Trigger::timer: {
+      std::ostringstream text;
+      if (rule.every_s) text << "every " << *rule.every_s << " s";
+      if (rule.after_s) text << (rule.every_s ? ", " : "") << "once after " << *rule.after_s << " s";
+      out = "timer " + text.str();
+      break;
+    }
+  }
+  if (!rule.condition.always_true()) out += " when " + rule.condition.text();
+  return out;
+}
+
+std::string outcome(DecisionType type, const std::string& message) {
+  std::string out = std::string("→ ") + to_string(type);
+  if (!message.empty()) out += " " + in_quotes(message);
+  return out;
+}
+
+std::vector<PrintNode> print_nodes(const CompiledTree& tree) {
+  std::vector<PrintNode> nodes;
+  const auto& task = *tree.task;
+  nodes.push_back({"root", "selector " + task.name + " (mode " + to_string(tree.config.mode) + ")", "", 0, false});
+  nodes.push_back({"safety", "1 safety", "first rule that holds wins", 1, false});
+  for (const auto& leaf : tree.safety) {
+    nodes.push_back({"safety_" + leaf.rule->id, "safety:" + leaf.rule->id,
+                     "when " + leaf.rule->condition.text() + " " + outcome(leaf.decision, leaf.rule->message), 2, true});
+  }
+  if (tree.config.mode == Mode::llm_only) {
+    nodes.push_back({"model", "2 model", "every decision from the model, restricted to the skill catalog; refused answers → WAIT", 1, true});
+    return nodes;
+  }
+  nodes.push_back({"reactive", "2 reactive", "first rule whose trigger and condition hold wins", 1, false});
+  for (const auto& leaf : tree.reactive) {
+    std::string result = outcome(leaf.decision, leaf.rule->message);
+    if (leaf.decision == DecisionType::execute_action) result += " " + tree.skills[leaf.skill].skill->id;
+    nodes.push_back({"reactive_" + leaf.rule->id, "reactive:" + leaf.rule->id, reactive_trigger(leaf) + " " + result, 2, true});
+  }
+  nodes.push_back({"dispatch", "3 dispatch", "robot idle; exactly one eligible skill → EXECUTE_ACTION; two or more → conflict", 1, false});
+  for (std::size_t index : tree.dispatch) {
+    const auto& leaf = tree.skills[index];
+    std::string detail = "trigger " + join(leaf.skill->trigger_after_steps, ", ") + " completed";
+    if (!leaf.skill->preconditions.always_true()) detail += "; " + leaf.skill->preconditions.text();
+    detail += "; not running, not done";
+    if (tree.config.held_objects_block && !leaf.touched_objects.empty())
+      detail += "; no human holds " + join(leaf.touched_objects, ", ");
+    nodes.push_back({"auto_" + leaf.skill->id, "auto:" + leaf.skill->id, detail + " → EXECUTE_ACTION", 2, true});
+  }
+  std::vector<std::string> triggers = {"conflict", "unhandled gesture", "unhandled utterance"};
+  if (!tree.intent_confidence_field.empty() && tree.config.fallback_on_low_confidence) {
+    std::ostringstream text;
+    text << tree.intent_confidence_field << " < " << tree.confidence_threshold;
+    triggers.push_back(text.str());
+  }
+  if (tree.config.mode == Mode::bt_only) {
+    nodes.push_back({"fallback", "4 fallback:ask_human", "on " + join(triggers, " | ") + " → ASK_HUMAN (clarifying question)", 1, true});
+  } else {
+    nodes.push_back({"fallback", "4 fallback:llm", "on " + join(triggers, " | ") + " → model, answer checked against the catalog and the gates", 1, true});
+  }
+  nodes.push_back({"idle", "5 idle", "terminal step " + join(tree.terminal_steps, ", ") + " completed → COMPLETE_TASK, else WAIT", 1, true});
+  return nodes;
+}
+
+std::string dot_escape(std::string_view text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string tree_to_text(const CompiledTree& tree) {
+  std::string out;
+  for (const auto& node : print_nodes(tree)) {
+    out.append(static_cast<std::size_t>(node.depth) * 2, ' ');
+    out += node.label;
+    if (!node.detail.empty()) out += "  [" + node.detail + "]";
+    out += '\n';
+  }
+  return out;
+}
+
+std::string tree_to_dot(const CompiledTree& tree) {
+  const auto nodes = print_nodes(tree);
+  std::string out = "digraph hybrid_bt {\n  rankdir=LR;\n  node [fontname=\"Helvetica\", fontsize=10];\n";
+  for (const auto& node : nodes) {
+    out += "  \"" + node.id + "\" [shape=" + (node.leaf ? "box" : "ellipse") + ", label=\"" + dot_escape(node.label);
+    if (!node.detail.empty()) out += "\\n" + dot_escape(node.detail);
+    out += "\"];\n";
+  }
+  // Each node hangs under the nearest preceding node one level up, in priority order.
+  std::vector<const PrintNode*> parents;
+  for (const auto& node : nodes) {
+    parents.resize(static_cast<std::size_t>(node.depth));
+    if (!parents.empty()) out += "  \"" + parents.back()->id + "\" -> \"" + node.id + "\";\n";
+    parents.push_back(&node);
+  }
+  out += "}\n";
+  return out;
+}
+
+}  // namespace aura::hybrid_bt

@@ -1,0 +1,1 @@
+aura_add_bench(bench_engine SOURCES bench_engine.cpp LIBRARIES aura_hybrid_bt_core aura_world)
