@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
@@ -163,6 +164,55 @@ class ImageFolderSource final : public FrameSource {
   SourceInfo info_;
 };
 
+// A generated test pattern (a bar sweeping over a grey field): for smoke runs and
+// benchmarks that must not pay for decoding.
+class PatternSource final : public FrameSource {
+ public:
+  PatternSource(int width, int height, double fps, std::optional<double> seconds)
+      : width_(width), height_(height) {
+    info_.kind = "pattern";
+    info_.location = "pattern";
+    info_.fps = fps;
+    info_.duration_s = seconds;
+    if (seconds) frames_ = static_cast<std::uint64_t>(*seconds * fps + 0.5);
+  }
+  std::optional<FrameSet> next() override {
+    if (frames_ && next_ >= *frames_) return std::nullopt;
+    StreamFrame frame;
+    frame.stream = "workspace";
+    frame.sequence = next_;
+    frame.image = cv::Mat(height_, width_, CV_8UC3, cv::Scalar::all(96));
+    const int x = static_cast<int>(next_ % static_cast<std::uint64_t>(width_));
+    frame.image.col(x).setTo(cv::Scalar(255, 255, 255));
+    FrameSet set;
+    set.index = next_;
+    set.t_ns = frame_time_ns(next_, info_.fps);
+    set.frames.push_back(std::move(frame));
+    ++next_;
+    return set;
+  }
+  const SourceInfo& info() const override { return info_; }
+
+ private:
+  int width_, height_;
+  std::optional<std::uint64_t> frames_;
+  std::uint64_t next_ = 0;
+  SourceInfo info_;
+};
+
+// "pattern:640x480@30" or "pattern:640x480@30:60" (60 s).
+std::unique_ptr<FrameSource> open_pattern(const std::string& spec) {
+  int width = 0, height = 0;
+  double fps = 0, seconds = 0;
+  char tail = 0;
+  const std::string body = spec.substr(std::string("pattern:").size());
+  const int n = std::sscanf(body.c_str(), "%dx%d@%lf:%lf%c", &width, &height, &fps, &seconds, &tail);
+  const bool ok = (n == 3 || n == 4) && width > 0 && height > 0 && width <= 8192 && height <= 8192 &&
+                  fps > 0 && fps <= 1000 && (n == 3 || seconds > 0);
+  if (!ok) throw std::runtime_error("--source " + spec + ": expected pattern:WxH@FPS[:SECONDS]");
+  return std::make_unique<PatternSource>(width, height, fps, n == 4 ? std::optional<double>(seconds) : std::nullopt);
+}
+
 std::optional<fs::path> find_stream_video(const fs::path& dir, const std::string& stem) {
   for (const char* ext : {".mp4", ".mkv", ".avi", ".mov", ".webm"}) {
     fs::path p = dir / (stem + ext);
@@ -276,6 +326,7 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOp
       throw std::runtime_error("--source " + spec + ": expected camera:N with N a camera index");
     return std::make_unique<CameraSource>(std::stoi(index), options.camera_fps);
   }
+  if (spec.rfind("pattern:", 0) == 0) return open_pattern(spec);
   const fs::path path(spec);
   if (!fs::exists(path)) throw std::runtime_error(spec + ": no such file or directory");
   if (fs::is_directory(path)) {

@@ -167,6 +167,8 @@ void MonitorRunner::deliver_event(const nlohmann::json& event) {
 }
 
 void MonitorRunner::record(bool ok, double ms, const std::string& error) {
+  const double typical = typical_ms_.load();
+  typical_ms_.store(typical > 1e299 ? ms : 0.8 * typical + 0.2 * ms);
   std::lock_guard lock(mutex_);
   ++health_.calls;
   health_.latencies_ms.push_back(ms);

@@ -33,6 +33,7 @@ extern "C" void handle_signal(int) { g_stop.store(true); }
 
 constexpr const char* kRuntimeSource = "runtime";
 constexpr const char* kEventSource = "events";
+constexpr double kInlineBelowMs = 0.1;  // monitors typically faster than this run inline
 
 const char* const kDecisionTypes[] = {"WAIT", "EXECUTE_ACTION", "ASK_HUMAN", "SPEAK", "COMPLETE_TASK", "ABORT"};
 
@@ -116,6 +117,7 @@ struct Runtime::State {
   double last_snapshot_t = -1e300;
   std::string last_printed;
   double last_t = 0.0;
+  std::vector<double> cycle_us;  // the framework's own time per cycle (no decode, no pacing)
 
   State(const task::Task& t, RunOptions o, plugin::Registry& registry)
       : task(t),
@@ -210,18 +212,20 @@ struct Runtime::State {
     const bool latency = options.clock == ClockMode::offline_latency;
     for (auto* r : awaited)
       if (latency && r->schedule().slow) services.begin_deferral(r->name(), t + *r->schedule().latency_s);
-    if (awaited.size() == 1) {
-      awaited[0]->call(frames);
-    } else {
-      Barrier barrier(awaited.size());
-      for (auto* r : awaited) {
-        boost::asio::post(pool, [r, &frames, &barrier] {
-          r->call(frames);
-          barrier.done();
-        });
-      }
-      barrier.wait();
+    // Cheap monitors run here; the others fan out to the pool (the order of evidence is
+    // fixed by the world model and the evidence log, not by where a call ran).
+    std::vector<MonitorRunner*> inline_calls, pooled;
+    for (auto* r : awaited) (r->typical_ms() < kInlineBelowMs ? inline_calls : pooled).push_back(r);
+    if (pooled.size() == 1 && inline_calls.empty()) inline_calls.swap(pooled);
+    Barrier barrier(pooled.size());
+    for (auto* r : pooled) {
+      boost::asio::post(pool, [r, &frames, &barrier] {
+        r->call(frames);
+        barrier.done();
+      });
     }
+    for (auto* r : inline_calls) r->call(frames);
+    barrier.wait();
     for (auto* r : awaited) {
       if (!(latency && r->schedule().slow)) continue;
       for (auto& d : services.end_deferral(r->name())) deferred.push_back(std::move(d));
@@ -437,6 +441,7 @@ struct Runtime::State {
         break;
       }
       if (!pace(*frames)) continue;
+      const auto cycle_start = std::chrono::steady_clock::now();
       clock.set_media_ns(frames->t_ns);
       const double t = options.clock == ClockMode::live && source->info().live ? clock.now_s()
                                                                                 : static_cast<double>(frames->t_ns) * 1e-9;
@@ -474,6 +479,7 @@ struct Runtime::State {
       }
       (void)report;
       write_snapshot(t);
+      cycle_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - cycle_start).count());
       progress(t, next_progress);
       if (!world.error().empty()) {
         result.stopped_by = "error";
@@ -562,7 +568,10 @@ struct Runtime::State {
         {"degraded_monitors", degraded},
         {"evidence_sources", sources},
         {"timing",
-         {{"wall_s", std::chrono::duration<double>(clock.wall_elapsed()).count()}, {"monitors", timing_monitors}}},
+         {{"wall_s", std::chrono::duration<double>(clock.wall_elapsed()).count()},
+          {"cycle_us", {{"p50", percentile(cycle_us, 50)}, {"p99", percentile(cycle_us, 99)},
+                        {"max", cycle_us.empty() ? 0.0 : *std::max_element(cycle_us.begin(), cycle_us.end())}}},
+          {"monitors", timing_monitors}}},
     };
   }
 };

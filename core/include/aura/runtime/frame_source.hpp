@@ -34,7 +34,7 @@ struct FrameSet {
 };
 
 struct SourceInfo {
-  std::string kind;         // "video", "camera", "images", "episode"
+  std::string kind;         // "video", "camera", "images", "pattern", "episode"
   std::string location;     // what the user gave
   double fps = 0.0;
   bool live = false;        // a camera: frames arrive in wall time
@@ -55,7 +55,7 @@ struct SourceOptions {
   double camera_fps = 30.0;
 };
 
-// Opens `spec`: "camera:N", a directory holding workspace.* (episode), a directory of
+// Opens `spec`: "camera:N", "pattern:WxH@FPS[:SECONDS]" (generated), a directory holding workspace.* (episode), a directory of
 // images, or a video file. Throws std::runtime_error naming the path and what is wrong.
 std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options = {});
 

@@ -82,6 +82,9 @@ class MonitorRunner {
   double busy_until() const { return busy_until_; }
 
   MonitorHealth health() const;
+  // A moving average of call latency in ms (infinite before the first call). Monitors
+  // that are this cheap run on the cycle thread: a pool hand-off would cost more.
+  double typical_ms() const { return typical_ms_.load(); }
   // Delivers an event if the plugin takes events; failures count like frame failures.
   void deliver_event(const nlohmann::json& event);
 
@@ -95,6 +98,7 @@ class MonitorRunner {
   std::optional<double> last_run_t_;
   std::atomic<bool> busy_{false};
   double busy_until_ = -1.0;
+  std::atomic<double> typical_ms_{1e300};
   mutable std::mutex mutex_;
   MonitorHealth health_;
 };

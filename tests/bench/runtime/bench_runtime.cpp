@@ -1,0 +1,49 @@
+// The framework's own cost per cycle: 6 no-op monitors on the hand-layup world model, fed
+// by a generated 640x480 pattern (decoding is not the framework's cost). Reports the
+// median and p99 of the runtime's per-cycle timing (summary.json "timing.cycle_us").
+#include <benchmark/benchmark.h>
+
+#include "aura/plugin/registry.hpp"
+#include "aura/runtime/runtime.hpp"
+#include "aura/task/loader.hpp"
+
+namespace {
+
+aura::task::Task bench_task() {
+  aura::task::Task task = aura::task::load_task(AURA_SOURCE_DIR "/tasks/hand_layup");
+  task.profile.workflow.monitors.clear();
+  for (int i = 0; i < 6; ++i) {
+    aura::plugin::PluginUse use;
+    use.kind = aura::plugin::Kind::monitor;
+    use.name = "noop" + std::to_string(i);
+    use.plugin = "bench_noop";
+    task.profile.workflow.monitors.push_back(use);
+  }
+  // Only the cycle: no engine, no executor (and so no skills to dispatch).
+  task.profile.workflow.decision_engine.reset();
+  task.profile.workflow.skill_executors.clear();
+  task.skills.clear();
+  return task;
+}
+
+void BM_CycleSixNoopMonitors(benchmark::State& state) {
+  const aura::task::Task task = bench_task();
+  double p50 = 0, p99 = 0;
+  for (auto _ : state) {
+    aura::plugin::Registry registry(aura::plugin::SearchPath::standard(std::nullopt, {BENCH_PLUGIN_DIR}, "", {}));
+    aura::runtime::RunOptions options;
+    options.source = "pattern:640x480@30";
+    options.max_cycles = 3000;
+    options.print_decisions = false;
+    options.progress = false;
+    aura::runtime::Runtime runtime(task, options, registry);
+    const auto result = runtime.run();
+    p50 = result.summary["timing"]["cycle_us"]["p50"];
+    p99 = result.summary["timing"]["cycle_us"]["p99"];
+  }
+  state.counters["cycle_p50_us"] = p50;
+  state.counters["cycle_p99_us"] = p99;
+}
+BENCHMARK(BM_CycleSixNoopMonitors)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
