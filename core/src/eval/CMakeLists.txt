@@ -7,6 +7,7 @@ add_library(aura_eval STATIC
   decisions.cpp
   intent.cpp
   json_fields.cpp
+  spans.cpp
   plot.cpp
   report.cpp
   track.cpp)

@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <stdexcept>
+
+#include "spans.hpp"
 
 namespace aura::eval {
 
@@ -20,22 +21,26 @@ void check_params(const AScoreParams& params) {
 
 namespace {
 
+using detail::Span;
+
 struct Interval {
   double start;
   double end;
 };
 
-// Same-skill predictions of a normalized track: disjoint and sorted by start (and end).
-using BySkill = std::map<std::string, std::vector<Interval>, std::less<>>;
+// Intervals per skill id.
+using BySkill = std::vector<std::vector<Interval>>;
 
-BySkill group_by_skill(const Track& normalized) {
-  BySkill groups;
-  for (const auto& event : normalized.events) groups[event.skill].push_back({event.start, event.end});
+// Same-skill predictions of a normalized set come out disjoint and sorted by start.
+BySkill group(const std::vector<Span>& spans, std::size_t skills) {
+  BySkill groups(skills);
+  for (const auto& span : spans) groups[static_cast<std::size_t>(span.skill)].push_back({span.start, span.end});
   return groups;
 }
 
 // Best (smallest) exponent (ds/sigma)^2 + (de/sigma)^2 over the candidates; scanning
 // outward from the nearest start stops once (ds/sigma)^2 alone cannot beat the best.
+// Equal exponents keep the earlier candidate.
 std::pair<double, std::size_t> best_match(const std::vector<Interval>& candidates, double start, double end,
                                           double sigma) {
   double best = std::numeric_limits<double>::infinity();
@@ -61,13 +66,14 @@ std::pair<double, std::size_t> best_match(const std::vector<Interval>& candidate
   return {best, best_index};
 }
 
-// Union of the GT intervals of each skill, merged and sorted.
-BySkill gt_unions(const Track& gt) {
-  BySkill unions;
-  for (const auto& event : gt.events) unions[event.skill].push_back({event.start, event.end});
-  for (auto& [skill, intervals] : unions) {
-    std::sort(intervals.begin(), intervals.end(),
-              [](const Interval& a, const Interval& b) { return a.start < b.start || (a.start == b.start && a.end < b.end); });
+// Phi_a: the union of the GT intervals of each skill, merged and sorted.
+BySkill gt_unions(const std::vector<Span>& gt, std::size_t skills) {
+  BySkill unions(skills);
+  for (const auto& span : gt) unions[static_cast<std::size_t>(span.skill)].push_back({span.start, span.end});
+  for (auto& intervals : unions) {
+    std::sort(intervals.begin(), intervals.end(), [](const Interval& a, const Interval& b) {
+      return a.start < b.start || (a.start == b.start && a.end < b.end);
+    });
     std::vector<Interval> merged;
     for (const auto& interval : intervals) {
       if (!merged.empty() && interval.start <= merged.back().end)
@@ -80,17 +86,16 @@ BySkill gt_unions(const Track& gt) {
   return unions;
 }
 
-// Sum over predictions of |I_j| - |I_j n Phi_a|, both lists sorted and disjoint.
-double pollution(const std::vector<Interval>& predictions, const std::vector<Interval>* phi) {
+// Sum over predictions of |I_j| - |I_j n Phi|, both lists sorted and disjoint (an empty
+// Phi makes every prediction pure pollution).
+double pollution(const std::vector<Interval>& predictions, const std::vector<Interval>& phi) {
   double total = 0.0;
   std::size_t k = 0;
   for (const auto& p : predictions) {
     double overlap = 0.0;
-    if (phi != nullptr) {
-      while (k < phi->size() && (*phi)[k].end <= p.start) ++k;
-      for (std::size_t m = k; m < phi->size() && (*phi)[m].start < p.end; ++m)
-        overlap += std::min(p.end, (*phi)[m].end) - std::max(p.start, (*phi)[m].start);
-    }
+    while (k < phi.size() && phi[k].end <= p.start) ++k;
+    for (std::size_t m = k; m < phi.size() && phi[m].start < p.end; ++m)
+      overlap += std::min(p.end, phi[m].end) - std::max(p.start, phi[m].start);
     total += std::max(0.0, (p.end - p.start) - overlap);
   }
   return total;
@@ -101,8 +106,10 @@ double pollution(const std::vector<Interval>& predictions, const std::vector<Int
 AScoreResult compute_ascore(const Track& ground_truth, const Track& predictions, const AScoreParams& params) {
   check_params(params);
   const double horizon = ground_truth.duration;
-  const Track normalized = normalize_predictions(predictions, horizon);
-  const BySkill predicted = group_by_skill(normalized);
+  const auto table = detail::SkillTable::of(ground_truth, predictions);
+  const std::size_t skills = table.names.size();
+  const BySkill predicted = group(detail::normalized_spans(predictions, horizon, table), skills);
+  const std::vector<Span> gt = detail::spans_of(ground_truth, table);
 
   AScoreResult result;
   double total_length = 0.0;
@@ -116,23 +123,22 @@ AScoreResult compute_ascore(const Track& ground_truth, const Track& predictions,
   if (!(result.z > 0.0))
     throw std::invalid_argument("nothing to score: no ground-truth event time and a zero wait weight (Z = 0)");
 
-  result.events.reserve(ground_truth.events.size());
-  for (const auto& event : ground_truth.events) {
+  result.events.reserve(gt.size());
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    const auto& event = ground_truth.events[i];
     EventQuality quality{event.skill, event.start, event.end, 0.0, std::nullopt};
-    if (const auto it = predicted.find(event.skill); it != predicted.end()) {
-      const auto [exponent, index] = best_match(it->second, event.start, event.end, params.alpha * event.length());
+    const auto& candidates = predicted[static_cast<std::size_t>(gt[i].skill)];
+    if (!candidates.empty()) {
+      const auto [exponent, index] = best_match(candidates, event.start, event.end, params.alpha * event.length());
       quality.q = std::exp(-exponent);
-      quality.matched = Event{event.skill, it->second[index].start, it->second[index].end};
+      quality.matched = Event{event.skill, candidates[index].start, candidates[index].end};
     }
     result.task_term += event.length() / result.z * quality.q;
     result.events.push_back(std::move(quality));
   }
 
-  const BySkill unions = gt_unions(ground_truth);
-  for (const auto& [skill, intervals] : predicted) {
-    const auto it = unions.find(skill);
-    result.t_fp += pollution(intervals, it == unions.end() ? nullptr : &it->second);
-  }
+  const BySkill unions = gt_unions(gt, skills);
+  for (std::size_t skill = 0; skill < skills; ++skill) result.t_fp += pollution(predicted[skill], unions[skill]);
   result.q_wait = result.t_wait == 0.0 ? 1.0 : std::exp(-result.t_fp / (params.beta * result.t_wait));
   result.wait_term = params.wait_weight * result.t_wait / result.z * result.q_wait;
   result.a_score = result.task_term + result.wait_term;

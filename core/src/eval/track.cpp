@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <map>
 #include <sstream>
 #include <tuple>
 
 #include <spdlog/fmt/fmt.h>
 
 #include "json_fields.hpp"
+#include "spans.hpp"
 
 namespace aura::eval {
 
@@ -113,10 +113,11 @@ std::vector<Event> parse_events(const nlohmann::json& array, const std::string& 
       continue;
     }
     Event event;
-    const bool ok = read_string(item, "skill", file, at, event.skill, out) &
-                    read_number(item, "start", file, at, event.start, out) &
-                    read_number(item, "end", file, at, event.end, out);
-    if (ok) events.push_back(std::move(event));
+    // Read every field (no short-circuit) so all of an event's problems are reported.
+    const bool has_skill = read_string(item, "skill", file, at, event.skill, out);
+    const bool has_start = read_number(item, "start", file, at, event.start, out);
+    const bool has_end = read_number(item, "end", file, at, event.end, out);
+    if (has_skill && has_start && has_end) events.push_back(std::move(event));
   }
   return events;
 }
@@ -204,9 +205,10 @@ Annotations parse_annotations(const nlohmann::json& document, const std::string&
           continue;
         }
         Step step;
-        if (read_string(steps[i], "step", file, at, step.step, out) &
-            read_number(steps[i], "start", file, at, step.start, out) &
-            read_number(steps[i], "end", file, at, step.end, out)) {
+        const bool has_step = read_string(steps[i], "step", file, at, step.step, out);
+        const bool has_start = read_number(steps[i], "start", file, at, step.start, out);
+        const bool has_end = read_number(steps[i], "end", file, at, step.end, out);
+        if (has_step && has_start && has_end) {
           if (step.step.empty()) out.push_back({file, at + "/step", 0, 0, "found \"\", expected a step id"});
           check_interval(step.start, step.end, duration, file, at, out);
           annotations.steps.push_back(std::move(step));
@@ -266,27 +268,10 @@ Annotations load_annotations(const std::string& path) {
 }
 
 Track normalize_predictions(const Track& predictions, double horizon) {
-  std::map<std::string, std::vector<std::pair<double, double>>> by_skill;
-  for (const auto& event : predictions.events) {
-    const double start = std::max(0.0, event.start);
-    const double end = std::min(horizon, event.end);
-    if (end > start) by_skill[event.skill].emplace_back(start, end);
-  }
+  const auto table = detail::SkillTable::of(predictions, Track{});
   Track out{horizon, {}};
-  for (auto& [skill, intervals] : by_skill) {
-    std::sort(intervals.begin(), intervals.end());
-    for (const auto& [start, end] : intervals) {
-      if (!out.events.empty() && out.events.back().skill == skill && start <= out.events.back().end)
-        out.events.back().end = std::max(out.events.back().end, end);
-      else
-        out.events.push_back({skill, start, end});
-    }
-  }
-  std::sort(out.events.begin(), out.events.end(), [](const Event& a, const Event& b) {
-    if (a.start != b.start) return a.start < b.start;
-    if (a.skill != b.skill) return a.skill < b.skill;
-    return a.end < b.end;
-  });
+  for (const auto& span : detail::normalized_spans(predictions, horizon, table))
+    out.events.push_back({table.names[static_cast<std::size_t>(span.skill)], span.start, span.end});
   return out;
 }
 

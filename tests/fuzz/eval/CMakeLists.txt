@@ -1,0 +1,2 @@
+# Track, annotation, decision-log and intent-log parsers on arbitrary bytes.
+aura_add_fuzzer(fuzz_eval_inputs SOURCES fuzz_eval_inputs.cpp LIBRARIES aura_eval)
