@@ -178,9 +178,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     json definition = inv.value("skill_definition", json());
     if (!definition.is_object()) definition = find_skill(skill);
 
-    // Parameters: the skill's defaults, overridden by the invocation's.
+    // Parameters: the skill's defaults (an "instance_of" skill's over its base's), overridden
+    // by the invocation's.
     std::map<std::string, std::string> parameters;
-    if (definition.is_object()) parameters = act::parameters_from_json(definition.value("parameters", json::object()));
+    definition = resolve_instance(skill, definition, parameters);
     if (inv.contains("parameters") && !inv["parameters"].is_null()) {
       if (!inv["parameters"].is_object()) throw Error(AURA_INVALID_ARGUMENT, "prog: invocation /parameters: expected an object");
       for (auto& [k, v] : act::parameters_from_json(inv["parameters"])) parameters[k] = v;
@@ -245,6 +246,26 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     for (const auto& s : skills_)
       if (s.is_object() && s.value("id", "") == id) return s;
     return json();
+  }
+
+  // Follows "instance_of" to the skill that has the program, collecting parameters so that
+  // the more specific skill wins.
+  json resolve_instance(const std::string& skill, json definition, std::map<std::string, std::string>& parameters) const {
+    std::vector<json> chain;
+    for (int depth = 0; definition.is_object(); ++depth) {
+      if (depth > 8) throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "': instance_of nests too deep (a cycle?)");
+      chain.push_back(definition);
+      const bool has_program = (definition.contains("program") && definition["program"].is_string()) ||
+                               definition.contains("x-inline-program");
+      if (has_program || !definition.contains("instance_of") || !definition["instance_of"].is_string()) break;
+      const std::string base = definition["instance_of"].get<std::string>();
+      definition = find_skill(base);
+      if (!definition.is_object())
+        throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "' is an instance of unknown skill '" + base + "'");
+    }
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it)
+      for (auto& [k, v] : act::parameters_from_json(it->value("parameters", json::object()))) parameters[k] = v;
+    return chain.empty() ? json() : chain.back();
   }
 
   std::optional<fs::path> program_file(const json& inv, const json& definition) const {

@@ -44,7 +44,8 @@ struct TestHost {
     json skills = {{"skills",
                     {{{"id", "wait_a_bit"}, {"executor", "prog"}, {"x-inline-program", {"wait({seconds})"}},
                       {"parameters", {{"seconds", 0.5}}}},
-                     {{"id", "nothing"}, {"executor", "prog"}}}}};
+                     {{"id", "nothing"}, {"executor", "prog"}},
+                     {{"id", "brief_wait"}, {"instance_of", "wait_a_bit"}, {"parameters", {{"seconds", 0.2}}}}}}};
     task = json{{"name", "fixture"}, {"task_dir", kFixtures.string()}, {"named_positions", named}, {"skills", skills}}.dump();
     api.struct_size = sizeof(aura_host_api);
     api.abi_major = AURA_ABI_VERSION_MAJOR;
@@ -238,6 +239,19 @@ TEST_CASE("a skill without a program file runs its x-inline-program") {
   host.now += 200 * kMs;
   CHECK(in.status(run).state == AURA_RUN_SUCCEEDED);
   CHECK(host.evidence.empty());
+}
+
+TEST_CASE("an instance_of skill runs its base skill's program with its own parameters") {
+  TestHost host;
+  Instance in(host, R"({"evidence_rate_hz": 0})");
+  std::uint64_t run = 0;
+  REQUIRE(in.start(json{{"skill", "brief_wait"}, {"program", nullptr},
+                        {"skill_definition", {{"id", "brief_wait"}, {"instance_of", "wait_a_bit"}, {"parameters", {{"seconds", 0.2}}}}}},
+                   run) == AURA_OK);
+  host.now += 150 * kMs;
+  CHECK(in.status(run).state == AURA_RUN_RUNNING);
+  host.now += 100 * kMs;
+  CHECK(in.status(run).state == AURA_RUN_SUCCEEDED);
 }
 
 TEST_CASE("cancel stops a run mid-motion and reports it cancelled") {

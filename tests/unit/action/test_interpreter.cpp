@@ -305,7 +305,24 @@ TEST_CASE("every program in tasks/ parses and runs to completion on the twin") {
     const nlohmann::json skills = read_json(dir / "robot_skills.json");
     const nlohmann::json scene = read_json(dir / "initial_scene.json");
     std::set<std::string> invoked;
-    for (const auto& skill : skills.value("skills", nlohmann::json::array())) {
+    const nlohmann::json list = skills.value("skills", nlohmann::json::array());
+    auto base_of = [&](const nlohmann::json& skill) {
+      // An "instance_of" skill runs its base skill's program with its own parameters.
+      if (skill.contains("program") || !skill.contains("instance_of")) return skill;
+      for (const auto& s : list)
+        if (s.value("id", "") == skill["instance_of"]) {
+          nlohmann::json merged = s;
+          const nlohmann::json own = skill.value("parameters", nlohmann::json::object());
+          for (const auto& [k, v] : own.items()) {
+            merged["parameters"][k] = v;
+            if (merged.contains("parameter_kinds") && merged["parameter_kinds"].is_object()) merged["parameter_kinds"].erase(k);
+          }
+          return merged;
+        }
+      return skill;
+    };
+    for (const auto& listed : list) {
+      const nlohmann::json skill = base_of(listed);
       if (!skill.contains("program") || !skill["program"].is_string()) continue;
       const fs::path file = dir / skill["program"].get<std::string>();
       invoked.insert(file.lexically_normal().string());
