@@ -168,7 +168,9 @@ void parse_into(const nlohmann::json& value, const std::string& file, const std:
                             " (or an \"x-\" prefixed extension)");
     }
   }
-  reader.string("base_url", config.base_url, true, [](const std::string& text) -> std::string {
+  // Trailing slashes are dropped before the check, so what is stored is what was checked.
+  reader.string("base_url", config.base_url, true, [](std::string text) -> std::string {
+    while (!text.empty() && text.back() == '/') text.pop_back();
     const bool http = text.rfind("http://", 0) == 0 && text.size() > 7;
     const bool https = text.rfind("https://", 0) == 0 && text.size() > 8;
     if (!http && !https) return "an http:// or https:// URL such as \"http://127.0.0.1:8080/v1\"";

@@ -4,11 +4,18 @@
 #include <algorithm>
 #include <deque>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
+#include <type_traits>
 
 #include <boost/asio.hpp>
+#include <boost/asio/ssl.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
+#include <openssl/evp.h>
+#include <openssl/pem.h>
+#include <openssl/x509v3.h>
 #include <opencv2/imgcodecs.hpp>
 
 namespace aura::test {
@@ -226,6 +233,7 @@ struct FakeOpenAIServer::Impl {
   std::vector<ReceivedRequest> requests;
   bool stopped = false;
   unsigned short port = 0;
+  std::optional<asio::ssl::context> tls;  // set for an HTTPS server
 
   Reply next_reply() {
     std::lock_guard lock(mutex);
@@ -240,19 +248,33 @@ struct FakeOpenAIServer::Impl {
 
 namespace {
 
-class Session : public std::enable_shared_from_this<Session> {
+// One connection; Stream is tcp::socket (HTTP) or ssl::stream<tcp::socket> (HTTPS).
+template <class Stream>
+class Session : public std::enable_shared_from_this<Session<Stream>> {
  public:
-  Session(tcp::socket socket, FakeOpenAIServer::Impl& server)
-      : socket_(std::move(socket)), timer_(socket_.get_executor()), server_(server) {}
+  template <class... StreamArgs>
+  Session(FakeOpenAIServer::Impl& server, StreamArgs&&... stream_args)
+      : stream_(std::forward<StreamArgs>(stream_args)...), timer_(stream_.get_executor()), server_(server) {}
 
-  void read() {
-    parser_.emplace();
-    parser_->body_limit(64u << 20);
-    http::async_read(socket_, buffer_, *parser_,
-                     [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+  void start() {
+    if constexpr (std::is_same_v<Stream, tcp::socket>) {
+      read();
+    } else {
+      stream_.async_handshake(asio::ssl::stream_base::server, [self = this->shared_from_this()](beast::error_code ec) {
+        if (ec) return self->close();
+        self->read();
+      });
+    }
   }
 
  private:
+  void read() {
+    parser_.emplace();
+    parser_->body_limit(64u << 20);
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = this->shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+  }
+
   void on_read(beast::error_code ec) {
     if (ec) return close();
     const auto& message = parser_->get();
@@ -291,7 +313,7 @@ class Session : public std::enable_shared_from_this<Session> {
                        std::nullopt);
       case Reply::Kind::slow: {
         timer_.expires_after(reply.delay);
-        timer_.async_wait([self = shared_from_this(), body](beast::error_code wait_error) {
+        timer_.async_wait([self = this->shared_from_this(), body](beast::error_code wait_error) {
           if (wait_error) return self->close();
           self->respond(200, completion_body(body), std::nullopt);
         });
@@ -300,8 +322,8 @@ class Session : public std::enable_shared_from_this<Session> {
       case Reply::Kind::disconnect: {
         auto partial = std::make_shared<std::string>(
             "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: 4000\r\n\r\n{\"choices\": [{\"mess");
-        asio::async_write(socket_, asio::buffer(*partial),
-                          [self = shared_from_this(), partial](beast::error_code, std::size_t) { self->close(); });
+        asio::async_write(stream_, asio::buffer(*partial),
+                          [self = this->shared_from_this(), partial](beast::error_code, std::size_t) { self->close(); });
         return;
       }
       case Reply::Kind::hang_up: return close();
@@ -316,7 +338,7 @@ class Session : public std::enable_shared_from_this<Session> {
     response->keep_alive(keep_alive_);
     response->body() = std::move(body);
     response->prepare_payload();
-    http::async_write(socket_, *response, [self = shared_from_this(), response](beast::error_code ec, std::size_t) {
+    http::async_write(stream_, *response, [self = this->shared_from_this(), response](beast::error_code ec, std::size_t) {
       if (ec || !self->keep_alive_) return self->close();
       self->read();
     });
@@ -324,11 +346,12 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void close() {
     beast::error_code ignored;
-    socket_.shutdown(tcp::socket::shutdown_both, ignored);
-    socket_.close(ignored);
+    auto& socket = beast::get_lowest_layer(stream_);
+    socket.shutdown(tcp::socket::shutdown_both, ignored);
+    socket.close(ignored);
   }
 
-  tcp::socket socket_;
+  Stream stream_;
   asio::steady_timer timer_;
   FakeOpenAIServer::Impl& server_;
   beast::flat_buffer buffer_;
@@ -341,7 +364,11 @@ class Session : public std::enable_shared_from_this<Session> {
 void FakeOpenAIServer::Impl::accept() {
   acceptor.async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (ec) return;  // the acceptor was closed
-    std::make_shared<Session>(std::move(socket), *this)->read();
+    if (tls) {
+      std::make_shared<Session<asio::ssl::stream<tcp::socket>>>(*this, std::move(socket), *tls)->start();
+    } else {
+      std::make_shared<Session<tcp::socket>>(*this, std::move(socket))->start();
+    }
     accept();
   });
 }
@@ -350,6 +377,11 @@ FakeOpenAIServer::FakeOpenAIServer() : FakeOpenAIServer(Options{}) {}
 
 FakeOpenAIServer::FakeOpenAIServer(Options options) : impl_(std::make_unique<Impl>()) {
   impl_->options = std::move(options);
+  if (impl_->options.tls) {
+    auto& context = impl_->tls.emplace(asio::ssl::context::tls_server);
+    context.use_certificate_chain(asio::buffer(impl_->options.tls->certificate_pem));
+    context.use_private_key(asio::buffer(impl_->options.tls->private_key_pem), asio::ssl::context::pem);
+  }
   const tcp::endpoint endpoint(asio::ip::make_address("127.0.0.1"), 0);
   impl_->acceptor.open(endpoint.protocol());
   impl_->acceptor.set_option(asio::socket_base::reuse_address(true));
@@ -364,7 +396,9 @@ FakeOpenAIServer::~FakeOpenAIServer() { stop(); }
 
 unsigned short FakeOpenAIServer::port() const { return impl_->port; }
 
-std::string FakeOpenAIServer::base_url() const { return "http://127.0.0.1:" + std::to_string(port()) + "/v1"; }
+std::string FakeOpenAIServer::base_url() const {
+  return std::string(impl_->tls ? "https" : "http") + "://127.0.0.1:" + std::to_string(port()) + "/v1";
+}
 
 void FakeOpenAIServer::script(std::vector<Reply> replies) {
   std::lock_guard lock(impl_->mutex);
@@ -403,6 +437,48 @@ unsigned short closed_port() {
   const unsigned short port = acceptor.local_endpoint().port();
   acceptor.close();
   return port;
+}
+
+}  // namespace aura::test
+
+namespace aura::test {
+
+TlsIdentity make_self_signed_identity() {
+  EVP_PKEY* key = EVP_EC_gen("P-256");
+  X509* certificate = X509_new();
+  if (!key || !certificate) throw std::runtime_error("OpenSSL could not create a key or certificate");
+  X509_set_version(certificate, 2);
+  ASN1_INTEGER_set(X509_get_serialNumber(certificate), 1);
+  X509_gmtime_adj(X509_getm_notBefore(certificate), -3600);
+  X509_gmtime_adj(X509_getm_notAfter(certificate), 24 * 3600);
+  X509_set_pubkey(certificate, key);
+  X509_NAME* name = X509_get_subject_name(certificate);
+  X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_ASC, reinterpret_cast<const unsigned char*>("127.0.0.1"), -1, -1, 0);
+  X509_set_issuer_name(certificate, name);
+  X509V3_CTX context;
+  X509V3_set_ctx_nodb(&context);
+  X509V3_set_ctx(&context, certificate, certificate, nullptr, nullptr, 0);
+  for (const auto& [nid, value] : {std::pair{NID_subject_alt_name, "IP:127.0.0.1"}, std::pair{NID_basic_constraints, "critical,CA:TRUE"}}) {
+    X509_EXTENSION* extension = X509V3_EXT_conf_nid(nullptr, &context, nid, value);
+    X509_add_ext(certificate, extension, -1);
+    X509_EXTENSION_free(extension);
+  }
+  X509_sign(certificate, key, EVP_sha256());
+  const auto to_pem = [](auto write) {
+    BIO* bio = BIO_new(BIO_s_mem());
+    write(bio);
+    char* data = nullptr;
+    const long length = BIO_get_mem_data(bio, &data);
+    std::string text(data, static_cast<std::size_t>(length));
+    BIO_free(bio);
+    return text;
+  };
+  TlsIdentity identity;
+  identity.certificate_pem = to_pem([&](BIO* bio) { PEM_write_bio_X509(bio, certificate); });
+  identity.private_key_pem = to_pem([&](BIO* bio) { PEM_write_bio_PrivateKey(bio, key, nullptr, nullptr, 0, nullptr, nullptr); });
+  X509_free(certificate);
+  EVP_PKEY_free(key);
+  return identity;
 }
 
 }  // namespace aura::test

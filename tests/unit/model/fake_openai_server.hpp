@@ -1,6 +1,7 @@
 // A local HTTP/1.1 server that speaks the OpenAI chat-completions protocol, for tests.
 //
-// Listens on 127.0.0.1 with an ephemeral port (Boost.Beast, two I/O threads). Every
+// Listens on 127.0.0.1 with an ephemeral port (Boost.Beast, two I/O threads), over plain
+// HTTP or, given a certificate, HTTPS. Every
 // request is recorded, and its shape is checked: POST to the expected path, JSON content
 // type, "Authorization: Bearer <expected key>" exactly when a key is expected, a JSON body
 // with a "model" string and non-empty "messages", content parts of type text or image_url,
@@ -45,6 +46,15 @@ struct Reply {
   static Reply echo_authorization();
 };
 
+// A certificate and its private key, PEM encoded.
+struct TlsIdentity {
+  std::string certificate_pem;
+  std::string private_key_pem;
+};
+
+// A fresh self-signed certificate for 127.0.0.1 (EC P-256, SAN IP:127.0.0.1, valid one day).
+TlsIdentity make_self_signed_identity();
+
 struct ReceivedRequest {
   std::string method;
   std::string target;
@@ -65,6 +75,13 @@ class FakeOpenAIServer {
   struct Options {
     std::string expected_key;                     // "" = no Authorization header allowed
     std::string path = "/v1/chat/completions";
+    std::optional<TlsIdentity> tls;  // set: serve HTTPS with this identity
+
+    static Options expecting_key(std::string key) {
+      Options options;
+      options.expected_key = std::move(key);
+      return options;
+    }
   };
 
   FakeOpenAIServer();
@@ -74,7 +91,7 @@ class FakeOpenAIServer {
   FakeOpenAIServer& operator=(const FakeOpenAIServer&) = delete;
 
   unsigned short port() const;
-  std::string base_url() const;  // "http://127.0.0.1:<port>/v1"
+  std::string base_url() const;  // "http(s)://127.0.0.1:<port>/v1"
 
   void script(std::vector<Reply> replies);  // appended to the queue
   std::vector<ReceivedRequest> requests() const;

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
+#include <fstream>
 #include <future>
 #include <thread>
 
@@ -47,7 +48,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 TEST_CASE("the request reaches the server in the OpenAI shape, with the bearer key", "[model][client]") {
   aura::test::ScopedEnv key("AURA_TEST_MODEL_KEY", "test-key-123");
-  FakeOpenAIServer server({"test-key-123", "/v1/chat/completions"});
+  FakeOpenAIServer server(FakeOpenAIServer::Options::expecting_key("test-key-123"));
   auto config = aura::test::local_endpoint(server.base_url());
   config.api_key_env = "AURA_TEST_MODEL_KEY";
   ChatClient client(config);
@@ -101,6 +102,30 @@ TEST_CASE("the server's shape check catches a malformed request", "[model][clien
   CHECK(error.kind() == ErrorKind::http_status);
   CHECK(error.http_status() == 400);
   CHECK_THAT(error.what(), Catch::Contains("response_format is not the nested json_schema form"));
+  CHECK_THAT(error.what(), Catch::Contains("not retried"));
+  CHECK(server.request_count() == 1);
+}
+
+TEST_CASE("HTTPS: the server certificate is verified, against ca_file when given", "[model][client]") {
+  aura::test::ScratchDir scratch;
+  FakeOpenAIServer::Options options;
+  options.tls = aura::test::make_self_signed_identity();
+  const auto ca_file = scratch.path() / "local-ca.pem";
+  std::ofstream(ca_file) << options.tls->certificate_pem;
+  FakeOpenAIServer server(options);
+  REQUIRE(server.base_url().rfind("https://127.0.0.1:", 0) == 0);
+
+  auto config = aura::test::local_endpoint(server.base_url());
+  config.ca_file = ca_file.string();
+  const auto result = ChatClient(config).complete(simple_body());
+  CHECK(result.http_status == 200);
+  REQUIRE(server.request_count() == 1);
+  CHECK(server.requests()[0].shape_errors.empty());
+
+  config.ca_file.clear();  // the system store does not know the self-signed certificate
+  const ModelError error = error_of(ChatClient(config), simple_body());
+  CHECK(error.kind() == ErrorKind::transport);
+  CHECK(error.attempts() == 1);  // a certificate problem is not retried
   CHECK_THAT(error.what(), Catch::Contains("not retried"));
   CHECK(server.request_count() == 1);
 }

@@ -110,3 +110,9 @@ TEST_CASE("model_endpoints is an object of named endpoints", "[model][config]") 
   CHECK_THROWS_AS(parse_model_endpoints(json::array(), "p.json", "/model_endpoints"), DiagnosticError);
   CHECK_THROWS_AS(parse_endpoint_config(json("http://x"), "d", "p.json", "/model_endpoints/d"), DiagnosticError);
 }
+
+TEST_CASE("base_url is checked after trailing slashes are dropped", "[model][config]") {
+  CHECK_THROWS_AS(parse_endpoint_config(json{{"base_url", "http:///"}, {"model", "m"}}, "d", "p.json", "/e"), DiagnosticError);
+  CHECK_THROWS_AS(parse_endpoint_config(json{{"base_url", "http://h/v1?x=1"}, {"model", "m"}}, "d", "p.json", "/e"), DiagnosticError);
+  CHECK(parse_endpoint_config(json{{"base_url", "http://h:1/v1//"}, {"model", "m"}}, "d", "p.json", "/e").base_url == "http://h:1/v1");
+}

@@ -274,7 +274,7 @@ TEST_CASE("the API key never appears in errors, logs, accounting or cache files"
   aura::test::ScopedEnv key("AURA_TEST_SECRET_KEY", secret);
   aura::test::ScratchDir scratch;
   aura::test::LogCapture logs;
-  FakeOpenAIServer server({secret, "/v1/chat/completions"});
+  FakeOpenAIServer server(FakeOpenAIServer::Options::expecting_key(secret));
   auto endpoints = endpoints_for(server.base_url(), 1);
   endpoints["default"].api_key_env = "AURA_TEST_SECRET_KEY";
   const auto jsonl = scratch.path() / "calls.jsonl";
