@@ -242,6 +242,9 @@ Coerced FieldTable::coerce(FieldId id, const nlohmann::json& json) const {
     case FieldType::number:
       if (json.is_number()) {
         double d = json.get<double>();
+        if (!std::isfinite(d)) {
+          return refuse(RejectReason::out_of_bounds, "found " + quote(json) + ", expected a finite number");
+        }
         if (auto refusal = bounds_refusal(type, d, quote(json))) return *refusal;
         return accept(Value::number(d));
       }

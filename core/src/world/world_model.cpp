@@ -39,6 +39,9 @@ WorldModel::WorldModel(WorldSpec spec)
       throw std::invalid_argument("world model: relation " + relation.subject + " " + relation.relation + " " +
                                   relation.object + " names an entity the scene does not have");
     }
+    if (!is_known_relation(relation.relation)) {
+      throw std::invalid_argument("world model: unknown relation \"" + relation.relation + "\"");
+    }
     relations_.insert(relation);
   }
 
@@ -127,9 +130,10 @@ std::size_t WorldModel::queued() const {
 
 // ---- writer thread -------------------------------------------------------------------------
 
-ApplyResult WorldModel::apply_pending(const Pending& pending) {
+ApplyResult WorldModel::apply_pending(Pending&& pending) {
   const Evidence& evidence = pending.evidence;
   const ParsedPatch& parsed = pending.parsed;
+  const std::string& source = evidence.source;
   ApplyResult result;
   result.rejections = parsed.rejections;
   const bool atomic_refusal = !parsed.ok() && !evidence.partial;
@@ -164,14 +168,14 @@ ApplyResult WorldModel::apply_pending(const Pending& pending) {
     result.applied = true;
   }
 
-  SourceResult& latest = results_[evidence.source];
+  SourceResult& latest = results_[source];
   latest.t = evidence.t;
   latest.confidence = evidence.confidence;
   latest.cycle = cycle_;
   latest.status = atomic_refusal ? "rejected" : (parsed.ok() ? "applied" : "partial");
-  latest.patch = evidence.patch;
+  latest.patch = std::move(pending.evidence.patch);
 
-  count(evidence.source, result, evidence.partial);
+  count(source, result, evidence.partial);
   check_completion();
   return result;
 }
@@ -242,8 +246,8 @@ CycleReport WorldModel::commit_cycle(std::uint64_t cycle, double t) {
   CycleReport report;
   report.cycle = cycle;
   report.evidence = batch.size();
-  for (const auto& pending : batch) {
-    ApplyResult result = apply_pending(pending);
+  for (auto& pending : batch) {
+    ApplyResult result = apply_pending(std::move(pending));
     if (result.applied) ++report.applied;
     else ++report.rejected;
   }

@@ -1,6 +1,8 @@
 // Values, the field table and its type checks: every rejection class of a single write.
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 #include "aura/world/digest.hpp"
 #include "aura/world/field_table.hpp"
 #include "hand_layup_fixture.hpp"
@@ -104,6 +106,8 @@ TEST_CASE("FieldTable: coerce refuses with the reason class", "[world][fields]")
   CHECK(refused("robot.status", "sleeping").reason == RejectReason::enum_value);
   CHECK(refused("current_action", 3).reason == RejectReason::type_mismatch);
   CHECK(refused("resin_bottle.held_by", "nobody").reason == RejectReason::enum_value);
+  CHECK(refused("weigh_scale.reading_g", std::numeric_limits<double>::infinity()).reason ==
+        RejectReason::out_of_bounds);
 }
 
 TEST_CASE("FieldTable: an inconsistent spec is refused", "[world][fields]") {

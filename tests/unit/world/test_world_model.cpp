@@ -45,6 +45,18 @@ TEST_CASE("WorldModel: initialised from the scene and the schema defaults", "[wo
   CHECK(model.snapshot()->json["objects"]["brush_2"]["location"] == "unknown");
 }
 
+TEST_CASE("WorldModel: an inconsistent scene is refused", "[world][model]") {
+  WorldSpec ghost = hand_layup_spec();
+  ghost.relations.push_back({"ghost", "on", "mold"});
+  CHECK_THROWS_WITH(WorldModel(ghost), Catch::Contains("ghost"));
+  WorldSpec relation = hand_layup_spec();
+  relation.relations.push_back({"roller", "over", "mold"});
+  CHECK_THROWS_WITH(WorldModel(relation), Catch::Contains("over"));
+  WorldSpec terminal = hand_layup_spec();
+  terminal.terminal_steps = {"the_end"};
+  CHECK_THROWS_WITH(WorldModel(terminal), Catch::Contains("the_end"));
+}
+
 TEST_CASE("Reducer latest: the last write wins across cycles", "[world][model][reducer]") {
   WorldModel model(hand_layup_spec());
   model.submit(evidence("perception", 1.0, {{"objects", {{"resin_bottle", {{"location", "workplace"}}}}}}));

@@ -171,7 +171,7 @@ class WorldModel {
   };
 
   Pending prepare(Evidence evidence) const;
-  ApplyResult apply_pending(const Pending& pending);
+  ApplyResult apply_pending(Pending&& pending);  // moves the patch into results_
   void count(const std::string& source, const ApplyResult& result, bool partial);
   void check_completion();
 

@@ -1,0 +1,1 @@
+aura_add_fuzzer(fuzz_evidence_patch SOURCES fuzz_evidence_patch.cpp LIBRARIES aura_world)
