@@ -19,6 +19,19 @@ namespace {
 constexpr std::string_view kPass = " \xE2\x9C\x93 ";  // " ✓ "
 constexpr std::string_view kFail = " \xE2\x9C\x97 ";  // " ✗ "
 
+// Appends every part to `out` (no temporaries).
+template <class... Parts>
+void put(std::string& out, const Parts&... parts) {
+  (out.append(std::string_view(parts)), ...);
+}
+
+std::string line_for(std::string_view label) {
+  std::string line;
+  line.reserve(160);
+  line.append(label);
+  return line;
+}
+
 std::string number(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.2f", value);
@@ -105,7 +118,7 @@ class Tick {
     for (const auto& leaf : tree_.safety) {
       ++out_.nodes_visited;
       const task::Evaluation evaluation = leaf.rule->condition.evaluate(view_);
-      std::string line = "safety:" + leaf.rule->id;
+      std::string line = line_for(leaf.label);
       line += evaluation.holds ? kPass : kFail;
       append_facts(line, evaluation.facts);
       if (!evaluation.holds) {
@@ -116,7 +129,7 @@ class Tick {
       line += " → ";
       line += to_string(leaf.decision);
       out_.trace.push_back(std::move(line));
-      decide(leaf.decision, "safety:" + leaf.rule->id, leaf.rule->message, 1.0);
+      decide(leaf.decision, leaf.label, leaf.rule->message, 1.0);
       return true;
     }
     return false;
@@ -182,8 +195,8 @@ class Tick {
 
   bool reactive_leaf(const ReactiveLeaf& leaf) {
     const auto& rule = *leaf.rule;
-    std::string line = "reactive:" + rule.id;
-    std::string fail = line + std::string(kFail);
+    std::string fail = line_for(leaf.label);
+    fail += kFail;
     std::optional<std::size_t> event;
     std::string what;
     if (rule.on == task::ReactiveRule::Trigger::timer) {
@@ -195,7 +208,7 @@ class Tick {
     } else {
       event = matching_event(leaf);
       if (!event) {
-        fail += std::string("no ") + task::to_string(rule.on) + " " + (leaf.keywords.empty() ? rule.match : "containing " + rule.match);
+        fail += leaf.absent;
         out_.trace.push_back(std::move(fail));
         return false;
       }
@@ -226,15 +239,17 @@ class Tick {
         out_.trace.push_back(std::move(fail));
         return false;
       }
-      line += std::string(kPass) + what + "; " + skill.skill->id + gates + " → EXECUTE_ACTION";
+      std::string line = line_for(leaf.label);
+      put(line, kPass, what, "; ", skill.skill->id, gates, " → EXECUTE_ACTION");
       out_.trace.push_back(std::move(line));
-      decide(DecisionType::execute_action, "reactive:" + rule.id, rule.message, 1.0);
+      decide(DecisionType::execute_action, leaf.label, rule.message, 1.0);
       out_.action = skill.skill->id;
       out_.target = leaf.target;
     } else {
-      line += std::string(kPass) + what + " → " + to_string(leaf.decision);
+      std::string line = line_for(leaf.label);
+      put(line, kPass, what, " → ", to_string(leaf.decision));
       out_.trace.push_back(std::move(line));
-      decide(leaf.decision, "reactive:" + rule.id, rule.message, 1.0);
+      decide(leaf.decision, leaf.label, rule.message, 1.0);
     }
     if (rule.on == task::ReactiveRule::Trigger::timer) timers_[rule.id] = view_.t();
     return true;
@@ -246,7 +261,7 @@ class Tick {
     const task::Skill& skill = *leaf.skill;
     const SkillRun run = view_.skill_run(skill.id);
     if (run.status == "running") {
-      line += std::string(kFail) + "running";
+      put(line, kFail, "running");
       return false;
     }
     if (run.status == "succeeded" || run.runs >= tree_.config.max_attempts) {
@@ -261,7 +276,7 @@ class Tick {
         const std::string& step = skill.trigger_after_steps[i];
         const std::string_view status = view_.step(step);
         if (status != "completed") {
-          line += std::string(kFail) + "trigger " + step + " " + (status.empty() ? "unknown" : std::string(status));
+          put(line, kFail, "trigger ", step, " ", status.empty() ? std::string_view("unknown") : status);
           return false;
         }
         if (i) facts += ", ";
@@ -272,7 +287,7 @@ class Tick {
     if (check_robot) {
       const std::string_view robot = view_.robot_status();
       if (robot != "idle") {
-        line += std::string(kFail) + "robot.status == " + (robot.empty() ? "unknown" : std::string(robot));
+        put(line, kFail, "robot.status == ", robot.empty() ? std::string_view("unknown") : robot);
         return false;
       }
       if (!facts.empty()) facts += "; ";
@@ -281,7 +296,7 @@ class Tick {
     if (!skill.preconditions.always_true()) {
       const task::Evaluation evaluation = skill.preconditions.evaluate(view_);
       if (!evaluation.holds) {
-        line += std::string(kFail) + "preconditions: ";
+        put(line, kFail, "preconditions: ");
         append_facts(line, evaluation.facts);
         return false;
       }
@@ -291,11 +306,11 @@ class Tick {
     if (!asked) {
       std::string busy;
       if (human_busy_with(leaf, busy)) {
-        line += std::string(kFail) + "human active: " + busy;
+        put(line, kFail, "human active: ", busy);
         return false;
       }
     }
-    line += std::string(kPass) + facts;
+    put(line, kPass, facts);
     return true;
   }
 
@@ -342,13 +357,13 @@ class Tick {
     for (std::size_t index : tree_.dispatch) {
       ++out_.nodes_visited;
       const SkillLeaf& leaf = tree_.skills[index];
-      std::string line = "auto:" + leaf.skill->id;
+      std::string line = line_for(leaf.label);
       if (check_gates(leaf, /*check_robot=*/false, /*asked=*/false, line)) eligible.push_back(index);
       out_.trace.push_back(std::move(line));
     }
     if (eligible.size() == 1) {
       const SkillLeaf& leaf = tree_.skills[eligible.front()];
-      decide(DecisionType::execute_action, "auto:" + leaf.skill->id, "", 1.0);
+      decide(DecisionType::execute_action, leaf.label, "", 1.0);
       out_.action = leaf.skill->id;
       out_.target = leaf.target;
     } else if (eligible.size() > 1) {
@@ -369,16 +384,19 @@ class Tick {
     std::string confidence_note;
     if (!situation) situation = low_confidence(confidence_note);
     const bool bt_only = tree_.config.mode == Mode::bt_only;
-    const std::string label = bt_only ? "fallback:ask_human" : "fallback:llm";
+    const std::string_view label = bt_only ? "fallback:ask_human" : "fallback:llm";
     if (!situation) {
-      std::string line = label + std::string(kFail) + "no conflict, no unhandled gesture or utterance";
-      if (!confidence_note.empty()) line += ", " + confidence_note;
+      std::string line = line_for(label);
+      put(line, kFail, "no conflict, no unhandled gesture or utterance");
+      if (!confidence_note.empty()) put(line, ", ", confidence_note);
       out_.trace.push_back(std::move(line));
       return false;
     }
     if (bt_only) {
-      out_.trace.push_back(label + std::string(kPass) + to_string(situation->reason) + ": " + situation->detail + " → ASK_HUMAN");
-      decide(DecisionType::ask_human, label, clarifying_question(*situation), 1.0);
+      std::string line = line_for(label);
+      put(line, kPass, to_string(situation->reason), ": ", situation->detail, " → ASK_HUMAN");
+      out_.trace.push_back(std::move(line));
+      decide(DecisionType::ask_human, std::string(label), clarifying_question(*situation), 1.0);
       return true;
     }
     if (situation->reason != ModelReason::conflict) situation->candidates = feasible(situation->asked_by_human);
@@ -474,12 +492,14 @@ class Tick {
     ask_model(situation, "llm");
   }
 
-  void refuse(const std::string& label, const std::string& head, const std::string& reason) {
-    out_.trace.push_back(label + std::string(kFail) + head + "refused: " + reason + " → WAIT");
-    decide(DecisionType::wait, label, "model answer refused: " + reason, 0.0);
+  void refuse(std::string_view label, const std::string& head, const std::string& reason) {
+    std::string line = line_for(label);
+    put(line, kFail, head, "refused: ", reason, " → WAIT");
+    out_.trace.push_back(std::move(line));
+    decide(DecisionType::wait, std::string(label), "model answer refused: " + reason, 0.0);
   }
 
-  void ask_model(const ModelSituation& situation, const std::string& label) {
+  void ask_model(const ModelSituation& situation, std::string_view label) {
     std::string head = std::string(to_string(situation.reason)) + " (" + situation.detail + "), candidates [" +
                        join_ids(tree_, situation.candidates) + "]: ";
     if (!chat_) return refuse(label, head, "no model service");
@@ -502,16 +522,19 @@ class Tick {
       const auto index = static_cast<std::size_t>(leaf - tree_.skills.data());
       if (std::find(situation.candidates.begin(), situation.candidates.end(), index) == situation.candidates.end())
         return refuse(label, head, answer.action + " is not one of the candidates");
-      out_.trace.push_back(label + std::string(kPass) + head + "model → EXECUTE_ACTION " + answer.action + " (" +
-                           number(answer.confidence) + "): " + answer.reason + "; " + answer.action + gates);
-      decide(DecisionType::execute_action, label, answer.message, answer.confidence);
+      std::string line = line_for(label);
+      put(line, kPass, head, "model → EXECUTE_ACTION ", answer.action, " (", number(answer.confidence), "): ", answer.reason,
+          "; ", answer.action, gates);
+      out_.trace.push_back(std::move(line));
+      decide(DecisionType::execute_action, std::string(label), answer.message, answer.confidence);
       out_.action = leaf->skill->id;
       out_.target = leaf->target;
       return;
     }
-    out_.trace.push_back(label + std::string(kPass) + head + "model → " + to_string(answer.type) + " (" + number(answer.confidence) +
-                         "): " + answer.reason);
-    decide(answer.type, label, answer.message, answer.confidence);
+    std::string line = line_for(label);
+    put(line, kPass, head, "model → ", to_string(answer.type), " (", number(answer.confidence), "): ", answer.reason);
+    out_.trace.push_back(std::move(line));
+    decide(answer.type, std::string(label), answer.message, answer.confidence);
   }
 
   // ---- 5 idle --------------------------------------------------------------------------
@@ -534,7 +557,9 @@ class Tick {
       decide(DecisionType::complete_task, "idle:complete", "", 1.0);
       return;
     }
-    out_.trace.push_back("idle:wait" + std::string(kPass) + "nothing to do");
+    std::string line = line_for("idle:wait");
+    put(line, kPass, "nothing to do");
+    out_.trace.push_back(std::move(line));
     decide(DecisionType::wait, "idle:wait", "", 1.0);
   }
 

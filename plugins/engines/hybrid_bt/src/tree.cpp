@@ -113,10 +113,10 @@ CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineCo
   tree.config = config;
   std::vector<Diagnostic> problems;
 
-  for (const auto& rule : task->profile.safety_rules) tree.safety.push_back({&rule, safety_decision(rule.decision)});
+  for (const auto& rule : task->profile.safety_rules) tree.safety.push_back({&rule, "safety:" + rule.id, safety_decision(rule.decision)});
 
   for (const auto& skill : task->skills) {
-    tree.skills.push_back({&skill, touched_objects(*task, skill), parameters_json(skill.parameters)});
+    tree.skills.push_back({&skill, "auto:" + skill.id, touched_objects(*task, skill), parameters_json(skill.parameters)});
   }
   for (std::size_t i = 0; i < tree.skills.size(); ++i)
     if (tree.skills[i].skill->auto_dispatch()) tree.dispatch.push_back(i);
@@ -125,8 +125,11 @@ CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineCo
     const auto& rule = task->profile.reactive_rules[r];
     ReactiveLeaf leaf;
     leaf.rule = &rule;
+    leaf.label = "reactive:" + rule.id;
     leaf.decision = decision_type_from_string(rule.decision).value_or(DecisionType::wait);
     if (rule.on == task::ReactiveRule::Trigger::utterance) leaf.keywords = split_keywords(rule.match);
+    if (rule.on != task::ReactiveRule::Trigger::timer)
+      leaf.absent = std::string("no ") + task::to_string(rule.on) + " " + (leaf.keywords.empty() ? "" : "containing ") + rule.match;
     if (rule.on == task::ReactiveRule::Trigger::timer) tree.has_timers = true;
     if (leaf.decision == DecisionType::execute_action) {
       bool found = false;

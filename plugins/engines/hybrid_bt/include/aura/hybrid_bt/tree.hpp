@@ -29,17 +29,21 @@ namespace aura::hybrid_bt {
 
 struct SafetyLeaf {
   const task::SafetyRule* rule = nullptr;
+  std::string label;  // "safety:<id>" (trace and decision source)
   DecisionType decision = DecisionType::abort;
 };
 
 struct SkillLeaf {
   const task::Skill* skill = nullptr;
+  std::string label;                         // "auto:<id>"
   std::vector<std::string> touched_objects;  // scene objects named by parameters or effects, sorted
   nlohmann::json target;                     // the skill's parameters; null when none
 };
 
 struct ReactiveLeaf {
   const task::ReactiveRule* rule = nullptr;
+  std::string label;                  // "reactive:<id>"
+  std::string absent;                 // event rules: the trace text when no event matches
   DecisionType decision = DecisionType::wait;
   std::vector<std::string> keywords;  // utterance rules: lower-case alternatives of `match` (split on '|')
   std::size_t skill = 0;              // EXECUTE_ACTION: index into CompiledTree::skills
