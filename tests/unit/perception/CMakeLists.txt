@@ -1,3 +1,7 @@
 aura_add_test(test_perception
   SOURCES test_tracker.cpp test_wire.cpp test_http.cpp test_aruco.cpp test_config.cpp test_evidence.cpp
-  LIBRARIES aura_perception_core Boost::headers Threads::Threads)
+          test_plugin.cpp
+  LIBRARIES aura_perception_core Aura::sdk Boost::headers Threads::Threads ${CMAKE_DL_LIBS})
+if(TARGET test_perception)
+  add_dependencies(test_perception aura_plugin_perception)  # test_plugin.cpp dlopens it
+endif()

@@ -147,23 +147,20 @@ const SceneState& SceneTracker::update(const std::vector<Detection>& detections,
   return state_;
 }
 
-void SceneTracker::adopt_region_mask(RegionState& region, Detection detection) {
+void SceneTracker::adopt_region_mask(RegionState& region, Detection detection,
+                                     std::vector<std::vector<cv::Point>> contours) {
   region.visible = true;
   region.last_seen_ns = state_.timestamp_ns;
   region.score = detection.score;
-  auto contours = fill_region(detection.mask, config_.region_fill);
-  const double area = detection.mask.area();
-  if (region.initialized && area < config_.region_occlusion_ratio * region.area) {
+  if (region.initialized && detection.area < config_.region_occlusion_ratio * region.area) {
     region.mask_held = true;
     return;
   }
-  const cv::Moments m = cv::moments(detection.mask.bits, true);
   region.mask_held = false;
   region.initialized = true;
   region.mask = std::move(detection.mask);
-  region.area = area;
-  region.centroid = m.m00 > 0 ? cv::Point2d(region.mask.box.x + m.m10 / m.m00, region.mask.box.y + m.m01 / m.m00)
-                              : detection.centroid;
+  region.area = detection.area;
+  region.centroid = detection.centroid;
   region.contours = std::move(contours);
 }
 
@@ -176,16 +173,23 @@ void SceneTracker::update_regions(const std::vector<std::string>& ids,
     r.mask_held = false;
     regions.push_back(&r);
   }
-  // Holes filled before any decision: containment counts and merges use the full extent.
-  for (Detection& d : detections) {
-    fill_region(d.mask, config_.region_fill);
-    finish_detection(d);
+  // Masks completed before any decision: containment counts and matching use the full extent.
+  std::vector<std::vector<std::vector<cv::Point>>> outlines(detections.size());
+  for (std::size_t d = 0; d < detections.size(); ++d) {
+    outlines[d] = fill_region(detections[d].mask, config_.region_fill);
+    finish_detection(detections[d]);
   }
 
   std::vector<bool> used(detections.size(), false);
   std::vector<Mask> merged(regions.size());  // new mask per region this frame
   std::vector<Detection> chosen(regions.size());
-  std::vector<bool> has(regions.size(), false);
+  std::vector<std::vector<std::vector<cv::Point>>> chosen_outline(regions.size());
+  std::vector<bool> has(regions.size(), false), merged_into(regions.size(), false);
+  auto choose = [&](std::size_t t, std::size_t d) {
+    chosen[t] = detections[d];
+    chosen_outline[t] = outlines[d];
+    has[t] = true;
+  };
 
   const bool any_known = std::any_of(regions.begin(), regions.end(), [](const RegionState* r) { return r->initialized; });
   if (any_known) {
@@ -198,8 +202,7 @@ void SceneTracker::update_regions(const std::vector<std::string>& ids,
     for (std::size_t t = 0; t < regions.size(); ++t) {
       if (of_track[t] < 0) continue;
       used[of_track[t]] = true;
-      chosen[t] = detections[of_track[t]];
-      has[t] = true;
+      choose(t, static_cast<std::size_t>(of_track[t]));
     }
   } else if (!detections.empty()) {
     const std::string storage = config_.storage_region.value_or("");
@@ -219,8 +222,7 @@ void SceneTracker::update_regions(const std::vector<std::string>& ids,
       }
       const std::size_t t = static_cast<std::size_t>(storage_at - ids.begin());
       used[best] = true;
-      chosen[t] = detections[best];
-      has[t] = true;
+      choose(t, best);
     }
   }
 
@@ -233,8 +235,7 @@ void SceneTracker::update_regions(const std::vector<std::string>& ids,
   std::size_t next = 0;
   for (std::size_t t = 0; t < regions.size() && next < leftover.size(); ++t) {
     if (regions[t]->initialized || has[t]) continue;
-    chosen[t] = detections[leftover[next++]];
-    has[t] = true;
+    choose(t, leftover[next++]);
   }
   for (; next < leftover.size(); ++next) {
     const Detection& fragment = detections[leftover[next]];
@@ -255,13 +256,19 @@ void SceneTracker::update_regions(const std::vector<std::string>& ids,
     if (has[target]) {
       chosen[target].mask = union_of(chosen[target].mask, fragment.mask);
       chosen[target].score = std::max(chosen[target].score, fragment.score);
+      merged_into[target] = true;
     } else {
-      chosen[target] = fragment;
-      has[target] = true;
+      choose(target, leftover[next]);
     }
   }
-  for (std::size_t t = 0; t < regions.size(); ++t)
-    if (has[t]) adopt_region_mask(*regions[t], std::move(chosen[t]));
+  for (std::size_t t = 0; t < regions.size(); ++t) {
+    if (!has[t]) continue;
+    if (merged_into[t]) {  // the union of fragments is completed as one region
+      chosen_outline[t] = fill_region(chosen[t].mask, config_.region_fill);
+      finish_detection(chosen[t]);
+    }
+    adopt_region_mask(*regions[t], std::move(chosen[t]), std::move(chosen_outline[t]));
+  }
 }
 
 void SceneTracker::update_objects(const std::vector<std::string>& ids, const std::vector<const Detection*>& detections) {

@@ -3,8 +3,11 @@
 // A Segmenter turns one BGR8 frame into labelled detections (mask, box, score, optional
 // pose); it knows nothing of regions, objects or identity -- that is SceneTracker's job.
 // make_segmenter() builds the backend the configuration names:
-//   color  HSV thresholds per label, opening + closing, one detection per connected
-//          component above min_area_px; score = the component's fill ratio of its box.
+//   color  HSV thresholds per label (at most 8 labels), opening + closing, one detection
+//          per connected component above min_area_px; score = the component's fill
+//          ratio of its box. Pixels are classified through a 2^24-entry BGR lookup table
+//          built once from cv::cvtColor(BGR2HSV) + the ranges, so a frame costs one pass
+//          (identical results to converting and thresholding every frame).
 //   aruco  ArUco markers (OpenCV contrib); the mask is the marker quad scaled about its
 //          centre; with intrinsics and marker length also the 6-DOF pose; score 1.
 //   http   the external segmentation service of aura/perception/wire.hpp, over libcurl.
@@ -42,9 +45,12 @@ class ColorSegmenter final : public Segmenter {
   std::vector<Detection> segment(const cv::Mat& bgr) override;
 
  private:
+  static constexpr std::size_t kMaxLabels = 8;
+
   ColorSettings settings_;
+  std::vector<std::uint8_t> lut_;  // BGR (b << 16 | g << 8 | r) -> bit per label, in settings_ order
   cv::Mat kernel_;
-  cv::Mat hsv_, mask_, scratch_, labels_, stats_, centroids_;  // reused across frames
+  cv::Mat classes_, mask_, labels_, stats_, centroids_;  // reused across frames
 };
 
 class ArucoSegmenter final : public Segmenter {

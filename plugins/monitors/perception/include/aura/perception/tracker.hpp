@@ -102,7 +102,7 @@ class SceneTracker {
                       std::vector<Detection> detections, const std::vector<cv::Point2d>& object_centroids);
   void update_objects(const std::vector<std::string>& ids, const std::vector<const Detection*>& detections);
   void assign(ObjectState& object) const;
-  void adopt_region_mask(RegionState& region, Detection detection);
+  void adopt_region_mask(RegionState& region, Detection detection, std::vector<std::vector<cv::Point>> contours);
 
   PerceptionConfig config_;
   SceneState state_;

@@ -1,0 +1,1 @@
+aura_add_bench(bench_perception SOURCES bench_perception.cpp LIBRARIES aura_perception_core)

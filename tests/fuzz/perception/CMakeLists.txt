@@ -1,0 +1,1 @@
+aura_add_fuzzer(fuzz_perception_response SOURCES fuzz_perception_response.cpp LIBRARIES aura_perception_core)
