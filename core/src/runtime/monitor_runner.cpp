@@ -99,7 +99,7 @@ MonitorRunner::MonitorRunner(plugin::MonitorInstance& instance, MonitorSchedule 
 bool MonitorRunner::due(const FrameSet& frames, double t, const world::WorldModel& world) {
   const std::uint64_t tick = ticks_seen_++;
   std::lock_guard lock(mutex_);
-  if (health_.degraded) return false;
+  if (health_.degraded || !enabled_.load()) return false;
   const bool has_stream = std::any_of(frames.frames.begin(), frames.frames.end(), [&](const StreamFrame& f) {
     return std::find(schedule_.streams.begin(), schedule_.streams.end(), f.stream) != schedule_.streams.end();
   });
@@ -191,6 +191,21 @@ void MonitorRunner::record(bool ok, double ms, const std::string& error) {
                   name(), health_.consecutive_failures,
                   schedule_.fatal_when_degraded ? " (fatal_when_degraded: the run stops)" : "");
   }
+}
+
+nlohmann::json MonitorRunner::status_json() const {
+  std::lock_guard lock(mutex_);
+  const double typical = typical_ms_.load();
+  return {{"enabled", enabled_.load()},
+          {"slow", schedule_.slow},
+          {"busy", busy_.load()},
+          {"degraded", health_.degraded},
+          {"calls", health_.calls},
+          {"failures", health_.failures},
+          {"stale", health_.stale},
+          {"dropped_busy", health_.dropped_busy},
+          {"typical_latency_ms", typical > 1e299 ? nlohmann::json() : nlohmann::json(typical)},
+          {"last_error", health_.last_error}};
 }
 
 MonitorHealth MonitorRunner::health() const {

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <csignal>
 #include <cstdio>
 #include <map>
@@ -107,6 +108,7 @@ struct Runtime::State {
   std::vector<std::unique_ptr<MonitorRunner>> runners;
   std::unique_ptr<SkillDispatcher> dispatcher;
   RunOutputs outputs;
+  RuntimeControl control;
   boost::asio::thread_pool pool;
 
   std::vector<DeferredEvidence> deferred;
@@ -118,6 +120,8 @@ struct Runtime::State {
   std::string last_printed;
   double last_t = 0.0;
   std::vector<double> cycle_us;  // the framework's own time per cycle (no decode, no pacing)
+  std::chrono::steady_clock::time_point next_status{};
+  std::deque<nlohmann::json> recent_decisions;  // for the published status
 
   State(const task::Task& t, RunOptions o, plugin::Registry& registry)
       : task(t),
@@ -187,11 +191,7 @@ struct Runtime::State {
       events.push_back(event);
       for (auto& runner : runners) runner->deliver_event(e);
     }
-    world::Evidence evidence;
-    evidence.source = kEventSource;
-    evidence.t = t;
-    evidence.patch = {{"events", events}};
-    world.submit(std::move(evidence));
+    services.submit_from(kEventSource, t, {{"events", events}});
   }
 
   void run_monitors(const FrameSet& frames, double t) {
@@ -343,6 +343,107 @@ struct Runtime::State {
     }
   }
 
+  // ---- commands from outside (RuntimeControl) ------------------------------------------
+
+  std::optional<std::string> safety_violation() {
+    for (const auto& rule : task.profile.safety_rules) {
+      if (world::evaluate(rule.condition, world).holds) return rule.id + ": " + rule.message;
+    }
+    return std::nullopt;
+  }
+
+  CommandResult command(const ExecuteSkill& c, double t) {
+    if (!task.find_skill(c.skill)) return {false, "unknown_skill", "no skill '" + c.skill + "' in this task"};
+    if (auto violation = safety_violation()) return {false, "safety", "refused by safety rule " + *violation};
+    if (dispatcher->busy())
+      return {false, "robot_busy", "the robot is running '" + dispatcher->current()->skill + "'"};
+    nlohmann::json row = {{"t", t},
+                          {"cycle", world.cycle()},
+                          {"decision", "EXECUTE_ACTION"},
+                          {"action", c.skill},
+                          {"target", nullptr},
+                          {"confidence", 1.0},
+                          {"parameters", c.parameters},
+                          {"origin", "operator"},
+                          {"trace", nlohmann::json::array({"manual: operator request; safety rules clear; robot idle"})}};
+    record(row);
+    act(row, t);
+    if (!dispatcher->busy()) return {false, "rejected", "the executor refused the skill (see the log)"};
+    return {true, "ok", "started '" + c.skill + "'"};
+  }
+
+  CommandResult command(const StopRobot&, double t) {
+    if (auto cancelled = dispatcher->cancel(t, "stopped by the operator")) {
+      finish_run(*cancelled, t);
+      return {true, "ok", "stopped '" + cancelled->skill + "'"};
+    }
+    return {true, "ok", "the robot was idle"};
+  }
+
+  CommandResult command(const Utterance& c, double t) {
+    const nlohmann::json event = {{"type", "utterance"}, {"text", c.text}, {"source", c.source}};
+    for (auto& runner : runners) runner->deliver_event(event);
+    services.submit_from(kEventSource, t, {{"events", nlohmann::json::array({event})}});
+    return {true, "ok", "utterance queued"};
+  }
+
+  CommandResult command(const SetMonitorEnabled& c, double) {
+    for (auto& runner : runners) {
+      if (runner->name() != c.monitor) continue;
+      runner->set_enabled(c.enabled);
+      spdlog::info("monitor '{}' {} by the operator", c.monitor, c.enabled ? "enabled" : "disabled");
+      return {true, "ok", std::string(c.enabled ? "enabled " : "disabled ") + c.monitor};
+    }
+    return {false, "unknown_monitor", "no running monitor '" + c.monitor + "'"};
+  }
+
+  void run_commands(double t) {
+    for (auto& pending : control.take()) {
+      CommandResult result;
+      try {
+        result = std::visit([&](const auto& c) { return command(c, t); }, pending.command);
+      } catch (const std::exception& e) {
+        result = {false, "error", e.what()};
+      }
+      pending.promise.set_value(std::move(result));
+    }
+  }
+
+  void publish_status(double t, bool force = false) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && now < next_status) return;
+    next_status = now + std::chrono::milliseconds(50);
+    nlohmann::json monitors = nlohmann::json::object();
+    for (const auto& runner : runners) monitors[runner->name()] = runner->status_json();
+    nlohmann::json robot = {{"busy", dispatcher->busy()}};
+    if (const auto& run = dispatcher->current()) {
+      robot["skill"] = run->skill;
+      robot["run"] = run->run;
+      robot["started"] = run->start_t;
+      robot["progress"] = run->progress;
+      robot["parameters"] = run->parameters;
+    }
+    nlohmann::json runs = nlohmann::json::array();
+    for (const auto& run : dispatcher->finished())
+      runs.push_back({{"skill", run.skill}, {"start", run.start_t}, {"end", run.end_t}, {"state", run_state_name(run.state)}});
+    control.publish_status({{"t", t},
+                            {"cycle", world.cycle()},
+                            {"monitors", monitors},
+                            {"robot", robot},
+                            {"runs", runs},
+                            {"decisions", nlohmann::json(recent_decisions)}});
+  }
+
+  void record(const nlohmann::json& row) {
+    ++decision_ticks;
+    ++decisions_by_type[row["decision"].get<std::string>()];
+    world.record_decision(row);
+    outputs.decision(row);
+    print_decision(row);
+    recent_decisions.push_back(row);
+    if (recent_decisions.size() > 200) recent_decisions.pop_front();
+  }
+
   // Parses and checks an engine answer; a malformed one becomes WAIT with the reason.
   nlohmann::json decision_row(const std::string& text, double t) {
     nlohmann::json d;
@@ -383,13 +484,9 @@ struct Runtime::State {
       answer = std::string("{\"error\": ") + nlohmann::json(e.what()).dump() + "}";
     }
     nlohmann::json row = decision_row(answer, t);
-    ++decision_ticks;
-    ++decisions_by_type[row["decision"].get<std::string>()];
     last_decide_t = t;
-    world.record_decision(row);
+    record(row);
     world.mark_decided();
-    outputs.decision(row);
-    print_decision(row);
     act(row, t);
     world.publish();
   }
@@ -458,6 +555,7 @@ struct Runtime::State {
         meta.payload = std::make_shared<const cv::Mat>(f.image);
         world.push_frame(std::move(meta));
       }
+      run_commands(t);
       deliver_events(*frames, t);
       run_monitors(*frames, t);
       release_deferred(t);
@@ -479,6 +577,7 @@ struct Runtime::State {
       }
       (void)report;
       write_snapshot(t);
+      publish_status(t);
       cycle_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - cycle_start).count());
       progress(t, next_progress);
       if (!world.error().empty()) {
@@ -509,6 +608,8 @@ struct Runtime::State {
       outputs.evidence({{"t", record.t}, {"source", record.source}, {"sequence", record.sequence},
                         {"patch", record.patch}});
     }
+    publish_status(last_t, true);
+    for (auto& pending : control.take()) pending.promise.set_value({false, "stopped", "the run has ended"});
     if (options.out_dir && cycles > 0 && last_snapshot_t < last_t) outputs.snapshot(world.to_json());
     result.cycles = cycles;
     const double fps = source->info().fps;
@@ -584,5 +685,9 @@ Runtime::~Runtime() = default;
 void Runtime::set_model_chat(ModelChatFn fn) { state_->services.set_model_chat(std::move(fn)); }
 
 RunResult Runtime::run() { return state_->run(); }
+
+RuntimeControl& Runtime::control() { return state_->control; }
+
+const world::WorldModel& Runtime::world() const { return state_->world; }
 
 }  // namespace aura::runtime

@@ -106,6 +106,15 @@ std::vector<DeferredEvidence> RuntimeServices::end_deferral(const std::string& i
   return node.empty() ? std::vector<DeferredEvidence>{} : std::move(node.mapped());
 }
 
+void RuntimeServices::submit_from(const std::string& source, double t, nlohmann::json patch) {
+  EvidenceRecord record{source, t, 0, std::move(patch)};
+  {
+    std::lock_guard lock(mutex_);
+    record.sequence = ++sequence_[source];
+  }
+  submit(std::move(record));
+}
+
 void RuntimeServices::release(DeferredEvidence deferred) {
   deferred.record.t = deferred.release_t;
   submit(std::move(deferred.record));

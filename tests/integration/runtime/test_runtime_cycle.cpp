@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <thread>
 #include <fstream>
 #include <sstream>
 
@@ -209,4 +210,50 @@ TEST_CASE("offline latency: a slow monitor's evidence lands at t + latency") {
   // Called at t = 0, 2, 4, ... (busy for its 2 s latency in between); each result lands 2 s later.
   REQUIRE(landed.size() >= 13);
   for (std::size_t i = 0; i < landed.size(); ++i) CHECK(landed[i] == Approx(2.0 * static_cast<double>(i + 1)).margin(0.05));
+}
+
+TEST_CASE("commands from another thread reach the cycle: trigger, busy, stop, disable, utterance") {
+  aura::test::TempDir dir;
+  const fs::path task_dir = task_copy(dir, [](json& p) { set_monitor(p, "sleepy", {{"enabled", false}}); });
+  const aura::task::Task task = aura::task::load_task(task_dir);
+  aura::plugin::Registry registry(aura::plugin::SearchPath::standard(task_dir, {RUNTIME_TEST_PLUGIN_DIR}, "", {}));
+  aura::runtime::RunOptions options;
+  options.source = "pattern:64x48@30:4";
+  options.clock = aura::runtime::ClockMode::live;
+  options.out_dir = dir.path() / "out";
+  options.print_decisions = false;
+  aura::runtime::Runtime runtime(task, options, registry);
+  std::thread cycle([&] { runtime.run(); });
+
+  using aura::runtime::CommandResult;
+  auto& control = runtime.control();
+  const CommandResult unknown = control.submit(aura::runtime::ExecuteSkill{"juggle", json::object()}).get();
+  CHECK_FALSE(unknown.ok);
+  CHECK(unknown.code == "unknown_skill");
+  const CommandResult started = control.submit(aura::runtime::ExecuteSkill{"wave", json::object()}).get();
+  CHECK(started.ok);
+  const CommandResult busy = control.submit(aura::runtime::ExecuteSkill{"wave", json::object()}).get();
+  CHECK(busy.code == "robot_busy");
+  const CommandResult stopped = control.submit(aura::runtime::StopRobot{}).get();
+  CHECK(stopped.message == "stopped 'wave'");
+  CHECK(control.submit(aura::runtime::Utterance{"bring the cup", "operator"}).get().ok);
+  CHECK(control.submit(aura::runtime::SetMonitorEnabled{"nobody", false}).get().code == "unknown_monitor");
+  CHECK(control.submit(aura::runtime::SetMonitorEnabled{"counter", false}).get().ok);
+  const auto calls_when_disabled = (*control.status())["monitors"]["counter"]["calls"].get<int>();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  CHECK((*control.status())["monitors"]["counter"]["calls"].get<int>() <= calls_when_disabled + 1);
+  cycle.join();
+
+  bool heard = false;
+  for (const auto& row : jsonl(dir.path() / "out" / "evidence.jsonl")) {
+    if (row["source"] == "events" && row["patch"]["events"][0]["text"] == "bring the cup") heard = true;
+  }
+  CHECK(heard);
+  const auto decisions = jsonl(dir.path() / "out" / "decisions.jsonl");
+  const bool manual = std::any_of(decisions.begin(), decisions.end(), [](const json& d) {
+    return d.value("origin", "") == "operator" && d["action"] == "wave";
+  });
+  CHECK(manual);
+  const json summary = json::parse(slurp(dir.path() / "out" / "summary.json"));
+  CHECK(summary["skills"][0]["state"] == "cancelled");
 }

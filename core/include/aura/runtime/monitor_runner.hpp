@@ -75,6 +75,10 @@ class MonitorRunner {
   // Returns false when the call failed. Worker thread; never throws.
   bool call(const FrameSet& frames);
 
+  // Switched off by an operator (REST): never due until switched on again.
+  void set_enabled(bool enabled) { enabled_.store(enabled); }
+  bool enabled() const { return enabled_.load(); }
+
   bool busy() const { return busy_.load(); }
   void set_busy(bool busy) { busy_.store(busy); }
   // Latency mode: busy until this media time.
@@ -82,6 +86,8 @@ class MonitorRunner {
   double busy_until() const { return busy_until_; }
 
   MonitorHealth health() const;
+  // The counters only (no latency list): cheap enough to publish every cycle.
+  nlohmann::json status_json() const;
   // A moving average of call latency in ms (infinite before the first call). Monitors
   // that are this cheap run on the cycle thread: a pool hand-off would cost more.
   double typical_ms() const { return typical_ms_.load(); }
@@ -97,6 +103,7 @@ class MonitorRunner {
   std::uint64_t ticks_seen_ = 0;
   std::optional<double> last_run_t_;
   std::atomic<bool> busy_{false};
+  std::atomic<bool> enabled_{true};
   double busy_until_ = -1.0;
   std::atomic<double> typical_ms_{1e300};
   mutable std::mutex mutex_;

@@ -22,8 +22,10 @@
 
 #include "aura/plugin/registry.hpp"
 #include "aura/runtime/run_options.hpp"
+#include "aura/runtime/runtime_control.hpp"
 #include "aura/runtime/runtime_services.hpp"
 #include "aura/task/task.hpp"
+#include "aura/world/world_model.hpp"
 
 namespace aura::runtime {
 
@@ -49,6 +51,12 @@ class Runtime {
   void set_model_chat(ModelChatFn fn);
 
   RunResult run();
+
+  // Commands from other threads (REST API) and the published status; valid for the
+  // Runtime's lifetime.
+  RuntimeControl& control();
+  // The world model, for readers of its published snapshots (any thread).
+  const world::WorldModel& world() const;
 
  private:
   struct State;

@@ -64,6 +64,10 @@ class RuntimeServices final : public plugin::HostServices {
   void begin_deferral(const std::string& instance, double release_t);
   std::vector<DeferredEvidence> end_deferral(const std::string& instance);
 
+  // Evidence from the host itself (recorded events, operator commands): logged and queued
+  // like a monitor's.
+  void submit_from(const std::string& source, double t, nlohmann::json patch);
+
   // Submits held evidence now (its time becomes the release time).
   void release(DeferredEvidence deferred);
 

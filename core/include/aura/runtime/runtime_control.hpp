@@ -1,0 +1,82 @@
+// aura/runtime/runtime_control.hpp -- commands from outside the cycle (REST API, stdin).
+//
+// Any thread may queue a command; the cycle takes the queue at the start of its next
+// cycle, in arrival order, and fulfils each command's future with the outcome. Manual
+// skill triggers take the same path as the engine's EXECUTE_ACTION, after the same checks:
+// the task's safety rules must not hold, the robot must be idle, and the skill must exist.
+// THREAD: every member is safe from any thread.
+#pragma once
+
+#include <future>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace aura::runtime {
+
+struct CommandResult {
+  bool ok = false;
+  std::string code;     // "ok", "unknown_skill", "robot_busy", "safety", "unknown_monitor", ...
+  std::string message;  // for people
+};
+
+struct ExecuteSkill {
+  std::string skill;
+  nlohmann::json parameters = nlohmann::json::object();
+};
+struct StopRobot {};
+struct Utterance {
+  std::string text;
+  std::string source = "operator";
+};
+struct SetMonitorEnabled {
+  std::string monitor;
+  bool enabled = true;
+};
+
+using Command = std::variant<ExecuteSkill, StopRobot, Utterance, SetMonitorEnabled>;
+
+class RuntimeControl {
+ public:
+  std::future<CommandResult> submit(Command command) {
+    std::promise<CommandResult> promise;
+    auto future = promise.get_future();
+    std::lock_guard lock(mutex_);
+    queue_.push_back({std::move(command), std::move(promise)});
+    return future;
+  }
+
+  struct Pending {
+    Command command;
+    std::promise<CommandResult> promise;
+  };
+
+  std::vector<Pending> take() {
+    std::lock_guard lock(mutex_);
+    std::vector<Pending> out;
+    out.swap(queue_);
+    return out;
+  }
+
+  // The runtime's status (monitors, robot, recent decisions), republished every cycle.
+  std::shared_ptr<const nlohmann::json> status() const {
+    std::lock_guard lock(mutex_);
+    return status_;
+  }
+  void publish_status(nlohmann::json status) {
+    auto shared = std::make_shared<const nlohmann::json>(std::move(status));
+    std::lock_guard lock(mutex_);
+    status_ = std::move(shared);
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<Pending> queue_;
+  std::shared_ptr<const nlohmann::json> status_ = std::make_shared<const nlohmann::json>(nlohmann::json::object());
+};
+
+}  // namespace aura::runtime
