@@ -5,6 +5,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset="${1:-default}"
+# ccache keys on paths relative to the checkout, so fresh clones reuse earlier builds.
+export CCACHE_BASEDIR="$PWD"
 scripts/setup.sh
 cmake --preset "$preset"
 cmake --build --preset "$preset"
