@@ -3,8 +3,8 @@
 #include "documents.hpp"
 
 #include <charconv>
+#include <cstdint>
 #include <cmath>
-#include <regex>
 
 #include <yaml-cpp/yaml.h>
 
@@ -52,7 +52,7 @@ std::string describe_json(const nlohmann::json& value) {
     case nlohmann::json::value_t::string: {
       std::string text = value.get<std::string>();
       if (text.size() > 60) text = text.substr(0, 57) + "...";
-      return "string " + nlohmann::json(text).dump();
+      return "string " + nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     }
     case nlohmann::json::value_t::number_integer:
     case nlohmann::json::value_t::number_unsigned:
@@ -93,19 +93,51 @@ std::optional<Document> parse_json_document(std::string_view text, const std::st
 
 namespace {
 
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+// [-+]?[0-9]+
+bool is_integer_text(std::string_view t) {
+  std::size_t i = (!t.empty() && (t[0] == '-' || t[0] == '+')) ? 1 : 0;
+  if (i == t.size()) return false;
+  for (; i < t.size(); ++i)
+    if (!is_digit(t[i])) return false;
+  return true;
+}
+
+// [-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?
+bool is_number_text(std::string_view t) {
+  std::size_t i = (!t.empty() && (t[0] == '-' || t[0] == '+')) ? 1 : 0;
+  std::size_t digits = 0;
+  while (i < t.size() && is_digit(t[i])) ++i, ++digits;
+  if (i < t.size() && t[i] == '.') {
+    ++i;
+    std::size_t fraction = 0;
+    while (i < t.size() && is_digit(t[i])) ++i, ++fraction;
+    if (digits == 0 && fraction == 0) return false;
+  } else if (digits == 0) {
+    return false;
+  }
+  if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < t.size() && (t[i] == '-' || t[i] == '+')) ++i;
+    std::size_t exponent = 0;
+    while (i < t.size() && is_digit(t[i])) ++i, ++exponent;
+    if (exponent == 0) return false;
+  }
+  return i == t.size();
+}
+
 std::optional<nlohmann::json> plain_scalar(const std::string& text) {
   if (text == "true" || text == "True" || text == "TRUE") return nlohmann::json(true);
   if (text == "false" || text == "False" || text == "FALSE") return nlohmann::json(false);
   if (text.empty() || text == "~" || text == "null" || text == "Null" || text == "NULL") return nlohmann::json(nullptr);
-  static const std::regex integer(R"([-+]?[0-9]+)");
-  static const std::regex number(R"([-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?)");
-  if (std::regex_match(text, integer)) {
+  if (is_integer_text(text)) {
     std::int64_t v = 0;
     const char* first = text.data() + (text[0] == '+' ? 1 : 0);
     auto result = std::from_chars(first, text.data() + text.size(), v);
     if (result.ec == std::errc()) return nlohmann::json(v);
   }
-  if (std::regex_match(text, number)) {
+  if (is_number_text(text)) {
     double v = 0;
     const char* first = text.data() + (text[0] == '+' ? 1 : 0);
     auto result = std::from_chars(first, text.data() + text.size(), v);
@@ -115,6 +147,28 @@ std::optional<nlohmann::json> plain_scalar(const std::string& text) {
 }
 
 constexpr int kMaxYamlDepth = 64;
+
+// Strict UTF-8 (no overlongs, no surrogates): JSON text must be UTF-8, and YAML input is
+// not checked by yaml-cpp.
+bool is_utf8(std::string_view text) {
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    std::size_t length = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (length == 0 || i + length > text.size()) return false;
+    std::uint32_t code = length == 1 ? c : length == 2 ? (c & 0x1F) : length == 3 ? (c & 0x0F) : (c & 0x07);
+    for (std::size_t k = 1; k < length; ++k) {
+      const auto next = static_cast<unsigned char>(text[i + k]);
+      if ((next >> 6) != 0x2) return false;
+      code = (code << 6) | (next & 0x3F);
+    }
+    if ((length == 2 && code < 0x80) || (length == 3 && code < 0x800) || (length == 4 && (code < 0x10000 || code > 0x10FFFF)) ||
+        (code >= 0xD800 && code <= 0xDFFF))
+      return false;
+    i += length;
+  }
+  return true;
+}
 
 nlohmann::json convert(const YAML::Node& node, const std::string& pointer, Document& document,
                        std::vector<Diagnostic>& out, int depth) {
@@ -129,6 +183,10 @@ nlohmann::json convert(const YAML::Node& node, const std::string& pointer, Docum
     case YAML::NodeType::Undefined: return nullptr;
     case YAML::NodeType::Scalar: {
       const std::string& text = node.Scalar();
+      if (!is_utf8(text)) {
+        out.push_back(document.at(pointer, "found a string that is not valid UTF-8, expected UTF-8 text"));
+        return nullptr;
+      }
       if (node.Tag() == "!") return text;  // quoted
       if (auto typed = plain_scalar(text)) return *typed;
       return text;
@@ -149,6 +207,12 @@ nlohmann::json convert(const YAML::Node& node, const std::string& pointer, Docum
           continue;
         }
         const std::string key = entry.first.Scalar();
+        if (!is_utf8(key)) {
+          const YAML::Mark key_mark = entry.first.Mark();
+          out.push_back(Diagnostic{document.file, pointer, key_mark.line + 1, key_mark.column + 1,
+                                   "found a field name that is not valid UTF-8, expected UTF-8 text"});
+          continue;
+        }
         const std::string at = child(pointer, key);
         if (object.contains(key)) {
           const YAML::Mark key_mark = entry.first.Mark();

@@ -59,7 +59,7 @@ std::string format_value(const Value& value) {
 }
 
 std::string describe_value(const Value& value) {
-  if (const auto* s = std::get_if<std::string>(&value)) return nlohmann::json(*s).dump();
+  if (const auto* s = std::get_if<std::string>(&value)) return nlohmann::json(*s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   return format_value(value);
 }
 

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -29,7 +28,6 @@ constexpr const char* kSkillsFile = "robot_skills.json";
 constexpr const char* kSceneFile = "initial_scene.json";
 constexpr const char* kPositionsFile = "named_positions.json";
 constexpr const char* kProfileJson = "task_profile.json";
-constexpr const char* kProfileYaml = "task_profile.yaml";
 
 const json* member(const json& object, const char* key) {
   if (!object.is_object()) return nullptr;
@@ -57,7 +55,7 @@ std::optional<double> number_of(const json& object, const char* key) {
   return std::nullopt;
 }
 
-std::string quote_text(std::string_view text) { return json(std::string(text)).dump(); }
+std::string quote_text(std::string_view text) { return json(std::string(text)).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
 
 std::string join(const std::vector<std::string>& items, std::size_t limit = 16) {
   std::string out;
@@ -77,29 +75,106 @@ std::optional<std::string> read_text(const std::filesystem::path& path) {
   return buffer.str();
 }
 
-const std::regex& program_reference_pattern() {
-  // movej(NAME) / movel(NAME) / moverelative(NAME, ...) / call NAME / call(NAME)
-  static const std::regex pattern(
-      R"(\b(movej|movel|moverelative|call)\s*(?:\(\s*|\s+)([A-Za-z_{][A-Za-z0-9_{}]*))");
-  return pattern;
-}
+bool is_name_start(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; }
+bool is_name_char(char c) { return is_name_start(c) || (c >= '0' && c <= '9'); }
 
-const std::regex& token_pattern() {
-  static const std::regex pattern(R"(\{([A-Za-z_][A-Za-z0-9_]*)\})");
-  return pattern;
+// The {name} parameter tokens of a text, in order (hand-written: std::regex recurses per
+// character and is no place for untrusted, arbitrarily long input).
+struct TokenAt {
+  std::size_t begin = 0, end = 0;  // [begin, end) covers "{name}"
+  std::string name;
+};
+std::vector<TokenAt> find_tokens(std::string_view text) {
+  std::vector<TokenAt> out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '{' || i + 1 >= text.size() || !is_name_start(text[i + 1])) continue;
+    std::size_t j = i + 1;
+    while (j < text.size() && is_name_char(text[j])) ++j;
+    if (j < text.size() && text[j] == '}') {
+      out.push_back({i, j + 1, std::string(text.substr(i + 1, j - i - 1))});
+      i = j;
+    }
+  }
+  return out;
 }
 
 std::string substitute(const std::string& text, const std::map<std::string, std::string>& values) {
   std::string out;
   std::size_t last = 0;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), token_pattern()); it != std::sregex_iterator(); ++it) {
-    const std::smatch& m = *it;
-    out.append(text, last, static_cast<std::size_t>(m.position(0)) - last);
-    auto found = values.find(m[1].str());
-    out += found == values.end() ? m[0].str() : found->second;
-    last = static_cast<std::size_t>(m.position(0) + m.length(0));
+  for (const TokenAt& token : find_tokens(text)) {
+    out.append(text, last, token.begin - last);
+    auto found = values.find(token.name);
+    out += found == values.end() ? text.substr(token.begin, token.end - token.begin) : found->second;
+    last = token.end;
   }
   out.append(text, last, std::string::npos);
+  return out;
+}
+
+// A position or sub-program a program line names: movej(NAME), movel(NAME),
+// moverelative(NAME, ...), call NAME(key=value, ...).
+struct ProgramReference {
+  std::string command;
+  std::string name;                            // may contain {tokens}
+  std::map<std::string, std::string> arguments;  // call only
+};
+
+std::vector<ProgramReference> program_references(std::string_view code) {
+  std::vector<ProgramReference> out;
+  auto skip_spaces = [&](std::size_t j) {
+    while (j < code.size() && (code[j] == ' ' || code[j] == '\t')) ++j;
+    return j;
+  };
+  auto read_name = [&](std::size_t& j) {
+    const std::size_t from = j;
+    while (j < code.size() && (is_name_char(code[j]) || code[j] == '{' || code[j] == '}')) ++j;
+    return std::string(code.substr(from, j - from));
+  };
+  std::size_t i = 0;
+  while (i < code.size()) {
+    if (!is_name_start(code[i]) || (i > 0 && is_name_char(code[i - 1]))) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < code.size() && is_name_char(code[j])) ++j;
+    const std::string word(code.substr(i, j - i));
+    i = j;
+    if (word != "movej" && word != "movel" && word != "moverelative" && word != "call") continue;
+    j = skip_spaces(j);
+    if (word != "call") {
+      if (j >= code.size() || code[j] != '(') continue;
+      j = skip_spaces(j + 1);
+    }
+    std::string name = read_name(j);
+    if (name.empty() || (name[0] >= '0' && name[0] <= '9')) continue;
+    ProgramReference reference{word, name, {}};
+    if (word == "call") {
+      j = skip_spaces(j);
+      if (j < code.size() && code[j] == '(') {
+        const std::size_t close = code.find(')', j);
+        const std::string_view inside = code.substr(j + 1, close == std::string_view::npos ? std::string_view::npos : close - j - 1);
+        std::size_t k = 0;
+        while (k < inside.size()) {
+          const std::size_t comma = std::min(inside.find(',', k), inside.size());
+          const std::string_view part = inside.substr(k, comma - k);
+          const std::size_t equals = part.find('=');
+          if (equals != std::string_view::npos) {
+            auto trim = [](std::string_view t) {
+              while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.remove_prefix(1);
+              while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.remove_suffix(1);
+              return std::string(t);
+            };
+            reference.arguments[trim(part.substr(0, equals))] = trim(part.substr(equals + 1));
+          }
+          k = comma + 1;
+        }
+        j = close == std::string_view::npos ? code.size() : close + 1;
+      }
+    }
+    out.push_back(std::move(reference));
+    i = j;
+  }
   return out;
 }
 
@@ -111,9 +186,22 @@ std::string strip_comment(const std::string& line) {
 // A condition (map or expression string) parsed and bound against the task's fields; every
 // problem goes to `out` at `at` (map form: at the key).
 Expression parse_condition_of(const Document& doc, const Task& task, const std::string& at, const json& value,
-                              std::vector<Diagnostic>& out, bool* ok = nullptr) {
+                              std::vector<Diagnostic>& out, bool* ok = nullptr, bool bind = true) {
   if (ok) *ok = false;
   TaskFieldTypes types(task);
+  if (!bind) {
+    if (value.is_string()) {
+      try {
+        Expression::parse(value.get<std::string>());
+      } catch (const ExpressionError& e) {
+        Diagnostic d = doc.at(at, "invalid expression at column " + std::to_string(e.column()) + ": " + e.detail() + " in " +
+                                      quote_text(value.get<std::string>()));
+        if (!doc.yaml) d.column = e.column();
+        out.push_back(std::move(d));
+      }
+    }
+    return {};
+  }
   if (value.is_object()) {
     std::vector<std::pair<std::string, Value>> terms;
     bool clean = true;
@@ -650,8 +738,11 @@ class Loader {
 
   // ---- task_profile --------------------------------------------------------------------
 
+  // Binding needs every field: when the DAG, state schema or scene could not be read, only
+  // the syntax is checked (the unreadable file is the one mistake to report).
   Expression parse_condition(const Document& doc, const std::string& at, const json& value, bool* ok = nullptr) {
-    return parse_condition_of(doc, task_, at, value, diags_, ok);
+    const bool fields_known = !task_.files.dag.empty() && !task_.files.state_schema.empty() && !task_.files.scene.empty();
+    return parse_condition_of(doc, task_, at, value, diags_, ok, fields_known);
   }
 
   void build_profile(const Document& doc) {
@@ -879,7 +970,7 @@ class Loader {
       if (!task_.dag.nodes.empty() && !task_.dag.find(skill.trigger_after_steps[i]))
         error(doc, child(child(at, "trigger_after_steps"), i),
               "found " + quote_text(skill.trigger_after_steps[i]) + ", expected a DAG node id: " + join(node_ids()));
-    check_parameters(doc, skill, base != nullptr, at);
+    if (!check_parameters(doc, skill, base != nullptr, at)) return skill;
 
     // {param} tokens: an instance binds them; a template is checked with each parameter's
     // representative value, and its stored conditions stay empty (instantiated per call).
@@ -923,9 +1014,9 @@ class Loader {
     std::vector<std::string> names;
     for (const auto& use : executors) {
       if (use.name == skill.executor) {
-        if (!use.enabled)
-          error(doc, at, "found the executor " + quote_text(skill.executor) +
-                             ", which is disabled in workflow_config, expected an enabled skill executor");
+        if (!use.enabled && disabled_reported_.insert(use.name).second)
+          error(doc, at, "found the executor " + quote_text(skill.executor) + ", which is disabled in workflow_config (" +
+                             use.pointer + "), expected an enabled skill executor (reported once for every skill using it)");
         return;
       }
       names.push_back(use.name);
@@ -938,12 +1029,15 @@ class Loader {
     return parameter_problem(task_, kind, value);
   }
 
-  void check_parameters(const Document& doc, const Skill& skill, bool instance, const std::string& at) {
+  // Returns false when any parameter is wrong (then checks that depend on the bound values
+  // are skipped: one mistake, one message).
+  bool check_parameters(const Document& doc, const Skill& skill, bool instance, const std::string& at) {
+    const std::size_t before = diags_.size();
     for (const auto& [name, value] : skill.parameters) {
       auto kind = skill.parameter_kinds.find(name);
       if (kind == skill.parameter_kinds.end()) {
         if (instance)
-          error(doc, child(child(at, "parameters"), name), "found the parameter " + quote_text(name) + ", expected one the template " +
+          error(doc, child(child(at, "parameters"), name), "found the parameter " + quote_text(name) + ", expected one that the template " +
                                                                quote_text(*skill.instance_of) + " declares: " + join(kind_names(skill)));
         continue;
       }
@@ -956,6 +1050,7 @@ class Loader {
         if (!skill.parameters.count(name))
           error(doc, child(at, "parameters"), "missing the parameter " + quote_text(name) + ", expected a " + to_string(kind) +
                                                   " for the template " + quote_text(*skill.instance_of));
+    return diags_.size() == before;
   }
 
   static std::vector<std::string> kind_names(const Skill& skill) {
@@ -1000,11 +1095,9 @@ class Loader {
           if (v.is_string()) texts.push_back(v.get<std::string>());
         }
       for (const std::string& text : texts)
-        for (auto it = std::sregex_iterator(text.begin(), text.end(), token_pattern()); it != std::sregex_iterator(); ++it) {
-          const std::string name = (*it)[1].str();
-          if (!skill.parameters.count(name) && !skill.parameter_kinds.count(name))
-            error(doc, where, "found the token {" + name + "}, expected a parameter of the skill: " + join(parameter_names(skill)));
-        }
+        for (const TokenAt& token : find_tokens(text))
+          if (!skill.parameters.count(token.name) && !skill.parameter_kinds.count(token.name))
+            error(doc, where, "found the token {" + token.name + "}, expected a parameter of the skill: " + join(parameter_names(skill)));
     };
     for (const char* key : {"preconditions", "effects"}) {
       if (const json* own = member(s, key)) scan(*own, child(at, key));
@@ -1048,49 +1141,36 @@ class Loader {
     while (std::getline(lines, line)) {
       ++number;
       const std::string code = strip_comment(line);
-      for (auto it = std::sregex_iterator(code.begin(), code.end(), token_pattern()); it != std::sregex_iterator(); ++it) {
-        const std::string name = (*it)[1].str();
-        if (!bindings.count(name))
-          error(doc, where, file_label + ":" + std::to_string(number) + ": found the token {" + name +
+      for (const TokenAt& token : find_tokens(code))
+        if (!bindings.count(token.name))
+          error(doc, where, file_label + ":" + std::to_string(number) + ": found the token {" + token.name +
                                 "}, expected a parameter of the skill: " + join(parameter_names(skill)));
-      }
-      const std::string bound = substitute(code, bindings);
-      for (auto it = std::sregex_iterator(bound.begin(), bound.end(), program_reference_pattern()); it != std::sregex_iterator(); ++it) {
-        const std::string command = (*it)[1].str();
-        const std::string name = (*it)[2].str();
-        if (name.find('{') != std::string::npos) continue;
-        if (command == "call") {
+      for (const ProgramReference& reference : program_references(code)) {
+        // A template's names built from tokens ("{item}_pick") are checked per instance.
+        if (is_template && reference.name.find('{') != std::string::npos) continue;
+        const std::string name = substitute(reference.name, bindings);
+        if (name.find('{') != std::string::npos) continue;  // an unbound token: reported above
+        const std::string line_label = file_label + ":" + std::to_string(number) + ": ";
+        if (reference.command == "call") {
           const std::string sub = "programs/" + name + ".prog";
           if (!std::filesystem::exists(dir_ / sub)) {
-            error(doc, where, file_label + ":" + std::to_string(number) + ": found call " + name + ", expected the program " + sub);
+            error(doc, where, line_label + "found call " + name + ", expected the program " + sub);
             continue;
           }
           // The callee sees the caller's parameters overlaid with the call's own (key=value).
           std::map<std::string, std::string> overlay = bindings;
-          const std::string rest = bound.substr(static_cast<std::size_t>(it->position(0) + it->length(0)));
-          static const std::regex argument(R"(([A-Za-z_][A-Za-z0-9_]*)\s*=\s*([^,)\s]+))");
-          if (!rest.empty() && rest.front() == '(')
-            for (auto a = std::sregex_iterator(rest.begin(), rest.end(), argument); a != std::sregex_iterator(); ++a)
-              overlay[(*a)[1].str()] = (*a)[2].str();
+          for (const auto& [key, value] : reference.arguments) overlay[key] = substitute(value, bindings);
           check_program_file(doc, skill, where, sub, overlay, is_template, visited, depth + 1);
           continue;
         }
-        if (is_template && raw_line_has_token_at(code, command)) continue;
         if (!task_.named_positions.count(name) && !task_.files.named_positions.empty())
-          error(doc, where, file_label + ":" + std::to_string(number) + ": found the position " + quote_text(name) +
-                                " in " + command + ", expected a name from named_positions.json");
+          error(doc, where, line_label + "found the position " + quote_text(name) + " in " + reference.command +
+                                ", expected a name from named_positions.json");
       }
     }
   }
 
-  // For a template, a position built from a token ("{item}_pick") is checked per instance.
-  static bool raw_line_has_token_at(const std::string& code, const std::string& command) {
-    const std::size_t at = code.find(command);
-    if (at == std::string::npos) return false;
-    const std::size_t close = code.find_first_of(",)\n", at);
-    return code.substr(at, close == std::string::npos ? std::string::npos : close - at).find('{') != std::string::npos;
-  }
-
+  std::set<std::string> disabled_reported_;
   std::filesystem::path dir_;
   std::string profile_;
   Task task_;

@@ -1,0 +1,81 @@
+# Tea preparation (paper §5.3): the perception monitor is always on; the intent monitor
+# tracks the person's recipe; the behaviour tree dispatches the six interventions from the
+# skill catalog, the model handles utterances it does not cover.
+name: tea_preparation
+description: Kettle-based tea preparation with a fetching and tidying robot.
+sop: >-
+  Make a cup of tea. Walk to the kettle and open its lid; the robot brings the water
+  bottle. Fill the kettle; the robot closes the lid, switches the kettle on and puts the
+  water back, then stages the cup and the tea bags. Pour the water, let the tea steep,
+  take the bag out; the robot returns the tea bags to the shelf.
+workflow_config:
+  monitors:
+    - name: perception
+      plugin: perception
+      priority: 60
+      slow: true
+      every_s: 1.0
+      config:
+        prompts: [bottle, cup, kettle, box]
+        storage_region: storage_shelf
+        work_region: counter
+    - name: intent
+      plugin: intent
+      priority: 50
+      slow: true
+      every_s: 2.0
+      config:
+        endpoint: default
+        previous_state: self
+    - name: replay
+      plugin: replay
+      enabled: false
+      config:
+        annotations: "episodes/{episode}/annotations.json"
+  decision_engine:
+    plugin: hybrid_bt
+    mode: hybrid
+    config:
+      endpoint: default
+  skill_executors:
+    - name: prog
+      plugin: prog
+      config:
+        programs: programs
+        named_positions: named_positions.json
+  loop:
+    rate_hz: 10
+safety_rules:
+  - id: robot_fault
+    condition: robot.status == error
+    decision: ABORT
+    message: The robot reported an error; the task is stopped.
+reactive_rules:
+  - id: stop_word
+    on: utterance
+    match: stop
+    decision: EXECUTE_ACTION
+    skill: stop_robot
+  - id: thanks
+    on: utterance
+    match: thank you
+    decision: SPEAK
+    message: You are welcome. Enjoy your tea.
+model_endpoints:
+  default:
+    base_url: http://127.0.0.1:8080/v1
+    model: qwen2.5-vl-7b-instruct
+    api_key_env: AURA_API_KEY
+    timeout_s: 30
+    max_retries: 3
+    temperature: 0.0
+action_mapping:
+  bring_water: bring_water_bottle
+  boil_water: close_lid_and_switch_on_kettle
+  return_water: return_water_bottle
+  bring_cup: stage_cup
+  bring_tea: stage_tea_bag
+  return_tea: return_tea_bag
+  stop: stop_robot
+intent:
+  confidence_threshold: 0.5
