@@ -155,20 +155,17 @@ std::chrono::milliseconds retry_delay(const EndpointConfig& config, int retry,
 
 void Cancellation::cancel() {
   {
-    std::lock_guard lock(mutex_);
-    cancelled_ = true;
+    std::lock_guard lock(mutex_);  // a sleeper between its check and its wait sees the store
+    cancelled_.store(true);
   }
   changed_.notify_all();
 }
 
-bool Cancellation::cancelled() const {
-  std::lock_guard lock(mutex_);
-  return cancelled_;
-}
+bool Cancellation::cancelled() const { return cancelled_.load(); }
 
 bool Cancellation::sleep_for(std::chrono::milliseconds duration) const {
   std::unique_lock lock(mutex_);
-  return !changed_.wait_for(lock, duration, [this] { return cancelled_; });
+  return !changed_.wait_for(lock, duration, [this] { return cancelled_.load(); });
 }
 
 struct ChatClient::Attempt {

@@ -17,6 +17,7 @@
 // from the environment on every call and is never logged or put into an error message.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -49,9 +50,9 @@ class Cancellation {
   bool sleep_for(std::chrono::milliseconds duration) const;
 
  private:
-  mutable std::mutex mutex_;
+  std::atomic<bool> cancelled_{false};  // read by libcurl's progress callback, lock-free
+  mutable std::mutex mutex_;           // only for waking sleep_for
   mutable std::condition_variable changed_;
-  bool cancelled_ = false;
 };
 
 struct CallResult {
