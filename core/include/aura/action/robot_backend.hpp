@@ -4,10 +4,11 @@
 // controller (URScript over TCP 30002, state over RTDE, the gripper over its socket).
 //
 // Contract:
-//  - Commands are asynchronous: they return a CommandId at once; the motion runs in the
-//    backend. A command is finished when state().completed >= its id; if it failed,
-//    state().failed >= its id and state().fault says why. Issuing a motion while one is
-//    running replaces nothing: it fails with a fault (the interpreter never does this).
+//  - Commands are asynchronous: they return a CommandId (increasing) at once; the motion
+//    runs in the backend. The interpreter keeps one command outstanding at a time; it is
+//    finished when state().completed >= its id, and failed when state().failed == its id
+//    (state().fault says why). Issuing a motion while one is running replaces nothing: it
+//    fails with a fault.
 //  - Time is the host's: sync(until_ns) brings the backend's state up to host time
 //    `until_ns` (the twin integrates its model period by period; a real controller drains
 //    its state stream up to that time). state().time_ns never passes the last until_ns.
