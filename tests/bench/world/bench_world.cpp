@@ -1,15 +1,25 @@
-// World model costs on the hand-layup model (targets: apply-patch < 5 us, digest < 2 us,
-// JSON snapshot < 50 us). Run:
+// World model costs on the hand-layup model, tasks/hand_layup as the task loader loads it
+// (targets: apply-patch < 5 us, digest < 2 us, JSON snapshot < 50 us). Run:
 //   build/<dir>/bin/bench_world --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <spdlog/spdlog.h>
 
 #include "../../unit/world/hand_layup_fixture.hpp"
-#include "aura/world/world_model.hpp"
+#include "aura/task/loader.hpp"
+#include "aura/world/task_adapter.hpp"
 
 using namespace aura::world;
-using aura::world::testing::hand_layup_spec;
+
+namespace {
+
+WorldSpec hand_layup_spec() {
+  static const WorldSpec spec =
+      world_spec_from_task(aura::task::load_task(std::string(AURA_SOURCE_DIR) + "/tasks/hand_layup"));
+  return spec;
+}
+
+}  // namespace
 using nlohmann::json;
 
 namespace {
