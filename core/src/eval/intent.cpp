@@ -129,6 +129,7 @@ IntentMetrics score_intent(const Annotations& annotations, const std::vector<Int
       status_truth.push_back(truth.steps.at(step.step));
       const auto it = record.steps.find(step.step);
       status_pred.push_back(it == record.steps.end() ? std::string() : it->second);
+      metrics.per_step_accuracy[step.step] += status_truth.back() == status_pred.back() ? 1.0 : 0.0;
     }
     current_truth.push_back(truth.current_action);
     current_pred.push_back(record.current_action);
@@ -141,6 +142,7 @@ IntentMetrics score_intent(const Annotations& annotations, const std::vector<Int
     }
   }
   metrics.step_status_accuracy = accuracy(status_truth, status_pred);
+  for (auto& [step, correct] : metrics.per_step_accuracy) correct /= static_cast<double>(records.size());
   metrics.step_status_macro_f1 = macro_f1(status_truth, status_pred);
   metrics.current_action_accuracy = accuracy(current_truth, current_pred);
   metrics.current_action_macro_f1 = macro_f1(current_truth, current_pred);

@@ -56,6 +56,7 @@ nlohmann::json to_json(const std::vector<AdversaryScore>& scores) {
 nlohmann::json to_json(const IntentMetrics& m) {
   return {{"records", m.records},
           {"step_status_accuracy", m.step_status_accuracy},
+          {"per_step_accuracy", m.per_step_accuracy},
           {"step_status_macro_f1", m.step_status_macro_f1},
           {"current_action_accuracy", m.current_action_accuracy},
           {"current_action_macro_f1", m.current_action_macro_f1},
@@ -105,6 +106,8 @@ std::string format_intent_table(const IntentMetrics& m) {
   std::string out = fmt::format("Intent metrics over {} records\n", m.records);
   out += fmt::format("  step status        accuracy {:.4f}   macro-F1 {:.4f}\n", m.step_status_accuracy,
                      m.step_status_macro_f1);
+  for (const auto& [step, accuracy] : m.per_step_accuracy)
+    out += fmt::format("    {:<32} accuracy {:.4f}\n", step, accuracy);
   out += fmt::format("  current action     accuracy {:.4f}   macro-F1 {:.4f}\n", m.current_action_accuracy,
                      m.current_action_macro_f1);
   out += fmt::format("  next action        accuracy {:.4f}   macro-F1 {:.4f}\n", m.next_action_accuracy,

@@ -148,7 +148,7 @@ std::vector<Diagnostic> validate_ground_truth(const Track& track, const std::str
   if (!out.empty()) return out;
   double total = 0.0;
   for (const auto& event : track.events) total += event.length();
-  if (total > track.duration * (1.0 + 1e-12))
+  if (total - track.duration > 1e-12 * track.duration)  // no overflow near DBL_MAX
     out.push_back({file, "/events", 0, 0,
                    "event lengths sum to " + format_seconds(total) + " s, more than the duration " +
                        format_seconds(track.duration) + " s (T_wait would be negative)"});

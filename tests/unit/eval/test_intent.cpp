@@ -44,6 +44,8 @@ TEST_CASE("Intent metrics by hand") {
   CHECK(m.records == 3);
   // 9 (record, step) pairs: t=21 has s2 wrong and s3 missing.
   CHECK(m.step_status_accuracy == Approx(7.0 / 9.0));
+  // per step: s1 right 3/3, s2 wrong at t=21, s3 missing at t=21.
+  CHECK(m.per_step_accuracy == std::map<std::string, double>{{"s1", 1.0}, {"s2", 2.0 / 3.0}, {"s3", 2.0 / 3.0}});
   // completed 8/9, in_progress 2/3, pending 4/5.
   CHECK(m.step_status_macro_f1 == Approx((8.0 / 9.0 + 2.0 / 3.0 + 4.0 / 5.0) / 3.0));
   // current: truth [s1, idle, idle], pred [s1, s2, idle] -> s1 1, idle 2/3, s2 0.

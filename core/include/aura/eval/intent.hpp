@@ -10,8 +10,8 @@
 //   next action: the step with the smallest start > t (earlier in the file on ties), or
 //                "none";
 //   state: the key-wise merge, in time order, of every keyframe with keyframe.t <= t.
-// Metrics: step-status accuracy and macro-F1 over (record, annotated step) pairs (a step
-// missing from the record is wrong); current-action accuracy and macro-F1; next-action
+// Metrics: step-status accuracy (overall and per step) and macro-F1 over (record, annotated
+// step) pairs (a step missing from the record is wrong); current-action accuracy and macro-F1; next-action
 // accuracy and macro-F1; state accuracy over (record, GT variable) pairs; Combined F1 = the
 // mean of the three macro-F1s. Macro-F1 averages per-class F1 over every label seen in
 // the GT or the predictions.
@@ -53,6 +53,7 @@ IntentGroundTruth intent_ground_truth(const Annotations& annotations, double t);
 struct IntentMetrics {
   std::size_t records = 0;
   double step_status_accuracy = 0.0;
+  std::map<std::string, double> per_step_accuracy;  // step id -> accuracy over the records
   double step_status_macro_f1 = 0.0;
   double current_action_accuracy = 0.0;
   double current_action_macro_f1 = 0.0;
