@@ -27,7 +27,6 @@ int main(int argc, char** argv) {
   app.add_option("--task", task_dir, "task directory (holding task_profile.json)")->check(CLI::ExistingDirectory);
   app.add_option("--plugin-path", plugin_paths,
                  "extra plugin directory, searched after <task>/plugins and before AURA_PLUGIN_PATH (repeatable)")
-      ->take_last()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_flag("--check", check, "load and configure every plugin the task names, print a table, and exit");
   app.add_flag("--list-plugins", list, "list every plugin on the search path and exit");

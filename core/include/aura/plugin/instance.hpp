@@ -15,6 +15,7 @@
 // THREAD: every member may be called from any thread; calls are serialized.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -114,7 +115,7 @@ class MonitorInstance : public Instance {
 
   void start();
   void stop();  // afterwards emit_evidence from the plugin is refused with AURA_STOPPED
-  bool running() const { return running_; }
+  bool running() const { return running_.load(); }
   void on_frame(const FrameView& frame);
   // False when the plugin does not take events (on_event absent).
   bool on_event(std::string_view event_json);
@@ -122,7 +123,7 @@ class MonitorInstance : public Instance {
   std::optional<nlohmann::json> capabilities();
 
  private:
-  bool running_ = false;
+  std::atomic<bool> running_{false};
 };
 
 struct RunStatus {
