@@ -1,0 +1,88 @@
+// The whole model path over a real socket: the plugin, a host whose model_chat is the real
+// ModelService (libcurl client), and a local OpenAI-compatible server on 127.0.0.1
+// (tests/unit/model/fake_openai_server). The server checks the request's shape; its
+// replies include a valid answer, malformed JSON, an answer of the wrong shape and a 500.
+#include <catch2/catch.hpp>
+
+#include <string>
+#include <vector>
+
+#include "../model/fake_openai_server.hpp"
+#include "aura/model/model_service.hpp"
+#include "aura/plugin/host_services.hpp"
+#include "aura/plugin/instance.hpp"
+#include "aura/plugin/library.hpp"
+#include "engine_support.hpp"
+
+using json = nlohmann::json;
+
+namespace {
+
+class ModelServiceHost final : public aura::plugin::DefaultHostServices {
+ public:
+  ModelServiceHost(std::string task_json, aura::model::ModelService& service)
+      : DefaultHostServices("{}", std::move(task_json)), service_(service) {}
+  aura_status model_chat(const std::string& instance, std::string_view request_json, std::string& response) override {
+    return service_.model_chat(instance, request_json, response);
+  }
+
+ private:
+  aura::model::ModelService& service_;
+};
+
+}  // namespace
+
+TEST_CASE("the fallback reaches a local OpenAI-compatible server through the model service", "[engine][model][http]") {
+  aura::test::FakeOpenAIServer server;
+  aura::model::EndpointConfig endpoint;
+  endpoint.name = "default";
+  endpoint.base_url = server.base_url();
+  endpoint.model = "planner-test";
+  endpoint.max_retries = 0;
+  endpoint.timeout_s = 10.0;
+  aura::model::ModelService service({{"default", endpoint}}, aura::model::ModelServiceOptions{});
+
+  const auto plugin = aura::plugin::load_plugin_library(
+      std::filesystem::path(AURA_BINARY_DIR) / "lib" / "aura" / "plugins" / "aura_hybrid_bt.so", "hybrid_bt");
+  ModelServiceHost host(json({{"task_dir", engine_test::fixture_dir().string()}}).dump(), service);
+  aura::plugin::DecisionEngineInstance engine(plugin, "engine", {{"mode", "hybrid"}, {"model_endpoint", "default"}}, host);
+
+  const std::string conflict = engine_test::snapshot({
+                                                          engine_test::steps_done({"start", "place_cup_on_scale", "add_resin", "add_hardener"}),
+                                                          {{"state", {{"resin_added", true}}}},
+                                                          {{"objects", {{"resin_bottle", {{"location", "workplace"}}}}}},
+                                                          engine_test::skill_status("move_resin_to_workplace", "succeeded"),
+                                                      })
+                                   .dump();
+  const std::string valid = json::parse(engine_test::answer("EXECUTE_ACTION", "return_resin_to_storage", "", 0.9, "resin done"))
+                                .dump();
+  server.script({aura::test::Reply::http_status(200, valid), aura::test::Reply::malformed_json(),
+                 aura::test::Reply::canned(), aura::test::Reply::http_status(500, "overloaded")});
+
+  const json chosen = json::parse(engine.decide(conflict));
+  CHECK(chosen["type"] == "EXECUTE_ACTION");
+  CHECK(chosen["action"] == "return_resin_to_storage");
+  CHECK(chosen["confidence"] == Approx(0.9));
+
+  const json malformed = json::parse(engine.decide(conflict));
+  CHECK(malformed["type"] == "WAIT");
+  CHECK(malformed["action"].is_null());
+
+  const json wrong_shape = json::parse(engine.decide(conflict));  // the server's generic canned content
+  CHECK(wrong_shape["type"] == "WAIT");
+  CHECK(wrong_shape["message"].get<std::string>().find("malformed answer: answer") != std::string::npos);
+
+  const json failed = json::parse(engine.decide(conflict));
+  CHECK(failed["type"] == "WAIT");
+  CHECK(failed["message"].get<std::string>().find("model call failed") != std::string::npos);
+
+  const auto requests = server.requests();
+  REQUIRE(requests.size() == 4);
+  for (const auto& request : requests) {
+    CHECK(request.shape_errors.empty());
+    CHECK(request.json["model"] == "planner-test");  // filled by the service, not the engine
+    CHECK_FALSE(request.json.contains("x-aura-endpoint"));
+    CHECK(request.json["response_format"]["json_schema"]["name"] == "aura_decision");
+  }
+  CHECK(service.accounting().records().size() == 4);
+}
