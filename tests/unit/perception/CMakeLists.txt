@@ -5,3 +5,10 @@ aura_add_test(test_perception
 if(TARGET test_perception)
   add_dependencies(test_perception aura_plugin_perception)  # test_plugin.cpp dlopens it
 endif()
+
+# The same patches through the world model's parser (built only when the world area is).
+if(TARGET aura_world)
+  aura_add_test(test_perception_world
+    SOURCES test_world_alignment.cpp
+    LIBRARIES aura_perception_core aura_world)
+endif()

@@ -29,7 +29,6 @@ class Reader {
   void finish() {
     if (!diagnostics_.empty()) throw DiagnosticError(std::move(diagnostics_));
   }
-  bool failed() const { return !diagnostics_.empty(); }
 
  private:
   std::string source_;
