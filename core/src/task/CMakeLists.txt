@@ -24,6 +24,7 @@ add_library(aura_task STATIC
   documents.cpp
   expression.cpp
   loader.cpp
+  overrides.cpp
   report.cpp
   schemas.cpp
   task.cpp)

@@ -1,6 +1,7 @@
 // load_task(): read the six files, validate each against its schema, build the Task and
 // run the cross-file checks, collecting every diagnostic before throwing once.
 #include "aura/task/loader.hpp"
+#include "aura/task/overrides.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -275,7 +276,8 @@ std::optional<std::string> parameter_problem(const Task& task_, ParameterKind ki
 
 class Loader {
  public:
-  Loader(const std::filesystem::path& dir, std::string profile) : dir_(dir), profile_(std::move(profile)) {}
+  Loader(const std::filesystem::path& dir, std::string profile, std::vector<std::string> overrides)
+      : dir_(dir), profile_(std::move(profile)), overrides_(std::move(overrides)) {}
 
   Task run() {
     std::error_code ec;
@@ -321,6 +323,9 @@ class Loader {
     auto document = yaml ? detail::parse_yaml_document(*text, display(name), diags_)
                          : detail::parse_json_document(*text, display(name), diags_);
     if (!document) return std::nullopt;
+    if (schema == kProfileJson && !overrides_.empty()) {
+      apply_overrides(document->json, parse_overrides(overrides_, diags_), diags_);
+    }
     validate(*document, schema);
     record_path(schema, std::filesystem::absolute(path, ec));
     return document;
@@ -1173,6 +1178,7 @@ class Loader {
   std::set<std::string> disabled_reported_;
   std::filesystem::path dir_;
   std::string profile_;
+  std::vector<std::string> overrides_;  // --set key.path=value, applied before validation
   Task task_;
   std::vector<Diagnostic> diags_;
 };
@@ -1242,7 +1248,7 @@ Skill instantiate_skill(const Task& task, std::string_view skill_id, const std::
   return result;
 }
 
-Task load_task(const std::filesystem::path& dir, const LoadOptions& options) { return Loader(dir, options.profile).run(); }
+Task load_task(const std::filesystem::path& dir, const LoadOptions& options) { return Loader(dir, options.profile, options.overrides).run(); }
 
 const std::vector<TaskFileSchema>& task_file_schemas() { return detail::schema_texts(); }
 

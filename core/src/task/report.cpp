@@ -1,6 +1,14 @@
 // What the host shows about a task: the read_task JSON, the --check summary, DOT output.
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
 #include "aura/task/loader.hpp"
 
@@ -125,6 +133,32 @@ std::string dag_to_dot(const Task& task) {
     for (const std::string& dep : node.depends_on) out << "  " << dot_quote(dep) << " -> " << dot_quote(node.id) << ";\n";
   out << "}\n";
   return out.str();
+}
+
+void write_dag_png(const Task& task, const std::filesystem::path& png) {
+  const std::filesystem::path dot_file = std::filesystem::path(png).concat(".dot.tmp");
+  {
+    std::ofstream out(dot_file, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + dot_file.string());
+    out << dag_to_dot(task);
+  }
+  std::string output = png.string(), input = dot_file.string();
+  std::string program = "dot", format = "-Tpng", flag = "-o";
+  char* argv[] = {program.data(), format.data(), flag.data(), output.data(), input.data(), nullptr};
+  pid_t pid = 0;
+  const int spawned = ::posix_spawnp(&pid, "dot", nullptr, nullptr, argv, ::environ);
+  if (spawned != 0) {
+    std::filesystem::remove(dot_file);
+    throw std::runtime_error(std::string("cannot run Graphviz dot (") + std::strerror(spawned) +
+                             "); install graphviz or use the DOT output instead");
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  std::filesystem::remove(dot_file);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error("Graphviz dot failed to render " + output + " (exit status " +
+                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
 }
 
 }  // namespace aura::task

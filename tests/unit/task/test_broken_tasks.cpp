@@ -68,6 +68,7 @@ TEST_CASE("every broken variant yields its expected diagnostic", "[task][broken]
   const json cases = manifest().at("cases");
   for (const json& broken : cases) {
     const std::string name = broken.at("name").get<std::string>();
+    INFO("case " << name);
     TaskCopy copy(kSource / "tasks" / broken.at("base").get<std::string>(), name);
     apply_variant(copy, broken);
     const std::vector<Diagnostic> diagnostics = diagnostics_of(copy.dir());

@@ -3,7 +3,10 @@
 
 #include <cmath>
 #include <set>
+#include <cstdlib>
+#include <fstream>
 #include <sstream>
+#include <unistd.h>
 
 #include "aura/action/program.hpp"
 #include "aura/task/loader.hpp"
@@ -167,4 +170,26 @@ TEST_CASE("every skill program of every task parses in the robot-program languag
       CHECK(result.ok());
     }
   }
+}
+
+TEST_CASE("write_dag_png renders the DAG with Graphviz when dot is installed", "[task][tasks]") {
+  const Task task = load_or_report(kTasks / "hand_layup");
+  const std::filesystem::path png = std::filesystem::temp_directory_path() / ("aura_dag_" + std::to_string(::getpid()) + ".png");
+  bool has_dot = false;
+  if (const char* path = std::getenv("PATH")) {
+    std::stringstream dirs(path);
+    for (std::string dir; std::getline(dirs, dir, ':');) has_dot = has_dot || std::filesystem::exists(std::filesystem::path(dir) / "dot");
+  }
+  if (!has_dot) {
+    CHECK_THROWS_AS(write_dag_png(task, png), std::runtime_error);
+    return;
+  }
+  write_dag_png(task, png);
+  std::ifstream in(png, std::ios::binary);
+  char magic[8] = {};
+  in.read(magic, 8);
+  CHECK(std::string(magic + 1, 3) == "PNG");
+  CHECK(std::filesystem::file_size(png) > 1000);
+  std::filesystem::remove(png);
+  CHECK_THROWS_AS(write_dag_png(task, "/nonexistent_dir/x.png"), std::runtime_error);
 }

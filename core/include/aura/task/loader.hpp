@@ -26,6 +26,9 @@ struct LoadOptions {
   // Empty: the folder's task_profile.json|yaml. Otherwise profiles/<profile>.json|yaml, an
   // alternative profile of the same task (another goal, another set of plugins).
   std::string profile;
+  // "key.path=value" edits of the profile applied before it is validated (aura-host
+  // --set; see aura/task/overrides.hpp).
+  std::vector<std::string> overrides;
 };
 
 // Throws aura::DiagnosticError (never empty) when anything is wrong.
@@ -55,5 +58,9 @@ void write_summary(std::ostream& out, const Task& task);
 
 // The DAG as Graphviz DOT, one cluster per phase (the paper's Figure 11).
 std::string dag_to_dot(const Task& task);
+
+// Renders dag_to_dot() to a PNG by running Graphviz `dot` (found on PATH; no shell is
+// involved). Throws std::runtime_error saying what failed, e.g. when dot is not installed.
+void write_dag_png(const Task& task, const std::filesystem::path& png);
 
 }  // namespace aura::task
