@@ -93,21 +93,21 @@ class PatchParser {
     return false;
   }
 
-  void write(FieldId id, const nlohmann::json& value, std::string pointer) {
+  // `parent` + `token` is the value's JSON pointer, built only when the write is refused.
+  void write(FieldId id, const nlohmann::json& value, const std::string& parent, std::string_view token) {
     Coerced coerced = fields_.coerce(id, value);
     if (coerced.value) {
-      out_.writes.push_back({id, std::move(*coerced.value), std::move(pointer)});
+      out_.writes.push_back({id, std::move(*coerced.value)});
     } else {
-      reject(coerced.reason, std::move(pointer), fields_[id].path + ": " + coerced.message);
+      reject(coerced.reason, parent + escape_token(token), fields_[id].path + ": " + coerced.message);
     }
   }
 
   void parse_state(const nlohmann::json& section, const std::string& pointer) {
     if (!expect_object(section, pointer, "an object of state variables")) return;
     for (const auto& [name, value] : section.items()) {
-      std::string at = pointer + escape_token(name);
-      if (auto id = fields_.find(Section::state, "", name)) write(*id, value, std::move(at));
-      else reject(RejectReason::unknown_name, std::move(at), "unknown state variable \"" + name + "\"");
+      if (auto id = fields_.find(Section::state, "", name)) write(*id, value, pointer, name);
+      else reject(RejectReason::unknown_name, pointer + escape_token(name), "unknown state variable \"" + name + "\"");
     }
   }
 
@@ -116,13 +116,12 @@ class PatchParser {
     const char* reserved = section == Section::object ? "class" : "kind";
     if (!expect_object(attributes, pointer, "an object of attributes")) return;
     for (const auto& [name, value] : attributes.items()) {
-      std::string at = pointer + escape_token(name);
       if (name == reserved) {
-        reject(RejectReason::read_only, std::move(at), entity + "." + name + " is fixed by the scene");
+        reject(RejectReason::read_only, pointer + escape_token(name), entity + "." + name + " is fixed by the scene");
       } else if (auto id = fields_.find(section, lookup_id, name)) {
-        write(*id, value, std::move(at));
+        write(*id, value, pointer, name);
       } else {
-        reject(RejectReason::unknown_name, std::move(at),
+        reject(RejectReason::unknown_name, pointer + escape_token(name),
                (section == Section::object ? "object " : "agent ") + entity + " has no attribute \"" + name + "\"");
       }
     }
@@ -157,9 +156,8 @@ class PatchParser {
   void parse_steps(const nlohmann::json& section, const std::string& pointer) {
     if (!expect_object(section, pointer, "an object of step statuses")) return;
     for (const auto& [step, value] : section.items()) {
-      std::string at = pointer + escape_token(step);
-      if (auto id = fields_.find(Section::step, step, "status")) write(*id, value, std::move(at));
-      else reject(RejectReason::unknown_name, std::move(at), "unknown DAG step \"" + step + "\"");
+      if (auto id = fields_.find(Section::step, step, "status")) write(*id, value, pointer, step);
+      else reject(RejectReason::unknown_name, pointer + escape_token(step), "unknown DAG step \"" + step + "\"");
     }
   }
 

@@ -34,7 +34,6 @@ TEST_CASE("parse_patch: the example patch of the issue", "[world][evidence]") {
   REQUIRE(parsed.ok());
   REQUIRE(parsed.writes.size() == 4);
   CHECK(table()[parsed.writes[0].field].path == "resin_bottle.location");
-  CHECK(parsed.writes[0].pointer == "/objects/resin_bottle/location");
   CHECK(parsed.writes[0].value == Value::string("workplace"));
   CHECK(table()[parsed.writes[1].field].path == "layers_placed");
   CHECK(table()[parsed.writes[2].field].path == "resin_added");

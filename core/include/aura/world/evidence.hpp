@@ -44,7 +44,6 @@ struct Evidence {
 struct Write {
   FieldId field = 0;
   Value value;
-  std::string pointer;  // "/objects/resin_bottle/location", for messages
 };
 
 struct Rejection {
