@@ -115,6 +115,20 @@ TEST_CASE("instance: C++ exceptions become status codes and last_error, in creat
   CHECK_THROWS_AS(monitor.on_frame(frame(4)), PluginCallError);  // still callable after a failure
 }
 
+TEST_CASE("instance: an exception escaping a plugin that skips plugin.hpp is caught at the call") {
+  auto registry = fixture_registry();
+  DefaultHostServices services;
+  MonitorInstance monitor(registry.load("fixture_raw_throw"), "raw", json::object(), services);
+  try {
+    monitor.on_frame(frame(1));
+    FAIL("the escaped exception was not reported");
+  } catch (const PluginCallError& e) {
+    CHECK(e.status() == AURA_ERROR);
+    CHECK(std::string(e.what()) ==
+          "instance \"raw\" (plugin \"fixture_raw_throw\"): on_frame threw a C++ exception across the C ABI");
+  }
+}
+
 TEST_CASE("instance: a plugin used as the wrong kind is refused") {
   auto registry = fixture_registry();
   DefaultHostServices services;
