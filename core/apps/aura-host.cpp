@@ -1,7 +1,9 @@
 // aura-host: runs an AURA task. A thin main: it parses the command line and calls the
-// library's commands (aura/plugin/host_commands.hpp).
+// library's commands (aura/plugin/host_commands.hpp, aura/runtime/host_run.hpp).
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -10,7 +12,71 @@
 
 #include <aura/plugin.h>
 
+#include "aura/action/check.hpp"
+#include "aura/hybrid_bt/tree.hpp"
 #include "aura/plugin/host_commands.hpp"
+#include "aura/runtime/host_run.hpp"
+#include "aura/task/loader.hpp"
+
+namespace {
+
+int write_file(const std::string& file, const std::string& text) {
+  std::ofstream out(file);
+  if (!(out << text)) {
+    std::cerr << "error: " << file << ": cannot write\n";
+    return 1;
+  }
+  return 0;
+}
+
+std::shared_ptr<const aura::task::Task> load_or_print(const aura::runtime::HostRunOptions& o) {
+  try {
+    aura::task::LoadOptions load;
+    load.profile = o.profile;
+    load.overrides = o.overrides;
+    return std::make_shared<const aura::task::Task>(aura::task::load_task(o.task_dir, load));
+  } catch (const aura::DiagnosticError& e) {
+    for (const auto& d : e.diagnostics()) std::cerr << "error: " << d.to_string() << "\n";
+    return nullptr;
+  }
+}
+
+int dag_export(const aura::runtime::HostRunOptions& o, const std::string& dot_file, const std::string& png_file) {
+  auto task = load_or_print(o);
+  if (!task) return 1;
+  const std::string dot = aura::task::dag_to_dot(*task);
+  if (!dot_file.empty() && write_file(dot_file, dot) != 0) return 1;
+  if (png_file.empty()) return 0;
+  try {
+    aura::task::write_dag_png(*task, png_file);
+  } catch (const std::exception& e) {
+    std::cerr << "error: --dag-png: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+int print_tree(const aura::runtime::HostRunOptions& o) {
+  auto task = load_or_print(o);
+  if (!task) return 1;
+  try {
+    const auto tree = aura::hybrid_bt::compile_task_tree(task);
+    std::cout << aura::hybrid_bt::tree_to_text(tree) << "\n" << aura::hybrid_bt::tree_to_dot(tree);
+    return 0;
+  } catch (const aura::DiagnosticError& e) {
+    for (const auto& d : e.diagnostics()) std::cerr << "error: " << d.to_string() << "\n";
+    return 1;
+  }
+}
+
+int check_program(const aura::runtime::HostRunOptions& o, const std::string& file) {
+  const auto diagnostics = aura::action::check_program(o.task_dir, file);
+  for (const auto& d : diagnostics) std::cerr << "error: " << d.to_string() << "\n";
+  if (diagnostics.empty()) std::cout << file << ": ok\n";
+  return diagnostics.empty() ? 0 : 1;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"aura-host: watches a person carry out a task and lets a robot assist, with plugins for "
@@ -19,35 +85,70 @@ int main(int argc, char** argv) {
                                         std::to_string(AURA_ABI_VERSION_MAJOR) + "." +
                                         std::to_string(AURA_ABI_VERSION_MINOR) + ")");
 
-  std::string task_dir;
+  aura::runtime::HostRunOptions o;
+  std::string task_dir, source, offline, out_dir, model_cache, dag_dot, dag_png, program;
   std::vector<std::string> plugin_paths;
-  bool check = false;
-  bool list = false;
+  bool check = false, list = false, tree = false, live = false;
   std::string log_level = "info";
   app.add_option("--task", task_dir, "task directory (holding task_profile.json)")->check(CLI::ExistingDirectory);
+  app.add_option("--profile", o.profile, "use profiles/NAME.json of the task instead of task_profile.json");
   app.add_option("--plugin-path", plugin_paths,
                  "extra plugin directory, searched after <task>/plugins and before AURA_PLUGIN_PATH (repeatable)")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_flag("--check", check, "load and configure every plugin the task names, print a table, and exit");
+  app.add_flag("--check", check, "validate the task and load and configure every plugin it names, then exit");
   app.add_flag("--list-plugins", list, "list every plugin on the search path and exit");
+  app.add_option("--dag-dot", dag_dot, "write the task DAG as Graphviz DOT to FILE and exit");
+  app.add_option("--dag-png", dag_png, "render the task DAG to FILE (needs Graphviz's dot) and exit");
+  app.add_flag("--tree", tree, "print the decision engine's compiled behaviour tree (text, then DOT) and exit");
+  app.add_option("--check-program", program, "parse a .prog FILE against the task's named positions and exit");
+  app.add_option("--source", source, "a video file, an image folder, an episode folder, camera:N or pattern:WxH@FPS");
+  app.add_option("--offline", offline, "run on media time as fast as possible: blocking | latency")
+      ->check(CLI::IsMember({"blocking", "latency"}));
+  app.add_flag("--live", live, "run on the wall clock (the default for cameras)");
+  app.add_option("--mode", o.mode, "decision engine mode: hybrid | bt-only | llm-only")
+      ->check(CLI::IsMember({"hybrid", "bt-only", "llm-only"}));
+  app.add_option("--out", out_dir, "write decisions.jsonl, evidence.jsonl, snapshots.jsonl, predicted_track.json, "
+                                   "summary.json to DIR");
+  app.add_option("--max-cycles", o.run.max_cycles, "stop after N cycles (0: the profile's loop.max_cycles)");
+  app.add_option("--set", o.overrides, "override a profile field, e.g. workflow_config.monitors.perception.enabled=false "
+                                       "(repeatable)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--model-cache", model_cache, "record/replay cache directory for model calls");
+  app.add_option("--model-cache-mode", o.model_cache_mode, "off | record | replay | replay-or-call")
+      ->check(CLI::IsMember({"off", "record", "replay", "replay-or-call"}));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   CLI11_PARSE(app, argc, argv);
 
   spdlog::set_level(spdlog::level::from_str(log_level));
-  aura::plugin::HostOptions options;
-  if (!task_dir.empty()) options.task_dir = std::filesystem::path(task_dir);
-  for (const auto& p : plugin_paths) options.plugin_paths.emplace_back(p);
-
-  if (list) return aura::plugin::list_plugins(options, std::cout, std::cerr);
-  if (!options.task_dir) {
+  for (const auto& p : plugin_paths) o.plugin_paths.emplace_back(p);
+  aura::plugin::HostOptions host;
+  host.plugin_paths = o.plugin_paths;
+  if (list) return aura::plugin::list_plugins(host, std::cout, std::cerr);
+  if (task_dir.empty()) {
     std::cerr << "aura-host: nothing to do; give --task DIR (with --check to only check it) or --list-plugins\n"
               << app.help();
     return 2;
   }
-  const int rc = aura::plugin::check_task(options, std::cout, std::cerr);
-  if (check || rc != 0) return rc;
-  std::cout << "aura-host: the runtime (the perception-decision-action cycle) is not built yet; the task's "
-               "plugins were checked and nothing was run\n";
-  return 0;
+  o.task_dir = task_dir;
+  if (!dag_dot.empty() || !dag_png.empty()) return dag_export(o, dag_dot, dag_png);
+  if (tree) return print_tree(o);
+  if (!program.empty()) return check_program(o, program);
+  if (check) return aura::runtime::check_task(o, std::cout, std::cerr);
+
+  if (source.empty()) {
+    const int rc = aura::runtime::check_task(o, std::cout, std::cerr);
+    std::cout << "\naura-host: no --source given. The embedded default source (the workspace twin that renders "
+                 "the task) is not built yet, so nothing was run. Run on a recording with --source "
+                 "episodes/<id>|video.mp4|camera:N, or on a generated pattern with --source pattern:640x480@30:10.\n";
+    return rc;
+  }
+  o.run.source = source;
+  const bool camera = source.rfind("camera:", 0) == 0;
+  if (offline == "latency") o.run.clock = aura::runtime::ClockMode::offline_latency;
+  else if (live || (camera && offline.empty())) o.run.clock = aura::runtime::ClockMode::live;
+  else o.run.clock = aura::runtime::ClockMode::offline_blocking;
+  if (!out_dir.empty()) o.run.out_dir = std::filesystem::path(out_dir);
+  if (!model_cache.empty()) o.model_cache = std::filesystem::path(model_cache);
+  return aura::runtime::run_task(o, std::cout, std::cerr);
 }

@@ -17,6 +17,7 @@
 
 #include "aura/plugin/task_plugins.hpp"
 #include "aura/runtime/frame_source.hpp"
+#include "aura/runtime/host_run.hpp"
 #include "aura/runtime/monitor_runner.hpp"
 #include "aura/runtime/run_clock.hpp"
 #include "aura/runtime/run_outputs.hpp"
@@ -130,8 +131,8 @@ struct Runtime::State {
         clock(options.clock == ClockMode::live),
         world(world::world_spec_from_task(task)),
         services(world, clock, task::to_read_task_json(task).dump()),
-        plugins(plugin::instantiate_task_plugins(task.profile.workflow, task.files.profile.string(),
-                                                 registry, services)),
+        plugins(plugin::instantiate_task_plugins(effective_workflow(task.profile.workflow),
+                                                 task.files.profile.string(), registry, services)),
         outputs(options.out_dir),
         pool(std::max(1u, options.worker_threads)) {
     if (!plugins.ok()) {

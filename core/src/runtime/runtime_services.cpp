@@ -75,8 +75,7 @@ aura_status RuntimeServices::model_chat(const std::string& instance, std::string
   }
   if (!fn) return AURA_NOT_SUPPORTED;
   try {
-    response = fn(instance, std::string(request_json));
-    return AURA_OK;
+    return fn(instance, request_json, response);
   } catch (const std::exception& e) {
     spdlog::warn("[{}] model call failed: {}", instance, e.what());
     return AURA_ERROR;

@@ -39,9 +39,10 @@ struct DeferredEvidence {
   EvidenceRecord record;
 };
 
-// The model service behind host->model_chat: request body in, response body out; throws
-// on failure (the message goes to the plugin's log, the plugin gets AURA_ERROR).
-using ModelChatFn = std::function<std::string(const std::string& instance, const std::string& request)>;
+// The model service behind host->model_chat (HostServices::model_chat's shape): request
+// body in, response body out, a status; must not throw.
+using ModelChatFn =
+    std::function<aura_status(const std::string& instance, std::string_view request, std::string& response)>;
 
 class RuntimeServices final : public plugin::HostServices {
  public:

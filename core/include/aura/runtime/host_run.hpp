@@ -1,0 +1,39 @@
+// aura/runtime/host_run.hpp -- `aura-host --task DIR [run options]`: load the task (with
+// its --set overrides), start the model service when the profile declares endpoints, run
+// the cycle, and report. Returns the process exit code (0 ok, 1 run error, 2 bad input).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "aura/plugin/workflow_config.hpp"
+#include "aura/runtime/run_options.hpp"
+
+namespace aura::runtime {
+
+struct HostRunOptions {
+  std::filesystem::path task_dir;
+  std::string profile;                             // --profile NAME (profiles/NAME.json)
+  std::vector<std::string> overrides;              // --set key.path=value
+  std::vector<std::filesystem::path> plugin_paths;  // --plugin-path
+  std::string mode;                                // --mode: the engine mode override
+  std::optional<std::filesystem::path> model_cache;  // --model-cache DIR
+  std::string model_cache_mode = "off";              // --model-cache-mode
+  RunOptions run;
+};
+
+int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err);
+
+// `aura-host --task DIR --check`: loads the task with every cross-file check, prints its
+// summary, then loads and configures every enabled plugin and prints the instance table.
+// Exit code 0 only when all of it passed (1 otherwise).
+int check_task(const HostRunOptions& options, std::ostream& out, std::ostream& err);
+
+// The workflow_config as plugins are created from it: the engine's mode merged into its
+// config as "mode" (decision engines accept it; see docs/plugin-guide.md).
+plugin::WorkflowConfig effective_workflow(const plugin::WorkflowConfig& workflow);
+
+}  // namespace aura::runtime

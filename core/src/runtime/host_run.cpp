@@ -1,0 +1,193 @@
+#include "aura/runtime/host_run.hpp"
+
+#include <cstdio>
+#include <memory>
+
+#include <spdlog/spdlog.h>
+
+#include "aura/eval/ascore.hpp"
+#include "aura/eval/track.hpp"
+#include "aura/model/endpoint_config.hpp"
+#include "aura/model/errors.hpp"
+#include "aura/model/model_service.hpp"
+#include "aura/model/response_cache.hpp"
+#include "aura/plugin/host_services.hpp"
+#include "aura/plugin/registry.hpp"
+#include "aura/plugin/task_plugins.hpp"
+#include "aura/plugin/search_path.hpp"
+#include "aura/runtime/frame_source.hpp"
+#include "aura/runtime/runtime.hpp"
+#include "aura/task/loader.hpp"
+
+namespace aura::runtime {
+
+namespace {
+
+void print_diagnostics(const DiagnosticError& e, std::ostream& err) {
+  for (const auto& d : e.diagnostics()) err << "error: " << d.to_string() << "\n";
+  err << e.diagnostics().size() << " error(s); nothing was run\n";
+}
+
+// What this run is made of, said once at the start (which parts are real, which simulated).
+void print_setup(const task::Task& task, const RunOptions& run, bool model, std::ostream& out) {
+  out << "aura-host: task " << task.name << " (" << task.dir.string() << ")\n";
+  out << "  source:    " << run.source << "  [clock: " << to_string(run.clock) << "]\n";
+  for (const auto& use : task.profile.workflow.monitors)
+    out << "  monitor:   " << use.name << " (plugin " << use.plugin << ")" << (use.enabled ? "" : "  [disabled]") << "\n";
+  if (const auto& engine = task.profile.workflow.decision_engine)
+    out << "  engine:    " << engine->plugin << " (mode " << engine->mode << ")" << (engine->enabled ? "" : "  [disabled]")
+        << "\n";
+  for (const auto& use : task.profile.workflow.skill_executors)
+    out << "  executor:  " << use.name << " (plugin " << use.plugin << ")"
+        << (use.config.value("backend", std::string("sim")) == "sim" ? "  [simulated robot]" : "") << "\n";
+  out << "  model:     " << (model ? "endpoints from the profile" : "none configured (host model service off)") << "\n";
+}
+
+std::optional<eval::Annotations> episode_annotations(const std::string& source) {
+  try {
+    auto probe = open_source(source);
+    if (!probe->info().annotations) return std::nullopt;
+    return eval::load_annotations(probe->info().annotations->string());
+  } catch (const std::exception& e) {
+    spdlog::warn("annotations of {} not scored: {}", source, e.what());
+    return std::nullopt;
+  }
+}
+
+void print_result(const RunResult& result, std::ostream& out) {
+  const auto& s = result.summary;
+  out << "\nrun ended: " << result.stopped_by << (result.error.empty() ? "" : " (" + result.error + ")") << ", "
+      << result.cycles << " cycles, " << s["media_duration_s"].get<double>() << " s of media\n";
+  out << "decisions:";
+  for (const auto& [type, n] : s["decisions"]["by_type"].items()) out << " " << type << "=" << n.get<long>();
+  out << "\nskills run: " << s["skills"].size() << "\n";
+  for (const auto& run : s["skills"]) {
+    char line[256];
+    std::snprintf(line, sizeof line, "  %-32s %8.2f .. %8.2f s  %s\n", run["skill"].get<std::string>().c_str(),
+                  run["start"].get<double>(), run["end"].get<double>(), run["state"].get<std::string>().c_str());
+    out << line;
+  }
+  if (!s["degraded_monitors"].empty()) out << "degraded monitors: " << s["degraded_monitors"].dump() << "\n";
+}
+
+void print_ascore(const RunResult& result, const eval::Annotations& gt, std::ostream& out) {
+  eval::Track predicted{gt.duration, {}};
+  for (const auto& run : result.summary["skills"]) {
+    const double start = run["start"], end = run["end"];
+    if (end > start) predicted.events.push_back({run["skill"], start, end});
+  }
+  try {
+    const auto score = eval::compute_ascore(gt.track(), eval::normalize_predictions(predicted, gt.duration));
+    char line[160];
+    std::snprintf(line, sizeof line, "A-Score vs the episode's interventions: %.3f (task %.3f, wait %.3f)\n",
+                  score.a_score, score.task_term, score.wait_term);
+    out << line;
+  } catch (const std::exception& e) {
+    out << "A-Score not computed: " << e.what() << "\n";
+  }
+}
+
+std::optional<task::Task> load(const HostRunOptions& options, std::ostream& err) {
+  task::LoadOptions load;
+  load.profile = options.profile;
+  load.overrides = options.overrides;
+  if (!options.mode.empty()) load.overrides.push_back("workflow_config.decision_engine.mode=" + options.mode);
+  try {
+    return task::load_task(options.task_dir, load);
+  } catch (const DiagnosticError& e) {
+    print_diagnostics(e, err);
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
+plugin::WorkflowConfig effective_workflow(const plugin::WorkflowConfig& workflow) {
+  plugin::WorkflowConfig out = workflow;
+  if (out.decision_engine && !out.decision_engine->mode.empty()) {
+    if (!out.decision_engine->config.is_object()) out.decision_engine->config = nlohmann::json::object();
+    out.decision_engine->config["mode"] = out.decision_engine->mode;
+  }
+  return out;
+}
+
+int check_task(const HostRunOptions& options, std::ostream& out, std::ostream& err) {
+  auto task = load(options, err);
+  if (!task) return 1;
+  task::write_summary(out, *task);
+  plugin::DefaultHostServices services("{}", task::to_read_task_json(*task).dump());
+  plugin::Registry registry(plugin::SearchPath::from_environment(task->dir, options.plugin_paths));
+  const plugin::TaskPlugins plugins =
+      plugin::instantiate_task_plugins(effective_workflow(task->profile.workflow), task->files.profile.string(), registry, services);
+  out << "\nplugins: " << plugins.rows.size() << " use(s)\n";
+  plugin::write_instance_table(out, plugins.rows);
+  if (!plugins.ok()) {
+    for (const auto& e : plugins.errors) err << "error: " << e << '\n';
+    err << "check failed: " << plugins.errors.size() << " error(s)\n";
+    return 1;
+  }
+  out << "check passed\n";
+  return 0;
+}
+
+int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err) {
+  auto loaded = load(options, err);
+  if (!loaded) return 2;
+  task::Task& task = *loaded;
+
+  std::unique_ptr<model::ModelService> service;
+  if (task.profile_json.contains("model_endpoints") && !task.profile_json["model_endpoints"].empty()) {
+    std::vector<Diagnostic> diagnostics;
+    std::map<std::string, model::EndpointConfig> endpoints;
+    try {
+      endpoints = model::parse_model_endpoints(task.profile_json["model_endpoints"], task.files.profile.string(),
+                                               "/model_endpoints");
+    } catch (const DiagnosticError& e) {
+      diagnostics = e.diagnostics();
+    }
+    const auto mode = model::parse_cache_mode(options.model_cache_mode);
+    if (!mode) {
+      diagnostics.push_back(Diagnostic{"--model-cache-mode", "", 0, 0,
+                                       "found \"" + options.model_cache_mode +
+                                           "\", expected off, record, replay or replay-or-call"});
+    }
+    if (!diagnostics.empty()) {
+      print_diagnostics(DiagnosticError(diagnostics), err);
+      return 2;
+    }
+    model::ModelServiceOptions service_options;
+    service_options.cache_mode = *mode;
+    if (options.model_cache) service_options.cache_dir = *options.model_cache;
+    try {
+      service = std::make_unique<model::ModelService>(std::move(endpoints), service_options);
+    } catch (const std::exception& e) {
+      err << "error: model service: " << e.what() << "\n";
+      return 2;
+    }
+  }
+
+  print_setup(task, options.run, service != nullptr, out);
+  try {
+    plugin::Registry registry(plugin::SearchPath::from_environment(task.dir, options.plugin_paths));
+    Runtime runtime(task, options.run, registry);
+    if (service) {
+      runtime.set_model_chat([s = service.get()](const std::string& instance, std::string_view request,
+                                                 std::string& response) {
+        return s->model_chat(instance, request, response);
+      });
+    }
+    install_signal_handlers();
+    const RunResult result = runtime.run();
+    if (service) service->shutdown();
+    print_result(result, out);
+    if (auto gt = episode_annotations(options.run.source)) print_ascore(result, *gt, out);
+    if (options.run.out_dir) out << "outputs in " << options.run.out_dir->string() << "\n";
+    if (!result.error.empty()) err << "error: " << result.error << "\n";
+    return result.exit_code();
+  } catch (const std::exception& e) {
+    err << "error: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+}  // namespace aura::runtime

@@ -1,0 +1,1 @@
+aura_add_test(test_task_overrides SOURCES test_overrides.cpp LIBRARIES aura_task)
