@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config clang
   libboost-dev libboost-filesystem-dev
   libeigen3-dev nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
-  catch2 libcli11-dev libcurl4-openssl-dev libbenchmark-dev
+  catch2 libcli11-dev libcurl4-openssl-dev libssl-dev libbenchmark-dev
   libopencv-dev libopencv-contrib-dev ffmpeg graphviz
 )
 
