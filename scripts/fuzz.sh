@@ -7,6 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-30}"
+export CCACHE_BASEDIR="$PWD"
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz --target aura_fuzzers
 mkdir -p build/fuzz/artifacts
