@@ -108,3 +108,19 @@ TEST_CASE("the plugin refuses a task_dir that does not load", "[engine][plugin]"
     CHECK(std::string(error.what()).find("task_dir") != std::string::npos);
   }
 }
+
+TEST_CASE("the plugin applies the host's --set overrides to the task", "[engine][plugin]") {
+  const auto plugin = aura::plugin::load_plugin_library(plugin_path(), "hybrid_bt");
+  FakeModelHost host(json({{"task_dir", engine_test::fixture_dir().string()},
+                           {"overrides", {"intent.confidence_threshold=0.9"}}})
+                         .dump());
+  aura::plugin::DecisionEngineInstance engine(plugin, "engine", {{"mode", "bt-only"}}, host);
+  engine_test::World world;
+  world.patch({{"state", {{"predicted_next_action_confidence", 0.8}}}}, "intent");
+  const json decision = json::parse(engine.decide(world.commit(5.0).dump()));
+  CHECK(decision["type"] == "ASK_HUMAN");  // 0.8 < 0.9: low confidence under the override
+  CHECK(decision["source"] == "fallback:ask_human");
+
+  FakeModelHost bad(json({{"task_dir", engine_test::fixture_dir().string()}, {"overrides", {"intent.nothing=1"}}}).dump());
+  CHECK_THROWS_AS(aura::plugin::DecisionEngineInstance(plugin, "engine", json::object(), bad), aura::plugin::PluginError);
+}

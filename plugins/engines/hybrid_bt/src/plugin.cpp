@@ -39,11 +39,18 @@ CompiledTree compile_for_host(const aura::sdk::Host& host, std::string_view conf
   const auto dir = task_json.find("task_dir");
   if (dir == task_json.end() || !dir->is_string())
     throw aura::sdk::Error(AURA_INVALID_ARGUMENT, "read_task: missing \"task_dir\", expected the task folder's absolute path");
-  if (auto overrides = task_json.find("overrides"); overrides != task_json.end() && overrides->is_array() && !overrides->empty())
-    host.warn("hybrid_bt: the task loader offers no way to apply \"overrides\"; the engine uses the task folder as written");
+  // The same --set overrides as the host applied, so both see one task.
+  aura::task::LoadOptions options;
+  if (auto overrides = task_json.find("overrides"); overrides != task_json.end() && overrides->is_array()) {
+    for (const auto& item : *overrides) {
+      if (!item.is_string())
+        throw aura::sdk::Error(AURA_INVALID_ARGUMENT, "read_task: /overrides: found a non-string, expected \"key.path=value\"");
+      options.overrides.push_back(item.get<std::string>());
+    }
+  }
   try {
     const auto config = aura::hybrid_bt::parse_engine_config(config_value, "decision_engine config");
-    auto task = std::make_shared<const aura::task::Task>(aura::task::load_task(dir->get<std::string>()));
+    auto task = std::make_shared<const aura::task::Task>(aura::task::load_task(dir->get<std::string>(), options));
     return aura::hybrid_bt::compile_tree(std::move(task), config);
   } catch (const aura::DiagnosticError& error) {
     throw aura::sdk::Error(AURA_INVALID_ARGUMENT, describe(error));
