@@ -36,7 +36,7 @@ workflow_config:
     plugin: hybrid_bt
     mode: hybrid
     config:
-      endpoint: default
+      model_endpoint: default
   skill_executors:
     - name: prog
       plugin: prog

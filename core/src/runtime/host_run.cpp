@@ -169,7 +169,10 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
   print_setup(task, options.run, service != nullptr, out);
   try {
     plugin::Registry registry(plugin::SearchPath::from_environment(task.dir, options.plugin_paths));
-    Runtime runtime(task, options.run, registry);
+    RunOptions run = options.run;
+    run.overrides = options.overrides;
+    if (!options.mode.empty()) run.overrides.push_back("workflow_config.decision_engine.mode=" + options.mode);
+    Runtime runtime(task, run, registry);
     if (service) {
       runtime.set_model_chat([s = service.get()](const std::string& instance, std::string_view request,
                                                  std::string& response) {

@@ -39,6 +39,14 @@ constexpr double kInlineBelowMs = 0.1;  // monitors typically faster than this r
 
 const char* const kDecisionTypes[] = {"WAIT", "EXECUTE_ACTION", "ASK_HUMAN", "SPEAK", "COMPLETE_TASK", "ABORT"};
 
+// What plugins get from host->read_task: the task as loaded plus the --set overrides, so
+// a plugin that reloads the task from its folder sees the same profile.
+std::string read_task_json(const task::Task& task, const std::vector<std::string>& overrides) {
+  nlohmann::json json = task::to_read_task_json(task);
+  json["overrides"] = overrides;
+  return json.dump();
+}
+
 bool known_decision_type(const std::string& type) {
   return std::find(std::begin(kDecisionTypes), std::end(kDecisionTypes), type) != std::end(kDecisionTypes);
 }
@@ -130,7 +138,7 @@ struct Runtime::State {
         source(open_source(options.source)),
         clock(options.clock == ClockMode::live),
         world(world::world_spec_from_task(task)),
-        services(world, clock, task::to_read_task_json(task).dump()),
+        services(world, clock, read_task_json(task, options.overrides)),
         plugins(plugin::instantiate_task_plugins(effective_workflow(task.profile.workflow),
                                                  task.files.profile.string(), registry, services)),
         outputs(options.out_dir),
@@ -466,13 +474,15 @@ struct Runtime::State {
                   {"trace", nlohmann::json::array({"runtime: " + problem})}});
       return row;
     }
+    // The decision as the engine returned it (engines keep state in it, e.g. timers),
+    // with "type" named "decision" as in the decision log.
+    for (const auto& [key, value] : d.items())
+      if (key != "type" && key != "t" && key != "cycle") row[key] = value;
     row["decision"] = d["type"];
-    row["action"] = d.value("action", nlohmann::json());
-    row["target"] = d.value("target", nlohmann::json());
-    row["confidence"] = d.value("confidence", 1.0);
-    row["trace"] = d.value("trace", nlohmann::json::array());
-    for (const char* extra : {"parameters", "reason", "message"})
-      if (d.contains(extra)) row[extra] = d[extra];
+    for (const char* field : {"action", "target"})
+      if (!row.contains(field)) row[field] = nullptr;
+    if (!row.contains("confidence")) row["confidence"] = 1.0;
+    if (!row.contains("trace")) row["trace"] = nlohmann::json::array();
     return row;
   }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace aura::runtime {
 
@@ -26,6 +27,7 @@ struct RunOptions {
   unsigned worker_threads = 2;   // the monitor thread pool
   bool print_decisions = true;   // decisions with their traces on stdout as they happen
   bool progress = true;          // offline progress on stderr
+  std::vector<std::string> overrides;  // the --set edits the task was loaded with (read_task's "overrides")
 };
 
 }  // namespace aura::runtime
