@@ -15,7 +15,6 @@
 #include "aura/plugin/registry.hpp"
 #include "aura/plugin/task_plugins.hpp"
 #include "aura/plugin/search_path.hpp"
-#include "aura/runtime/frame_source.hpp"
 #include "aura/runtime/runtime.hpp"
 #include "aura/task/loader.hpp"
 
@@ -43,13 +42,12 @@ void print_setup(const task::Task& task, const RunOptions& run, bool model, std:
   out << "  model:     " << (model ? "endpoints from the profile" : "none configured (host model service off)") << "\n";
 }
 
-std::optional<eval::Annotations> episode_annotations(const std::string& source) {
+std::optional<eval::Annotations> load_annotations(const std::optional<std::filesystem::path>& file) {
+  if (!file) return std::nullopt;
   try {
-    auto probe = open_source(source);
-    if (!probe->info().annotations) return std::nullopt;
-    return eval::load_annotations(probe->info().annotations->string());
+    return eval::load_annotations(file->string());
   } catch (const std::exception& e) {
-    spdlog::warn("annotations of {} not scored: {}", source, e.what());
+    spdlog::warn("annotations {} not scored: {}", file->string(), e.what());
     return std::nullopt;
   }
 }
@@ -183,7 +181,7 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
     const RunResult result = runtime.run();
     if (service) service->shutdown();
     print_result(result, out);
-    if (auto gt = episode_annotations(options.run.source)) print_ascore(result, *gt, out);
+    if (auto gt = load_annotations(result.annotations)) print_ascore(result, *gt, out);
     if (options.run.out_dir) out << "outputs in " << options.run.out_dir->string() << "\n";
     if (!result.error.empty()) err << "error: " << result.error << "\n";
     return result.exit_code();

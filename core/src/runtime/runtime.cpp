@@ -623,6 +623,7 @@ struct Runtime::State {
     for (auto& pending : control.take()) pending.promise.set_value({false, "stopped", "the run has ended"});
     if (options.out_dir && cycles > 0 && last_snapshot_t < last_t) outputs.snapshot(world.to_json());
     result.cycles = cycles;
+    result.annotations = source->info().annotations;
     const double fps = source->info().fps;
     const double duration = source->info().duration_s.value_or(last_t + (fps > 0 ? 1.0 / fps : 0.0));
     nlohmann::json events = nlohmann::json::array();

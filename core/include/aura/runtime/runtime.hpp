@@ -15,6 +15,8 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
+#include <optional>
 #include <memory>
 #include <string>
 
@@ -35,6 +37,7 @@ struct RunResult {
   std::string error;       // set when stopped_by == "error"
   std::uint64_t cycles = 0;
   nlohmann::json summary;  // what summary.json holds
+  std::optional<std::filesystem::path> annotations;  // the episode source's annotations.json
   int exit_code() const { return stopped_by == "error" ? 1 : 0; }
 };
 
