@@ -1,3 +1,4 @@
+#include "json_type_name.hpp"
 #include "aura/model/chat_response.hpp"
 
 #include "aura/model/errors.hpp"
@@ -10,19 +11,7 @@ namespace {
   throw ModelError(ErrorKind::bad_response, "response: " + pointer + ": " + message);
 }
 
-std::string type_name(const nlohmann::json& value) {
-  switch (value.type()) {
-    case nlohmann::json::value_t::null: return "null";
-    case nlohmann::json::value_t::boolean: return "a boolean";
-    case nlohmann::json::value_t::string: return "a string";
-    case nlohmann::json::value_t::number_integer:
-    case nlohmann::json::value_t::number_unsigned:
-    case nlohmann::json::value_t::number_float: return "a number";
-    case nlohmann::json::value_t::array: return "an array";
-    case nlohmann::json::value_t::object: return "an object";
-    default: return "an unsupported value";
-  }
-}
+using detail::type_name;
 
 long long token_count(const nlohmann::json& usage, const char* field) {
   const auto it = usage.find(field);

@@ -1,3 +1,4 @@
+#include "json_type_name.hpp"
 #include "aura/model/model_service.hpp"
 
 #include <chrono>
@@ -17,19 +18,7 @@ constexpr const char* kEndpointField = "x-aura-endpoint";
                                                    ": " + message);
 }
 
-const char* type_name(const nlohmann::json& value) {
-  switch (value.type()) {
-    case nlohmann::json::value_t::null: return "null";
-    case nlohmann::json::value_t::boolean: return "a boolean";
-    case nlohmann::json::value_t::string: return "a string";
-    case nlohmann::json::value_t::number_integer:
-    case nlohmann::json::value_t::number_unsigned:
-    case nlohmann::json::value_t::number_float: return "a number";
-    case nlohmann::json::value_t::array: return "an array";
-    case nlohmann::json::value_t::object: return "an object";
-    default: return "an unsupported value";
-  }
-}
+using detail::type_name;
 
 void check_part(const nlohmann::json& part, const std::string& pointer) {
   if (!part.is_object()) invalid(pointer, std::string("found ") + type_name(part) + ", expected a content part object");
