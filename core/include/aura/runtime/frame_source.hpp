@@ -5,7 +5,9 @@
 // Kinds: a video file (any FFmpeg format, opened with cv::CAP_FFMPEG), a camera index, an
 // image folder, and an episode folder (episodes/<id>/: workspace video, optional wrist
 // video, annotations.json, events.jsonl). Offline sources timestamp frames by frame index
-// and frame rate (never by decoder-reported times), so runs are reproducible.
+// and frame rate (never by decoder-reported times), so runs are reproducible. The workspace
+// twin (aura/twin/source.hpp, spec "twin[:...]") renders the task live and reacts to the
+// robot through observe().
 #pragma once
 
 #include <cstdint>
@@ -17,6 +19,10 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+
+namespace aura::task {
+struct Task;
+}
 
 namespace aura::runtime {
 
@@ -42,20 +48,38 @@ struct SourceInfo {
   std::optional<std::filesystem::path> annotations;  // episode annotations.json
 };
 
+// What the host's robot does, as the runtime sees it after each committed cycle.
+struct RobotObservation {
+  double t = 0.0;
+  std::uint64_t run = 0;     // the running skill's run id (0: the robot is idle)
+  std::string skill;         // the running skill
+  nlohmann::json parameters = nlohmann::json::object();
+  double start_t = 0.0;      // when the running skill started
+  std::string last_state;    // the most recently finished run: succeeded|failed|cancelled|... ("" none)
+};
+
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
   // The next tick, or nullopt at the end of the media.
   virtual std::optional<FrameSet> next() = 0;
   virtual const SourceInfo& info() const = 0;
+  // Called by the runtime after every committed cycle (cycle thread). Recordings ignore it;
+  // the twin's performer reacts to what the robot does.
+  virtual void observe(const RobotObservation&) {}
+  // Ground truth the source itself knows at the end of a run, as annotations.json holds it
+  // (the twin's expert track); nullopt when it has none (episodes name a file instead).
+  virtual std::optional<nlohmann::json> ground_truth() const { return std::nullopt; }
 };
 
 struct SourceOptions {
   double image_folder_fps = 10.0;  // images carry no rate of their own
   double camera_fps = 30.0;
+  const task::Task* task = nullptr;  // the task being run (the twin needs it)
 };
 
-// Opens `spec`: "camera:N", "pattern:WxH@FPS[:SECONDS]" (generated), a directory holding workspace.* (episode), a directory of
+// Opens `spec`: "camera:N", "pattern:WxH@FPS[:SECONDS]" (generated), "twin[:key=value,...]"
+// (the workspace twin of options.task, see aura/twin/source.hpp), a directory holding workspace.* (episode), a directory of
 // images, or a video file. Throws std::runtime_error naming the path and what is wrong.
 std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options = {});
 

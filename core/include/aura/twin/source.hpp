@@ -1,0 +1,53 @@
+// aura/twin/source.hpp -- the workspace twin as a FrameSource ("twin[:key=value,...]").
+//
+// Spec keys (comma-separated, all optional): seed=N, fps=F, size=WxH, robot=follow|expert|none,
+// script=FILE (default <task>/twin.json). Each next() advances the twin one tick and returns
+// its rendered "workspace" frame with the tick's events (step_state ground truth for the
+// replay monitor, the human's utterances); the source ends `tail_s` after the terminal step.
+// observe() mirrors the host's robot into the twin (follow mode): a new run id starts that
+// skill on the twin's arm at the run's start time; a run that ended other than succeeded
+// stops it. ground_truth() is the twin's annotations (its expert track) so far.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "aura/runtime/frame_source.hpp"
+#include "aura/task/task.hpp"
+#include "aura/twin/renderer.hpp"
+#include "aura/twin/twin.hpp"
+
+namespace aura::twin {
+
+struct TwinSpec {
+  TwinOptions options;
+  std::optional<std::filesystem::path> script;
+};
+
+// Parses "twin" or "twin:seed=7,fps=5,size=320x180,robot=follow". Throws std::runtime_error
+// naming the key and what was expected.
+TwinSpec parse_twin_spec(const std::string& spec);
+
+class TwinSource final : public runtime::FrameSource {
+ public:
+  TwinSource(const task::Task& task, Script script, TwinOptions options, std::string location);
+
+  std::optional<runtime::FrameSet> next() override;
+  const runtime::SourceInfo& info() const override { return info_; }
+  void observe(const runtime::RobotObservation& observation) override;
+  std::optional<nlohmann::json> ground_truth() const override { return twin_.annotations(); }
+
+  Twin& twin() { return twin_; }
+
+ private:
+  Twin twin_;
+  Renderer renderer_;
+  runtime::SourceInfo info_;
+  std::uint64_t mirrored_run_ = 0;
+};
+
+// open_source's "twin" branch. Throws std::runtime_error (a bad spec, no task) or
+// DiagnosticError (a bad twin.json).
+std::unique_ptr<runtime::FrameSource> open_twin_source(const std::string& spec, const task::Task* task);
+
+}  // namespace aura::twin

@@ -1,0 +1,115 @@
+#include "aura/twin/robot.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "aura/action/program.hpp"
+
+namespace aura::twin {
+
+namespace {
+
+std::int64_t to_ns(double t) { return static_cast<std::int64_t>(std::llround(t * 1e9)); }
+
+std::string join(const std::vector<Diagnostic>& diagnostics) {
+  std::string out;
+  for (const auto& d : diagnostics) out += "\n  " + d.to_string();
+  return out;
+}
+
+}  // namespace
+
+std::array<Eigen::Vector3d, 7> arm_points(const action::Joints& q) {
+  using namespace action::ur5;
+  const double a[6] = {0, a2, a3, 0, 0, 0};
+  const double d[6] = {d1, 0, 0, d4, d5, d6};
+  const double alpha[6] = {M_PI / 2, 0, 0, M_PI / 2, -M_PI / 2, 0};
+  std::array<Eigen::Vector3d, 7> points;
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  points[0] = t.translation();
+  for (int i = 0; i < 6; ++i) {
+    Eigen::Isometry3d link = Eigen::Isometry3d::Identity();
+    link.rotate(Eigen::AngleAxisd(q[i], Eigen::Vector3d::UnitZ()));
+    link.translate(Eigen::Vector3d(a[i], 0, d[i]));
+    link.rotate(Eigen::AngleAxisd(alpha[i], Eigen::Vector3d::UnitX()));
+    t = t * link;
+    points[static_cast<std::size_t>(i) + 1] = t.translation();
+  }
+  return points;
+}
+
+TwinRobot::TwinRobot(const task::Task& task)
+    : task_(task), robot_(std::make_unique<action::SimulatedUr5>(action::SimConfig{}, 0)) {
+  if (!task.files.named_positions.empty() && std::filesystem::exists(task.files.named_positions))
+    positions_ = action::NamedPositions::load(task.files.named_positions);
+}
+
+TwinRobot::~TwinRobot() = default;
+
+action::Program TwinRobot::load(const std::string& skill, const nlohmann::json& parameters) const {
+  const task::Skill* s = task_.find_skill(skill);
+  if (!s || !s->program) throw std::runtime_error("twin robot: skill '" + skill + "' has no program");
+  std::map<std::string, std::string> bound =
+      action::parameters_from_json(s->definition.value("parameters", nlohmann::json::object()));
+  if (parameters.is_object())
+    for (auto& [k, v] : action::parameters_from_json(parameters)) bound[k] = v;
+  action::ParseOptions options;
+  options.positions = &positions_;
+  options.parameters = bound;
+  auto parsed = action::load_program(task_.dir / *s->program, options);
+  if (!parsed.ok()) throw std::runtime_error("twin robot: skill '" + skill + "': the program is refused:" + join(parsed.diagnostics));
+  return std::move(*parsed.program);
+}
+
+void TwinRobot::start(const std::string& skill, const nlohmann::json& parameters, double t) {
+  advance_to(t);
+  if (busy()) stop();
+  interpreter_ = std::make_unique<action::Interpreter>(load(skill, parameters), *robot_, positions_);
+  skill_ = skill;
+  reported_ = false;
+  interpreter_->advance_to(to_ns(t));
+}
+
+void TwinRobot::stop() {
+  if (!interpreter_ || reported_) return;
+  interpreter_->stop();
+  finished_ = {skill_, false};
+  reported_ = true;
+}
+
+void TwinRobot::advance_to(double t) {
+  const std::int64_t ns = to_ns(t);
+  if (interpreter_ && !reported_) {
+    interpreter_->advance_to(ns);
+    if (action::is_terminal(interpreter_->state())) {
+      finished_ = {skill_, interpreter_->state() == action::RunState::succeeded};
+      reported_ = true;
+    }
+  } else {
+    robot_->sync(ns);
+  }
+}
+
+bool TwinRobot::busy() const { return interpreter_ && !reported_; }
+
+std::optional<std::pair<std::string, bool>> TwinRobot::take_finished() {
+  auto out = std::move(finished_);
+  finished_.reset();
+  return out;
+}
+
+Eigen::Vector3d TwinRobot::flange() const { return arm_points(state().joints)[6]; }
+
+double TwinRobot::duration_of(const std::string& skill) {
+  if (auto it = durations_.find(skill); it != durations_.end()) return it->second;
+  action::SimulatedUr5 robot(action::SimConfig{}, 0);
+  action::Interpreter run(load(skill, nlohmann::json::object()), robot, positions_);
+  std::int64_t t = 0;
+  constexpr std::int64_t kStep = 100'000'000, kLimit = 1'800'000'000'000;
+  while (!action::is_terminal(run.state()) && t < kLimit) run.advance_to(t += kStep);
+  const double seconds = static_cast<double>(t) * 1e-9;
+  durations_[skill] = seconds;
+  return seconds;
+}
+
+}  // namespace aura::twin

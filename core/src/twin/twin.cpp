@@ -1,0 +1,480 @@
+#include "aura/twin/twin.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace aura::twin {
+
+namespace {
+
+constexpr double kPickRadiusM = 0.08;
+constexpr double kEps = 1e-9;
+
+Vec2 lerp(const Vec2& a, const Vec2& b, double s) { return {a[0] + (b[0] - a[0]) * s, a[1] + (b[1] - a[1]) * s}; }
+double smooth(double s) { s = std::clamp(s, 0.0, 1.0); return s * s * (3 - 2 * s); }
+double dist(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
+
+// Skill -> objects its effects put at `region` ("resin_bottle.location": "workplace").
+std::vector<std::string> objects_brought(const task::Skill& skill, const std::string& region) {
+  std::vector<std::string> out;
+  for (const auto& e : skill.effects) {
+    const auto dot = e.field.find(".location");
+    if (dot == std::string::npos || dot + 9 != e.field.size()) continue;
+    if (const auto* v = std::get_if<std::string>(&e.value); v && *v == region) out.push_back(e.field.substr(0, dot));
+  }
+  return out;
+}
+
+}  // namespace
+
+struct Twin::Impl {
+  enum class Kind { step, fetch };
+  struct Current {
+    Kind kind = Kind::step;
+    std::string step;     // the step (kind step) or the step waiting for the object (fetch)
+    double start = 0.0, end = 0.0;
+    std::vector<Vec2> touch;                       // touch targets
+    std::vector<std::pair<std::string, std::string>> carry;  // object -> region
+    int hand = 1;
+  };
+  struct Waiting {
+    std::string step, object;
+    double since = 0.0;
+    bool asked = false;
+  };
+  struct Pending {  // expert mode: an intervention due
+    std::string skill;
+    double due = 0.0;
+  };
+
+  const task::Task& task;
+  Script script;
+  TwinOptions options;
+  RenderConfig render;
+  TwinRobot robot;
+  SceneState scene;
+  std::map<std::string, task::StepStatus> status;
+  std::map<std::string, double> started, ended;
+  std::map<std::string, double> durations;  // per human step, jitter drawn from the seed
+  nlohmann::json state = nlohmann::json::object();
+  std::vector<std::string> order;
+  std::optional<Current> current;
+  std::optional<Waiting> waiting;
+  std::map<std::string, double> robot_step_ready;  // robot step -> when it became ready
+  std::optional<double> done_at;
+  std::uint64_t ticks = 0;
+  double now = 0.0;
+  bool gripper_was_closed = false;
+  std::optional<std::string> held;  // object in the gripper
+  std::vector<nlohmann::json> events;
+  nlohmann::json keyframes = nlohmann::json::array();
+  nlohmann::json last_state;
+  std::map<std::string, task::StepStatus> last_status;
+  std::vector<Pending> pending;
+  std::map<std::size_t, bool> intervention_scheduled;
+  nlohmann::json expert_runs = nlohmann::json::array();  // expert mode: what the robot did
+  std::optional<std::pair<std::string, double>> expert_running;  // skill, start
+
+  Impl(const task::Task& t, Script s, TwinOptions o)
+      : task(t), script(std::move(s)), options(o), render(script.render), robot(t) {
+    if (options.width) render.width = *options.width;
+    if (options.height) render.height = *options.height;
+    if (options.fps) render.fps = *options.fps;
+    if (options.width && !options.height) render.height = render.width * script.render.height / script.render.width;
+    const double scale = static_cast<double>(render.width) / script.render.width;
+    render.px_per_m *= scale;
+    render.base_px = {render.base_px[0] * scale, render.base_px[1] * scale};
+    std::mt19937_64 rng(options.seed.value_or(script.seed));
+    order = task.dag.topological_order();
+    for (const auto& id : order) {
+      status[id] = task::StepStatus::pending;
+      if (const StepScript* step = script.step(id)) {
+        std::uniform_real_distribution<double> jitter(-step->activity.jitter_s, step->activity.jitter_s);
+        const double j = step->activity.jitter_s > 0 ? jitter(rng) : 0.0;
+        durations[id] = std::max(0.1, step->activity.duration_s + j);
+      }
+    }
+    status[task.dag.start] = task::StepStatus::completed;
+    started[task.dag.start] = ended[task.dag.start] = 0.0;
+    for (const auto& v : task.state.variables) state[v.name] = task::to_json(v.default_value);
+    for (const auto& object : task.scene.objects) {
+      const ObjectLook& look = script.objects.at(object.id);
+      const auto slot = look.slots.find(object.location);
+      scene.objects.push_back({object.id, slot != look.slots.end() ? slot->second : look.slots.begin()->second,
+                               object.location});
+    }
+    scene.hands = script.human.rest;
+  }
+
+  ObjectState* object(const std::string& id) {
+    for (auto& o : scene.objects)
+      if (o.id == id) return &o;
+    return nullptr;
+  }
+
+  std::string region_at(const Vec2& p) const {
+    for (const auto& [id, r] : script.regions)
+      if (std::abs(p[0] - r.center[0]) <= r.size[0] / 2 && std::abs(p[1] - r.center[1]) <= r.size[1] / 2) return id;
+    return "unknown";
+  }
+
+  bool deps_done(const task::Node& node) const {
+    return std::all_of(node.depends_on.begin(), node.depends_on.end(),
+                       [&](const std::string& d) { return status.at(d) == task::StepStatus::completed; });
+  }
+
+  void set_var(const std::string& name, const nlohmann::json& value) {
+    const task::Variable* v = task.state.find(name);
+    if (!v) return;
+    if (v->type == task::VariableType::enumeration && value.is_string() &&
+        std::find(v->values.begin(), v->values.end(), value.get<std::string>()) == v->values.end())
+      return;
+    state[name] = value;
+  }
+
+  void derive_state() {
+    std::string action = "none";
+    if (current && current->kind == Kind::step) action = current->step;
+    for (const auto& [id, s] : status)
+      if (s == task::StepStatus::in_progress && !script.step(id)->by_skill) action = id;
+    set_var("current_action", action);
+    std::string next = "none";
+    for (const auto& id : order)
+      if (status.at(id) == task::StepStatus::pending) {
+        next = id;
+        break;
+      }
+    set_var("predicted_next_action", next);
+    set_var("predicted_next_action_confidence", 1.0);
+    const std::string& phase_step = action != "none" ? action : next;
+    if (const task::Node* n = task.dag.find(phase_step)) set_var("current_phase", n->phase);
+    set_var("robot_status", robot.busy() ? "busy" : "idle");
+    for (const auto& o : scene.objects) set_var(o.id + "_location", o.location);
+  }
+
+  void set_status(const std::string& id, task::StepStatus s) {
+    if (status.at(id) == s) return;
+    status[id] = s;
+    if (s == task::StepStatus::in_progress) started[id] = now;
+    if (s == task::StepStatus::completed) {
+      if (!started.count(id)) started[id] = now;
+      ended[id] = now;
+      for (const auto& [k, v] : script.step(id)->state.items()) set_var(k, v);
+      if (std::all_of(task.dag.terminal.begin(), task.dag.terminal.end(),
+                      [&](const std::string& t) { return status.at(t) == task::StepStatus::completed; }))
+        done_at = now;
+    }
+    schedule_interventions(id, s);
+  }
+
+  // ---- the robot -------------------------------------------------------------------------
+
+  void schedule_interventions(const std::string& step, task::StepStatus s) {
+    if (options.robot != RobotMode::expert) return;
+    for (std::size_t i = 0; i < script.interventions.size(); ++i) {
+      const auto& iv = script.interventions[i];
+      if (iv.step != step || intervention_scheduled[i]) continue;
+      const bool hit = (iv.at == Anchor::start && s != task::StepStatus::pending) ||
+                       (iv.at == Anchor::end && s == task::StepStatus::completed);
+      if (!hit) continue;
+      intervention_scheduled[i] = true;
+      pending.push_back({iv.skill, std::max(now, now + iv.offset_s)});
+    }
+  }
+
+  void start_expert_runs() {
+    if (robot.busy()) return;
+    auto due = std::find_if(pending.begin(), pending.end(), [&](const Pending& p) { return p.due <= now + kEps; });
+    if (due == pending.end()) return;
+    robot.start(due->skill, nlohmann::json::object(), now);
+    expert_running = {due->skill, now};
+    on_robot_started(due->skill);
+    pending.erase(due);
+  }
+
+  void on_robot_started(const std::string& skill) {
+    for (const auto& id : order) {
+      const StepScript* s = script.step(id);
+      if (s && s->by_skill == skill && status.at(id) == task::StepStatus::pending && deps_done(*task.dag.find(id)))
+        set_status(id, task::StepStatus::in_progress);
+    }
+  }
+
+  void robot_tick() {
+    robot.advance_to(now);
+    if (auto finished = robot.take_finished()) {
+      if (expert_running)
+        expert_runs.push_back({{"skill", expert_running->first}, {"start", expert_running->second}, {"end", now}});
+      expert_running.reset();
+      for (const auto& id : order) {
+        const StepScript* s = script.step(id);
+        if (!s || s->by_skill != finished->first) continue;
+        if (finished->second && status.at(id) == task::StepStatus::in_progress) set_status(id, task::StepStatus::completed);
+        else if (!finished->second && status.at(id) == task::StepStatus::in_progress) set_status(id, task::StepStatus::pending);
+      }
+    }
+    if (options.robot == RobotMode::expert) start_expert_runs();
+    const auto& st = robot.state();
+    scene.joints = st.joints;
+    scene.gripper = st.gripper;
+    const Eigen::Vector3d f = robot.flange();
+    const Vec2 flange{f.x(), f.y()};
+    const bool closed = robot.gripper_closed();
+    if (closed && !gripper_was_closed && !held) {
+      ObjectState* best = nullptr;
+      for (auto& o : scene.objects) {
+        if (o.location == "human" || dist(o.position, flange) > kPickRadiusM) continue;
+        if (!best || dist(o.position, flange) < dist(best->position, flange)) best = &o;
+      }
+      if (best) {
+        held = best->id;
+        best->location = "robot";
+      }
+    }
+    if (!closed && gripper_was_closed && held) {
+      ObjectState* o = object(*held);
+      o->position = flange;
+      o->location = region_at(flange);
+      held.reset();
+    }
+    if (held) object(*held)->position = flange;
+    gripper_was_closed = closed;
+  }
+
+  bool robot_bringing(const std::string& object_id) const {
+    if (!robot.busy()) return false;
+    const task::Skill* s = task.find_skill(robot.skill());
+    if (!s) return false;
+    const auto brought = objects_brought(*s, script.work_region);
+    return std::find(brought.begin(), brought.end(), object_id) != brought.end();
+  }
+
+  // ---- the human -------------------------------------------------------------------------
+
+  int nearest_hand(const Vec2& p) const {
+    return dist(script.human.rest[0], p) < dist(script.human.rest[1], p) ? 0 : 1;
+  }
+
+  void begin_step(const std::string& id, const Activity& activity, double duration) {
+    Current c;
+    c.kind = Kind::step;
+    c.step = id;
+    c.start = now;
+    c.end = now + duration;
+    for (const auto& o : activity.touch) c.touch.push_back(object(o)->position);
+    for (const auto& [o, region] : activity.carry) c.carry.emplace_back(o, region);
+    const Vec2 first = !c.carry.empty() ? object(c.carry.front().first)->position
+                       : !c.touch.empty() ? c.touch.front() : script.human.rest[1];
+    c.hand = nearest_hand(first);
+    current = std::move(c);
+    set_status(id, task::StepStatus::in_progress);
+  }
+
+  void begin_fetch(const std::string& step, const std::string& object_id, const MissingRule& rule) {
+    Current c;
+    c.kind = Kind::fetch;
+    c.step = step;
+    c.start = now;
+    c.end = now + rule.fetch_s;
+    c.carry.emplace_back(object_id, script.work_region);
+    c.hand = nearest_hand(object(object_id)->position);
+    current = std::move(c);
+    waiting.reset();
+  }
+
+  void finish_current() {
+    for (const auto& [o, region] : current->carry) {
+      ObjectState* obj = object(o);
+      obj->position = script.objects.at(o).slots.at(region);
+      obj->location = region;
+    }
+    if (current->kind == Kind::step) set_status(current->step, task::StepStatus::completed);
+    current.reset();
+  }
+
+  void animate_hands() {
+    scene.hands = script.human.rest;
+    const double wiggle = 0.01 * std::sin(now * 2.1);
+    scene.hands[0][1] += wiggle;
+    if (!current) return;
+    const double span = std::max(current->end - current->start, kEps);
+    const double s = std::clamp((now - current->start) / span, 0.0, 1.0);
+    Vec2& hand = scene.hands[static_cast<std::size_t>(current->hand)];
+    const Vec2 rest = script.human.rest[static_cast<std::size_t>(current->hand)];
+    if (!current->carry.empty()) {
+      const auto& [o, region] = current->carry.front();
+      ObjectState* obj = object(o);
+      const Vec2 from = obj->position;
+      const Vec2 to = script.objects.at(o).slots.at(region);
+      if (s < 0.35) {
+        hand = lerp(rest, from, smooth(s / 0.35));
+      } else if (s < 0.75) {
+        if (obj->location != "human") carry_origin_[o] = obj->position;
+        obj->location = "human";
+        hand = lerp(carry_origin_[o], to, smooth((s - 0.35) / 0.4));
+        obj->position = hand;
+      } else {
+        obj->position = to;
+        obj->location = region;
+        hand = lerp(to, rest, smooth((s - 0.75) / 0.25));
+      }
+      return;
+    }
+    if (current->touch.empty()) return;
+    const double n = static_cast<double>(current->touch.size());
+    const std::size_t i = std::min(current->touch.size() - 1, static_cast<std::size_t>(s * n));
+    const double local = s * n - static_cast<double>(i);
+    const Vec2 prev = i == 0 ? rest : current->touch[i - 1];
+    hand = lerp(prev, current->touch[i], smooth(local / 0.35));
+    if (local > 0.35) {
+      hand[0] += 0.015 * std::sin(now * 5.0);
+      hand[1] += 0.015 * std::cos(now * 4.0);
+    }
+  }
+
+  const MissingRule& missing_rule(const StepScript& s) const { return s.missing ? *s.missing : script.missing; }
+
+  void human_tick() {
+    if (current && now + kEps >= current->end) finish_current();
+    if (current) return;
+    for (const auto& id : order) {
+      if (status.at(id) != task::StepStatus::pending || !deps_done(*task.dag.find(id))) continue;
+      const StepScript& s = *script.step(id);
+      if (s.by_skill) {
+        if (!robot_step_ready.count(id)) robot_step_ready[id] = now;
+        if (s.fallback_after_s && now - robot_step_ready[id] + kEps >= *s.fallback_after_s) {
+          begin_step(id, s.activity, durations.at(id));
+          return;
+        }
+        continue;
+      }
+      std::string missing;
+      for (const auto& o : s.needs)
+        if (object(o)->location != script.work_region) {
+          missing = o;
+          break;
+        }
+      if (missing.empty()) {
+        waiting.reset();
+        begin_step(id, s.activity, durations.at(id));
+        return;
+      }
+      if (!waiting || waiting->step != id || waiting->object != missing) waiting = Waiting{id, missing, now, false};
+      if (robot_bringing(missing) || object(missing)->location == "robot") {
+        waiting->since = now;  // the robot is on its way: wait as long as that takes
+        return;
+      }
+      const MissingRule& rule = missing_rule(s);
+      const double waited = now - waiting->since;
+      if (rule.policy == MissingPolicy::wait || waited + kEps < rule.after_s) return;
+      if (rule.policy == MissingPolicy::ask && !waiting->asked) {
+        std::string text = rule.ask_text;
+        if (auto p = text.find("{object}"); p != std::string::npos) {
+          std::string name = missing;
+          std::replace(name.begin(), name.end(), '_', ' ');
+          text.replace(p, 8, name);
+        }
+        events.push_back({{"t", now}, {"type", "utterance"}, {"text", text}, {"source", "human"}});
+        waiting->asked = true;
+        waiting->since = now;
+        return;
+      }
+      begin_fetch(id, missing, rule);
+      return;
+    }
+  }
+
+  void emit_state_if_changed() {
+    derive_state();
+    if (state == last_state && status == last_status) return;
+    nlohmann::json steps = nlohmann::json::object();
+    for (const auto& [id, s] : status) steps[id] = task::to_string(s);
+    events.push_back({{"t", now}, {"type", "step_state"}, {"steps", steps}, {"state", state}});
+    nlohmann::json changed = nlohmann::json::object();
+    for (const auto& [k, v] : state.items())
+      if (!last_state.is_object() || !last_state.contains(k) || last_state[k] != v) changed[k] = v;
+    if (!changed.empty()) keyframes.push_back({{"t", now}, {"state", changed}});
+    last_state = state;
+    last_status = status;
+  }
+
+  std::vector<nlohmann::json> advance() {
+    now = static_cast<double>(ticks) / render.fps;
+    ++ticks;
+    events.clear();
+    robot_tick();
+    human_tick();
+    animate_hands();
+    emit_state_if_changed();
+    return std::move(events);
+  }
+
+  nlohmann::json intervention_track() {
+    nlohmann::json out = nlohmann::json::array();
+    if (options.robot == RobotMode::expert) {
+      out = expert_runs;
+      if (expert_running) out.push_back({{"skill", expert_running->first}, {"start", expert_running->second}, {"end", now}});
+      return out;
+    }
+    for (const auto& iv : script.interventions) {
+      const auto& anchors = iv.at == Anchor::start ? started : ended;
+      auto it = anchors.find(iv.step);
+      if (it == anchors.end()) continue;
+      const double start = std::max(0.0, it->second + iv.offset_s);
+      out.push_back({{"skill", iv.skill}, {"start", start}, {"end", start + robot.duration_of(iv.skill)}});
+    }
+    return out;
+  }
+
+  nlohmann::json annotations() {
+    nlohmann::json steps = nlohmann::json::array();
+    double last_end = now;
+    for (const auto& id : order) {
+      if (id == task.dag.start || !started.count(id) || !ended.count(id) || ended[id] <= started[id]) continue;
+      steps.push_back({{"step", id}, {"start", started[id]}, {"end", ended[id]}});
+    }
+    nlohmann::json interventions = intervention_track();
+    for (const auto& e : interventions) last_end = std::max(last_end, e["end"].get<double>());
+    const double duration = std::max(last_end, now + 1.0 / render.fps);
+    return {{"duration", duration}, {"source", "workspace twin"}, {"seed", options.seed.value_or(script.seed)},
+            {"interventions", interventions}, {"steps", steps}, {"state_keyframes", keyframes}};
+  }
+
+  std::map<std::string, Vec2> carry_origin_;
+};
+
+Twin::Twin(const task::Task& task, Script script, TwinOptions options)
+    : impl_(std::make_unique<Impl>(task, std::move(script), options)) {}
+Twin::~Twin() = default;
+
+std::vector<nlohmann::json> Twin::advance() { return impl_->advance(); }
+double Twin::t() const { return impl_->now; }
+std::uint64_t Twin::ticks() const { return impl_->ticks; }
+const RenderConfig& Twin::render_config() const { return impl_->render; }
+const Script& Twin::script() const { return impl_->script; }
+bool Twin::finished() const { return impl_->done_at && impl_->now + kEps >= *impl_->done_at + impl_->script.tail_s; }
+bool Twin::task_done() const { return impl_->done_at.has_value(); }
+const SceneState& Twin::scene() const { return impl_->scene; }
+const std::map<std::string, task::StepStatus>& Twin::steps() const { return impl_->status; }
+const nlohmann::json& Twin::state() const { return impl_->state; }
+
+void Twin::robot_started(const std::string& skill, const nlohmann::json& parameters, double t) {
+  impl_->robot.start(skill, parameters, t);
+  impl_->on_robot_started(skill);
+}
+
+void Twin::robot_stopped(double t) {
+  impl_->robot.advance_to(t);
+  impl_->robot.stop();
+}
+
+nlohmann::json Twin::annotations() const { return impl_->annotations(); }
+
+nlohmann::json Twin::joint_sample() const {
+  nlohmann::json q = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) q.push_back(impl_->scene.joints[i]);
+  return {{"t", impl_->now}, {"q", q}, {"gripper", impl_->scene.gripper}};
+}
+
+}  // namespace aura::twin

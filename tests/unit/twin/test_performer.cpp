@@ -1,0 +1,162 @@
+// The performer: DAG order, step_state events, the missing-object policies, the closed loop
+// with the robot, the expert track, determinism under a seed.
+#include <catch2/catch.hpp>
+
+#include "aura/eval/track.hpp"
+#include "aura/twin/twin.hpp"
+#include "twin_fixture.hpp"
+
+using aura::twin::RobotMode;
+using aura::twin::Twin;
+using aura::twin::TwinOptions;
+
+namespace {
+
+TwinOptions options(RobotMode robot, std::uint64_t seed = 7, double fps = 2.0) {
+  TwinOptions o;
+  o.robot = robot;
+  o.seed = seed;
+  o.fps = fps;
+  return o;
+}
+
+const aura::twin::ObjectState& object(const Twin& twin, const std::string& id) {
+  for (const auto& o : twin.scene().objects)
+    if (o.id == id) return o;
+  FAIL("no object " << id);
+  throw 0;
+}
+
+// Runs to the end, collecting every event.
+std::vector<nlohmann::json> run(Twin& twin, std::size_t max_ticks = 20000) {
+  std::vector<nlohmann::json> events;
+  while (!twin.finished() && twin.ticks() < max_ticks)
+    for (auto& e : twin.advance()) events.push_back(std::move(e));
+  return events;
+}
+
+double first_time(const std::vector<nlohmann::json>& events, const std::string& step, const std::string& status) {
+  for (const auto& e : events)
+    if (e["type"] == "step_state" && e["steps"][step] == status) return e["t"];
+  return -1;
+}
+
+}  // namespace
+
+TEST_CASE("step_state events carry every DAG step and every state variable, in DAG order") {
+  const auto& task = aura::test::hand_layup();
+  Twin twin(task, aura::test::hand_layup_script(), options(RobotMode::expert));
+  const auto events = run(twin);
+  REQUIRE(twin.finished());
+  REQUIRE(!events.empty());
+  const auto& first = events.front();
+  CHECK(first["type"] == "step_state");
+  CHECK(first["steps"].size() == task.dag.nodes.size());
+  CHECK(first["state"].size() == task.state.variables.size());
+  CHECK(first["steps"]["start"] == "completed");
+  // Dependencies hold: a step starts only after every step it depends on completed.
+  for (const auto& node : task.dag.nodes) {
+    const double started = first_time(events, node.id, "in_progress");
+    for (const auto& dep : node.depends_on)
+      if (started >= 0) CHECK(first_time(events, dep, "completed") <= started);
+  }
+  CHECK(events.back()["steps"]["task_complete"] == "completed");
+  CHECK(events.back()["state"]["layers_resined"] == 4);
+  CHECK(events.back()["state"]["consolidated"] == true);
+}
+
+TEST_CASE("the expert track holds the script's four interventions, each a real program run") {
+  Twin twin(aura::test::hand_layup(), aura::test::hand_layup_script(), options(RobotMode::expert));
+  run(twin);
+  const auto annotations = twin.annotations();
+  const auto parsed = aura::eval::parse_annotations(annotations, "twin");
+  REQUIRE(parsed.interventions.size() == 4);
+  const std::vector<std::string> skills{"move_resin_to_workplace", "move_hardener_to_workplace",
+                                        "consolidate_with_roller_force", "return_resin_to_storage"};
+  for (std::size_t i = 0; i < 4; ++i) {
+    CHECK(parsed.interventions[i].skill == skills[i]);
+    CHECK(parsed.interventions[i].length() > 5.0);
+  }
+  CHECK(aura::eval::validate_ground_truth(parsed.track(), "twin").empty());
+  CHECK(parsed.steps.size() >= 15);
+  // The robot brought both bottles (the human never fetched) and put the resin back.
+  CHECK(object(twin, "resin_bottle").location == "storage_area");
+  CHECK(object(twin, "hardener_bottle").location == "storage_area");  // the human's return
+}
+
+TEST_CASE("with no robot the human fetches a missing bottle after the script's timeout") {
+  const auto& script = aura::test::hand_layup_script();
+  Twin twin(aura::test::hand_layup(), script, options(RobotMode::none));
+  const auto events = run(twin);
+  REQUIRE(twin.finished());
+  const double ready = first_time(events, "place_cup_on_scale", "completed");
+  const double started = first_time(events, "add_resin", "in_progress");
+  // after_s of waiting, then a fetch of fetch_s.
+  CHECK(started == Approx(ready + script.missing.after_s + script.missing.fetch_s).margin(1.01));
+  // Robot steps fall back to the human after fallback_after_s.
+  const double resined = first_time(events, "apply_resin_4", "completed");
+  CHECK(first_time(events, "consolidate_laminate", "in_progress") ==
+        Approx(resined + *script.step("consolidate_laminate")->fallback_after_s).margin(1.01));
+  CHECK(object(twin, "resin_bottle").location == "storage_area");
+}
+
+TEST_CASE("closed loop: when the host's robot brings the resin, the human waits for it and uses it") {
+  const auto& task = aura::test::hand_layup();
+  Twin twin(task, aura::test::hand_layup_script(), options(RobotMode::follow));
+  std::vector<nlohmann::json> events;
+  bool started = false;
+  bool saw_robot_carry = false;
+  while (twin.ticks() < 400 && !(started && object(twin, "resin_bottle").location == "workplace")) {
+    for (auto& e : twin.advance()) events.push_back(e);
+    if (!started && first_time(events, "place_cup_on_scale", "completed") >= 0) {
+      twin.robot_started("move_resin_to_workplace", nlohmann::json::object(), twin.t());
+      started = true;
+    }
+    if (object(twin, "resin_bottle").location == "robot") saw_robot_carry = true;
+  }
+  CHECK(saw_robot_carry);
+  REQUIRE(object(twin, "resin_bottle").location == "workplace");
+  // The human never went for it: add_resin had not started while the robot carried it.
+  const double delivered = twin.t();
+  const double add = first_time(events, "add_resin", "in_progress");
+  CHECK((add < 0 || add >= delivered - 1e-9));
+}
+
+TEST_CASE("a stopped robot run leaves the human to fetch the bottle") {
+  Twin twin(aura::test::hand_layup(), aura::test::hand_layup_script(), options(RobotMode::follow));
+  std::vector<nlohmann::json> events;
+  while (first_time(events, "place_cup_on_scale", "completed") < 0)
+    for (auto& e : twin.advance()) events.push_back(e);
+  twin.robot_started("move_resin_to_workplace", nlohmann::json::object(), twin.t());
+  for (int i = 0; i < 4; ++i) twin.advance();
+  twin.robot_stopped(twin.t());
+  while (first_time(events, "add_resin", "in_progress") < 0 && twin.ticks() < 400)
+    for (auto& e : twin.advance()) events.push_back(e);
+  CHECK(first_time(events, "add_resin", "in_progress") > 0);
+  CHECK(object(twin, "resin_bottle").location == "workplace");
+}
+
+TEST_CASE("the same seed gives the same run; another seed other step durations") {
+  const auto& task = aura::test::hand_layup();
+  Twin a(task, aura::test::hand_layup_script(), options(RobotMode::expert, 7));
+  Twin b(task, aura::test::hand_layup_script(), options(RobotMode::expert, 7));
+  Twin c(task, aura::test::hand_layup_script(), options(RobotMode::expert, 8));
+  const auto ea = run(a), eb = run(b), ec = run(c);
+  CHECK(nlohmann::json(ea) == nlohmann::json(eb));
+  CHECK(a.annotations() == b.annotations());
+  CHECK(a.annotations()["steps"] != c.annotations()["steps"]);
+}
+
+TEST_CASE("the ask policy asks once in words, then fetches") {
+  auto doc = aura::test::hand_layup_script_json();
+  doc["missing"] = {{"policy", "ask"}, {"after_s", 3}, {"fetch_s", 4}, {"ask_text", "Please bring the {object}."}};
+  const auto script = aura::twin::parse_script(doc, "twin.json", aura::test::hand_layup());
+  Twin twin(aura::test::hand_layup(), script, options(RobotMode::none));
+  std::vector<nlohmann::json> utterances;
+  for (int i = 0; i < 200; ++i)
+    for (auto& e : twin.advance())
+      if (e["type"] == "utterance") utterances.push_back(e);
+  REQUIRE(utterances.size() >= 1);
+  CHECK(utterances[0]["text"] == "Please bring the resin bottle.");
+  CHECK(object(twin, "resin_bottle").location == "workplace");
+}

@@ -1,0 +1,30 @@
+// Shared by the twin tests: the shipped hand-layup task and its twin.json.
+#pragma once
+
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/task/loader.hpp"
+#include "aura/twin/script.hpp"
+
+namespace aura::test {
+
+inline const task::Task& hand_layup() {
+  static const task::Task task = task::load_task(std::string(AURA_SOURCE_DIR) + "/tasks/hand_layup");
+  return task;
+}
+
+inline const twin::Script& hand_layup_script() {
+  static const twin::Script script = twin::load_script(hand_layup());
+  return script;
+}
+
+// The shipped twin.json as JSON, to edit in tests.
+inline nlohmann::json hand_layup_script_json() {
+  std::ifstream in(std::string(AURA_SOURCE_DIR) + "/tasks/hand_layup/twin.json");
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace aura::test
