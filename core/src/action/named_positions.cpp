@@ -1,4 +1,5 @@
 #include "aura/action/named_positions.hpp"
+#include "aura/json/parse.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -118,11 +119,7 @@ std::string read_file(const std::filesystem::path& file) {
 }
 
 nlohmann::ordered_json parse_json_text(const std::string& text, const std::string& file) {
-  try {
-    return nlohmann::ordered_json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw DiagnosticError({Diagnostic{file, "", 0, 0, std::string("invalid JSON: ") + e.what()}});
-  }
+  return aura::json::parse_text_or_throw<nlohmann::ordered_json>(text, file);
 }
 
 void write_all(int fd, const std::string& data, const std::filesystem::path& path) {
@@ -194,13 +191,7 @@ NamedPositions NamedPositions::from_json(const nlohmann::json& document, const s
 }
 
 NamedPositions NamedPositions::load(const std::filesystem::path& file) {
-  nlohmann::json document;
-  try {
-    document = nlohmann::json::parse(read_file(file));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw DiagnosticError({Diagnostic{file.string(), "", 0, 0, std::string("invalid JSON: ") + e.what()}});
-  }
-  return from_json(document, file.string());
+  return from_json(aura::json::parse_text_or_throw(read_file(file), file.string()), file.string());
 }
 
 const NamedPosition* NamedPositions::find(const std::string& name) const {

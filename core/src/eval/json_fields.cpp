@@ -1,4 +1,5 @@
 #include "json_fields.hpp"
+#include "aura/json/parse.hpp"
 
 #include <cmath>
 
@@ -74,15 +75,12 @@ void for_each_json_line(const std::string& text, const std::string& file, std::v
       if (end == text.size()) break;
       continue;
     }
-    nlohmann::json value;
-    try {
-      value = nlohmann::json::parse(content);
-    } catch (const nlohmann::json::parse_error& error) {
-      std::string what = error.what();
-      if (const auto colon = what.find(": "); colon != std::string::npos) what = what.substr(colon + 2);
-      out.push_back({file, "", line, static_cast<int>(error.byte), "invalid JSON: " + what});
+    auto parsed = aura::json::parse_text(content, file, out);
+    if (!parsed) {
+      out.back().line = line;  // parsed alone, the content is always "line 1"
       continue;
     }
+    const nlohmann::json& value = *parsed;
     if (!value.is_object()) {
       out.push_back({file, "", line, 0, "found " + json_kind(value) + ", expected one JSON object per line"});
       continue;

@@ -1,10 +1,10 @@
 #include "aura/eval/track.hpp"
+#include "aura/json/parse.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
-#include <tuple>
 
 #include <spdlog/fmt/fmt.h>
 
@@ -27,42 +27,8 @@ std::string read_text_file(const std::string& path) {
   return buffer.str();
 }
 
-namespace {
-std::pair<int, int> line_column(const std::string& text, std::size_t offset) {
-  int line = 1;
-  int column = 1;
-  for (std::size_t i = 0; i < std::min(offset, text.size()); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return {line, column};
-}
-}  // namespace
-
 nlohmann::json parse_json_text(const std::string& text, const std::string& file) {
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& error) {
-    const auto [line, column] = line_column(text, error.byte == 0 ? 0 : error.byte - 1);
-    std::string what = error.what();
-    // nlohmann prefixes "[json.exception.parse_error.101] parse error at line 1, column 2: ".
-    if (const auto colon = what.find(": "); colon != std::string::npos) what = what.substr(colon + 2);
-    throw DiagnosticError({Diagnostic{file, "", line, column, "invalid JSON: " + what}});
-  } catch (const nlohmann::json::out_of_range& error) {
-    // A number literal too large for a double ("number overflow parsing '1e999'"); locate it.
-    std::string what = error.what();
-    if (const auto bracket = what.find("] "); bracket != std::string::npos) what = what.substr(bracket + 2);
-    int line = 0;
-    int column = 0;
-    if (const auto open = what.find('\''), close = what.rfind('\''); open != std::string::npos && close > open)
-      if (const auto at = text.find(what.substr(open + 1, close - open - 1)); at != std::string::npos)
-        std::tie(line, column) = line_column(text, at);
-    throw DiagnosticError({Diagnostic{file, "", line, column, "invalid JSON: " + what + ", expected a finite number"}});
-  }
+  return aura::json::parse_text_or_throw(text, file);
 }
 
 namespace {

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "aura/json/parse.hpp"
 #include "aura/plugin/errors.hpp"
 #include "aura/plugin/registry.hpp"
 #include "aura/plugin/task_plugins.hpp"
@@ -11,21 +12,6 @@ namespace aura::plugin {
 namespace {
 
 namespace fs = std::filesystem;
-
-// 1-based line and column of byte `offset` in `text`.
-std::pair<int, int> line_column(const std::string& text, std::size_t offset) {
-  int line = 1;
-  int column = 1;
-  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return {line, column};
-}
 
 }  // namespace
 
@@ -48,17 +34,14 @@ ProfileWorkflow read_profile_workflow(const fs::path& task_dir, std::vector<Diag
   std::stringstream buffer;
   buffer << in.rdbuf();
   const std::string text = buffer.str();
-  try {
-    result.profile = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    const auto [line, column] = line_column(text, e.byte > 0 ? e.byte - 1 : 0);
-    std::string message = e.what();
-    if (auto pos = message.find("syntax error while parsing value - "); pos != std::string::npos) {
-      message = message.substr(pos + 35);
-    }
-    out.push_back(Diagnostic{file, "", line, column, "invalid JSON: " + message});
+  auto parsed = aura::json::parse_text(text, file, out);
+  if (!parsed) {
+    constexpr std::string_view kNoise = "syntax error while parsing value - ";
+    std::string& message = out.back().message;
+    if (auto pos = message.find(kNoise); pos != std::string::npos) message.erase(pos, kNoise.size());
     return result;
   }
+  result.profile = std::move(*parsed);
   if (!result.profile.is_object()) {
     out.push_back(Diagnostic{file, "", 0, 0, "found " + std::string(result.profile.type_name()) + ", expected object"});
     return result;

@@ -178,7 +178,7 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
 
   try {
     info.config_schema = nlohmann::json::parse(d.config_schema);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     named.invalid(std::string("its config_schema is not JSON: ") + e.what());
   }
   std::optional<aura::json::Schema> schema;

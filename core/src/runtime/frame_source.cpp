@@ -301,7 +301,7 @@ std::vector<nlohmann::json> read_events_jsonl(const fs::path& file) {
     nlohmann::json event;
     try {
       event = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {
       throw std::runtime_error(file.string() + ":" + std::to_string(number) +
                                ": not valid JSON (" + e.what() + ")");
     }

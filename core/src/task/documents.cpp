@@ -1,6 +1,7 @@
 // Reading task files: JSON with line:column syntax errors, YAML converted to JSON with a
 // map from JSON pointer to source position.
 #include "documents.hpp"
+#include "aura/json/parse.hpp"
 
 #include <charconv>
 #include <cstdint>
@@ -67,27 +68,9 @@ std::optional<Document> parse_json_document(std::string_view text, const std::st
                                             std::vector<Diagnostic>& out) {
   Document document;
   document.file = file;
-  try {
-    document.json = nlohmann::json::parse(text.begin(), text.end());
-  } catch (const nlohmann::json::parse_error& e) {
-    // byte is 1-based, the offset just past the offending character.
-    const std::size_t byte = e.byte == 0 ? 0 : std::min<std::size_t>(e.byte - 1, text.size());
-    int line = 1, column = 1;
-    for (std::size_t i = 0; i < byte; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
-    }
-    std::string what = e.what();
-    // nlohmann's text: "[json.exception.parse_error.101] parse error at line 1, column 2: <detail>"
-    const std::size_t colon = what.find(": ", what.find("parse error"));
-    std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
-    out.push_back(Diagnostic{file, "", line, column, "invalid JSON: " + detail});
-    return std::nullopt;
-  }
+  auto parsed = aura::json::parse_text(text, file, out);
+  if (!parsed) return std::nullopt;
+  document.json = std::move(*parsed);
   return document;
 }
 

@@ -23,7 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!model->fields().check(write.field, write.value).value) __builtin_trap();
   }
   model->submit_text("fuzz", static_cast<double>(cycle), text);
-  aura::world::CycleReport report = model->commit_cycle(++cycle, static_cast<double>(cycle));
+  ++cycle;
+  aura::world::CycleReport report = model->commit_cycle(cycle, static_cast<double>(cycle));
   if (report.digest != model->compute_digest()) __builtin_trap();
   (void)model->snapshot()->text();
   return 0;

@@ -110,6 +110,8 @@ TEST_CASE("bad responses are refused with the JSON pointer of the problem") {
     return std::string("no error");
   };
   CHECK_THAT(error_of("{"), Catch::Contains("not JSON"));
+  // A number literal that overflows a double is nlohmann's out_of_range, not parse_error.
+  CHECK_THAT(error_of(R"({"detections": [], "k": 4e4444})"), Catch::Contains("not JSON") && Catch::Contains("overflow"));
   CHECK_THAT(error_of("[]"), Catch::Contains("expected an object"));
   CHECK_THAT(error_of(R"({"detections": 3})"), Catch::Contains("/detections"));
   CHECK_THAT(error_of(R"({"detections": [{"score": 1, "mask": {}}]})"), Catch::Contains("/detections/0/label"));

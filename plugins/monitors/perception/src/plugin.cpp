@@ -27,7 +27,7 @@ PerceptionConfig load_config(std::string_view text) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("perception config is not JSON: ") + e.what());
   }
   try {

@@ -277,7 +277,7 @@ std::vector<Detection> decode_response(std::string_view body, cv::Size frame_siz
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(body);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw ResponseError("", std::string("response is not JSON: ") + e.what());
   }
   if (!j.is_object()) throw ResponseError("", "found " + type_of(j) + ", expected an object with \"detections\"");
