@@ -36,3 +36,9 @@ int aura_abi_has_field_c(uint32_t monitor_struct_size, int which) {
       return AURA_HAS_FIELD(&api, aura_monitor_api, capabilities);
   }
 }
+
+int aura_abi_host_has_read_run_c(uint32_t host_struct_size) {
+  aura_host_api api;
+  api.struct_size = host_struct_size;
+  return AURA_HAS_FIELD(&api, aura_host_api, read_run);
+}

@@ -15,6 +15,7 @@ AURA_FIELD(aura_host_api, read_world)
 AURA_FIELD(aura_host_api, read_task)
 AURA_FIELD(aura_host_api, model_chat)
 AURA_FIELD(aura_host_api, run_finished)
+AURA_FIELD(aura_host_api, read_run)
 
 AURA_SIZE(aura_frame)
 AURA_FIELD(aura_frame, struct_size)

@@ -1,5 +1,5 @@
 // The plugin ABI's layout: C and C++ agree on every struct, and the layout is the one
-// published for ABI 1.0 on LP64 (x86_64, aarch64). A change here breaks every plugin
+// published for ABI 1.1 on LP64 (x86_64, aarch64). A change here breaks every plugin
 // already built: plugin.h is append-only.
 #include <catch2/catch.hpp>
 
@@ -8,6 +8,7 @@
 #include <string>
 
 #include <aura/plugin.h>
+#include <aura/plugin.hpp>
 
 #include "layout_c99.h"
 
@@ -38,17 +39,17 @@ std::map<std::string, std::size_t> facts_c() {
 TEST_CASE("abi: the C compiler and the C++ compiler lay out every struct alike") {
   const auto c = facts_c();
   const auto cpp = facts_cpp();
-  CHECK(c.size() == 63);  // 8 sizes, 53 fields, 2 versions
+  CHECK(c.size() == 64);  // 8 sizes, 54 fields, 2 versions
   CHECK(c == cpp);
 }
 
-TEST_CASE("abi: the published 1.0 layout (LP64)") {
+TEST_CASE("abi: the published 1.1 layout (LP64): 1.0 plus aura_host_api.read_run at the end") {
   static_assert(sizeof(void*) == 8, "the published layout is for LP64 targets");
   const std::map<std::string, std::size_t> published = {
       {"sizeof(aura_string_view)", 16},
       {"offsetof(aura_string_view, data)", 0},
       {"offsetof(aura_string_view, size)", 8},
-      {"sizeof(aura_host_api)", 72},
+      {"sizeof(aura_host_api)", 80},
       {"offsetof(aura_host_api, struct_size)", 0},
       {"offsetof(aura_host_api, abi_major)", 4},
       {"offsetof(aura_host_api, abi_minor)", 8},
@@ -59,6 +60,7 @@ TEST_CASE("abi: the published 1.0 layout (LP64)") {
       {"offsetof(aura_host_api, read_task)", 48},
       {"offsetof(aura_host_api, model_chat)", 56},
       {"offsetof(aura_host_api, run_finished)", 64},
+      {"offsetof(aura_host_api, read_run)", 72},  // 1.1
       {"sizeof(aura_frame)", 64},
       {"offsetof(aura_frame, struct_size)", 0},
       {"offsetof(aura_frame, width)", 4},
@@ -107,7 +109,7 @@ TEST_CASE("abi: the published 1.0 layout (LP64)") {
       {"offsetof(aura_plugin_descriptor, skill_executor)", 80},
       {"offsetof(aura_plugin_descriptor, decision_engine)", 88},
       {"AURA_ABI_VERSION_MAJOR", 1},
-      {"AURA_ABI_VERSION_MINOR", 0},
+      {"AURA_ABI_VERSION_MINOR", 1},
   };
   const auto actual = facts_cpp();
   CHECK(actual.size() == published.size());  // every struct and field has a published value
@@ -142,4 +144,32 @@ TEST_CASE("abi: AURA_HAS_FIELD from C sees only fields inside struct_size") {
   CHECK(aura_abi_has_field_c(old_size, 1) == 0);
   CHECK(aura_abi_has_field_c(old_size, 2) == 0);
   CHECK(aura_abi_has_field_c(sizeof(aura_monitor_api), 2) == 1);
+}
+
+namespace {
+aura_status serve_run(aura_host_context*, aura_string_callback callback, void* user) {
+  static const char text[] = "{\"source\": null}";
+  callback(user, aura_string_view{text, sizeof text - 1});
+  return AURA_OK;
+}
+}  // namespace
+
+TEST_CASE("abi: read_run (1.1) is seen only in a host table that is large enough") {
+  const auto v10_size = static_cast<std::uint32_t>(offsetof(aura_host_api, read_run));  // a 1.0 host
+  CHECK(aura_abi_host_has_read_run_c(v10_size) == 0);
+  CHECK(aura_abi_host_has_read_run_c(sizeof(aura_host_api)) == 1);
+
+  aura_host_api api{};
+  api.struct_size = sizeof(aura_host_api);
+  api.read_run = &serve_run;
+  const aura::sdk::Host host(&api, nullptr);
+  REQUIRE(host.read_run().has_value());
+  CHECK(*host.read_run() == "{\"source\": null}");
+
+  // A 1.0 host: the wrapper must not read past struct_size, even if memory there is set.
+  api.struct_size = v10_size;
+  CHECK_FALSE(host.read_run().has_value());
+  api.struct_size = sizeof(aura_host_api);
+  api.read_run = nullptr;  // a 1.1 host that leaves it out
+  CHECK_FALSE(host.read_run().has_value());
 }

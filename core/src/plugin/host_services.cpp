@@ -24,8 +24,17 @@ spdlog::level::level_enum to_spdlog(aura_log_level level) {
 
 }  // namespace
 
+nlohmann::json no_run_json(const std::string& task_dir) {
+  return {{"task_dir", task_dir.empty() ? nlohmann::json(nullptr) : nlohmann::json(task_dir)},
+          {"output_dir", nullptr},
+          {"clock", nullptr},
+          {"source", nullptr}};
+}
+
+std::string HostServices::read_run() { return no_run_json().dump(); }
+
 DefaultHostServices::DefaultHostServices(std::string world_json, std::string task_json)
-    : world_json_(std::move(world_json)), task_json_(std::move(task_json)) {}
+    : world_json_(std::move(world_json)), task_json_(std::move(task_json)), run_json_(no_run_json().dump()) {}
 
 void DefaultHostServices::log(const std::string& instance, aura_log_level level, std::string_view message) {
   spdlog::log(to_spdlog(level), "[{}] {}", instance, message);
@@ -64,6 +73,16 @@ void DefaultHostServices::run_finished(const std::string& instance, std::uint64_
                                        std::string_view message) {
   std::lock_guard lock(mutex_);
   run_reports_.push_back({instance, run, state, std::string(message)});
+}
+
+std::string DefaultHostServices::read_run() {
+  std::lock_guard lock(mutex_);
+  return run_json_;
+}
+
+void DefaultHostServices::set_run(std::string run_json) {
+  std::lock_guard lock(mutex_);
+  run_json_ = std::move(run_json);
 }
 
 void DefaultHostServices::set_world(std::string world_json) {

@@ -117,6 +117,15 @@ void host_run_finished(aura_host_context* ctx, std::uint64_t run, std::int32_t s
   }
 }
 
+aura_status host_read_run(aura_host_context* ctx, aura_string_callback callback, void* user) noexcept {
+  if (!ctx || !callback) return AURA_INVALID_ARGUMENT;
+  try {
+    return serve_text(ctx->services.read_run(), callback, user);
+  } catch (...) {
+    return AURA_ERROR;
+  }
+}
+
 std::string label(const std::string& instance, const PluginInfo& info) {
   return "instance \"" + instance + "\" (plugin \"" + info.name + "\")";
 }
@@ -127,7 +136,7 @@ const aura_host_api& host_api() {
   static const aura_host_api api{sizeof(aura_host_api), AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR,
                                  &host_log,          &host_now_ns,           &host_emit_evidence,
                                  &host_read_world,   &host_read_task,        &host_model_chat,
-                                 &host_run_finished};
+                                 &host_run_finished, &host_read_run};
   return api;
 }
 

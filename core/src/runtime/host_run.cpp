@@ -114,6 +114,7 @@ int check_task(const HostRunOptions& options, std::ostream& out, std::ostream& e
   if (!task) return 1;
   task::write_summary(out, *task);
   plugin::DefaultHostServices services("{}", task::to_read_task_json(*task).dump());
+  services.set_run(plugin::no_run_json(std::filesystem::absolute(task->dir).lexically_normal().string()).dump());
   plugin::Registry registry(plugin::SearchPath::from_environment(task->dir, options.plugin_paths));
   const plugin::TaskPlugins plugins =
       plugin::instantiate_task_plugins(effective_workflow(task->profile.workflow), task->files.profile.string(), registry, services);

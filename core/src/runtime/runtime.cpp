@@ -7,6 +7,7 @@
 #include <deque>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -45,6 +46,28 @@ std::string read_task_json(const task::Task& task, const std::vector<std::string
   nlohmann::json json = task::to_read_task_json(task);
   json["overrides"] = overrides;
   return json.dump();
+}
+
+std::string absolute_text(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto abs = std::filesystem::absolute(path, ec);
+  return (ec ? path : abs).lexically_normal().string();
+}
+
+// What plugins get from host->read_run (aura/plugin.h documents the shape).
+std::string read_run_json(const task::Task& task, const RunOptions& options, const SourceInfo& source) {
+  nlohmann::json src = {{"kind", source.kind},
+                        {"location", source.location},
+                        {"annotations", nullptr},
+                        {"fps", source.fps},
+                        {"duration_s", nullptr}};
+  if (source.annotations) src["annotations"] = absolute_text(*source.annotations);
+  if (source.duration_s) src["duration_s"] = *source.duration_s;
+  return nlohmann::json{{"task_dir", absolute_text(task.dir)},
+                        {"output_dir", options.out_dir ? nlohmann::json(absolute_text(*options.out_dir)) : nullptr},
+                        {"clock", to_string(options.clock)},
+                        {"source", std::move(src)}}
+      .dump();
 }
 
 bool known_decision_type(const std::string& type) {
@@ -138,7 +161,8 @@ struct Runtime::State {
         source(open_source(options.source)),
         clock(options.clock == ClockMode::live),
         world(world::world_spec_from_task(task)),
-        services(world, clock, read_task_json(task, options.overrides)),
+        services(world, clock, read_task_json(task, options.overrides),
+                 read_run_json(task, options, source->info())),
         plugins(plugin::instantiate_task_plugins(effective_workflow(task.profile.workflow),
                                                  task.files.profile.string(), registry, services)),
         outputs(options.out_dir),

@@ -19,8 +19,9 @@ spdlog::level::level_enum to_spdlog(aura_log_level level) {
 }
 }  // namespace
 
-RuntimeServices::RuntimeServices(world::WorldModel& world, const RunClock& clock, std::string task_json)
-    : world_(world), clock_(clock), task_json_(std::move(task_json)) {}
+RuntimeServices::RuntimeServices(world::WorldModel& world, const RunClock& clock, std::string task_json,
+                                 std::string run_json)
+    : world_(world), clock_(clock), task_json_(std::move(task_json)), run_json_(std::move(run_json)) {}
 
 void RuntimeServices::log(const std::string& instance, aura_log_level level, std::string_view message) {
   spdlog::log(to_spdlog(level), "[{}] {}", instance, message);
@@ -65,6 +66,8 @@ std::string RuntimeServices::read_world() {
 }
 
 std::string RuntimeServices::read_task() { return task_json_; }
+
+std::string RuntimeServices::read_run() { return run_json_; }
 
 aura_status RuntimeServices::model_chat(const std::string& instance, std::string_view request_json,
                                         std::string& response) {

@@ -4,8 +4,8 @@
  * A plugin is a shared object that exports one symbol, AURA_PLUGIN_ENTRY_NAME. The host
  * calls it with its own ABI version; the plugin answers with a static descriptor (or NULL
  * when it cannot serve that host). Three kinds exist: monitor, skill executor, decision
- * engine. The host offers its services (log, clock, evidence, world model, model chat)
- * through aura_host_api.
+ * engine. The host offers its services (log, clock, evidence, world model, model chat,
+ * the run's description) through aura_host_api.
  *
  * Rules of the contract:
  *  - C99, only <stdint.h> and <stddef.h>. Only C types cross: fixed-width integers,
@@ -39,8 +39,9 @@ extern "C" {
 
 /* ---------------------------------------------------------------- versions ---------- */
 
+/* History: 1.0 the first contract; 1.1 appends aura_host_api.read_run. */
 #define AURA_ABI_VERSION_MAJOR 1
-#define AURA_ABI_VERSION_MINOR 0
+#define AURA_ABI_VERSION_MINOR 1
 
 /* The one symbol a plugin exports. */
 #define AURA_PLUGIN_ENTRY_NAME "aura_plugin_entry"
@@ -150,6 +151,25 @@ typedef struct aura_host_api {
    * THREAD: any thread, until destroy returns. */
   void (*run_finished)(aura_host_context *ctx, uint64_t run, int32_t state,
                        aura_string_view message);
+
+  /* ---- added in ABI 1.1: check AURA_HAS_FIELD(host, aura_host_api, read_run) first ---- */
+
+  /* Passes what this run is made of (JSON) to `callback`:
+   *   {"task_dir": "/abs/tasks/hand_layup",
+   *    "output_dir": "/abs/out" | null,            (null: the run writes no outputs)
+   *    "clock": "live" | "blocking" | "latency" | null,
+   *    "source": {"kind": "episode" | "video" | "camera" | "images" | "pattern" | ...,
+   *               "location": "what the user gave",
+   *               "annotations": "/abs/.../annotations.json" | null,
+   *               "fps": 10.0, "duration_s": 12.0 | null} | null}
+   * Paths are absolute. `clock` and `source` are null when the host runs no source
+   * (aura-host --check, tools): a plugin must then not fail for want of them. A plugin
+   * that writes files of its own (intent.jsonl, overlays) writes them under output_dir,
+   * and writes nothing when it is null. Available from create on; the answer does not
+   * change during a run. Returns AURA_OK.
+   * OWNERSHIP: the text is the host's, valid during the callback only.
+   * THREAD: any thread. */
+  aura_status (*read_run)(aura_host_context *ctx, aura_string_callback callback, void *user);
 } aura_host_api;
 
 /* ---------------------------------------------------------------- monitor ----------- */

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -63,6 +64,13 @@ class Host {
 
   std::string read_world() const { return read(api_->read_world, "read_world"); }
   std::string read_task() const { return read(api_->read_task, "read_task"); }
+
+  // What the run is made of (JSON, see aura_host_api::read_run), or nullopt when the host
+  // predates ABI 1.1 and does not say (its table ends before read_run).
+  std::optional<std::string> read_run() const {
+    if (!AURA_HAS_FIELD(api_, aura_host_api, read_run) || !api_->read_run) return std::nullopt;
+    return read(api_->read_run, "read_run");
+  }
 
   // Chat completion through the host's model service; throws Error on any failure.
   std::string model_chat(std::string_view request_json) const {

@@ -44,7 +44,14 @@ class HostServices {
 
   virtual void run_finished(const std::string& instance, std::uint64_t run, std::int32_t state,
                             std::string_view message) = 0;
+
+  // What the run is made of, as JSON text (aura_host_api::read_run): task_dir, output_dir,
+  // clock, source. This default says "no run": every member null.
+  virtual std::string read_run();
 };
+
+// read_run's answer when the host runs no source.
+nlohmann::json no_run_json(const std::string& task_dir = {});
 
 struct Evidence {
   std::string source;  // instance name
@@ -60,7 +67,7 @@ struct RunReport {
 };
 
 // Logs through spdlog (logger "plugin"), steady clock, records evidence and run reports
-// in memory, serves fixed world/task JSON, and has no model client (AURA_NOT_SUPPORTED).
+// in memory, serves fixed world/task/run JSON, and has no model client (AURA_NOT_SUPPORTED).
 class DefaultHostServices : public HostServices {
  public:
   explicit DefaultHostServices(std::string world_json = "{}", std::string task_json = "{}");
@@ -75,7 +82,11 @@ class DefaultHostServices : public HostServices {
   void run_finished(const std::string& instance, std::uint64_t run, std::int32_t state,
                     std::string_view message) override;
 
+  std::string read_run() override;
+
   void set_world(std::string world_json);
+  // What read_run serves (default: no_run_json()).
+  void set_run(std::string run_json);
 
   // Snapshots of what was received so far, in arrival order.
   std::vector<Evidence> evidence() const;
@@ -91,6 +102,7 @@ class DefaultHostServices : public HostServices {
   mutable std::mutex mutex_;
   std::string world_json_;
   std::string task_json_;
+  std::string run_json_;
   std::vector<Evidence> evidence_;
   std::vector<RunReport> run_reports_;
   std::vector<LogLine> log_lines_;

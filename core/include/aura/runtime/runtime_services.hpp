@@ -3,7 +3,8 @@
 // Evidence goes to the world model's queue (its single writer folds it at the next
 // commit) and to the evidence log; while a monitor's call is being "deferred" (offline
 // latency mode) its evidence is held back with a release time instead. read_world serves
-// the latest published snapshot, read_task the task as loaded, model_chat the model
+// the latest published snapshot, read_task the task as loaded, read_run the run's
+// description (task dir, output dir, clock, source), model_chat the model
 // service when one is configured (AURA_NOT_SUPPORTED otherwise). Run completions are
 // remembered so the dispatcher polls the run at once.
 // THREAD: every member is safe from any thread.
@@ -46,7 +47,9 @@ using ModelChatFn =
 
 class RuntimeServices final : public plugin::HostServices {
  public:
-  RuntimeServices(world::WorldModel& world, const RunClock& clock, std::string task_json);
+  // `run_json` is what read_run serves (run_description()).
+  RuntimeServices(world::WorldModel& world, const RunClock& clock, std::string task_json,
+                  std::string run_json = plugin::no_run_json().dump());
 
   void log(const std::string& instance, aura_log_level level, std::string_view message) override;
   std::int64_t now_ns() override;
@@ -57,6 +60,7 @@ class RuntimeServices final : public plugin::HostServices {
                          std::string& response) override;
   void run_finished(const std::string& instance, std::uint64_t run, std::int32_t state,
                     std::string_view message) override;
+  std::string read_run() override;
 
   void set_model_chat(ModelChatFn fn);
 
@@ -85,6 +89,7 @@ class RuntimeServices final : public plugin::HostServices {
   world::WorldModel& world_;
   const RunClock& clock_;
   std::string task_json_;
+  const std::string run_json_;
 
   mutable std::mutex mutex_;
   std::map<std::string, std::uint64_t> sequence_;
