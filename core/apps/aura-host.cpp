@@ -17,6 +17,7 @@
 #include "aura/plugin/host_commands.hpp"
 #include "aura/runtime/host_run.hpp"
 #include "aura/task/loader.hpp"
+#include "aura/twin/episode.hpp"
 
 namespace {
 
@@ -89,6 +90,9 @@ int main(int argc, char** argv) {
   std::string task_dir, source, offline, out_dir, model_cache, dag_dot, dag_png, program;
   std::vector<std::string> plugin_paths;
   bool check = false, list = false, tree = false, live = false;
+  std::string generate;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> speed;
   std::string log_level = "info";
   app.add_option("--task", task_dir, "task directory (holding task_profile.json)")->check(CLI::ExistingDirectory);
   app.add_option("--profile", o.profile, "use profiles/NAME.json of the task instead of task_profile.json");
@@ -102,6 +106,12 @@ int main(int argc, char** argv) {
   app.add_flag("--tree", tree, "print the decision engine's compiled behaviour tree (text, then DOT) and exit");
   app.add_option("--check-program", program, "parse a .prog FILE against the task's named positions and exit");
   app.add_option("--source", source, "a video file, an image folder, an episode folder, camera:N or pattern:WxH@FPS");
+  app.add_option("--generate-episode", generate,
+                 "render an episode of the task with the workspace twin (expert robot) into folder OUT and exit");
+  app.add_option("--seed", seed, "the twin's seed (step durations); default: the task's twin.json");
+  app.add_option("--speed", speed, "offline runs: play media at X times real time (0: as fast as possible); the "
+                                   "default run uses 4")
+      ->check(CLI::Range(0.0, 1000.0));
   app.add_option("--offline", offline, "run on media time as fast as possible: blocking | latency")
       ->check(CLI::IsMember({"blocking", "latency"}));
   app.add_flag("--live", live, "run on the wall clock (the default for cameras)");
@@ -136,14 +146,17 @@ int main(int argc, char** argv) {
   if (!program.empty()) return check_program(o, program);
   if (check) return aura::runtime::check_task(o, std::cout, std::cerr);
 
+  if (!generate.empty())
+    return aura::twin::generate_episode_command(o.task_dir, o.overrides, o.profile, generate, seed,
+                                                source.rfind("twin", 0) == 0 ? source : "", std::cout, std::cerr);
   if (source.empty()) {
-    const int rc = aura::runtime::check_task(o, std::cout, std::cerr);
-    std::cout << "\naura-host: no --source given. The embedded default source (the workspace twin that renders "
-                 "the task) is not built yet, so nothing was run. Run on a recording with --source "
-                 "episodes/<id>|video.mp4|camera:N, or on a generated pattern with --source pattern:640x480@30:10.\n";
-    return rc;
+    aura::runtime::use_default_run(o, speed, std::cout);
+  } else {
+    o.run.source = source;
+    if (speed) o.run.pace_speed = *speed;
   }
-  o.run.source = source;
+  if (seed && o.run.source.rfind("twin", 0) == 0)
+    o.run.source += (o.run.source == "twin" ? ":seed=" : ",seed=") + std::to_string(*seed);
   const bool camera = source.rfind("camera:", 0) == 0;
   if (offline == "latency") o.run.clock = aura::runtime::ClockMode::offline_latency;
   else if (live || (camera && offline.empty())) o.run.clock = aura::runtime::ClockMode::live;

@@ -8,6 +8,6 @@ add_library(aura_runtime STATIC
   runtime_services.cpp
   skill_dispatcher.cpp)
 target_include_directories(aura_runtime PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
-target_link_libraries(aura_runtime PUBLIC aura_plugin aura_task aura_world aura_model aura_eval aura_json aura_opencv
+target_link_libraries(aura_runtime PUBLIC aura_plugin aura_task aura_world aura_model aura_eval aura_twin aura_json aura_opencv
   nlohmann_json::nlohmann_json spdlog::spdlog Boost::headers Threads::Threads)
 target_link_libraries(aura_core INTERFACE aura_runtime)

@@ -10,6 +10,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "aura/twin/source.hpp"
+
 namespace aura::runtime {
 namespace fs = std::filesystem;
 
@@ -327,6 +329,7 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOp
     return std::make_unique<CameraSource>(std::stoi(index), options.camera_fps);
   }
   if (spec.rfind("pattern:", 0) == 0) return open_pattern(spec);
+  if (spec == "twin" || spec.rfind("twin:", 0) == 0) return twin::open_twin_source(spec, options.task);
   const fs::path path(spec);
   if (!fs::exists(path)) throw std::runtime_error(spec + ": no such file or directory");
   if (fs::is_directory(path)) {

@@ -1,11 +1,13 @@
 #include "aura/runtime/host_run.hpp"
 
 #include <cstdio>
+#include <fstream>
 #include <memory>
 
 #include <spdlog/spdlog.h>
 
 #include "aura/eval/ascore.hpp"
+#include "aura/eval/plot.hpp"
 #include "aura/eval/track.hpp"
 #include "aura/model/endpoint_config.hpp"
 #include "aura/model/errors.hpp"
@@ -30,7 +32,12 @@ void print_diagnostics(const DiagnosticError& e, std::ostream& err) {
 // What this run is made of, said once at the start (which parts are real, which simulated).
 void print_setup(const task::Task& task, const RunOptions& run, bool model, std::ostream& out) {
   out << "aura-host: task " << task.name << " (" << task.dir.string() << ")\n";
-  out << "  source:    " << run.source << "  [clock: " << to_string(run.clock) << "]\n";
+  out << "  source:    " << run.source << "  [clock: " << to_string(run.clock);
+  if (run.pace_speed > 0) out << ", paced at " << run.pace_speed << "x real time";
+  out << "]\n";
+  if (run.source == "twin" || run.source.rfind("twin:", 0) == 0)
+    out << "             [simulated: the workspace twin renders the camera view and acts the human out "
+           "(tasks/" << task.dir.filename().string() << "/twin.json, docs/twin.md)]\n";
   for (const auto& use : task.profile.workflow.monitors)
     out << "  monitor:   " << use.name << " (plugin " << use.plugin << ")" << (use.enabled ? "" : "  [disabled]") << "\n";
   if (const auto& engine = task.profile.workflow.decision_engine)
@@ -68,21 +75,47 @@ void print_result(const RunResult& result, std::ostream& out) {
   if (!s["degraded_monitors"].empty()) out << "degraded monitors: " << s["degraded_monitors"].dump() << "\n";
 }
 
-void print_ascore(const RunResult& result, const eval::Annotations& gt, std::ostream& out) {
+void print_ascore(const RunResult& result, const eval::Annotations& gt, const std::string& against,
+                  const std::optional<std::filesystem::path>& out_dir, std::ostream& out) {
   eval::Track predicted{gt.duration, {}};
   for (const auto& run : result.summary["skills"]) {
     const double start = run["start"], end = run["end"];
     if (end > start) predicted.events.push_back({run["skill"], start, end});
   }
   try {
-    const auto score = eval::compute_ascore(gt.track(), eval::normalize_predictions(predicted, gt.duration));
-    char line[160];
-    std::snprintf(line, sizeof line, "A-Score vs the episode's interventions: %.3f (task %.3f, wait %.3f)\n",
-                  score.a_score, score.task_term, score.wait_term);
+    predicted = eval::normalize_predictions(predicted, gt.duration);
+    const auto score = eval::compute_ascore(gt.track(), predicted);
+    char line[200];
+    std::snprintf(line, sizeof line, "A-Score vs %s: %.3f (task %.3f, wait %.3f)\n", against.c_str(), score.a_score,
+                  score.task_term, score.wait_term);
     out << line;
+    if (out_dir) {
+      const auto png = *out_dir / "timeline.png";
+      eval::write_timeline({{"expert", gt.track()}, {"this run", predicted}}, "interventions: " + against, png.string());
+      out << "timeline: " << png.string() << "\n";
+    }
   } catch (const std::exception& e) {
     out << "A-Score not computed: " << e.what() << "\n";
   }
+}
+
+// The ground truth to score against: the source's own (the twin's expert track, also written
+// to annotations.json in the output folder) or the episode's annotations.json.
+void score(const RunResult& result, const RunOptions& run, std::ostream& out) {
+  if (result.ground_truth) {
+    try {
+      const eval::Annotations gt = eval::parse_annotations(*result.ground_truth, "twin");
+      if (run.out_dir) {
+        std::ofstream file(*run.out_dir / "annotations.json");
+        file << result.ground_truth->dump(2) << "\n";
+      }
+      print_ascore(result, gt, "the twin's expert track", run.out_dir, out);
+    } catch (const std::exception& e) {
+      out << "A-Score not computed: " << e.what() << "\n";
+    }
+    return;
+  }
+  if (auto gt = load_annotations(result.annotations)) print_ascore(result, *gt, "the episode's interventions", run.out_dir, out);
 }
 
 std::optional<task::Task> load(const HostRunOptions& options, std::ostream& err) {
@@ -127,6 +160,32 @@ int check_task(const HostRunOptions& options, std::ostream& out, std::ostream& e
   }
   out << "check passed\n";
   return 0;
+}
+
+void use_default_run(HostRunOptions& options, std::optional<double> speed, std::ostream& out) {
+  options.run.source = "twin";
+  options.run.pace_speed = speed.value_or(4.0);
+  bool intent = false, replay = false;
+  try {
+    task::LoadOptions load;
+    load.profile = options.profile;
+    load.overrides = options.overrides;
+    const task::Task task = task::load_task(options.task_dir, load);
+    for (const auto& use : task.profile.workflow.monitors) {
+      if (use.name == "intent" && use.enabled) intent = true;
+      if (use.name == "replay") replay = true;
+    }
+  } catch (const DiagnosticError&) {
+    return;  // run_task reports the task's problems
+  }
+  if (!intent && replay)
+    options.overrides.insert(options.overrides.begin(), {"workflow_config.monitors.replay.enabled=true",
+                                                          "workflow_config.monitors.replay.config.from=events"});
+  out << "aura-host: no --source, so the embedded default runs: the workspace twin (simulated camera and operator), "
+      << (intent ? "intent from the profile's model endpoint"
+                 : replay ? "intent from the replay monitor on the twin's ground truth (no model)"
+                          : "no intent monitor")
+      << ", the simulated robot; media time runs at " << options.run.pace_speed << "x real time (--speed)\n";
 }
 
 int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err) {
@@ -182,7 +241,7 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
     const RunResult result = runtime.run();
     if (service) service->shutdown();
     print_result(result, out);
-    if (auto gt = load_annotations(result.annotations)) print_ascore(result, *gt, out);
+    score(result, options.run, out);
     if (options.run.out_dir) out << "outputs in " << options.run.out_dir->string() << "\n";
     if (!result.error.empty()) err << "error: " << result.error << "\n";
     return result.exit_code();

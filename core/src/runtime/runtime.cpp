@@ -158,7 +158,7 @@ struct Runtime::State {
   State(const task::Task& t, RunOptions o, plugin::Registry& registry)
       : task(t),
         options(std::move(o)),
-        source(open_source(options.source)),
+        source(open_source(options.source, SourceOptions{.task = &t})),
         clock(options.clock == ClockMode::live),
         world(world::world_spec_from_task(task)),
         services(world, clock, read_task_json(task, options.overrides),
@@ -206,7 +206,15 @@ struct Runtime::State {
   // ---- the cycle ---------------------------------------------------------------------
 
   bool pace(const FrameSet& frames) {
-    if (options.clock != ClockMode::live || source->info().live) return true;
+    if (source->info().live) return true;
+    if (options.clock != ClockMode::live) {
+      // Offline, optionally paced: media time runs `pace_speed` times faster than the wall
+      // clock (the run stays deterministic; nothing is dropped).
+      if (options.pace_speed > 0)
+        std::this_thread::sleep_until(clock.wall_start() + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                                               static_cast<double>(frames.t_ns) / options.pace_speed)));
+      return true;
+    }
     const auto due = clock.wall_start() + std::chrono::nanoseconds(frames.t_ns);
     const auto now = std::chrono::steady_clock::now();
     const auto period = std::chrono::duration<double>(1.0 / source->info().fps);
@@ -219,12 +227,15 @@ struct Runtime::State {
     if (frames.events.empty()) return;
     nlohmann::json events = nlohmann::json::array();
     for (const auto& e : frames.events) {
+      for (auto& runner : runners) runner->deliver_event(e);
+      // Ground truth (the twin's or a recording's step states) reaches the world model only
+      // through a monitor that turns it into evidence (the replay monitor), never directly.
+      if (e.value("type", std::string()) == "step_state") continue;
       nlohmann::json event = e;
       event.erase("t");
       events.push_back(event);
-      for (auto& runner : runners) runner->deliver_event(e);
     }
-    services.submit_from(kEventSource, t, {{"events", events}});
+    if (!events.empty()) services.submit_from(kEventSource, t, {{"events", events}});
   }
 
   void run_monitors(const FrameSet& frames, double t) {
@@ -526,6 +537,19 @@ struct Runtime::State {
     world.publish();
   }
 
+  RobotObservation robot_observation(double t) const {
+    RobotObservation o;
+    o.t = t;
+    if (const auto& run = dispatcher->current()) {
+      o.run = run->run;
+      o.skill = run->skill;
+      o.parameters = run->parameters;
+      o.start_t = run->start_t;
+    }
+    if (!dispatcher->finished().empty()) o.last_state = run_state_name(dispatcher->finished().back().state);
+    return o;
+  }
+
   void write_snapshot(double t) {
     if (!options.out_dir) return;
     if (options.snapshot_every_s > 0 && t - last_snapshot_t < options.snapshot_every_s - 1e-9) return;
@@ -611,6 +635,7 @@ struct Runtime::State {
         decide(t);
       }
       (void)report;
+      source->observe(robot_observation(t));
       write_snapshot(t);
       publish_status(t);
       cycle_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - cycle_start).count());
@@ -648,6 +673,7 @@ struct Runtime::State {
     if (options.out_dir && cycles > 0 && last_snapshot_t < last_t) outputs.snapshot(world.to_json());
     result.cycles = cycles;
     result.annotations = source->info().annotations;
+    result.ground_truth = source->ground_truth();
     const double fps = source->info().fps;
     const double duration = source->info().duration_s.value_or(last_t + (fps > 0 ? 1.0 / fps : 0.0));
     nlohmann::json events = nlohmann::json::array();

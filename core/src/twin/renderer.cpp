@@ -1,6 +1,8 @@
 #include "aura/twin/renderer.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -53,8 +55,16 @@ void Renderer::render(const SceneState& scene, cv::Mat& out) const {
       cv::rectangle(out, px(c - half), px(c + half), colour, cv::FILLED, cv::LINE_8);
     }
   };
+  // Larger objects first, so a cup on the scale stays visible.
+  std::vector<const ObjectState*> resting;
   for (const auto& o : scene.objects)
-    if (o.location != "robot" && o.location != "human") draw_object(o);
+    if (o.location != "robot" && o.location != "human") resting.push_back(&o);
+  const auto area = [&](const ObjectState* o) {
+    const auto& size = script_.objects.at(o->id).size;
+    return size[0] * size[1];
+  };
+  std::stable_sort(resting.begin(), resting.end(), [&](auto* a, auto* b) { return area(a) > area(b); });
+  for (const auto* o : resting) draw_object(*o);
   for (const auto& o : scene.objects)
     if (o.location == "human") draw_object(o);
 

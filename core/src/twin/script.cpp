@@ -84,6 +84,19 @@ constexpr const char* kSchema = R"JSON({
         }
       }
     },
+    "initiatives": {
+      "type": "array",
+      "items": {
+        "type": "object", "additionalProperties": false,
+        "required": ["step", "probability", "carry"],
+        "properties": {
+          "step": {"type": "string", "minLength": 1},
+          "probability": {"type": "number", "minimum": 0, "maximum": 1},
+          "duration_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 3600},
+          "carry": {"type": "object", "additionalProperties": {"type": "string", "minLength": 1}}
+        }
+      }
+    },
     "interventions": {
       "type": "array",
       "items": {
@@ -221,6 +234,16 @@ void check_against_task(const Script& s, const nlohmann::json& doc, const task::
     if (!step.by_skill && !doc.at("steps").at(id).contains("duration_s"))
       c.problem(p, "has no duration_s, expected one for a step the human does");
   }
+  for (std::size_t i = 0; i < s.initiatives.size(); ++i) {
+    const std::string p = "/initiatives/" + std::to_string(i);
+    c.step(s.initiatives[i].step, p + "/step");
+    for (const auto& [object, region] : s.initiatives[i].carry) {
+      c.object(object, p + "/carry/" + object, s);
+      c.region(region, p + "/carry/" + object);
+      if (s.objects.count(object) && !s.objects.at(object).slots.count(region))
+        c.problem(p + "/carry/" + object, "\"" + object + "\" has no slot in \"" + region + "\"");
+    }
+  }
   for (std::size_t i = 0; i < s.interventions.size(); ++i) {
     const std::string p = "/interventions/" + std::to_string(i);
     c.skill(s.interventions[i].skill, p + "/skill");
@@ -292,6 +315,10 @@ Script parse_script(const nlohmann::json& doc, const std::string& file, const ta
                                                   ", expected at most duration_s (a step cannot take negative time)");
     s.steps[id] = std::move(step);
   }
+  if (doc.contains("initiatives"))
+    for (const auto& j : doc["initiatives"])
+      s.initiatives.push_back({j["step"], j["probability"], j.value("duration_s", 5.0),
+                               j["carry"].get<std::map<std::string, std::string>>()});
   for (const auto& j : doc["interventions"])
     s.interventions.push_back({j["skill"], j["step"], j["at"] == "start" ? Anchor::start : Anchor::end, j.value("offset_s", 0.0)});
   check_against_task(s, doc, task, c);

@@ -73,6 +73,8 @@ struct Twin::Impl {
   std::map<std::string, task::StepStatus> last_status;
   std::vector<Pending> pending;
   std::map<std::size_t, bool> intervention_scheduled;
+  std::map<std::size_t, double> intervention_anchor;  // follow/none: when each one was due
+  std::vector<bool> initiative_due;                   // drawn from the seed
   nlohmann::json expert_runs = nlohmann::json::array();  // expert mode: what the robot did
   std::optional<std::pair<std::string, double>> expert_running;  // skill, start
 
@@ -95,6 +97,8 @@ struct Twin::Impl {
         durations[id] = std::max(0.1, step->activity.duration_s + j);
       }
     }
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (const auto& initiative : script.initiatives) initiative_due.push_back(unit(rng) < initiative.probability);
     status[task.dag.start] = task::StepStatus::completed;
     started[task.dag.start] = ended[task.dag.start] = 0.0;
     for (const auto& v : task.state.variables) state[v.name] = task::to_json(v.default_value);
@@ -170,8 +174,27 @@ struct Twin::Impl {
 
   // ---- the robot -------------------------------------------------------------------------
 
+  // Every object the skill carries away from its initial-scene location already is where
+  // the skill would put it (the human saw to it): an expert would not run it. Effects that
+  // leave an object where the scene starts it (a tool put back) do not count.
+  bool already_done(const std::string& skill_id) {
+    const task::Skill* skill = task.find_skill(skill_id);
+    if (!skill) return false;
+    bool any = false;
+    for (const auto& e : skill->effects) {
+      const auto dot = e.field.find(".location");
+      if (dot == std::string::npos || dot + 9 != e.field.size()) continue;
+      const ObjectState* o = object(e.field.substr(0, dot));
+      const auto* region = std::get_if<std::string>(&e.value);
+      const task::Object* initial = task.scene.find_object(e.field.substr(0, dot));
+      if (!o || !region || !initial || initial->location == *region) continue;
+      if (o->location != *region) return false;
+      any = true;
+    }
+    return any;
+  }
+
   void schedule_interventions(const std::string& step, task::StepStatus s) {
-    if (options.robot != RobotMode::expert) return;
     for (std::size_t i = 0; i < script.interventions.size(); ++i) {
       const auto& iv = script.interventions[i];
       if (iv.step != step || intervention_scheduled[i]) continue;
@@ -179,7 +202,8 @@ struct Twin::Impl {
                        (iv.at == Anchor::end && s == task::StepStatus::completed);
       if (!hit) continue;
       intervention_scheduled[i] = true;
-      pending.push_back({iv.skill, std::max(now, now + iv.offset_s)});
+      if (options.robot == RobotMode::expert) pending.push_back({iv.skill, std::max(now, now + iv.offset_s)});
+      else if (!already_done(iv.skill)) intervention_anchor[i] = std::max(0.0, now + iv.offset_s);
     }
   }
 
@@ -187,10 +211,12 @@ struct Twin::Impl {
     if (robot.busy()) return;
     auto due = std::find_if(pending.begin(), pending.end(), [&](const Pending& p) { return p.due <= now + kEps; });
     if (due == pending.end()) return;
-    robot.start(due->skill, nlohmann::json::object(), now);
-    expert_running = {due->skill, now};
-    on_robot_started(due->skill);
+    const std::string skill = due->skill;
     pending.erase(due);
+    if (already_done(skill)) return;  // the human saw to it
+    robot.start(skill, nlohmann::json::object(), now);
+    expert_running = {skill, now};
+    on_robot_started(skill);
   }
 
   void on_robot_started(const std::string& skill) {
@@ -283,6 +309,27 @@ struct Twin::Impl {
     waiting.reset();
   }
 
+  // A seeded initiative before `step`: carry its objects first.
+  bool begin_initiative(const std::string& step) {
+    for (std::size_t i = 0; i < script.initiatives.size(); ++i) {
+      const auto& initiative = script.initiatives[i];
+      if (initiative.step != step || !initiative_due[i]) continue;
+      initiative_due[i] = false;
+      Current c;
+      c.kind = Kind::fetch;
+      c.step = step;
+      c.start = now;
+      c.end = now + initiative.duration_s;
+      for (const auto& [o, region] : initiative.carry)
+        if (object(o)->location != region) c.carry.emplace_back(o, region);
+      if (c.carry.empty()) continue;
+      c.hand = nearest_hand(object(c.carry.front().first)->position);
+      current = std::move(c);
+      return true;
+    }
+    return false;
+  }
+
   void finish_current() {
     for (const auto& [o, region] : current->carry) {
       ObjectState* obj = object(o);
@@ -341,6 +388,7 @@ struct Twin::Impl {
     for (const auto& id : order) {
       if (status.at(id) != task::StepStatus::pending || !deps_done(*task.dag.find(id))) continue;
       const StepScript& s = *script.step(id);
+      if (!s.by_skill && begin_initiative(id)) return;
       if (s.by_skill) {
         if (!robot_step_ready.count(id)) robot_step_ready[id] = now;
         if (s.fallback_after_s && now - robot_step_ready[id] + kEps >= *s.fallback_after_s) {
@@ -417,12 +465,9 @@ struct Twin::Impl {
       if (expert_running) out.push_back({{"skill", expert_running->first}, {"start", expert_running->second}, {"end", now}});
       return out;
     }
-    for (const auto& iv : script.interventions) {
-      const auto& anchors = iv.at == Anchor::start ? started : ended;
-      auto it = anchors.find(iv.step);
-      if (it == anchors.end()) continue;
-      const double start = std::max(0.0, it->second + iv.offset_s);
-      out.push_back({{"skill", iv.skill}, {"start", start}, {"end", start + robot.duration_of(iv.skill)}});
+    for (const auto& [i, start] : intervention_anchor) {
+      const std::string& skill = script.interventions[i].skill;
+      out.push_back({{"skill", skill}, {"start", start}, {"end", start + robot.duration_of(skill)}});
     }
     return out;
   }

@@ -160,3 +160,21 @@ TEST_CASE("the ask policy asks once in words, then fetches") {
   CHECK(utterances[0]["text"] == "Please bring the resin bottle.");
   CHECK(object(twin, "resin_bottle").location == "workplace");
 }
+
+TEST_CASE("a seeded initiative: the human brings the hardener along, and the expert does not") {
+  const auto& task = aura::test::hand_layup();
+  // twin.json: probability 0.3 before place_cup_on_scale; seed 3 draws it, seed 7 does not.
+  Twin habit(task, aura::test::hand_layup_script(), options(RobotMode::expert, 3));
+  const auto events = run(habit);
+  CHECK(first_time(events, "place_cup_on_scale", "in_progress") >= 5.0);  // after the 6 s carry
+  const auto skills = habit.annotations()["interventions"];
+  REQUIRE(skills.size() == 3);
+  for (const auto& e : skills) CHECK(e["skill"] != "move_hardener_to_workplace");
+  Twin plain(task, aura::test::hand_layup_script(), options(RobotMode::expert, 7));
+  run(plain);
+  CHECK(plain.annotations()["interventions"].size() == 4);
+  // Follow mode drops it from the expert track the same way.
+  Twin follow(task, aura::test::hand_layup_script(), options(RobotMode::none, 3));
+  run(follow);
+  for (const auto& e : follow.annotations()["interventions"]) CHECK(e["skill"] != "move_hardener_to_workplace");
+}

@@ -27,6 +27,12 @@ struct HostRunOptions {
 
 int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err);
 
+// The embedded default run (`aura-host --task DIR` without --source, docs/twin.md): the
+// source becomes the workspace twin, paced at `speed` x real time (default 4); unless the
+// profile enables the model-driven "intent" monitor, the "replay" monitor is enabled with
+// "from": "events" so intent comes from the twin's step_state ground truth. Says so on `out`.
+void use_default_run(HostRunOptions& options, std::optional<double> speed, std::ostream& out);
+
 // `aura-host --task DIR --check`: loads the task with every cross-file check, prints its
 // summary, then loads and configures every enabled plugin and prints the instance table.
 // Exit code 0 only when all of it passed (1 otherwise).

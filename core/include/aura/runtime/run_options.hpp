@@ -25,6 +25,7 @@ struct RunOptions {
   double snapshot_every_s = 1.0;  // snapshots.jsonl rate (0 = every cycle)
   int max_consecutive_failures = 3;  // a monitor failing this often in a row is degraded
   unsigned worker_threads = 2;   // the monitor thread pool
+  double pace_speed = 0.0;       // offline clocks: play media at this multiple of real time (0 = as fast as possible)
   bool print_decisions = true;   // decisions with their traces on stdout as they happen
   bool progress = true;          // offline progress on stderr
   std::vector<std::string> overrides;  // the --set edits the task was loaded with (read_task's "overrides")

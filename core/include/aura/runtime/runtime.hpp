@@ -38,6 +38,7 @@ struct RunResult {
   std::uint64_t cycles = 0;
   nlohmann::json summary;  // what summary.json holds
   std::optional<std::filesystem::path> annotations;  // the episode source's annotations.json
+  std::optional<nlohmann::json> ground_truth;        // annotations the source made itself (the twin)
   int exit_code() const { return stopped_by == "error" ? 1 : 0; }
 };
 

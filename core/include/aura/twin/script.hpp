@@ -91,6 +91,16 @@ struct InterventionScript {
   double offset_s = 0.0;
 };
 
+// Something the human sometimes does of their own accord (seeded): before starting `step`,
+// carry objects to a region (e.g. bring the hardener along at the start). The expert then
+// has nothing to bring.
+struct InitiativeScript {
+  std::string step;
+  double probability = 1.0;
+  double duration_s = 5.0;
+  std::map<std::string, std::string> carry;  // object -> region
+};
+
 struct HumanLook {
   std::array<Vec2, 2> shoulders{};
   std::array<Vec2, 2> rest{};
@@ -109,6 +119,7 @@ struct Script {
   MissingRule missing;
   std::map<std::string, StepScript> steps;  // every DAG node but the start
   std::vector<InterventionScript> interventions;
+  std::vector<InitiativeScript> initiatives;
   double tail_s = 3.0;  // frames rendered after the terminal step
 
   const StepScript* step(std::string_view id) const;
