@@ -14,6 +14,20 @@ std::string digest_hex(std::uint64_t digest) {
   return buffer;
 }
 
+Snapshot::Snapshot(std::uint64_t cycle, double t, std::uint64_t digest, Renderer render)
+    : cycle(cycle), t(t), digest(digest), render_(std::move(render)) {}
+
+Snapshot::Snapshot(std::uint64_t cycle, double t, std::uint64_t digest, nlohmann::json json)
+    : cycle(cycle), t(t), digest(digest), json_(std::move(json)) {}
+
+const nlohmann::json& Snapshot::json() const {
+  std::call_once(rendered_, [this] {
+    if (render_) json_ = render_();
+    render_ = nullptr;  // release the captured state
+  });
+  return json_;
+}
+
 nlohmann::json SnapshotDiff::to_json() const {
   return {{"from_cycle", from_cycle}, {"to_cycle", to_cycle}, {"operations", operations}};
 }
@@ -22,7 +36,7 @@ SnapshotDiff diff(const Snapshot& from, const Snapshot& to) {
   SnapshotDiff out;
   out.from_cycle = from.cycle;
   out.to_cycle = to.cycle;
-  out.operations = nlohmann::json::diff(from.json, to.json);
+  out.operations = nlohmann::json::diff(from.json(), to.json());
   return out;
 }
 

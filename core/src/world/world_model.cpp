@@ -27,9 +27,42 @@ nlohmann::json relation_json(const RelationSpec& relation) {
 
 }  // namespace
 
+struct WorldModel::Layout {
+  explicit Layout(WorldSpec s) : spec(std::move(s)), fields(spec) {}
+  WorldSpec spec;
+  FieldTable fields;
+};
+
+struct WorldModel::SnapshotState {
+  struct FrameMeta {
+    std::uint64_t index;
+    double t;
+    int width;
+    int height;
+    std::string source;
+  };
+  std::shared_ptr<const Layout> layout;
+  std::uint64_t cycle = 0;
+  double t = 0.0;
+  std::vector<Value> values;
+  std::set<RelationSpec> relations;
+  std::shared_ptr<const nlohmann::json> extensions;
+  std::map<std::string, SourceStats> stats;
+  std::map<std::string, std::shared_ptr<const SourceResult>> results;
+  std::vector<FrameMeta> frames;
+  std::vector<nlohmann::json> cycle_events;
+  std::shared_ptr<const nlohmann::json> last_decision;
+  std::uint64_t decisions_recorded = 0;
+  bool complete = false;
+  std::string error;
+  std::uint64_t digest = 0;
+  std::optional<std::uint64_t> last_decided_digest;
+};
+
 WorldModel::WorldModel(WorldSpec spec)
-    : spec_(std::move(spec)),
-      fields_(spec_),
+    : layout_(std::make_shared<const Layout>(std::move(spec))),
+      spec_(layout_->spec),
+      fields_(layout_->fields),
       frames_(std::max<std::size_t>(spec_.options.frame_buffer_size, 1)),
       history_(std::max<std::size_t>(spec_.options.history_size, 1)) {
   values_.reserve(fields_.size());
@@ -159,21 +192,26 @@ ApplyResult WorldModel::apply_pending(Pending&& pending) {
     }
     for (const auto& relation : parsed.relations_removed) relations_.erase(relation);
     for (const auto& relation : parsed.relations_added) relations_.insert(relation);
-    for (const auto& [name, patch] : parsed.extensions) {
-      nlohmann::json& target = extensions_[name];
-      if (!target.is_object()) target = nlohmann::json::object();
-      target.merge_patch(patch);
-      if (target.empty()) extensions_.erase(name);
+    if (!parsed.extensions.empty()) {
+      auto extensions = std::make_shared<nlohmann::json>(*extensions_);
+      for (const auto& [name, patch] : parsed.extensions) {
+        nlohmann::json& target = (*extensions)[name];
+        if (!target.is_object()) target = nlohmann::json::object();
+        target.merge_patch(patch);
+        if (target.empty()) extensions->erase(name);
+      }
+      extensions_ = std::move(extensions);
     }
     result.applied = true;
   }
 
-  SourceResult& latest = results_[source];
-  latest.t = evidence.t;
-  latest.confidence = evidence.confidence;
-  latest.cycle = cycle_;
-  latest.status = atomic_refusal ? "rejected" : (parsed.ok() ? "applied" : "partial");
-  latest.patch = std::move(pending.evidence.patch);
+  auto latest = std::make_shared<SourceResult>();
+  latest->t = evidence.t;
+  latest->confidence = evidence.confidence;
+  latest->cycle = cycle_;
+  latest->status = atomic_refusal ? "rejected" : (parsed.ok() ? "applied" : "partial");
+  latest->patch = std::move(pending.evidence.patch);
+  results_[source] = std::move(latest);
 
   count(source, result, evidence.partial);
   check_completion();
@@ -274,7 +312,7 @@ void WorldModel::record_decision(nlohmann::json decision) {
   if (spec_.options.decision_history_limit && decisions_.size() > spec_.options.decision_history_limit) {
     decisions_.pop_front();
   }
-  last_decision_ = std::move(decision);
+  last_decision_ = std::make_shared<const nlohmann::json>(std::move(decision));
   last_decided_digest_ = digest_;
   publish();
 }
@@ -328,68 +366,95 @@ std::uint64_t WorldModel::compute_digest() const {
   return hash.value();
 }
 
-nlohmann::json WorldModel::to_json() const {
+std::shared_ptr<const WorldModel::SnapshotState> WorldModel::capture() const {
+  auto state = std::make_shared<SnapshotState>();
+  state->layout = layout_;
+  state->cycle = cycle_;
+  state->t = t_;
+  state->values = values_;
+  state->relations = relations_;
+  state->extensions = extensions_;
+  {
+    std::lock_guard lock(stats_mutex_);
+    state->stats = stats_;
+  }
+  state->results = results_;
+  state->frames.reserve(frames_.size());
+  for (std::size_t i = 0; i < frames_.size(); ++i) {
+    const Frame& frame = frames_[i];
+    state->frames.push_back({frame.index, frame.t, frame.width, frame.height, frame.source});
+  }
+  state->cycle_events = cycle_events_;
+  state->last_decision = last_decision_;
+  state->decisions_recorded = decisions_recorded_;
+  state->complete = complete_;
+  state->error = error_;
+  state->digest = digest_;
+  state->last_decided_digest = last_decided_digest_;
+  return state;
+}
+
+nlohmann::json WorldModel::render(const SnapshotState& captured) {
   using json = nlohmann::json;
+  const WorldSpec& spec = captured.layout->spec;
+  const FieldTable& fields = captured.layout->fields;
   json out = json::object();
-  out["cycle"] = cycle_;
-  out["t"] = t_;
-  out["task"] = spec_.task;
+  out["cycle"] = captured.cycle;
+  out["t"] = captured.t;
+  out["task"] = spec.task;
 
   json state = json::object();
   json objects = json::object();
   json agents = json::object();
   json steps = json::object();
-  for (const auto& object : spec_.objects) objects[object.id] = {{"class", object.object_class}};
-  for (const auto& agent : spec_.agents) agents[agent.id] = {{"kind", agent.kind}};
-  for (FieldId id = 0; id < fields_.size(); ++id) {
-    const Field& field = fields_[id];
+  for (const auto& object : spec.objects) objects[object.id] = {{"class", object.object_class}};
+  for (const auto& agent : spec.agents) agents[agent.id] = {{"kind", agent.kind}};
+  for (FieldId id = 0; id < fields.size(); ++id) {
+    const Field& field = fields[id];
+    const Value& value = captured.values[id];
     switch (field.section) {
-      case Section::state: state[field.key] = values_[id].to_json(); break;
-      case Section::object: objects[field.entity][field.key] = values_[id].to_json(); break;
-      case Section::agent: agents[field.entity][field.key] = values_[id].to_json(); break;
-      case Section::step: steps[field.entity] = values_[id].to_json(); break;
+      case Section::state: state[field.key] = value.to_json(); break;
+      case Section::object: objects[field.entity][field.key] = value.to_json(); break;
+      case Section::agent: agents[field.entity][field.key] = value.to_json(); break;
+      case Section::step: steps[field.entity] = value.to_json(); break;
     }
   }
   json robot = json::object();
-  if (!fields_.robot_id().empty()) {
-    robot = agents[fields_.robot_id()];
+  if (!fields.robot_id().empty()) {
+    robot = agents[fields.robot_id()];
     robot.erase("kind");
-    robot["id"] = fields_.robot_id();
+    robot["id"] = fields.robot_id();
   }
 
   json regions = json::object();
-  for (const auto& region : spec_.regions) {
+  for (const auto& region : spec.regions) {
     regions[region.id] = {{"kind", region.kind}, {"description", region.description}};
   }
   json relations = json::array();
-  for (const auto& relation : relations_) relations.push_back(relation_json(relation));
+  for (const auto& relation : captured.relations) relations.push_back(relation_json(relation));
 
   json monitors = json::object();
-  {
-    std::lock_guard lock(stats_mutex_);
-    for (const auto& [source, stats] : stats_) {
-      json entry = {{"submitted", stats.submitted},
-                    {"applied", stats.applied},
-                    {"partial", stats.partially_applied},
-                    {"rejected", stats.rejected},
-                    {"stale_writes", stats.stale_writes}};
-      auto latest = results_.find(source);
-      if (latest != results_.end()) {
-        entry["t"] = latest->second.t;
-        entry["age_s"] = t_ - latest->second.t;
-        entry["confidence"] = latest->second.confidence;
-        entry["cycle"] = latest->second.cycle;
-        entry["status"] = latest->second.status;
-        entry["result"] = latest->second.patch;
-      }
-      if (!stats.last_rejection.empty()) entry["last_rejection"] = stats.last_rejection;
-      monitors[source] = std::move(entry);
+  for (const auto& [source, stats] : captured.stats) {
+    json entry = {{"submitted", stats.submitted},
+                  {"applied", stats.applied},
+                  {"partial", stats.partially_applied},
+                  {"rejected", stats.rejected},
+                  {"stale_writes", stats.stale_writes}};
+    if (auto latest = captured.results.find(source); latest != captured.results.end()) {
+      const SourceResult& result = *latest->second;
+      entry["t"] = result.t;
+      entry["age_s"] = captured.t - result.t;
+      entry["confidence"] = result.confidence;
+      entry["cycle"] = result.cycle;
+      entry["status"] = result.status;
+      entry["result"] = result.patch;
     }
+    if (!stats.last_rejection.empty()) entry["last_rejection"] = stats.last_rejection;
+    monitors[source] = std::move(entry);
   }
 
   json frames = json::array();
-  for (std::size_t i = 0; i < frames_.size(); ++i) {
-    const Frame& frame = frames_[i];
+  for (const auto& frame : captured.frames) {
     frames.push_back({{"index", frame.index}, {"t", frame.t}, {"width", frame.width}, {"height", frame.height},
                       {"source", frame.source}});
   }
@@ -403,24 +468,22 @@ nlohmann::json WorldModel::to_json() const {
   out["relations"] = std::move(relations);
   out["monitors"] = std::move(monitors);
   out["frames"] = std::move(frames);
-  out["events"] = cycle_events_;
-  out["extensions"] = extensions_;
-  out["last_decision"] = last_decision_;
-  out["decisions"] = decisions_recorded_;
-  out["complete"] = complete_;
-  out["error"] = error_;
-  out["digest"] = digest_hex(digest_);
-  out["last_decided_digest"] = last_decided_digest_ ? digest_hex(*last_decided_digest_) : std::string();
+  out["events"] = captured.cycle_events;
+  out["extensions"] = *captured.extensions;
+  out["last_decision"] = *captured.last_decision;
+  out["decisions"] = captured.decisions_recorded;
+  out["complete"] = captured.complete;
+  out["error"] = captured.error;
+  out["digest"] = digest_hex(captured.digest);
+  out["last_decided_digest"] = captured.last_decided_digest ? digest_hex(*captured.last_decided_digest) : std::string();
   return out;
 }
 
+nlohmann::json WorldModel::to_json() const { return render(*capture()); }
+
 void WorldModel::publish() {
-  auto snapshot = std::make_shared<Snapshot>();
-  snapshot->cycle = cycle_;
-  snapshot->t = t_;
-  snapshot->digest = digest_;
-  snapshot->json = to_json();
-  std::shared_ptr<const Snapshot> shared = std::move(snapshot);
+  std::shared_ptr<const Snapshot> shared =
+      std::make_shared<const Snapshot>(cycle_, t_, digest_, [state = capture()] { return render(*state); });
   history_.push(shared);
   std::lock_guard lock(publish_mutex_);
   published_ = std::move(shared);

@@ -39,7 +39,7 @@ json snapshot_of(const std::vector<json>& patches, double t) {
     model.submit(std::move(evidence));
   }
   model.commit_cycle(1, t);
-  return model.snapshot()->json;
+  return model.snapshot()->json();
 }
 
 // The situations a hand-layup run spends its ticks in.

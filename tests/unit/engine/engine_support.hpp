@@ -53,7 +53,7 @@ class World {
   nlohmann::json commit(double t) {
     t_ = t;
     model_.commit_cycle(++cycle_, t);
-    return model_.snapshot()->json;
+    return model_.snapshot()->json();
   }
   void record(const nlohmann::json& decision) { model_.record_decision(decision); }
   aura::world::WorldModel& model() { return model_; }

@@ -26,7 +26,7 @@ TEST_CASE("hand_layup: the model holds every field of the task, initialised", "[
     REQUIRE(model.value(path));
     CHECK(*model.value(path) == from_task_value(initial));
   }
-  const auto& snapshot = model.snapshot()->json;
+  const auto& snapshot = model.snapshot()->json();
   CHECK(snapshot["steps"].size() == t.dag.nodes.size());
   CHECK(snapshot["objects"].size() == t.scene.objects.size());
   CHECK(snapshot["state"].size() == t.state.variables.size());

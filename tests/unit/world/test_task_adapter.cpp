@@ -80,7 +80,7 @@ TEST_CASE("world_spec_from_task: fields typed as the task types them", "[world][
   CHECK(fields[*fields.find("layers_placed")].type.maximum == 4.0);
   CHECK(model.spec().source_priority.at("intent") == 30);
   CHECK(model.relations().size() == 1);
-  CHECK(model.snapshot()->json["agents"]["ur5"]["kind"] == "robot");
+  CHECK(model.snapshot()->json()["agents"]["ur5"]["kind"] == "robot");
 }
 
 TEST_CASE("WorldFieldResolver: preconditions follow the model", "[world][task]") {

@@ -42,7 +42,7 @@ TEST_CASE("WorldModel: initialised from the scene and the schema defaults", "[wo
   CHECK(model.cycle() == 0);
   CHECK_FALSE(model.complete());
   REQUIRE(model.snapshot());
-  CHECK(model.snapshot()->json["objects"]["brush_2"]["location"] == "unknown");
+  CHECK(model.snapshot()->json()["objects"]["brush_2"]["location"] == "unknown");
 }
 
 TEST_CASE("WorldModel: an inconsistent scene is refused", "[world][model]") {
@@ -98,11 +98,11 @@ TEST_CASE("Reducer append: events of a cycle in time order, then the log", "[wor
   CHECK(model.cycle_events()[0]["source"] == "sound");
   CHECK(model.cycle_events()[0]["cycle"] == 1);
   CHECK(model.cycle_events()[1]["type"] == "gesture");
-  CHECK(model.snapshot()->json["events"].size() == 2);
+  CHECK(model.snapshot()->json()["events"].size() == 2);
 
   model.commit_cycle(2, 3.0);
   CHECK(model.cycle_events().empty());
-  CHECK(model.snapshot()->json["events"].empty());
+  CHECK(model.snapshot()->json()["events"].empty());
   CHECK(model.event_log().size() == 2);
 }
 
@@ -126,7 +126,7 @@ TEST_CASE("Reducer key-wise merge: extensions", "[world][model][reducer]") {
   model.submit(evidence("gaze", 2.0, {{"x-gaze", {{"target", "mold"}}}}));
   model.commit_cycle(2, 2.0);
   CHECK(model.extensions() == json::parse(R"({"operator": {"heart_rate": 95}, "x-gaze": {"target": "mold"}})"));
-  CHECK(model.snapshot()->json["extensions"]["operator"]["heart_rate"] == 95);
+  CHECK(model.snapshot()->json()["extensions"]["operator"]["heart_rate"] == 95);
 }
 
 TEST_CASE("Relations: set add and remove", "[world][model][reducer]") {
@@ -139,7 +139,7 @@ TEST_CASE("Relations: set add and remove", "[world][model][reducer]") {
   CHECK(model.relations().contains({"resin_bottle", "on", "workplace"}));
   CHECK_FALSE(model.relations().contains({"resin_bottle", "on", "storage_area"}));
   CHECK(model.relations().size() == 4);
-  const json& relations = model.snapshot()->json["relations"];
+  const json& relations = model.snapshot()->json()["relations"];
   auto key = [](const json& r) { return std::make_tuple(r["subject"].get<std::string>(), r["relation"].get<std::string>(), r["object"].get<std::string>()); };
   for (std::size_t i = 1; i < relations.size(); ++i) CHECK(key(relations[i - 1]) < key(relations[i]));
 }
@@ -208,7 +208,7 @@ TEST_CASE("Conflict rule: the patch's own t orders it", "[world][model][conflict
   model.submit(evidence("b", 2.0, {{"state", {{"current_action", "b"}}}}));
   model.commit_cycle(1, 6.0);
   CHECK(at(model, "current_action") == Value::string("b"));
-  CHECK(model.source_results().at("a").t == 1.0);
+  CHECK(model.source_results().at("a")->t == 1.0);
 }
 
 TEST_CASE("Atomicity: one refused write refuses the whole patch", "[world][model][atomic]") {
@@ -230,8 +230,8 @@ TEST_CASE("Atomicity: one refused write refuses the whole patch", "[world][model
   CHECK(stats.rejected == 1);
   CHECK(stats.by_reason[static_cast<std::size_t>(RejectReason::out_of_bounds)] == 1);
   CHECK(stats.last_rejection.find("/state/layers_placed") != std::string::npos);
-  CHECK(model.source_results().at("intent").status == "rejected");
-  CHECK(model.snapshot()->json["monitors"]["intent"]["status"] == "rejected");
+  CHECK(model.source_results().at("intent")->status == "rejected");
+  CHECK(model.snapshot()->json()["monitors"]["intent"]["status"] == "rejected");
 }
 
 TEST_CASE("Atomicity: a partial patch applies its valid writes", "[world][model][atomic]") {
@@ -252,7 +252,7 @@ TEST_CASE("Atomicity: a partial patch applies its valid writes", "[world][model]
   CHECK(stats.refused_writes == 2);
   CHECK(stats.by_reason[static_cast<std::size_t>(RejectReason::out_of_bounds)] == 1);
   CHECK(stats.by_reason[static_cast<std::size_t>(RejectReason::type_mismatch)] == 1);
-  CHECK(model.source_results().at("intent").status == "partial");
+  CHECK(model.source_results().at("intent")->status == "partial");
   CHECK(model.source_stats().at("perception").by_reason[static_cast<std::size_t>(RejectReason::unknown_name)] == 1);
 }
 
@@ -290,7 +290,7 @@ TEST_CASE("Completion: a terminal step completed sets the flag", "[world][model]
   model.submit(evidence("intent", 2.0, {{"steps", {{"task_complete", "completed"}}}}));
   model.commit_cycle(2, 2.0);
   CHECK(model.complete());
-  CHECK(model.snapshot()->json["complete"] == true);
+  CHECK(model.snapshot()->json()["complete"] == true);
 }
 
 TEST_CASE("Digest: covers locations, robot status, completed steps and phase only", "[world][model][digest]") {
@@ -321,7 +321,7 @@ TEST_CASE("Digest: covers locations, robot status, completed steps and phase onl
                          {"state", {{"current_phase", "resin_preparation"}}}}));
   model.commit_cycle(model.cycle() + 1, 1.0);
   CHECK(model.digest() == after_move);
-  CHECK(model.snapshot()->json["digest"] == digest_hex(after_move));
+  CHECK(model.snapshot()->json()["digest"] == digest_hex(after_move));
 }
 
 TEST_CASE("Digest: a fixed value for a fixed state (same on every machine)", "[world][model][digest]") {
@@ -354,8 +354,8 @@ TEST_CASE("Workflow control: decisions, decided digest, error", "[world][model]"
   model.record_decision({{"type", "WAIT"}});
   model.mark_decided();
   CHECK_FALSE(model.changed_since_decision());
-  CHECK(model.snapshot()->json["last_decision"]["type"] == "WAIT");
-  CHECK(model.snapshot()->json["last_decided_digest"] == digest_hex(model.digest()));
+  CHECK(model.snapshot()->json()["last_decision"]["type"] == "WAIT");
+  CHECK(model.snapshot()->json()["last_decided_digest"] == digest_hex(model.digest()));
 
   model.submit(evidence("perception", 1.0, {{"objects", {{"roller", {{"location", "workplace"}}}}}}));
   model.commit_cycle(1, 1.0);
@@ -364,10 +364,10 @@ TEST_CASE("Workflow control: decisions, decided digest, error", "[world][model]"
   REQUIRE(model.decision_history().size() == 2);
   CHECK(model.decision_history()[1]["cycle"] == 1);
   CHECK(model.decision_history()[0]["decision"]["type"] == "WAIT");
-  CHECK(model.snapshot()->json["decisions"] == 2);
+  CHECK(model.snapshot()->json()["decisions"] == 2);
 
   model.set_error("robot controller lost");
-  CHECK(model.snapshot()->json["error"] == "robot controller lost");
+  CHECK(model.snapshot()->json()["error"] == "robot controller lost");
 }
 
 TEST_CASE("Decision history limit keeps the newest", "[world][model]") {
@@ -394,7 +394,7 @@ TEST_CASE("Frame buffer keeps the last N frames", "[world][model][frames]") {
   CHECK(frames.latest()->index == 4);
   CHECK(*std::static_pointer_cast<const int>(frames.latest()->payload) == 4);
   model.commit_cycle(1, 0.5);
-  const json& listed = model.snapshot()->json["frames"];
+  const json& listed = model.snapshot()->json()["frames"];
   REQUIRE(listed.size() == 3);
   CHECK(listed[2]["index"] == 4);
   CHECK(listed[2]["width"] == 640);
@@ -405,7 +405,7 @@ TEST_CASE("Snapshot: the documented top-level keys and monitor ages", "[world][m
   WorldModel model(hand_layup_spec());
   model.submit(evidence("intent", 1.0, {{"state", {{"resin_added", true}}}, {"confidence", 0.7}}));
   model.commit_cycle(4, 3.5);
-  const json& s = model.snapshot()->json;
+  const json& s = model.snapshot()->json();
   for (const char* key : {"agents", "complete", "cycle", "decisions", "digest", "error", "events", "extensions",
                           "frames", "last_decided_digest", "last_decision", "monitors", "objects", "regions",
                           "relations", "robot", "state", "steps", "t", "task"}) {
@@ -441,7 +441,7 @@ TEST_CASE("Snapshot: diff takes one snapshot to the next; history is bounded", "
   CHECK(d.from_cycle == 0);
   CHECK(d.to_cycle == 1);
   CHECK_FALSE(d.empty());
-  CHECK(apply_diff(before->json, d) == after->json);
+  CHECK(apply_diff(before->json(), d) == after->json());
   bool has_location = false;
   for (const auto& op : d.operations) has_location |= op["path"] == "/objects/resin_bottle/location";
   CHECK(has_location);
@@ -456,7 +456,46 @@ TEST_CASE("Snapshot: diff takes one snapshot to the next; history is bounded", "
   CHECK(model.history().all().front()->cycle == 3);
   model.record_decision({{"type", "WAIT"}});  // republished within cycle 5
   CHECK(model.history().size() == 3);
-  CHECK(model.history().latest()->json["decisions"] == 1);
+  CHECK(model.history().latest()->json()["decisions"] == 1);
+}
+
+TEST_CASE("Snapshot: rendered lazily, it shows the state it was published with", "[world][model][snapshot]") {
+  WorldModel model(hand_layup_spec());
+  model.submit(evidence("perception", 1.0, json::parse(R"({"objects": {"resin_bottle": {"location": "workplace"}},
+                                                           "extensions": {"operator": {"heart_rate": 80}}})")));
+  model.commit_cycle(1, 1.0);
+  const json expected = model.to_json();
+  auto published = model.snapshot();  // not rendered yet
+
+  // The writer goes on: every part the snapshot shows changes after it was published.
+  model.submit(evidence("perception", 2.0, json::parse(R"({"objects": {"resin_bottle": {"location": "storage_area"}},
+                                                           "extensions": {"operator": {"heart_rate": 95}}})")));
+  model.submit(evidence("sound", 2.0, {{"events", {{{"type", "utterance"}, {"text", "ok"}}}}}));
+  model.commit_cycle(2, 2.0);
+  model.record_decision({{"type", "WAIT"}});
+  model.set_error("late");
+
+  CHECK(published->json() == expected);
+  CHECK(published->json()["objects"]["resin_bottle"]["location"] == "workplace");
+  CHECK(published->json()["extensions"]["operator"]["heart_rate"] == 80);
+  CHECK(published->json()["monitors"]["perception"]["t"] == 1.0);
+  CHECK(published->json()["decisions"] == 0);
+  CHECK(published->json()["error"] == "");
+  CHECK(model.snapshot()->json()["objects"]["resin_bottle"]["location"] == "storage_area");
+  CHECK(model.snapshot()->json()["error"] == "late");
+}
+
+TEST_CASE("Snapshot: many readers render it once and see the same document", "[world][model][snapshot]") {
+  WorldModel model(hand_layup_spec());
+  model.submit(evidence("perception", 1.0, {{"objects", {{"resin_bottle", {{"location", "workplace"}}}}}}));
+  model.commit_cycle(1, 1.0);
+  auto published = model.snapshot();
+  std::vector<const json*> seen(4, nullptr);
+  std::vector<std::thread> readers;
+  for (std::size_t i = 0; i < seen.size(); ++i) readers.emplace_back([&, i] { seen[i] = &published->json(); });
+  for (auto& reader : readers) reader.join();
+  for (const json* document : seen) CHECK(document == seen.front());
+  CHECK(*seen.front() == model.to_json());
 }
 
 TEST_CASE("Skill effects apply as one atomic patch", "[world][model][effects]") {

@@ -5,6 +5,9 @@
 // any thread may read it while the writer goes on. Its JSON schema is documented in
 // docs/world-model.md ("Snapshot"); keys are sorted (nlohmann::json objects are ordered
 // maps), so the same model state always serializes to the same bytes.
+// LAZY. The writer publishes a snapshot every cycle but renders no JSON: a snapshot holds a
+// renderer over a cheap copy of the model state and runs it once, on the first json() or
+// text() from any thread (std::call_once); later calls return the same document.
 // A diff is an RFC 6902 JSON Patch taking one snapshot's JSON to another's; apply_diff()
 // applies it. SnapshotHistory keeps the last N snapshots and is safe to use from any thread.
 #pragma once
@@ -12,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -21,13 +25,29 @@
 
 namespace aura::world {
 
-struct Snapshot {
-  std::uint64_t cycle = 0;
-  double t = 0.0;
-  std::uint64_t digest = 0;
-  nlohmann::json json;
+class Snapshot {
+ public:
+  using Renderer = std::function<nlohmann::json()>;
 
-  std::string text() const { return json.dump(); }
+  // Rendered on first use by `render`, which must not depend on anything that changes.
+  Snapshot(std::uint64_t cycle, double t, std::uint64_t digest, Renderer render);
+  // Already rendered.
+  Snapshot(std::uint64_t cycle, double t, std::uint64_t digest, nlohmann::json json);
+
+  Snapshot(const Snapshot&) = delete;
+  Snapshot& operator=(const Snapshot&) = delete;
+
+  const std::uint64_t cycle;
+  const double t;
+  const std::uint64_t digest;
+
+  const nlohmann::json& json() const;
+  std::string text() const { return json().dump(); }
+
+ private:
+  mutable std::once_flag rendered_;
+  mutable Renderer render_;
+  mutable nlohmann::json json_;
 };
 
 struct SnapshotDiff {

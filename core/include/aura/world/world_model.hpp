@@ -134,7 +134,7 @@ class WorldModel {
   bool changed_since_decision() const;
   void set_error(std::string message);  // republishes
   void set_complete();                  // republishes
-  void publish();                        // rebuilds and publishes the snapshot now
+  void publish();                        // publishes a snapshot of the state now (rendered lazily)
 
   std::uint64_t cycle() const { return cycle_; }
   double time() const { return t_; }
@@ -151,15 +151,16 @@ class WorldModel {
   const Value& value(FieldId id) const { return values_[id]; }
   std::optional<Value> value(std::string_view path) const;
   const std::set<RelationSpec>& relations() const { return relations_; }
-  const nlohmann::json& extensions() const { return extensions_; }
-  const std::map<std::string, SourceResult>& source_results() const { return results_; }
+  const nlohmann::json& extensions() const { return *extensions_; }
+  const std::map<std::string, std::shared_ptr<const SourceResult>>& source_results() const { return results_; }
   const FrameBuffer& frames() const { return frames_; }
   const std::deque<nlohmann::json>& decision_history() const { return decisions_; }
   std::uint64_t decisions_recorded() const { return decisions_recorded_; }
   const std::deque<nlohmann::json>& event_log() const { return event_log_; }
   const std::vector<nlohmann::json>& cycle_events() const { return cycle_events_; }
 
-  // The snapshot JSON of the current state (what publish() stores). See docs/world-model.md.
+  // The snapshot JSON of the current state (what a published snapshot renders). See
+  // docs/world-model.md.
   nlohmann::json to_json() const;
   std::uint64_t compute_digest() const;
 
@@ -170,13 +171,19 @@ class WorldModel {
     int priority = 0;
   };
 
+  struct Layout;         // what never changes: the spec and its field table
+  struct SnapshotState;  // a copy of what changes, taken at publish() and rendered later
+
   Pending prepare(Evidence evidence) const;
+  std::shared_ptr<const SnapshotState> capture() const;
+  static nlohmann::json render(const SnapshotState& state);
   ApplyResult apply_pending(Pending&& pending);  // moves the patch into results_
   void count(const std::string& source, const ApplyResult& result, bool partial);
   void check_completion();
 
-  WorldSpec spec_;
-  FieldTable fields_;
+  std::shared_ptr<const Layout> layout_;
+  const WorldSpec& spec_;
+  const FieldTable& fields_;
 
   // Queue (any thread).
   mutable std::mutex queue_mutex_;
@@ -189,14 +196,15 @@ class WorldModel {
   // Model state (writer thread).
   std::vector<Value> values_;
   std::set<RelationSpec> relations_;
-  nlohmann::json extensions_ = nlohmann::json::object();
-  std::map<std::string, SourceResult> results_;
+  // Shared with published snapshots; replaced (copy on write), never modified in place.
+  std::shared_ptr<const nlohmann::json> extensions_ = std::make_shared<const nlohmann::json>(nlohmann::json::object());
+  std::map<std::string, std::shared_ptr<const SourceResult>> results_;
   std::vector<nlohmann::json> cycle_events_;
   std::deque<nlohmann::json> event_log_;
   FrameBuffer frames_;
   std::deque<nlohmann::json> decisions_;
   std::uint64_t decisions_recorded_ = 0;
-  nlohmann::json last_decision_ = nlohmann::json::object();
+  std::shared_ptr<const nlohmann::json> last_decision_ = std::make_shared<const nlohmann::json>(nlohmann::json::object());
   std::uint64_t cycle_ = 0;
   double t_ = 0.0;
   bool complete_ = false;
