@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "aura/json/parse.hpp"
 #include "aura/json/schema.hpp"
 
 namespace aura::twin {
@@ -334,13 +335,7 @@ Script load_script(const task::Task& task, const std::optional<std::filesystem::
                                       "cannot read the twin's performer script (see docs/twin.md for its format)"}});
   std::stringstream text;
   text << in.rdbuf();
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for "1e999"
-    throw DiagnosticError({Diagnostic{path.string(), "", 0, 0, std::string("not valid JSON: ") + e.what()}});
-  }
-  return parse_script(doc, path.string(), task);
+  return parse_script(aura::json::parse_text_or_throw(text.str(), path.string()), path.string(), task);
 }
 
 }  // namespace aura::twin

@@ -91,6 +91,6 @@ TEST_CASE("text that is not JSON, or overflows a double, is a diagnostic, not a 
     }
     REQUIRE(d.size() == 1);
     CHECK(d[0].file == file.string());
-    CHECK(d[0].message.find("not valid JSON") != std::string::npos);
+    CHECK(d[0].line == 1);
   }
 }
