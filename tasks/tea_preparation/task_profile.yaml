@@ -31,7 +31,7 @@ workflow_config:
       plugin: replay
       enabled: false
       config:
-        annotations: "episodes/{episode}/annotations.json"
+        annotations: source
   decision_engine:
     plugin: hybrid_bt
     mode: hybrid

@@ -5,11 +5,13 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include <aura/plugin.hpp>
 #include <nlohmann/json.hpp>
 
+#include "aura/intent/run.hpp"
 #include "aura/json/diagnostic.hpp"
 #include "aura/replay/replay.hpp"
 
@@ -28,27 +30,6 @@ std::string join(const std::vector<std::string>& lines) {
   std::string out;
   for (const auto& l : lines) out += (out.empty() ? "" : "\n") + l;
   return out;
-}
-
-// The annotations file the config names, or nullopt when there is none to read yet (no
-// source: aura-host --check).
-std::optional<std::filesystem::path> annotations_file(const ReplayConfig& config, const nlohmann::json& run,
-                                                      const std::string& task_dir) {
-  if (config.annotations != "source") {
-    std::filesystem::path p(config.annotations);
-    return p.is_absolute() ? p : std::filesystem::path(task_dir) / p;
-  }
-  const auto& source = run["source"];
-  if (source.is_null()) return std::nullopt;
-  if (!source["annotations"].is_string()) {
-    const std::string kind = source.value("kind", ""), location = source.value("location", "");
-    throw sdk::Error(AURA_INVALID_ARGUMENT,
-                     "replay: config.annotations is \"source\", but the run's source " +
-                         (location == kind ? kind : kind + " " + location) +
-                         " has no annotations.json; run on an episode folder that has one, or set "
-                         "config.annotations to a file (relative to the task folder)");
-  }
-  return std::filesystem::path(source["annotations"].get<std::string>());
 }
 
 eval::Annotations load(const std::filesystem::path& file, const intent::TaskModel& task) {
@@ -94,7 +75,13 @@ class ReplayMonitor final : public sdk::Monitor {
       log_path_ = std::filesystem::path(run_["output_dir"].get<std::string>()) / config_.log;
     if (config_.from == ReplayConfig::From::annotations) {
       const std::string task_dir = run_["task_dir"].is_string() ? run_["task_dir"].get<std::string>() : task_.task_dir;
-      if (auto file = annotations_file(config_, run_, task_dir)) replayer_.schedule_annotations(load(*file, task_));
+      std::optional<std::filesystem::path> file;
+      try {
+        file = intent::resolve_annotations(config_.annotations, run_, task_dir, "replay");
+      } catch (const std::invalid_argument& e) {
+        throw sdk::Error(AURA_INVALID_ARGUMENT, e.what());
+      }
+      if (file) replayer_.schedule_annotations(load(*file, task_));
     }
   }
 

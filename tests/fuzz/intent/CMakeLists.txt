@@ -1,0 +1,1 @@
+aura_add_fuzzer(fuzz_intent_answer SOURCES fuzz_intent_answer.cpp LIBRARIES aura_intent_core)
