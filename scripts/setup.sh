@@ -9,6 +9,7 @@ PACKAGES=(
   libeigen3-dev nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   catch2 libcli11-dev libcurl4-openssl-dev libssl-dev libbenchmark-dev
   libopencv-dev libopencv-contrib-dev ffmpeg graphviz
+  chromium
 )
 
 missing=()
@@ -18,13 +19,27 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
+# Node for the dashboard's browser test; any install that provides the commands will do.
+command -v node >/dev/null || missing+=(nodejs)
+command -v npm >/dev/null || missing+=(npm)
+
 if ((${#missing[@]} == 0)); then
   echo "setup: all ${#PACKAGES[@]} packages present"
-  exit 0
+else
+  SUDO=""
+  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-SUDO=""
-if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
-echo "setup: installing ${missing[*]}"
-$SUDO apt-get update -q
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+# playwright-core for tests/e2e/dashboard, exactly as locked (it downloads no browser;
+# the test drives Debian's chromium). Skipped when the locked version is already there.
+e2e="$(cd "$(dirname "$0")/.." && pwd)/tests/e2e/dashboard"
+locked=$(node -e 'console.log(require(process.argv[1]).packages["node_modules/playwright-core"].version)' "$e2e/package-lock.json")
+installed=$(node -e 'try { console.log(require(process.argv[1]).version) } catch { console.log("") }' \
+  "$e2e/node_modules/playwright-core/package.json")
+if [[ "$installed" != "$locked" ]]; then
+  echo "setup: npm ci in tests/e2e/dashboard (playwright-core $locked)"
+  (cd "$e2e" && npm ci --no-audit --no-fund --loglevel=error)
+fi

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -13,6 +14,7 @@
 #include <aura/plugin.h>
 
 #include "aura/action/check.hpp"
+#include "aura/api/host_http.hpp"
 #include "aura/hybrid_bt/tree.hpp"
 #include "aura/plugin/host_commands.hpp"
 #include "aura/runtime/host_run.hpp"
@@ -94,6 +96,8 @@ int main(int argc, char** argv) {
   std::optional<std::uint64_t> seed;
   std::optional<double> speed;
   std::string log_level = "info";
+  std::string http, http_token_env;
+  bool http_linger = false;
   app.add_option("--task", task_dir, "task directory (holding task_profile.json)")->check(CLI::ExistingDirectory);
   app.add_option("--profile", o.profile, "use profiles/NAME.json of the task instead of task_profile.json");
   app.add_option("--plugin-path", plugin_paths,
@@ -126,6 +130,13 @@ int main(int argc, char** argv) {
   app.add_option("--model-cache", model_cache, "record/replay cache directory for model calls");
   app.add_option("--model-cache-mode", o.model_cache_mode, "off | record | replay | replay-or-call")
       ->check(CLI::IsMember({"off", "record", "replay", "replay-or-call"}));
+  app.add_option("--http", http,
+                 "serve the REST API and dashboard on HOST:PORT (PORT alone: 127.0.0.1; see docs/api.md)");
+  app.add_option("--http-token-env", http_token_env,
+                 "read the API's bearer token from this environment variable instead of generating one")
+      ->needs("--http");
+  app.add_flag("--http-linger", http_linger, "keep serving the API after the run has ended, until Ctrl-C")
+      ->needs("--http");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   CLI11_PARSE(app, argc, argv);
@@ -163,5 +174,23 @@ int main(int argc, char** argv) {
   else o.run.clock = aura::runtime::ClockMode::offline_blocking;
   if (!out_dir.empty()) o.run.out_dir = std::filesystem::path(out_dir);
   if (!model_cache.empty()) o.model_cache = std::filesystem::path(model_cache);
+  if (!http.empty()) {
+    aura::api::HttpOptions options;
+    try {
+      std::tie(options.server.address, options.server.port) = aura::api::parse_listen_address(http);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 2;
+    }
+    options.token_env = http_token_env;
+    try {
+      if (!http_token_env.empty()) aura::api::resolve_token(http_token_env);  // fail before anything starts
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 2;
+    }
+    options.linger = http_linger;
+    o.observer = aura::api::http_observer(std::move(options), std::cout);
+  }
   return aura::runtime::run_task(o, std::cout, std::cerr);
 }

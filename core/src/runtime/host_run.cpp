@@ -238,11 +238,16 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
       });
     }
     install_signal_handlers();
+    std::unique_ptr<RunObserver> observer = options.observer ? options.observer(runtime, task) : nullptr;
     const RunResult result = runtime.run();
+    if (observer) observer->run_ended(result);
     if (service) service->shutdown();
     print_result(result, out);
     score(result, options.run, out);
     if (options.run.out_dir) out << "outputs in " << options.run.out_dir->string() << "\n";
+    out.flush();
+    if (observer) observer->before_exit();
+    observer.reset();
     if (!result.error.empty()) err << "error: " << result.error << "\n";
     return result.exit_code();
   } catch (const std::exception& e) {

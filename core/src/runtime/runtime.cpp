@@ -475,7 +475,8 @@ struct Runtime::State {
                             {"monitors", monitors},
                             {"robot", robot},
                             {"runs", runs},
-                            {"decisions", nlohmann::json(recent_decisions)}});
+                            {"decisions", nlohmann::json(recent_decisions)},
+                            {"decisions_total", decision_ticks}});
   }
 
   void record(const nlohmann::json& row) {
@@ -612,6 +613,7 @@ struct Runtime::State {
         meta.height = f.image.rows;
         meta.source = source->info().kind;
         meta.payload = std::make_shared<const cv::Mat>(f.image);
+        control.publish_frame(meta);
         world.push_frame(std::move(meta));
       }
       run_commands(t);
@@ -751,5 +753,7 @@ RunResult Runtime::run() { return state_->run(); }
 RuntimeControl& Runtime::control() { return state_->control; }
 
 const world::WorldModel& Runtime::world() const { return state_->world; }
+
+const SourceInfo& Runtime::source_info() const { return state_->source->info(); }
 
 }  // namespace aura::runtime

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -12,7 +14,28 @@
 #include "aura/plugin/workflow_config.hpp"
 #include "aura/runtime/run_options.hpp"
 
+namespace aura::task {
+struct Task;
+}
+
 namespace aura::runtime {
+
+class Runtime;
+struct RunResult;
+
+// Something that lives beside one run (the REST API): made once the Runtime exists and
+// before the cycle starts, told when the cycle has ended, destroyed before the Runtime.
+class RunObserver {
+ public:
+  virtual ~RunObserver() = default;
+  // On the cycle's thread, after run() returned and before the report is printed.
+  virtual void run_ended(const RunResult& result) = 0;
+  // After the report was printed, before the Runtime goes; may block (e.g. keep serving
+  // an ended run until SIGINT/SIGTERM).
+  virtual void before_exit() {}
+};
+// Throws std::runtime_error when the observer cannot start (the run then does not start).
+using RunObserverFactory = std::function<std::unique_ptr<RunObserver>(Runtime&, const task::Task&)>;
 
 struct HostRunOptions {
   std::filesystem::path task_dir;
@@ -23,6 +46,7 @@ struct HostRunOptions {
   std::optional<std::filesystem::path> model_cache;  // --model-cache DIR
   std::string model_cache_mode = "off";              // --model-cache-mode
   RunOptions run;
+  RunObserverFactory observer;  // e.g. the REST API (aura-host --http); none when empty
 };
 
 int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err);

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aura/plugin/registry.hpp"
+#include "aura/runtime/frame_source.hpp"
 #include "aura/runtime/run_options.hpp"
 #include "aura/runtime/runtime_control.hpp"
 #include "aura/runtime/runtime_services.hpp"
@@ -61,6 +62,8 @@ class Runtime {
   RuntimeControl& control();
   // The world model, for readers of its published snapshots (any thread).
   const world::WorldModel& world() const;
+  // What the source is (kind, rate, length, the episode's annotations); immutable.
+  const SourceInfo& source_info() const;
 
  private:
   struct State;

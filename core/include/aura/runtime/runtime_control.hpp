@@ -8,6 +8,7 @@
 #pragma once
 
 #include <future>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -15,6 +16,8 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "aura/world/frame_buffer.hpp"
 
 namespace aura::runtime {
 
@@ -73,10 +76,23 @@ class RuntimeControl {
     status_ = std::move(shared);
   }
 
+  // The newest workspace frame as the cycle saw it (payload: std::shared_ptr<const
+  // cv::Mat>, BGR8), republished every cycle; nullopt before the first frame.
+  std::optional<world::Frame> latest_frame() const {
+    std::lock_guard lock(frame_mutex_);
+    return frame_;
+  }
+  void publish_frame(world::Frame frame) {
+    std::lock_guard lock(frame_mutex_);
+    frame_ = std::move(frame);
+  }
+
  private:
   mutable std::mutex mutex_;
   std::vector<Pending> queue_;
   std::shared_ptr<const nlohmann::json> status_ = std::make_shared<const nlohmann::json>(nlohmann::json::object());
+  mutable std::mutex frame_mutex_;
+  std::optional<world::Frame> frame_;
 };
 
 }  // namespace aura::runtime

@@ -1,0 +1,521 @@
+#include "aura/api/api.hpp"
+
+#include <algorithm>
+#include <charconv>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <spdlog/spdlog.h>
+
+#include "aura/api/assets.hpp"
+
+namespace aura::api {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr std::size_t kMaxUtteranceChars = 2000;
+
+Reply json_reply(const json& body, unsigned status = 200) {
+  Reply r;
+  r.status = status;
+  r.body = body.dump();
+  return r;
+}
+
+std::string percent_decode(std::string_view in) {
+  std::string out;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    if (in[i] == '%' && i + 2 < in.size()) {
+      int value = 0;
+      const auto [end, ec] = std::from_chars(in.data() + i + 1, in.data() + i + 3, value, 16);
+      if (ec == std::errc() && end == in.data() + i + 3) {
+        out += static_cast<char>(value);
+        i += 2;
+        continue;
+      }
+    }
+    out += in[i];
+  }
+  return out;
+}
+
+std::vector<std::string> segments(std::string_view path) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start < path.size()) {
+    if (path[start] == '/') {
+      ++start;
+      continue;
+    }
+    const std::size_t end = std::min(path.find('/', start), path.size());
+    out.push_back(percent_decode(path.substr(start, end - start)));
+    start = end;
+  }
+  return out;
+}
+
+// The value of `key` in a query string ("a=1&b=2"), undecoded; nullopt when absent.
+std::optional<std::string_view> query_value(std::string_view query, std::string_view key) {
+  while (!query.empty()) {
+    const std::size_t amp = std::min(query.find('&'), query.size());
+    const std::string_view pair = query.substr(0, amp);
+    const std::size_t eq = pair.find('=');
+    if (pair.substr(0, eq) == key) return eq == std::string_view::npos ? std::string_view() : pair.substr(eq + 1);
+    query.remove_prefix(std::min(amp + 1, query.size()));
+  }
+  return std::nullopt;
+}
+
+// Constant-time comparison (for equal lengths; the length is no secret), so the token
+// cannot be found a byte at a time by timing.
+bool same_secret(std::string_view given, std::string_view secret) {
+  if (given.size() != secret.size()) return false;
+  unsigned char diff = 0;
+  for (std::size_t i = 0; i < given.size(); ++i) diff |= static_cast<unsigned char>(given[i] ^ secret[i]);
+  return diff == 0;
+}
+
+// The request body as a JSON object; an empty body is {}. Errors become 400 / 415 replies.
+std::variant<json, Reply> body_object(const Request& request) {
+  if (request.body.empty()) return json::object();
+  const std::string_view type = request.content_type.substr(0, request.content_type.find(';'));
+  if (type != "application/json")
+    return error_reply(415, "unsupported_media_type",
+                       "the body must be JSON: found Content-Type \"" + std::string(request.content_type) +
+                           "\", expected application/json");
+  json body;
+  try {
+    body = json::parse(request.body.begin(), request.body.end());
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for "1e999"
+    return error_reply(400, "malformed_json", std::string("the body is not valid JSON: ") + e.what());
+  }
+  if (!body.is_object())
+    return error_reply(400, "malformed_body", std::string("the body must be a JSON object, found ") + body.type_name());
+  return body;
+}
+
+std::optional<Reply> only_keys(const json& body, std::initializer_list<std::string_view> allowed) {
+  for (const auto& [key, value] : body.items()) {
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      std::string expected;
+      for (auto a : allowed) expected += (expected.empty() ? "" : ", ") + std::string(a);
+      return error_reply(400, "malformed_body", "unknown field \"" + key + "\" in the body; expected only: " +
+                                                    (expected.empty() ? "nothing" : expected));
+    }
+  }
+  return std::nullopt;
+}
+
+const json& member(const json& object, const char* key) {
+  static const json kNull;
+  if (!object.is_object()) return kNull;
+  const auto it = object.find(key);
+  return it == object.end() ? kNull : *it;
+}
+
+// The snapshot's JSON, or {} before the first one (no copy either way).
+const json& snapshot_json(const std::shared_ptr<const world::Snapshot>& snapshot) {
+  static const json kEmpty = json::object();
+  return snapshot ? snapshot->json() : kEmpty;
+}
+
+json track_events(const std::vector<eval::Event>& events) {
+  json out = json::array();
+  for (const auto& e : events) out.push_back({{"skill", e.skill}, {"start", e.start}, {"end", e.end}});
+  return out;
+}
+
+}  // namespace
+
+Reply error_reply(unsigned status, std::string_view code, std::string_view message) {
+  return json_reply({{"error", {{"code", std::string(code)}, {"message", std::string(message)}}}}, status);
+}
+
+Reply command_reply(const runtime::CommandResult& result) {
+  if (result.ok) return json_reply({{"ok", true}, {"code", result.code}, {"message", result.message}});
+  unsigned status = 422;
+  if (result.code == "unknown_skill" || result.code == "unknown_monitor") status = 404;
+  else if (result.code == "robot_busy" || result.code == "safety" || result.code == "stopped") status = 409;
+  else if (result.code == "error") status = 500;
+  return error_reply(status, result.code == "stopped" ? "run_ended" : result.code, result.message);
+}
+
+Api::Api(RunSources sources, std::string token)
+    : sources_(std::move(sources)), token_(std::move(token)), started_(std::chrono::steady_clock::now()) {
+  if (token_.empty()) throw std::invalid_argument("api: the bearer token must not be empty");
+  task_dag_ = sources_.task.dag_json;
+  task_skills_ = member(sources_.task.skills_json, "skills");
+  if (!task_skills_.is_array()) task_skills_ = json::array();
+  if (sources_.source.annotations) {
+    try {
+      ground_truth_ = eval::load_annotations(sources_.source.annotations->string());
+    } catch (const std::exception& e) {
+      ground_truth_error_ = e.what();
+      spdlog::warn("api: ground truth {} not shown: {}", sources_.source.annotations->string(), e.what());
+    }
+  }
+}
+
+void Api::mark_ended(std::string stopped_by, std::string error) {
+  std::lock_guard lock(mutex_);
+  stopped_by_ = std::move(stopped_by);
+  run_error_ = std::move(error);
+  ended_.store(true);
+}
+
+bool Api::authorized(std::string_view authorization) const {
+  constexpr std::string_view kScheme = "Bearer ";
+  if (authorization.size() <= kScheme.size() || authorization.substr(0, kScheme.size()) != kScheme) return false;
+  return same_secret(authorization.substr(kScheme.size()), token_);
+}
+
+std::variant<Reply, PendingCommand> Api::handle(const Request& request) {
+  const std::string_view target = request.target;
+  const std::size_t q = target.find('?');
+  const std::string_view path = target.substr(0, q);
+  const std::string_view query = q == std::string_view::npos ? std::string_view() : target.substr(q + 1);
+  if (request.method == "GET") return get(path, query);
+  if (request.method == "POST") return post(path, request);
+  Reply r = error_reply(405, "method_not_allowed",
+                        "method " + std::string(request.method) + " is not allowed; the API takes GET and POST");
+  r.headers.emplace_back("Allow", "GET, POST");
+  return r;
+}
+
+Reply Api::get(std::string_view path, std::string_view query) const {
+  if (path == "/api/health") return health();
+  if (path == "/api/state") return state();
+  if (path == "/api/dag") return dag();
+  if (path == "/api/decisions") return decisions(query);
+  if (path == "/api/monitors") return monitors();
+  if (path == "/api/skills") return skills();
+  if (path == "/api/robot") return robot();
+  if (path == "/api/timeline") return timeline();
+  if (path == "/api/frame.jpg") return frame_jpeg();
+  if (path.rfind("/api/", 0) != 0) {
+    if (const Asset* asset = find_asset(path == "/" ? "/index.html" : path)) {
+      Reply r;
+      r.content_type = std::string(asset->content_type);
+      r.body = std::string(asset->data);
+      r.headers.emplace_back("Cache-Control", "no-cache");
+      return r;
+    }
+  }
+  const bool is_post_only = path == "/api/robot/stop" || path == "/api/utterance" ||
+                            (path.rfind("/api/skills/", 0) == 0 && path.size() > 20) ||
+                            path.rfind("/api/monitors/", 0) == 0;
+  if (is_post_only) {
+    Reply r = error_reply(405, "method_not_allowed", std::string(path) + " takes POST");
+    r.headers.emplace_back("Allow", "POST");
+    return r;
+  }
+  return error_reply(404, "not_found", "no endpoint " + std::string(path) + " (see docs/api.md)");
+}
+
+std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Request& request) {
+  const std::vector<std::string> parts = segments(path);
+  enum class Kind { none, execute, stop, utterance, monitor } kind = Kind::none;
+  if (parts.size() == 4 && parts[0] == "api" && parts[1] == "skills" && parts[3] == "execute") kind = Kind::execute;
+  else if (parts.size() == 3 && parts[0] == "api" && parts[1] == "robot" && parts[2] == "stop") kind = Kind::stop;
+  else if (parts.size() == 2 && parts[0] == "api" && parts[1] == "utterance") kind = Kind::utterance;
+  else if (parts.size() == 4 && parts[0] == "api" && parts[1] == "monitors" && (parts[3] == "enable" || parts[3] == "disable"))
+    kind = Kind::monitor;
+  if (kind == Kind::none) {
+    const Reply as_get = get(path, {});
+    if (as_get.status != 404) {
+      Reply r = error_reply(405, "method_not_allowed", std::string(path) + " takes GET");
+      r.headers.emplace_back("Allow", "GET");
+      return r;
+    }
+    return as_get;
+  }
+  if (!authorized(request.authorization)) {
+    Reply r = error_reply(401, "unauthorized",
+                          request.authorization.empty()
+                              ? "this endpoint needs the header \"Authorization: Bearer <token>\" (the token aura-host "
+                                "printed at start, or the value of --http-token-env)"
+                              : "the bearer token is wrong");
+    r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"aura\"");
+    return r;
+  }
+  auto parsed = body_object(request);
+  if (auto* failure = std::get_if<Reply>(&parsed)) return std::move(*failure);
+  const json& body = std::get<json>(parsed);
+  if (ended()) return error_reply(409, "run_ended", "the run has ended; the API only reads now");
+
+  runtime::Command command;
+  switch (kind) {
+    case Kind::execute: {
+      if (auto bad = only_keys(body, {"parameters"})) return *bad;
+      const std::string& id = parts[2];
+      if (!sources_.task.find_skill(id)) return error_reply(404, "unknown_skill", "no skill '" + id + "' in this task");
+      const json parameters = body.value("parameters", json::object());
+      if (!parameters.is_object())
+        return error_reply(400, "malformed_body",
+                           std::string("\"parameters\" must be a JSON object, found ") + parameters.type_name());
+      command = runtime::ExecuteSkill{id, parameters};
+      break;
+    }
+    case Kind::stop:
+      if (auto bad = only_keys(body, {})) return *bad;
+      command = runtime::StopRobot{};
+      break;
+    case Kind::utterance: {
+      if (auto bad = only_keys(body, {"text", "source"})) return *bad;
+      const json& text = member(body, "text");
+      if (!text.is_string() || text.get_ref<const std::string&>().empty())
+        return error_reply(400, "malformed_body", std::string("\"text\" must be a non-empty string, found ") +
+                                                      (text.is_null() ? "nothing" : text.dump()));
+      if (text.get_ref<const std::string&>().size() > kMaxUtteranceChars)
+        return error_reply(413, "payload_too_large",
+                           "\"text\" is " + std::to_string(text.get_ref<const std::string&>().size()) +
+                               " bytes; at most " + std::to_string(kMaxUtteranceChars) + " are accepted");
+      const json& source = member(body, "source");
+      if (!source.is_null() && !source.is_string())
+        return error_reply(400, "malformed_body", "\"source\" must be a string, found " + source.dump());
+      command = runtime::Utterance{text.get<std::string>(), source.is_string() ? source.get<std::string>() : "operator"};
+      break;
+    }
+    case Kind::monitor:
+      if (auto bad = only_keys(body, {})) return *bad;
+      command = runtime::SetMonitorEnabled{parts[2], parts[3] == "enable"};
+      break;
+    case Kind::none: break;
+  }
+  return PendingCommand{sources_.control.submit(std::move(command))};
+}
+
+Reply Api::health() const {
+  const auto snapshot = sources_.world.snapshot();
+  json body = {{"ok", true},
+               {"api_version", 1},
+               {"task", sources_.task.name},
+               {"running", !ended()},
+               {"cycle", snapshot ? snapshot->cycle : 0},
+               {"t", snapshot ? snapshot->t : 0.0},
+               {"uptime_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()},
+               {"source",
+                {{"kind", sources_.source.kind},
+                 {"location", sources_.source.location},
+                 {"fps", sources_.source.fps},
+                 {"live", sources_.source.live},
+                 {"duration_s", sources_.source.duration_s ? json(*sources_.source.duration_s) : json()}}}};
+  std::lock_guard lock(mutex_);
+  body["stopped_by"] = stopped_by_.empty() ? json() : json(stopped_by_);
+  body["error"] = run_error_;
+  return json_reply(body);
+}
+
+Reply Api::state() const {
+  const auto snapshot = sources_.world.snapshot();
+  if (!snapshot) return error_reply(503, "no_state", "the world model has not published a snapshot yet");
+  std::shared_ptr<const std::string> text;
+  {
+    std::lock_guard lock(mutex_);
+    if (state_of_ == snapshot) text = state_text_;
+  }
+  if (!text) {
+    text = std::make_shared<const std::string>(snapshot->json().dump());
+    std::lock_guard lock(mutex_);
+    state_of_ = snapshot;
+    state_text_ = text;
+  }
+  Reply r;
+  r.body = *text;
+  return r;
+}
+
+json Api::steps_json(const json& snapshot) const { return member(snapshot, "steps"); }
+
+Reply Api::dag() const {
+  const auto snapshot = sources_.world.snapshot();
+  const json steps = steps_json(snapshot_json(snapshot));
+  json nodes = json::array();
+  json counts = {{"pending", 0}, {"in_progress", 0}, {"completed", 0}};
+  for (const auto& node : member(task_dag_, "nodes")) {
+    json out = node;
+    const json& status = member(steps, node.value("id", "").c_str());
+    out["status"] = status.is_string() ? status : json("pending");
+    const std::string s = out["status"];
+    if (counts.contains(s)) counts[s] = counts[s].get<int>() + 1;
+    nodes.push_back(std::move(out));
+  }
+  return json_reply({{"task", sources_.task.name},
+                     {"start", member(task_dag_, "start")},
+                     {"terminal", member(task_dag_, "terminal")},
+                     {"phases", member(task_dag_, "phases")},
+                     {"nodes", nodes},
+                     {"counts", counts},
+                     {"cycle", snapshot ? snapshot->cycle : 0}});
+}
+
+Reply Api::decisions(std::string_view query) const {
+  std::uint64_t since = 0;
+  if (auto value = query_value(query, "since")) {
+    const auto [end, ec] = std::from_chars(value->data(), value->data() + value->size(), since);
+    if (ec != std::errc() || end != value->data() + value->size() || value->empty())
+      return error_reply(400, "bad_query", "since=" + std::string(*value) +
+                                               ": expected a decision sequence number (a whole number >= 0)");
+  }
+  const auto status = sources_.control.status();
+  const json& recent = member(*status, "decisions");
+  const std::uint64_t total = member(*status, "decisions_total").is_number_unsigned()
+                                  ? member(*status, "decisions_total").get<std::uint64_t>()
+                                  : 0;
+  const std::uint64_t kept = recent.is_array() ? recent.size() : 0;
+  const std::uint64_t first = total - std::min(total, kept) + 1;  // seq of recent[0]
+  json out = json::array();
+  for (std::uint64_t i = 0; i < kept; ++i) {
+    const std::uint64_t seq = first + i;
+    if (seq <= since) continue;
+    json row = recent[i];
+    row["seq"] = seq;
+    out.push_back(std::move(row));
+  }
+  return json_reply({{"next", total}, {"oldest", kept ? first : total + 1}, {"decisions", out}});
+}
+
+json Api::monitors_json(const json& status, const json& snapshot) const {
+  json out = json::object();
+  const json& results = member(snapshot, "monitors");
+  for (const auto& use : sources_.task.profile.workflow.monitors) {
+    json entry = {{"plugin", use.plugin}, {"configured", use.enabled}};
+    const json& runner = member(member(status, "monitors"), use.name.c_str());
+    entry["running"] = runner.is_object();
+    if (runner.is_object()) entry.update(runner);
+    const json& result = member(results, use.name.c_str());
+    if (result.is_object()) {
+      json last = result;
+      last.erase("result");
+      entry["last_result"] = last;
+    } else {
+      entry["last_result"] = nullptr;
+    }
+    out[use.name] = std::move(entry);
+  }
+  return out;
+}
+
+Reply Api::monitors() const {
+  const auto status = sources_.control.status();
+  const auto snapshot = sources_.world.snapshot();
+  return json_reply({{"monitors", monitors_json(*status, snapshot_json(snapshot))}});
+}
+
+Reply Api::skills() const {
+  const auto snapshot = sources_.world.snapshot();
+  const json& runtime_status = member(member(snapshot_json(snapshot), "extensions"), "skills");
+  json out = json::array();
+  for (const auto& skill : task_skills_) {
+    json entry = skill;
+    const json& s = member(runtime_status, skill.value("id", "").c_str());
+    entry["run_status"] = s.is_object() ? s : json{{"status", "never_run"}, {"runs", 0}};
+    out.push_back(std::move(entry));
+  }
+  return json_reply({{"skills", out}});
+}
+
+json Api::robot_json(const json& status, const json& snapshot) const {
+  json out = member(status, "robot").is_object() ? member(status, "robot") : json{{"busy", false}};
+  out["agent"] = member(snapshot, "robot");
+  out["status"] = member(out["agent"], "status").is_string() ? out["agent"]["status"] : json(out.value("busy", false) ? "busy" : "idle");
+  out["runs"] = member(status, "runs").is_array() ? member(status, "runs") : json::array();
+  // The running program, and what the skill's executor last reported about the arm
+  // (joints, program line, ...) as evidence, whether or not the scene schema keeps it.
+  out["program"] = nullptr;
+  out["report"] = nullptr;
+  if (const json& skill = member(out, "skill"); skill.is_string()) {
+    if (const task::Skill* s = sources_.task.find_skill(skill.get<std::string>())) {
+      if (s->program) out["program"] = *s->program;
+      const json& report = member(member(member(member(snapshot, "monitors"), s->executor.c_str()), "result"), "robot");
+      if (report.is_object()) out["report"] = report;
+    }
+  }
+  return out;
+}
+
+Reply Api::robot() const {
+  const auto status = sources_.control.status();
+  const auto snapshot = sources_.world.snapshot();
+  return json_reply(robot_json(*status, snapshot_json(snapshot)));
+}
+
+Reply Api::timeline() const {
+  const auto status = sources_.control.status();
+  const auto snapshot = sources_.world.snapshot();
+  json predicted = json::array();
+  for (const auto& run : member(*status, "runs")) predicted.push_back(run);
+  const json& robot = member(*status, "robot");
+  if (robot.value("busy", false))
+    predicted.push_back({{"skill", robot.value("skill", "")}, {"start", robot.value("started", 0.0)}, {"end", nullptr},
+                         {"state", "running"}});
+  json truth;
+  if (ground_truth_) {
+    json steps = json::array();
+    for (const auto& s : ground_truth_->steps) steps.push_back({{"step", s.step}, {"start", s.start}, {"end", s.end}});
+    truth = {{"duration", ground_truth_->duration},
+             {"interventions", track_events(ground_truth_->interventions)},
+             {"steps", steps}};
+  }
+  return json_reply({{"t", snapshot ? snapshot->t : 0.0},
+                     {"duration", sources_.source.duration_s ? json(*sources_.source.duration_s) : json()},
+                     {"predicted", predicted},
+                     {"ground_truth", truth},
+                     {"ground_truth_error", ground_truth_error_.empty() ? json() : json(ground_truth_error_)}});
+}
+
+Reply Api::frame_jpeg() const {
+  const auto frame = sources_.control.latest_frame();
+  if (!frame || !frame->payload) return error_reply(404, "no_frame", "no frame has been seen yet");
+  std::shared_ptr<const std::string> jpeg;
+  {
+    std::lock_guard lock(mutex_);
+    if (jpeg_index_ == frame->index) jpeg = jpeg_;
+  }
+  if (!jpeg) {
+    const auto& image = *std::static_pointer_cast<const cv::Mat>(frame->payload);
+    std::vector<unsigned char> bytes;
+    if (image.empty() || !cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, 80}))
+      return error_reply(500, "encode_failed", "the frame could not be encoded as JPEG");
+    jpeg = std::make_shared<const std::string>(bytes.begin(), bytes.end());
+    std::lock_guard lock(mutex_);
+    jpeg_index_ = frame->index;
+    jpeg_ = jpeg;
+  }
+  Reply r;
+  r.content_type = "image/jpeg";
+  r.body = *jpeg;
+  r.headers.emplace_back("Cache-Control", "no-store");
+  r.headers.emplace_back("X-Frame-Index", std::to_string(frame->index));
+  r.headers.emplace_back("X-Frame-T", std::to_string(frame->t));
+  return r;
+}
+
+std::string Api::stream_update() const {
+  const auto status = sources_.control.status();
+  const auto snapshot = sources_.world.snapshot();
+  const json& snap = snapshot_json(snapshot);
+  json robot = robot_json(*status, snap);
+  robot.erase("runs");
+  json monitors = json::object();
+  const json all_monitors = monitors_json(*status, snap);
+  for (const auto& [name, m] : all_monitors.items())
+    monitors[name] = {{"enabled", m.value("enabled", false)}, {"degraded", m.value("degraded", false)},
+                      {"running", m.value("running", false)}};
+  const auto frame = sources_.control.latest_frame();
+  json body = {{"cycle", snapshot ? snapshot->cycle : 0},
+               {"t", snapshot ? snapshot->t : 0.0},
+               {"running", !ended()},
+               {"complete", member(snap, "complete")},
+               {"robot", robot},
+               {"steps", steps_json(snap)},
+               {"monitors", monitors},
+               {"runs", member(*status, "runs").is_array() ? member(*status, "runs").size() : 0},
+               {"decisions_next", member(*status, "decisions_total")},
+               {"frame", frame ? json(frame->index) : json()}};
+  return body.dump();
+}
+
+}  // namespace aura::api

@@ -1,0 +1,14 @@
+# The dashboard in a real browser: node drives Debian's headless Chromium (playwright-core,
+# installed by `npm ci` here; scripts/setup.sh runs it) against aura-host --http.
+if(NOT TARGET aura-host)
+  return()
+endif()
+find_program(AURA_NODE node)
+if(NOT AURA_NODE)
+  message(STATUS "e2e dashboard test: node not found; scripts/setup.sh installs nodejs")
+  return()
+endif()
+add_test(NAME e2e_dashboard
+         COMMAND ${AURA_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/dashboard.test.mjs $<TARGET_FILE:aura-host>
+                 ${PROJECT_SOURCE_DIR}/tasks/hand_layup ${CMAKE_CURRENT_BINARY_DIR}/out)
+set_tests_properties(e2e_dashboard PROPERTIES LABELS e2e TIMEOUT 240 SKIP_RETURN_CODE 77)

@@ -1,0 +1,189 @@
+// End to end: aura-host runs tasks/hand_layup live on a generated pattern with --http, and
+// Debian's headless Chromium, driven by playwright-core, uses the dashboard the host serves:
+//   1. the DAG shows every step with its state, and advances when a skill's effects
+//      complete a step (return_resin_to_storage completes "return_resin_bottle");
+//   2. a decision appears in the log with its trace (an utterance fires a reactive rule);
+//   3. a manual skill trigger (the Run button) reaches the simulated robot;
+//   4. the Stop button halts it.
+// A screenshot goes to OUT_DIR/dashboard.png.
+//
+// usage: node dashboard.test.mjs AURA_HOST TASK_DIR OUT_DIR
+// Exit 0 pass, 1 fail, 77 skipped (no Chromium at /usr/bin/chromium or $AURA_CHROMIUM).
+import { spawn } from "node:child_process";
+import fs from "node:fs";
+import os from "node:os";
+import path from "node:path";
+import { createRequire } from "node:module";
+
+const [auraHost, taskDir, outDir] = process.argv.slice(2);
+if (!auraHost || !taskDir || !outDir) {
+  console.error("usage: node dashboard.test.mjs AURA_HOST TASK_DIR OUT_DIR");
+  process.exit(2);
+}
+const chromium = process.env.AURA_CHROMIUM || "/usr/bin/chromium";
+if (!fs.existsSync(chromium)) {
+  console.log(`SKIP: no Chromium at ${chromium} (scripts/setup.sh installs Debian's chromium)`);
+  process.exit(77);
+}
+const require = createRequire(import.meta.url);
+let playwright;
+try {
+  playwright = require("playwright-core");
+} catch {
+  console.error("FAIL: playwright-core is not installed; run `npm ci` in tests/e2e/dashboard (scripts/setup.sh does)");
+  process.exit(1);
+}
+
+fs.mkdirSync(outDir, { recursive: true });
+const token = "e2e-" + Math.random().toString(16).slice(2).padEnd(20, "0");
+const timeoutMs = 20000;
+
+function startHost() {
+  const args = ["--task", taskDir, "--source", "pattern:320x240@15:300", "--live", "--mode", "bt-only",
+                "--set", "workflow_config.monitors.perception.enabled=false",
+                // a fast simulated arm, so a whole program runs in a few seconds
+                "--set", "workflow_config.skill_executors.prog.config.joint_velocity=3.1",
+                "--set", "workflow_config.skill_executors.prog.config.joint_acceleration=30",
+                "--set", "workflow_config.skill_executors.prog.config.linear_velocity=1.0",
+                "--set", "workflow_config.skill_executors.prog.config.gripper_stroke_time_s=0.1",
+                "--http", "127.0.0.1:0", "--http-token-env", "AURA_E2E_TOKEN", "--log-level", "warn"];
+  const child = spawn(auraHost, args, { env: { ...process.env, AURA_E2E_TOKEN: token }, stdio: ["ignore", "pipe", "pipe"] });
+  const log = fs.createWriteStream(path.join(outDir, "aura-host.log"));
+  child.stdout.pipe(log);
+  child.stderr.pipe(log);
+  const url = new Promise((resolve, reject) => {
+    let text = "";
+    child.stdout.on("data", (chunk) => {
+      text += chunk;
+      const m = text.match(/api:\s+(http:\/\/127\.0\.0\.1:\d+\/)/);
+      if (m) resolve(m[1]);
+    });
+    child.on("exit", (code) => reject(new Error(`aura-host exited (${code}) before serving; see ${outDir}/aura-host.log`)));
+    setTimeout(() => reject(new Error("aura-host printed no API address within 30 s")), 30000);
+  });
+  return { child, url };
+}
+
+function stopHost(child) {
+  return new Promise((resolve) => {
+    if (child.exitCode !== null) return resolve(child.exitCode);
+    child.on("exit", (code) => resolve(code));
+    child.kill("SIGINT");
+    setTimeout(() => child.kill("SIGKILL"), 10000);
+  });
+}
+
+let failures = 0;
+async function step(name, fn) {
+  const t0 = Date.now();
+  try {
+    await fn();
+    console.log(`ok   ${name} (${Date.now() - t0} ms)`);
+  } catch (e) {
+    failures++;
+    console.log(`FAIL ${name}: ${e.message.split("\n")[0]}`);
+  }
+}
+
+const { child, url: urlPromise } = startHost();
+const profile = fs.mkdtempSync(path.join(os.tmpdir(), "aura-e2e-chromium-"));
+let browser;
+try {
+  const url = await urlPromise;
+  // A fresh profile directory (playwright passes it as --user-data-dir).
+  browser = await playwright.chromium.launchPersistentContext(profile, {
+    executablePath: chromium,
+    headless: true,
+    args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+           "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+    viewport: { width: 1400, height: 1300 },
+  });
+  const page = browser.pages()[0] || (await browser.newPage());
+  const consoleErrors = [];
+  page.on("pageerror", (e) => consoleErrors.push(String(e)));
+  page.on("requestfailed", (r) => { if (!r.url().startsWith(url)) consoleErrors.push("request left the host: " + r.url()); });
+  page.setDefaultTimeout(timeoutMs);
+  await page.goto(`${url}#token=${token}`);
+
+  await step("the dashboard connects and shows the run", async () => {
+    await page.waitForSelector('#run-state[data-state="running"]');
+    const task = await page.textContent("#task-name");
+    if (task !== "hand_layup") throw new Error(`task name "${task}"`);
+  });
+
+  await step("the DAG shows every step with its state", async () => {
+    await page.waitForSelector('#dag .node[data-step="return_resin_bottle"]');
+    const states = await page.$$eval("#dag .node", (nodes) => nodes.map((n) => n.dataset.status));
+    if (states.length < 5) throw new Error(`only ${states.length} steps drawn`);
+    if (!states.every((s) => ["pending", "in_progress", "completed"].includes(s))) throw new Error(`states ${states}`);
+    const status = await page.getAttribute('#dag .node[data-step="return_resin_bottle"]', "data-status");
+    if (status !== "pending") throw new Error(`return_resin_bottle is ${status} before the skill ran`);
+  });
+
+  await step("a manual trigger reaches the robot, and the DAG advances when its effects land", async () => {
+    await page.click('#skills button[data-skill="return_resin_to_storage"]');
+    await page.waitForSelector('#robot-status[data-status="busy"]');
+    await page.waitForFunction(() => document.querySelector("#robot-skill").textContent === "return_resin_to_storage");
+    await page.waitForSelector('#robot-status[data-status="idle"]', { timeout: 60000 });
+    await page.waitForSelector('#dag .node[data-step="return_resin_bottle"][data-status="completed"]');
+  });
+
+  await step("an utterance fires a rule: the decision appears with its trace", async () => {
+    await page.fill("#utterance", "please bring the roller");
+    await page.click('#utterance-form button[type="submit"]');
+    await page.waitForFunction(() =>
+      [...document.querySelectorAll("#decisions .decision")].some((d) => d.textContent.includes("move_roller_to_workplace") &&
+        !d.textContent.includes("(operator)")));
+    const item = page.locator("#decisions .decision", { hasText: "move_roller_to_workplace" }).filter({ hasNotText: "(operator)" }).first();
+    await item.locator("summary").click();
+    const trace = await item.locator(".trace li").allTextContents();
+    if (trace.length === 0 || trace.join(" ").trim() === "") throw new Error("the decision has no trace");
+  });
+
+  await step("the decided skill runs on the robot", async () => {
+    await page.waitForFunction(() => document.querySelector("#robot-skill").textContent === "move_roller_to_workplace");
+    await page.waitForSelector('#robot-status[data-status="busy"]');
+  });
+
+  await step("Stop halts the robot", async () => {
+    await page.click("#stop");
+    await page.waitForSelector('#robot-status[data-status="idle"]');
+    await page.waitForFunction(() => /stopped 'move_roller_to_workplace'/.test(document.querySelector("#message").textContent));
+    await page.waitForSelector('#timeline rect.pred[data-skill="move_roller_to_workplace"][data-state="cancelled"]');
+  });
+
+  await step("a mutation with a wrong token is refused and said so", async () => {
+    await page.fill("#token", "wrong-token");
+    await page.dispatchEvent("#token", "change");
+    await page.click('#skills button[data-skill="move_roller_to_workplace"]');
+    await page.waitForFunction(() => document.querySelector("#message").textContent.startsWith("unauthorized"));
+    const status = await page.getAttribute("#robot-status", "data-status");
+    if (status !== "idle") throw new Error(`robot is ${status} after a refused trigger`);
+  });
+
+  await step("the camera shows the current frame; monitors and objects are listed", async () => {
+    await page.waitForFunction(() => document.querySelector("#frame").naturalWidth === 320);
+    await page.waitForSelector('#monitors tr[data-monitor="perception"]');
+    await page.waitForSelector('#objects tr[data-object="resin_bottle"]');
+  });
+
+  await step("nothing failed on the page and nothing loaded from elsewhere", async () => {
+    if (consoleErrors.length) throw new Error(consoleErrors.join("; "));
+  });
+
+  await page.screenshot({ path: path.join(outDir, "dashboard.png"), fullPage: true });
+  console.log(`screenshot: ${path.join(outDir, "dashboard.png")}`);
+} catch (e) {
+  failures++;
+  console.log(`FAIL ${e.message}`);
+} finally {
+  if (browser) await browser.close();
+  const code = await stopHost(child);
+  fs.rmSync(profile, { recursive: true, force: true });
+  if (code !== 0) {
+    failures++;
+    console.log(`FAIL aura-host exited with ${code} after SIGINT (see ${outDir}/aura-host.log)`);
+  }
+}
+console.log(failures ? `${failures} check(s) failed` : "all checks passed");
+process.exit(failures ? 1 : 0);
