@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "aura/api/assets.hpp"
+#include "aura/json/parse.hpp"
 
 namespace aura::api {
 
@@ -17,10 +18,13 @@ using nlohmann::json;
 
 constexpr std::size_t kMaxUtteranceChars = 2000;
 
+// JSON text; invalid UTF-8 (say, from a percent-decoded path) becomes U+FFFD, never a throw.
+std::string text_of(const json& value) { return value.dump(-1, ' ', false, json::error_handler_t::replace); }
+
 Reply json_reply(const json& body, unsigned status = 200) {
   Reply r;
   r.status = status;
-  r.body = body.dump();
+  r.body = text_of(body);
   return r;
 }
 
@@ -85,12 +89,10 @@ std::variant<json, Reply> body_object(const Request& request) {
     return error_reply(415, "unsupported_media_type",
                        "the body must be JSON: found Content-Type \"" + std::string(request.content_type) +
                            "\", expected application/json");
-  json body;
-  try {
-    body = json::parse(request.body.begin(), request.body.end());
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for "1e999"
-    return error_reply(400, "malformed_json", std::string("the body is not valid JSON: ") + e.what());
-  }
+  std::vector<Diagnostic> problems;
+  auto parsed = aura::json::parse_text(request.body, "the request body", problems);  // also catches "1e999"
+  if (!parsed) return error_reply(400, "malformed_json", problems.front().to_string());
+  json body = std::move(*parsed);
   if (!body.is_object())
     return error_reply(400, "malformed_body", std::string("the body must be a JSON object, found ") + body.type_name());
   return body;
@@ -317,7 +319,7 @@ Reply Api::state() const {
     if (state_of_ == snapshot) text = state_text_;
   }
   if (!text) {
-    text = std::make_shared<const std::string>(snapshot->json().dump());
+    text = std::make_shared<const std::string>(text_of(snapshot->json()));
     std::lock_guard lock(mutex_);
     state_of_ = snapshot;
     state_text_ = text;
@@ -515,7 +517,7 @@ std::string Api::stream_update() const {
                {"runs", member(*status, "runs").is_array() ? member(*status, "runs").size() : 0},
                {"decisions_next", member(*status, "decisions_total")},
                {"frame", frame ? json(frame->index) : json()}};
-  return body.dump();
+  return text_of(body);
 }
 
 }  // namespace aura::api

@@ -271,6 +271,10 @@ TEST_CASE("unknown ids, paths and methods") {
   const auto monitor = post("/api/monitors/no_such_monitor/disable");
   CHECK(monitor.status == 404);
   CHECK(monitor.code() == "unknown_monitor");
+  // a percent-decoded id that is not UTF-8 still gets a JSON answer (found by fuzz_api_request)
+  const auto bytes = post("/api/monitors/%FF%FE/enable");
+  CHECK(bytes.status == 404);
+  CHECK(bytes.code() == "unknown_monitor");
   CHECK(get("/api/nothing").code() == "not_found");
   CHECK(get("/no/such/file.js").status == 404);
   const auto wrong_method = get("/api/robot/stop");
