@@ -263,3 +263,34 @@ TEST_CASE("intent plugin: recorded answers replay to the same intent.jsonl with 
     CHECK_FALSE(b.contains("error"));
   }
 }
+
+TEST_CASE("intent plugin: the task's prompts/intent.md is the template; config.prompt overrides it") {
+  aura::test::TempDir dir;
+  aura::test::FakeOpenAIServer server;
+  aura::model::ModelService service({{"default", endpoint(server.base_url())}}, {});
+  server.script({aura::test::Reply::http_status(200, completion(valid_answer(1).dump())),
+                 aura::test::Reply::http_status(200, completion(valid_answer(1).dump()))});
+  run_monitor(service, json::object(), 1, dir.path() / "a");
+  REQUIRE(server.requests().size() == 1);
+  const std::string task_prompt = server.requests()[0].json["messages"][0]["content"];
+  CHECK(task_prompt.find("resin and hardener look alike") != std::string::npos);  // tasks/hand_layup/prompts/intent.md
+  CHECK(task_prompt.find("- mix_resin [resin_preparation]") != std::string::npos);
+
+  std::ofstream(dir.path() / "mine.md") << "Track {{task}}. Steps:\n{{steps}}Previous: {{previous_state}}";
+  run_monitor(service, {{"prompt", (dir.path() / "mine.md").string()}, {"previous_state", "none"}}, 1,
+              dir.path() / "b");
+  REQUIRE(server.requests().size() == 2);
+  const std::string mine = server.requests()[1].json["messages"][0]["content"];
+  CHECK(mine.rfind("Track hand_layup. Steps:\n- start [resin_preparation]", 0) == 0);
+  CHECK(mine.find("Previous: (none given)") != std::string::npos);
+
+  std::ofstream(dir.path() / "typo.md") << "Track {{task}}.\nSteps: {{stpes}}";
+  ModelHost host(service, dir.path() / "c");
+  try {
+    aura::plugin::MonitorInstance monitor(plugin(), "intent", {{"prompt", (dir.path() / "typo.md").string()}}, host);
+    FAIL("a template with an unknown placeholder was accepted");
+  } catch (const aura::plugin::PluginError& e) {
+    CHECK(std::string(e.what()).find("intent: " + (dir.path() / "typo.md").string() +
+                                     ": line 2: unknown placeholder {{stpes}}") != std::string::npos);
+  }
+}
