@@ -111,8 +111,9 @@ struct Outcome {
   std::vector<json> records;
 };
 Outcome run_monitor(aura::model::ModelService& service, const json& config, int frames, const fs::path& out,
-                    const fs::path& annotations = {}) {
+                    const fs::path& annotations = {}, const std::string& world = "{}") {
   ModelHost host(service, out, annotations);
+  host.set_world(world);
   {
     aura::plugin::MonitorInstance monitor(plugin(), "intent", config, host);
     monitor.start();
@@ -136,8 +137,10 @@ TEST_CASE("intent plugin: the request carries the window, the anchor, the DAG, t
                  aura::test::Reply::http_status(200, completion(valid_answer(4).dump())),
                  aura::test::Reply::http_status(200, completion(valid_answer(5).dump()))});
   const json config = {{"window", 2}, {"anchor_image", (dir.path() / "anchor.png").string()},
-                       {"previous_state", "self"}, {"image_max_side", 32}, {"endpoint", "default"}};
-  const Outcome o = run_monitor(service, config, 3, dir.path() / "out");
+                       {"previous_state", "self"}, {"image_max_side", 32}, {"endpoint", "default"},
+                       {"include_perception", true}};
+  const Outcome o = run_monitor(service, config, 3, dir.path() / "out", {},
+                                R"({"objects": {"resin_bottle": {"location": "workplace"}}})");
 
   const auto requests = server.requests();
   REQUIRE(requests.size() == 3);
@@ -157,6 +160,8 @@ TEST_CASE("intent plugin: the request carries the window, the anchor, the DAG, t
   CHECK(system.find("- add_resin [resin_preparation]: Pour the measured amount of resin") != std::string::npos);
   CHECK(system.find("- layers_placed: integer in [0.0, 4.0]") != std::string::npos);
   CHECK(system.find("Composite hand layup of a four-ply fiberglass laminate") != std::string::npos);
+  CHECK(system.find("Object locations from the perception monitor:\n- resin_bottle: \"workplace\"") !=
+        std::string::npos);
   // self: the previous call's answer is in the prompt.
   CHECK(system.find("\"weigh_mixture\":\"in_progress\"") != std::string::npos);
   CHECK(requests[0].json["messages"][0]["content"].get<std::string>().find("\"add_resin\":\"pending\"") !=

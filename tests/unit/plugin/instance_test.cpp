@@ -56,6 +56,17 @@ TEST_CASE("instance: the host API table carries this host's version") {
   CHECK(api.abi_major == AURA_ABI_VERSION_MAJOR);
   CHECK(api.abi_minor == AURA_ABI_VERSION_MINOR);
   CHECK(api.model_chat != nullptr);
+  CHECK(AURA_HAS_FIELD(&api, aura_host_api, read_run));
+  CHECK(api.read_run != nullptr);
+}
+
+TEST_CASE("instance: read_run serves what the host services say, \"no run\" by default") {
+  DefaultHostServices services;
+  CHECK(json::parse(services.read_run()) ==
+        json::parse(R"({"task_dir": null, "output_dir": null, "clock": null, "source": null})"));
+  CHECK(aura::plugin::no_run_json("/t")["task_dir"] == "/t");
+  services.set_run(R"({"task_dir": "/t", "output_dir": "/o", "clock": "live", "source": null})");
+  CHECK(json::parse(services.read_run())["output_dir"] == "/o");
 }
 
 TEST_CASE("instance: a monitor's evidence reaches the host services under its instance name") {

@@ -276,7 +276,8 @@ class IntentMonitor final : public sdk::Monitor {
     std::string perception;
     if (config_.include_perception) {
       const nlohmann::json world = parse_json(host().read_world(), "read_world's answer");
-      for (const auto& [id, o] : world.value("objects", nlohmann::json::object()).items())
+      const nlohmann::json objects = world.value("objects", nlohmann::json::object());
+      for (const auto& [id, o] : objects.items())
         if (o.is_object() && o.contains("location")) perception += "- " + id + ": " + o["location"].dump() + "\n";
       if (!perception.empty()) perception = "\nObject locations from the perception monitor:\n" + perception;
     }
