@@ -47,10 +47,17 @@ TwinRobot::TwinRobot(const task::Task& task)
 TwinRobot::~TwinRobot() = default;
 
 action::Program TwinRobot::load(const std::string& skill, const nlohmann::json& parameters) const {
-  const task::Skill* s = task_.find_skill(skill);
-  if (!s || !s->program) throw std::runtime_error("twin robot: skill '" + skill + "' has no program");
-  std::map<std::string, std::string> bound =
-      action::parameters_from_json(s->definition.value("parameters", nlohmann::json::object()));
+  // Follow instance_of to the skill with the program; the more specific skill's parameters win.
+  std::vector<const task::Skill*> chain;
+  for (const task::Skill* s = task_.find_skill(skill); s && chain.size() < 9;
+       s = s->program || !s->instance_of ? nullptr : task_.find_skill(*s->instance_of))
+    chain.push_back(s);
+  if (chain.empty() || !chain.back()->program) throw std::runtime_error("twin robot: skill '" + skill + "' has no program");
+  const task::Skill* s = chain.back();
+  std::map<std::string, std::string> bound;
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it)
+    for (auto& [k, v] : action::parameters_from_json((*it)->definition.value("parameters", nlohmann::json::object())))
+      bound[k] = v;
   if (parameters.is_object())
     for (auto& [k, v] : action::parameters_from_json(parameters)) bound[k] = v;
   action::ParseOptions options;

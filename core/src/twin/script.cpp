@@ -53,7 +53,8 @@ constexpr const char* kSchema = R"JSON({
           "shape": {"enum": ["circle", "box"]},
           "size_m": {"$ref": "#/$defs/size2"},
           "color_hsv": {"$ref": "#/$defs/hsv"},
-          "slots": {"type": "object", "additionalProperties": {"$ref": "#/$defs/vec2"}}
+          "slots": {"type": "object", "additionalProperties": {"$ref": "#/$defs/vec2"}},
+          "graspable": {"type": "boolean"}
         }
       }
     },
@@ -164,8 +165,10 @@ class Checker {
   }
   void skill(const std::string& id, const std::string& pointer) {
     const task::Skill* s = task_.find_skill(id);
-    if (!s) problem(pointer, "found \"" + id + "\", expected a skill of robot_skills.json");
-    else if (!s->program) problem(pointer, "skill \"" + id + "\" has no program, expected one the twin's robot can run");
+    for (int depth = 0; s && !s->program && s->instance_of && depth < 8; ++depth) s = task_.find_skill(*s->instance_of);
+    if (!task_.find_skill(id)) problem(pointer, "found \"" + id + "\", expected a skill of robot_skills.json");
+    else if (!s || !s->program)
+      problem(pointer, "skill \"" + id + "\" has no program (nor one through instance_of), expected one the twin's robot can run");
   }
   void step(const std::string& id, const std::string& pointer) {
     if (!task_.dag.find(id)) problem(pointer, "found \"" + id + "\", expected a node of task_dag.json");
@@ -291,6 +294,7 @@ Script parse_script(const nlohmann::json& doc, const std::string& file, const ta
   for (const auto& [id, j] : doc["objects"].items()) {
     ObjectLook look{j["shape"] == "box" ? Shape::box : Shape::circle, vec2(j["size_m"]), hsv(j["color_hsv"]), {}};
     for (const auto& [region, slot] : j["slots"].items()) look.slots[region] = vec2(slot);
+    look.graspable = j.value("graspable", true);
     s.objects[id] = std::move(look);
   }
   const auto& h = doc["human"];

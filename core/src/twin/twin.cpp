@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <set>
 
 namespace aura::twin {
 
@@ -75,6 +76,7 @@ struct Twin::Impl {
   std::map<std::size_t, bool> intervention_scheduled;
   std::map<std::size_t, double> intervention_anchor;  // follow/none: when each one was due
   std::vector<bool> initiative_due;                   // drawn from the seed
+  std::set<std::string> succeeded;                    // skills the robot completed (ahead of their step, too)
   nlohmann::json expert_runs = nlohmann::json::array();  // expert mode: what the robot did
   std::optional<std::pair<std::string, double>> expert_running;  // skill, start
 
@@ -233,6 +235,7 @@ struct Twin::Impl {
       if (expert_running)
         expert_runs.push_back({{"skill", expert_running->first}, {"start", expert_running->second}, {"end", now}});
       expert_running.reset();
+      if (finished->second) succeeded.insert(finished->first);
       for (const auto& id : order) {
         const StepScript* s = script.step(id);
         if (!s || s->by_skill != finished->first) continue;
@@ -250,7 +253,8 @@ struct Twin::Impl {
     if (closed && !gripper_was_closed && !held) {
       ObjectState* best = nullptr;
       for (auto& o : scene.objects) {
-        if (o.location == "human" || dist(o.position, flange) > kPickRadiusM) continue;
+        if (o.location == "human" || !script.objects.at(o.id).graspable || dist(o.position, flange) > kPickRadiusM)
+          continue;
         if (!best || dist(o.position, flange) < dist(best->position, flange)) best = &o;
       }
       if (best) {
@@ -390,6 +394,10 @@ struct Twin::Impl {
       const StepScript& s = *script.step(id);
       if (!s.by_skill && begin_initiative(id)) return;
       if (s.by_skill) {
+        if (succeeded.count(*s.by_skill)) {  // the robot did it before the step was due
+          set_status(id, task::StepStatus::completed);
+          continue;
+        }
         if (!robot_step_ready.count(id)) robot_step_ready[id] = now;
         if (s.fallback_after_s && now - robot_step_ready[id] + kEps >= *s.fallback_after_s) {
           begin_step(id, s.activity, durations.at(id));

@@ -133,3 +133,25 @@ TEST_CASE("an offline run of the shipped hand-layup episode writes the same deci
     else CHECK(decisions == first);
   }
 }
+
+// Tea preparation through its twin. Its profile's perception entry is written for a
+// segmentation service and its intent monitor needs a model, so both are off here; the
+// replay monitor reads the twin's step states. The kettle transfer needs kettle.lid and
+// kettle.filled, object attributes no shipped monitor reports yet, so it cannot fire: the
+// other five interventions must.
+TEST_CASE("tea preparation runs through its twin and the robot fetches and tidies") {
+  aura::test::TempDir dir;
+  auto o = base(dir.path() / "tea", {"workflow_config.monitors.perception.enabled=false",
+                                     "workflow_config.monitors.intent.enabled=false"});
+  o.task_dir = fs::path(AURA_SOURCE_DIR) / "tasks/tea_preparation";
+  std::ostringstream said;
+  aura::runtime::use_default_run(o, 0.0, said);
+  o.run.source = "twin:fps=2";
+  const Outcome r = run(o);
+  INFO(r.out << r.err);
+  REQUIRE(r.rc == 0);
+  CHECK(r.summary["stopped_by"] == "terminal");
+  CHECK(succeeded_skills(r.summary) == std::vector<std::string>{"bring_water_bottle", "return_water_bottle", "stage_cup",
+                                                                "stage_tea_bag", "return_tea_bag"});
+  CHECK(r.a_score > 0.5);
+}

@@ -52,6 +52,7 @@ struct ObjectLook {
   Vec2 size{};  // circle: diameter in size[0]; box: extent along x, y
   Hsv color{};
   std::map<std::string, Vec2> slots;  // region id -> where the object stands there
+  bool graspable = true;              // false: the gripper never picks it up (a kettle, a scale)
 };
 
 enum class MissingPolicy { wait, fetch, ask };
