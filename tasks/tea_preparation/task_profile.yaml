@@ -16,9 +16,22 @@ workflow_config:
       slow: true
       every_s: 1.0
       config:
-        prompts: [bottle, cup, kettle, box]
+        # The paper's setting: a SAM 3 segmentation service prompted with the scene's
+        # classes (docs/perception.md, "Segmentation service wire format").
+        backend: http
+        http:
+          url: http://127.0.0.1:8090/segment
+          prompts: [shelf, counter, bottle, kettle, cup, box]
+          min_score: 0.4
+        regions:
+          shelf: [storage_shelf]
+          counter: [counter]
+        objects:
+          bottle: [water_bottle]
+          kettle: [kettle]
+          cup: [cup]
+          box: [tea_bag]
         storage_region: storage_shelf
-        work_region: counter
     - name: intent
       plugin: intent
       priority: 50

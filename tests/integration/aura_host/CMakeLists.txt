@@ -7,6 +7,18 @@ set(task ${PROJECT_SOURCE_DIR}/tasks/hand_layup)
 add_test(NAME aura_host_check_hand_layup COMMAND aura-host --task ${task} --check)
 set_tests_properties(aura_host_check_hand_layup PROPERTIES PASS_REGULAR_EXPRESSION "check passed")
 
+# The other shipped tasks and profiles load, and every plugin they name loads and accepts
+# its config (issue #3: all three tasks pass --check).
+function(aura_host_check_test id task)
+  add_test(NAME aura_host_check_${id} COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/${task} ${ARGN} --check)
+  set_tests_properties(aura_host_check_${id} PROPERTIES
+    PASS_REGULAR_EXPRESSION "check passed" FAIL_REGULAR_EXPRESSION "error:")
+endfunction()
+aura_host_check_test(tea_preparation tea_preparation)
+aura_host_check_test(cuboid_sorting cuboid_sorting)
+aura_host_check_test(cuboid_stacking cuboid_sorting --profile stacking)
+aura_host_check_test(cuboid_selective_retrieval cuboid_sorting --profile selective_retrieval)
+
 add_test(NAME aura_host_check_program_errors
          COMMAND aura-host --task ${task} --check-program ${CMAKE_CURRENT_SOURCE_DIR}/bad.prog)
 set_tests_properties(aura_host_check_program_errors PROPERTIES
