@@ -97,7 +97,13 @@ class Session : public std::enable_shared_from_this<Session> {
     if (req.method() == http::verb::get && request.target.substr(0, request.target.find('?')) == "/api/events") {
       return start_stream();
     }
-    auto outcome = shared_->api.handle(request);
+    std::variant<Reply, PendingCommand> outcome;
+    try {
+      outcome = shared_->api.handle(request);
+    } catch (const std::exception& e) {  // never let a bug take the I/O thread down
+      spdlog::error("api: {} {}: {}", request.method, request.target, e.what());
+      outcome = error_reply(500, "internal_error", e.what());
+    }
     if (auto* reply = std::get_if<Reply>(&outcome)) return send(std::move(*reply), version_, keep_alive_);
     pending_ = std::move(std::get<PendingCommand>(outcome).result);
     deadline_ = std::chrono::steady_clock::now() + shared_->options.command_timeout;
@@ -108,7 +114,11 @@ class Session : public std::enable_shared_from_this<Session> {
   // the I/O thread is never blocked.
   void await_command() {
     if (pending_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
-      return send(command_reply(pending_.get()), version_, keep_alive_);
+      try {
+        return send(command_reply(pending_.get()), version_, keep_alive_);
+      } catch (const std::exception& e) {  // a broken promise
+        return send(error_reply(500, "internal_error", e.what()), version_, keep_alive_);
+      }
     }
     if (std::chrono::steady_clock::now() >= deadline_) {
       return send(error_reply(504, "timeout",
@@ -168,7 +178,13 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   void stream_tick() {
-    std::string update = shared_->api.stream_update();
+    std::string update;
+    try {
+      update = shared_->api.stream_update();
+    } catch (const std::exception& e) {
+      spdlog::error("api: event stream: {}", e.what());
+      return close();
+    }
     if (update != last_update_) {
       last_update_ = update;
       return write_stream("event: update\ndata: " + update + "\n\n");

@@ -1,11 +1,15 @@
-// End to end: aura-host runs tasks/hand_layup live on a generated pattern with --http, and
-// Debian's headless Chromium, driven by playwright-core, uses the dashboard the host serves:
+// End to end: aura-host serves --http and Debian's headless Chromium, driven by
+// playwright-core, uses the dashboard the host serves. Two runs of tasks/hand_layup:
+// A. live on a generated pattern (nothing happens by itself, so every change is ours):
 //   1. the DAG shows every step with its state, and advances when a skill's effects
 //      complete a step (return_resin_to_storage completes "return_resin_bottle");
 //   2. a decision appears in the log with its trace (an utterance fires a reactive rule);
 //   3. a manual skill trigger (the Run button) reaches the simulated robot;
-//   4. the Stop button halts it.
-// A screenshot goes to OUT_DIR/dashboard.png.
+//   4. the Stop button halts it; a wrong token is refused.
+// B. the default source, the workspace twin (a simulated operator doing the task, 4x real
+//   time): the DAG advances by itself, the engine's own decision appears with its trace,
+//   and the robot carries it out.
+// Screenshots go to OUT_DIR/dashboard.png and OUT_DIR/dashboard-twin.png.
 //
 // usage: node dashboard.test.mjs AURA_HOST TASK_DIR OUT_DIR
 // Exit 0 pass, 1 fail, 77 skipped (no Chromium at /usr/bin/chromium or $AURA_CHROMIUM).
@@ -38,17 +42,19 @@ fs.mkdirSync(outDir, { recursive: true });
 const token = "e2e-" + Math.random().toString(16).slice(2).padEnd(20, "0");
 const timeoutMs = 20000;
 
-function startHost() {
-  const args = ["--task", taskDir, "--source", "pattern:320x240@15:300", "--live", "--mode", "bt-only",
-                "--set", "workflow_config.monitors.perception.enabled=false",
-                // a fast simulated arm, so a whole program runs in a few seconds
-                "--set", "workflow_config.skill_executors.prog.config.joint_velocity=3.1",
-                "--set", "workflow_config.skill_executors.prog.config.joint_acceleration=30",
-                "--set", "workflow_config.skill_executors.prog.config.linear_velocity=1.0",
-                "--set", "workflow_config.skill_executors.prog.config.gripper_stroke_time_s=0.1",
+const patternArgs = ["--source", "pattern:320x240@15:300", "--live", "--mode", "bt-only",
+  "--set", "workflow_config.monitors.perception.enabled=false",
+  // a fast simulated arm, so a whole program runs in a few seconds
+  "--set", "workflow_config.skill_executors.prog.config.joint_velocity=3.1",
+  "--set", "workflow_config.skill_executors.prog.config.joint_acceleration=30",
+  "--set", "workflow_config.skill_executors.prog.config.linear_velocity=1.0",
+  "--set", "workflow_config.skill_executors.prog.config.gripper_stroke_time_s=0.1"];
+
+function startHost(name, extra) {
+  const args = ["--task", taskDir, ...extra,
                 "--http", "127.0.0.1:0", "--http-token-env", "AURA_E2E_TOKEN", "--log-level", "warn"];
   const child = spawn(auraHost, args, { env: { ...process.env, AURA_E2E_TOKEN: token }, stdio: ["ignore", "pipe", "pipe"] });
-  const log = fs.createWriteStream(path.join(outDir, "aura-host.log"));
+  const log = fs.createWriteStream(path.join(outDir, `aura-host-${name}.log`));
   child.stdout.pipe(log);
   child.stderr.pipe(log);
   const url = new Promise((resolve, reject) => {
@@ -58,7 +64,7 @@ function startHost() {
       const m = text.match(/api:\s+(http:\/\/127\.0\.0\.1:\d+\/)/);
       if (m) resolve(m[1]);
     });
-    child.on("exit", (code) => reject(new Error(`aura-host exited (${code}) before serving; see ${outDir}/aura-host.log`)));
+    child.on("exit", (code) => reject(new Error(`aura-host exited (${code}) before serving; see ${outDir}/aura-host-${name}.log`)));
     setTimeout(() => reject(new Error("aura-host printed no API address within 30 s")), 30000);
   });
   return { child, url };
@@ -85,32 +91,56 @@ async function step(name, fn) {
   }
 }
 
-const { child, url: urlPromise } = startHost();
-const profile = fs.mkdtempSync(path.join(os.tmpdir(), "aura-e2e-chromium-"));
-let browser;
-try {
-  const url = await urlPromise;
-  // A fresh profile directory (playwright passes it as --user-data-dir).
-  browser = await playwright.chromium.launchPersistentContext(profile, {
-    executablePath: chromium,
-    headless: true,
-    args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-           "--disable-background-networking", "--disable-component-update", "--disable-sync"],
-    viewport: { width: 1400, height: 1300 },
-  });
-  const page = browser.pages()[0] || (await browser.newPage());
-  const consoleErrors = [];
-  page.on("pageerror", (e) => consoleErrors.push(String(e)));
-  page.on("requestfailed", (r) => { if (!r.url().startsWith(url)) consoleErrors.push("request left the host: " + r.url()); });
-  page.setDefaultTimeout(timeoutMs);
-  await page.goto(`${url}#token=${token}`);
+// Runs one aura-host with `extra` arguments, opens the dashboard in a fresh browser
+// profile, runs `checks(page)` and saves a screenshot; the host must exit 0 on SIGINT.
+async function scenario(name, extra, checks) {
+  console.log(`-- ${name}`);
+  const { child, url: urlPromise } = startHost(name, extra);
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), "aura-e2e-chromium-"));
+  let browser;
+  try {
+    const url = await urlPromise;
+    // A fresh profile directory (playwright passes it as --user-data-dir).
+    browser = await playwright.chromium.launchPersistentContext(profile, {
+      executablePath: chromium,
+      headless: true,
+      args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+      viewport: { width: 1400, height: 1300 },
+    });
+    const page = browser.pages()[0] || (await browser.newPage());
+    const pageErrors = [];
+    page.on("pageerror", (e) => pageErrors.push(String(e)));
+    page.on("requestfailed", (r) => { if (!r.url().startsWith(url)) pageErrors.push("request left the host: " + r.url()); });
+    page.setDefaultTimeout(timeoutMs);
+    await page.goto(`${url}#token=${token}`);
+    await step("the dashboard connects and shows the run", async () => {
+      await page.waitForSelector('#run-state[data-state="running"]');
+      const task = await page.textContent("#task-name");
+      if (task !== "hand_layup") throw new Error(`task name "${task}"`);
+    });
+    await checks(page);
+    await step("nothing failed on the page and nothing loaded from elsewhere", async () => {
+      if (pageErrors.length) throw new Error(pageErrors.join("; "));
+    });
+    const shot = path.join(outDir, name === "pattern" ? "dashboard.png" : `dashboard-${name}.png`);
+    await page.screenshot({ path: shot, fullPage: true });
+    console.log(`screenshot: ${shot}`);
+  } catch (e) {
+    failures++;
+    console.log(`FAIL ${e.message}`);
+  } finally {
+    if (browser) await browser.close();
+    const code = await stopHost(child);
+    fs.rmSync(profile, { recursive: true, force: true });
+    if (code !== 0) {
+      failures++;
+      console.log(`FAIL aura-host exited with ${code} after SIGINT (see ${outDir}/aura-host-${name}.log)`);
+    }
+  }
+}
 
-  await step("the dashboard connects and shows the run", async () => {
-    await page.waitForSelector('#run-state[data-state="running"]');
-    const task = await page.textContent("#task-name");
-    if (task !== "hand_layup") throw new Error(`task name "${task}"`);
-  });
-
+await scenario("pattern", patternArgs, async (page) => {
   await step("the DAG shows every step with its state", async () => {
     await page.waitForSelector('#dag .node[data-step="return_resin_bottle"]');
     const states = await page.$$eval("#dag .node", (nodes) => nodes.map((n) => n.dataset.status));
@@ -166,24 +196,35 @@ try {
     await page.waitForSelector('#monitors tr[data-monitor="perception"]');
     await page.waitForSelector('#objects tr[data-object="resin_bottle"]');
   });
+});
 
-  await step("nothing failed on the page and nothing loaded from elsewhere", async () => {
-    if (consoleErrors.length) throw new Error(consoleErrors.join("; "));
+const completed = (page) => page.$$eval('#dag .node[data-status="completed"]', (nodes) => nodes.length);
+
+await scenario("twin", [], async (page) => {
+  await step("the DAG advances as the simulated operator works", async () => {
+    await page.waitForSelector("#dag .node");
+    const before = await completed(page);
+    await page.waitForFunction((n) => document.querySelectorAll('#dag .node[data-status="completed"]').length >= n + 2, before);
   });
 
-  await page.screenshot({ path: path.join(outDir, "dashboard.png"), fullPage: true });
-  console.log(`screenshot: ${path.join(outDir, "dashboard.png")}`);
-} catch (e) {
-  failures++;
-  console.log(`FAIL ${e.message}`);
-} finally {
-  if (browser) await browser.close();
-  const code = await stopHost(child);
-  fs.rmSync(profile, { recursive: true, force: true });
-  if (code !== 0) {
-    failures++;
-    console.log(`FAIL aura-host exited with ${code} after SIGINT (see ${outDir}/aura-host.log)`);
-  }
-}
+  await step("the engine's own decision appears with its trace", async () => {
+    await page.waitForFunction(() => [...document.querySelectorAll('#decisions .decision[data-type="EXECUTE_ACTION"]')]
+      .some((d) => !d.textContent.includes("(operator)")));
+    const item = page.locator('#decisions .decision[data-type="EXECUTE_ACTION"]').filter({ hasNotText: "(operator)" }).last();
+    await item.locator("summary").click();
+    const trace = await item.locator(".trace li").allTextContents();
+    if (!trace.some((line) => line.startsWith("auto:") && line.includes("✓")))
+      throw new Error(`no satisfied auto-dispatch leaf in the trace: ${trace.join(" | ")}`);
+  });
+
+  await step("the robot carries the decision out", async () => {
+    await page.waitForSelector('#timeline rect.pred[data-skill="move_resin_to_workplace"]');
+  });
+
+  await step("the camera shows the twin's rendered frame", async () => {
+    await page.waitForFunction(() => document.querySelector("#frame").naturalWidth > 0);
+  });
+});
+
 console.log(failures ? `${failures} check(s) failed` : "all checks passed");
 process.exit(failures ? 1 : 0);

@@ -86,11 +86,16 @@ function layoutDag(dag) {
   };
   const columns = [];
   for (const n of dag.nodes) (columns[depthOf(n.id)] ||= []).push(n);
-  const W = 150, H = 36, GX = 40, GY = 14, TOP = 22;
-  const pos = new Map();
-  columns.forEach((col, c) => col.forEach((n, r) => pos.set(n.id, { x: 10 + c * (W + GX), y: TOP + r * (H + GY) })));
+  // A long chain wraps into bands of as many columns as the panel has room for.
+  const W = 150, H = 36, GX = 40, GY = 14, TOP = 10, BAND_GAP = 26;
+  const perBand = Math.max(3, Math.floor((($("#dag").clientWidth || 1200) - 20) / (W + GX)));
   const rows = Math.max(...columns.map((c) => c.length));
-  return { pos, W, H, width: 20 + columns.length * (W + GX), height: TOP + rows * (H + GY) + 10 };
+  const bandHeight = rows * (H + GY) + BAND_GAP;
+  const pos = new Map();
+  columns.forEach((col, c) => col.forEach((n, r) => pos.set(n.id, {
+    x: 10 + (c % perBand) * (W + GX), y: TOP + Math.floor(c / perBand) * bandHeight + r * (H + GY) })));
+  const bands = Math.ceil(columns.length / perBand);
+  return { pos, W, H, width: 20 + Math.min(columns.length, perBand) * (W + GX), height: TOP + bands * bandHeight };
 }
 
 function renderDag() {
@@ -107,8 +112,15 @@ function renderDag() {
     for (const d of n.depends_on || []) {
       const a = pos.get(d), b = pos.get(n.id);
       if (!a || !b) continue;
-      const x1 = a.x + W, y1 = a.y + H / 2, x2 = b.x, y2 = b.y + H / 2, mx = (x1 + x2) / 2;
-      root.appendChild(svg("path", { class: "edge", d: `M${x1},${y1} C${mx},${y1} ${mx},${y2} ${x2},${y2}` }));
+      let line;
+      if (b.x > a.x) {  // same band: left to right
+        const x1 = a.x + W, y1 = a.y + H / 2, x2 = b.x, y2 = b.y + H / 2, mx = (x1 + x2) / 2;
+        line = `M${x1},${y1} C${mx},${y1} ${mx},${y2} ${x2},${y2}`;
+      } else {  // into the next band: down from the bottom, into the top
+        const x1 = a.x + W / 2, y1 = a.y + H, x2 = b.x + W / 2, y2 = b.y, my = (y1 + y2) / 2;
+        line = `M${x1},${y1} C${x1},${my} ${x2},${my} ${x2},${y2}`;
+      }
+      root.appendChild(svg("path", { class: "edge", d: line }));
     }
   }
   for (const n of dag.nodes) {
