@@ -185,6 +185,12 @@ TEST_CASE("intent plugin: malformed answers are rejected with a reason and the p
   aura::test::TempDir dir;
   aura::test::FakeOpenAIServer server;
   aura::model::ModelService service({{"default", endpoint(server.base_url())}}, {});
+  {
+    ModelHost host(service, dir.path());
+    aura::plugin::MonitorInstance monitor(plugin(), "intent", {{"every_n_frames", 15}}, host);
+    CHECK(monitor.capabilities() == json::parse(R"({"slow": true, "streams": ["workspace"], "every_n_frames": 15,
+                                                     "gate": "extensions.activity.active"})"));
+  }
   json unknown_step = valid_answer(4);
   unknown_step["steps"]["mix_resinn"] = "completed";
   json impossible = valid_answer(4);

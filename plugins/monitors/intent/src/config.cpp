@@ -8,7 +8,7 @@ IntentConfig parse_config(const nlohmann::json& c) {
   out.endpoint = c.value("endpoint", out.endpoint);
   if (c.contains("every_s")) out.every_s = c["every_s"].get<double>();
   if (c.contains("every_n_frames")) out.every_n_frames = c["every_n_frames"].get<int>();
-  if (c.contains("gate")) out.gate = c["gate"].get<std::string>();
+  out.gate = c.value("gate", out.gate);
   if (c.contains("latency_s")) out.latency_s = c["latency_s"].get<double>();
   out.window = c.value("window", out.window);
   out.anchor_image = c.value("anchor_image", out.anchor_image);

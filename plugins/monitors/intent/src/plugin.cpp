@@ -176,7 +176,7 @@ class IntentMonitor final : public sdk::Monitor {
     nlohmann::json caps = {{"slow", true}, {"streams", {"workspace"}}};
     if (config_.every_n_frames) caps["every_n_frames"] = *config_.every_n_frames;
     else caps["every_s"] = config_.every_s.value_or(2.0);
-    if (config_.gate) caps["gate"] = *config_.gate;
+    caps["gate"] = config_.gate;
     if (config_.latency_s) caps["latency_s"] = *config_.latency_s;
     return caps.dump();
   }

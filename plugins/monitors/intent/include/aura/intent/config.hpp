@@ -15,7 +15,10 @@ struct IntentConfig {
   std::string endpoint;                 // "" = the host's default endpoint
   std::optional<double> every_s;        // cadence (capabilities); neither set = every 2 s
   std::optional<int> every_n_frames;
-  std::optional<std::string> gate;      // world field that must be truthy (activity)
+  // World field that, when present, must be truthy for a call: an activity signal. The
+  // runtime calls through a gate whose field does not exist, so this default only acts
+  // once some monitor publishes extensions.activity.active.
+  std::string gate = "extensions.activity.active";
   std::optional<double> latency_s;      // for --offline latency
   int window = 4;                       // K: the last K frames the monitor received
   std::string anchor_image;             // "" = none; relative to the task folder
