@@ -152,7 +152,7 @@ Api::Api(RunSources sources, std::string token)
   if (!task_skills_.is_array()) task_skills_ = json::array();
   if (sources_.source.annotations) {
     try {
-      ground_truth_ = eval::load_annotations(sources_.source.annotations->string());
+      ground_truth_ = std::make_shared<const eval::Annotations>(eval::load_annotations(sources_.source.annotations->string()));
     } catch (const std::exception& e) {
       ground_truth_error_ = e.what();
       spdlog::warn("api: ground truth {} not shown: {}", sources_.source.annotations->string(), e.what());
@@ -160,10 +160,23 @@ Api::Api(RunSources sources, std::string token)
   }
 }
 
-void Api::mark_ended(std::string stopped_by, std::string error) {
+void Api::mark_ended(std::string stopped_by, std::string error, std::optional<nlohmann::json> ground_truth) {
+  std::shared_ptr<const eval::Annotations> truth;
+  std::string truth_error;
+  if (ground_truth) {
+    try {
+      truth = std::make_shared<const eval::Annotations>(eval::parse_annotations(*ground_truth, "the source's ground truth"));
+    } catch (const std::exception& e) {
+      truth_error = e.what();
+    }
+  }
   std::lock_guard lock(mutex_);
   stopped_by_ = std::move(stopped_by);
   run_error_ = std::move(error);
+  if (truth || !truth_error.empty()) {
+    ground_truth_ = std::move(truth);
+    ground_truth_error_ = std::move(truth_error);
+  }
   ended_.store(true);
 }
 
@@ -424,17 +437,15 @@ json Api::robot_json(const json& status, const json& snapshot) const {
   out["agent"] = member(snapshot, "robot");
   out["status"] = member(out["agent"], "status").is_string() ? out["agent"]["status"] : json(out.value("busy", false) ? "busy" : "idle");
   out["runs"] = member(status, "runs").is_array() ? member(status, "runs") : json::array();
-  // The running program, and what the skill's executor last reported about the arm
-  // (joints, program line, ...) as evidence, whether or not the scene schema keeps it.
+  // The running program, and what the skill executor last reported about the arm (joints,
+  // program line, ...) in the world's extensions.robot.
   out["program"] = nullptr;
   out["report"] = nullptr;
   if (const json& skill = member(out, "skill"); skill.is_string()) {
-    if (const task::Skill* s = sources_.task.find_skill(skill.get<std::string>())) {
-      if (s->program) out["program"] = *s->program;
-      const json& report = member(member(member(member(snapshot, "monitors"), s->executor.c_str()), "result"), "robot");
-      if (report.is_object()) out["report"] = report;
-    }
+    if (const task::Skill* s = sources_.task.find_skill(skill.get<std::string>()); s && s->program)
+      out["program"] = *s->program;
   }
+  if (const json& report = member(member(snapshot, "extensions"), "robot"); report.is_object()) out["report"] = report;
   return out;
 }
 
@@ -453,19 +464,26 @@ Reply Api::timeline() const {
   if (robot.value("busy", false))
     predicted.push_back({{"skill", robot.value("skill", "")}, {"start", robot.value("started", 0.0)}, {"end", nullptr},
                          {"state", "running"}});
+  std::shared_ptr<const eval::Annotations> annotations;
+  std::string truth_error;
+  {
+    std::lock_guard lock(mutex_);
+    annotations = ground_truth_;
+    truth_error = ground_truth_error_;
+  }
   json truth;
-  if (ground_truth_) {
+  if (annotations) {
     json steps = json::array();
-    for (const auto& s : ground_truth_->steps) steps.push_back({{"step", s.step}, {"start", s.start}, {"end", s.end}});
-    truth = {{"duration", ground_truth_->duration},
-             {"interventions", track_events(ground_truth_->interventions)},
+    for (const auto& s : annotations->steps) steps.push_back({{"step", s.step}, {"start", s.start}, {"end", s.end}});
+    truth = {{"duration", annotations->duration},
+             {"interventions", track_events(annotations->interventions)},
              {"steps", steps}};
   }
   return json_reply({{"t", snapshot ? snapshot->t : 0.0},
                      {"duration", sources_.source.duration_s ? json(*sources_.source.duration_s) : json()},
                      {"predicted", predicted},
                      {"ground_truth", truth},
-                     {"ground_truth_error", ground_truth_error_.empty() ? json() : json(ground_truth_error_)}});
+                     {"ground_truth_error", truth_error.empty() ? json() : json(truth_error)}});
 }
 
 Reply Api::frame_jpeg() const {

@@ -38,7 +38,9 @@ class HttpObserver : public runtime::RunObserver {
     out.flush();
   }
 
-  void run_ended(const runtime::RunResult& result) override { api_.mark_ended(result.stopped_by, result.error); }
+  void run_ended(const runtime::RunResult& result) override {
+    api_.mark_ended(result.stopped_by, result.error, result.ground_truth);
+  }
 
   void before_exit() override {
     if (!linger_) return;

@@ -204,7 +204,8 @@ await scenario("twin", [], async (page) => {
   await step("the DAG advances as the simulated operator works", async () => {
     await page.waitForSelector("#dag .node");
     const before = await completed(page);
-    await page.waitForFunction((n) => document.querySelectorAll('#dag .node[data-status="completed"]').length >= n + 2, before);
+    await page.waitForFunction((n) => document.querySelectorAll('#dag .node[data-status="completed"]').length >= n + 2,
+                               before, { timeout: 90000 });  // slower under ASan
   });
 
   await step("the engine's own decision appears with its trace", async () => {

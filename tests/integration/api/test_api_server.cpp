@@ -390,6 +390,17 @@ TEST_CASE("after the run: reads still answer, mutations get 409") {
   const auto late = post("/api/robot/stop");
   CHECK(late.status == 409);
   CHECK(late.code() == "run_ended");
+
+  // ground truth the source made itself (the twin's) shows on the timeline once the run ended
+  fixture().api->mark_ended("signal", "",
+                            json{{"duration", 120.0},
+                                 {"interventions", {{{"skill", "move_roller_to_workplace"}, {"start", 10.0}, {"end", 20.0}}}}});
+  const json timeline = get("/api/timeline").body_json();
+  REQUIRE(timeline["ground_truth"].is_object());
+  CHECK(timeline["ground_truth"]["interventions"][0]["skill"] == "move_roller_to_workplace");
+  CHECK(timeline["ground_truth"]["duration"] == 120.0);
+  fixture().api->mark_ended("signal", "", json{{"duration", "long"}});
+  CHECK(get("/api/timeline").body_json()["ground_truth_error"].get<std::string>().find("duration") != std::string::npos);
 }
 
 TEST_CASE("listen addresses") {

@@ -80,7 +80,9 @@ class Api {
   std::string stream_update() const;
 
   // The run has ended: reads keep working (the last state stays), mutations answer 409.
-  void mark_ended(std::string stopped_by, std::string error);
+  // `ground_truth`: annotations the source made itself (the twin's expert track,
+  // RunResult::ground_truth), shown by /api/timeline from then on.
+  void mark_ended(std::string stopped_by, std::string error, std::optional<nlohmann::json> ground_truth = {});
   bool ended() const { return ended_.load(); }
 
   const std::string& token() const { return token_; }
@@ -109,12 +111,11 @@ class Api {
   std::chrono::steady_clock::time_point started_;
   nlohmann::json task_dag_;      // the task's DAG file, as loaded
   nlohmann::json task_skills_;   // robot_skills.json "skills"
-  std::optional<eval::Annotations> ground_truth_;
-  std::string ground_truth_error_;
-
   std::atomic<bool> ended_{false};
   mutable std::mutex mutex_;  // guards the members below
   std::string stopped_by_, run_error_;
+  std::shared_ptr<const eval::Annotations> ground_truth_;
+  std::string ground_truth_error_;
   mutable std::shared_ptr<const world::Snapshot> state_of_;  // memo: the snapshot state_text_ is of
   mutable std::shared_ptr<const std::string> state_text_;
   mutable std::uint64_t jpeg_index_ = ~0ull;  // memo: the frame jpeg_ encodes
