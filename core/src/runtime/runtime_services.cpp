@@ -58,9 +58,9 @@ std::string RuntimeServices::read_world() {
   auto snapshot = world_.snapshot();
   if (!snapshot) return "{}";
   std::lock_guard lock(snapshot_mutex_);
-  if (snapshot.get() != snapshot_identity_) {
+  if (snapshot.get() != snapshot_identity_.get()) {
     snapshot_text_ = snapshot->text();
-    snapshot_identity_ = snapshot.get();
+    snapshot_identity_ = snapshot;
   }
   return snapshot_text_;
 }

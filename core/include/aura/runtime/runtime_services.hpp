@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <string>
@@ -100,7 +101,9 @@ class RuntimeServices final : public plugin::HostServices {
   ModelChatFn model_chat_;
 
   std::mutex snapshot_mutex_;
-  const void* snapshot_identity_ = nullptr;
+  // Held, not just its address: a new snapshot allocated where a freed one was would
+  // otherwise be taken for it and served stale (runs in one process then differed).
+  std::shared_ptr<const void> snapshot_identity_;
   std::string snapshot_text_;
 };
 
