@@ -6,3 +6,17 @@ aura_add_test(test_e2e_twin SOURCES test_e2e_twin.cpp LIBRARIES aura_runtime aur
 if(TARGET test_e2e_twin AND TARGET aura_plugins)
   add_dependencies(test_e2e_twin aura_plugins)
 endif()
+
+# The README's command itself (unpaced): the default run says what is simulated, ends at the
+# terminal step and scores against the twin's expert track.
+if(TARGET aura-host)
+  add_test(NAME aura_host_default_run
+           COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/hand_layup --speed 0
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/default_run)
+  set_tests_properties(aura_host_default_run PROPERTIES
+    PASS_REGULAR_EXPRESSION "simulated: the workspace twin.*run ended: terminal.*A-Score vs the twin's expert track")
+  add_test(NAME aura_host_generate_episode
+           COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/hand_layup --generate-episode
+                   ${CMAKE_CURRENT_BINARY_DIR}/episode --seed 7 --source twin:fps=2)
+  set_tests_properties(aura_host_generate_episode PROPERTIES PASS_REGULAR_EXPRESSION "4 expert interventions")
+endif()

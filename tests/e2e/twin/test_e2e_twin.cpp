@@ -89,6 +89,16 @@ TEST_CASE("hand layup on the twin fires the four interventions of §5.4") {
   CHECK(fs::exists(dir.path() / "full" / "annotations.json"));
 }
 
+TEST_CASE("two runs on the twin write the same decisions, evidence and track") {
+  aura::test::TempDir dir;
+  const Outcome a = twin_run(dir.path() / "a");
+  const Outcome b = twin_run(dir.path() / "b");
+  REQUIRE(a.rc == 0);
+  REQUIRE(b.rc == 0);
+  for (const char* file : {"decisions.jsonl", "evidence.jsonl", "predicted_track.json", "annotations.json"})
+    CHECK(read(dir.path() / "a" / file) == read(dir.path() / "b" / file));
+}
+
 // Seed 3 draws the operator's initiative of twin.json: they bring the hardener bottle along
 // before the first step, so the expert has three interventions. Perception sees the bottle
 // on the workplace and the hardener transfer's precondition fails; without perception the
