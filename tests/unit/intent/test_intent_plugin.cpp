@@ -304,4 +304,11 @@ TEST_CASE("intent plugin: the task's prompts/intent.md is the template; config.p
     CHECK(std::string(e.what()).find("intent: " + (dir.path() / "typo.md").string() +
                                      ": line 2: unknown placeholder {{stpes}}") != std::string::npos);
   }
+  std::ofstream(dir.path() / "latin1.md") << "Caf\xe9 {{task}}";
+  try {
+    aura::plugin::MonitorInstance monitor(plugin(), "intent", {{"prompt", (dir.path() / "latin1.md").string()}}, host);
+    FAIL("a template that is not UTF-8 was accepted");
+  } catch (const aura::plugin::PluginError& e) {
+    CHECK(std::string(e.what()).find("latin1.md: the prompt template is not valid UTF-8") != std::string::npos);
+  }
 }

@@ -200,6 +200,11 @@ class IntentMonitor final : public sdk::Monitor {
       file = std::filesystem::path(task_dir) / "prompts" / "intent.md";
     }
     template_ = file.empty() ? std::string(kDefaultPrompt) : read_file(file, "prompt template");
+    try {
+      (void)nlohmann::json(template_).dump();  // it goes into JSON request bodies
+    } catch (const nlohmann::json::exception&) {
+      throw sdk::Error(AURA_INVALID_ARGUMENT, "intent: " + file.string() + ": the prompt template is not valid UTF-8");
+    }
     const auto problems = check_template(template_);
     if (!problems.empty()) {
       std::string text;
