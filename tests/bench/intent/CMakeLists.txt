@@ -1,0 +1,1 @@
+aura_add_bench(bench_intent SOURCES bench_intent.cpp LIBRARIES aura_intent_core aura_replay_core aura_task)
