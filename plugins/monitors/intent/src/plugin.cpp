@@ -93,6 +93,7 @@ class IntentMonitor final : public sdk::Monitor {
       throw sdk::Error(AURA_NOT_SUPPORTED,
                        "intent: this host does not describe the run (read_run needs AURA ABI 1.1); upgrade aura-host");
     const nlohmann::json run = parse_json(*run_text, "read_run's answer");
+    if (!run.is_object()) throw sdk::Error(AURA_ERROR, "intent: read_run's answer is not a JSON object");
     const std::string task_dir = run.value("task_dir", nlohmann::json()).is_string() ? run["task_dir"].get<std::string>()
                                                                                         : task_.task_dir;
     if (run.value("output_dir", nlohmann::json()).is_string() && !config_.log.empty())

@@ -70,14 +70,16 @@ class ReplayMonitor final : public sdk::Monitor {
       throw sdk::Error(AURA_NOT_SUPPORTED,
                        "replay: this host does not describe the run (read_run needs AURA ABI 1.1); upgrade aura-host");
     }
-    run_ = parse_json(*run_text, "read_run's answer");
-    if (run_["output_dir"].is_string() && !config_.log.empty())
-      log_path_ = std::filesystem::path(run_["output_dir"].get<std::string>()) / config_.log;
+    const nlohmann::json run = parse_json(*run_text, "read_run's answer");
+    if (!run.is_object()) throw sdk::Error(AURA_ERROR, "replay: read_run's answer is not a JSON object");
+    if (run.value("output_dir", nlohmann::json()).is_string() && !config_.log.empty())
+      log_path_ = std::filesystem::path(run["output_dir"].get<std::string>()) / config_.log;
     if (config_.from == ReplayConfig::From::annotations) {
-      const std::string task_dir = run_["task_dir"].is_string() ? run_["task_dir"].get<std::string>() : task_.task_dir;
+      const nlohmann::json dir = run.value("task_dir", nlohmann::json());
+      const std::string task_dir = dir.is_string() ? dir.get<std::string>() : task_.task_dir;
       std::optional<std::filesystem::path> file;
       try {
-        file = intent::resolve_annotations(config_.annotations, run_, task_dir, "replay");
+        file = intent::resolve_annotations(config_.annotations, run, task_dir, "replay");
       } catch (const std::invalid_argument& e) {
         throw sdk::Error(AURA_INVALID_ARGUMENT, e.what());
       }
@@ -134,7 +136,6 @@ class ReplayMonitor final : public sdk::Monitor {
   ReplayConfig config_;
   intent::TaskModel task_;
   Replayer replayer_;
-  nlohmann::json run_;
   std::optional<std::filesystem::path> log_path_;
   std::ofstream log_;
 };
