@@ -1,0 +1,195 @@
+// A stop gesture mid-motion halts the simulated robot (issue #13): aura-host runs
+// hand_layup offline on its shipped twin episode, whose events.jsonl the test extends with
+// synthetic hand_landmarks events; the gesture monitor classifies them and the decision
+// engine aborts the running skill in the same cycle. With a latched stop variable and a
+// safety rule over it, nothing starts until a resume gesture.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hand_model.hpp"
+#include "temp_dir.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kTask = fs::path(AURA_SOURCE_DIR) / "tasks" / "hand_layup";
+const fs::path kEpisode = kTask / "episodes" / "twin_seed7";
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Run {
+  int status = -1;
+  std::string out, err;
+};
+
+Run run(const std::string& arguments, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string command =
+      std::string("'") + AURA_HOST_EXE + "' " + arguments + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const int raw = std::system(command.c_str());
+  return Run{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
+}
+
+std::vector<json> lines(const fs::path& file) {
+  std::vector<json> out;
+  std::ifstream in(file);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) out.push_back(json::parse(line));
+  return out;
+}
+
+json read_json(const fs::path& file) { return json::parse(slurp(file)); }
+void write_json(const fs::path& file, const json& j) { std::ofstream(file) << j.dump(2); }
+
+// One gesture held from `from` to `to` (10 landmark messages per second), then no hand.
+struct Hold {
+  aura::test::HandSpec hand;
+  double from, to;
+};
+
+// The shipped episode's video and annotations with its events plus the held gestures.
+fs::path make_episode(const fs::path& dir, const std::vector<Hold>& holds) {
+  const fs::path ep = dir / "episode";
+  fs::create_directories(ep);
+  fs::create_symlink(kEpisode / "workspace.mp4", ep / "workspace.mp4");
+  fs::copy_file(kEpisode / "annotations.json", ep / "annotations.json");
+  std::ofstream events(ep / "events.jsonl");
+  events << slurp(kEpisode / "events.jsonl");
+  for (const Hold& h : holds) {
+    for (int k = 0; h.from + k * 0.1 < h.to - 1e-9; ++k) {
+      aura::test::HandSpec spec = h.hand;
+      spec.jitter = 1.5;  // landmarks are never exact
+      spec.x += k % 3;
+      events << aura::test::hands_event(h.from + k * 0.1, {aura::test::make_hand(spec)}).dump() << "\n";
+    }
+    for (int k = 0; k < 10; ++k) events << aura::test::hands_event(h.to + k * 0.1, {}).dump() << "\n";
+  }
+  return ep;
+}
+
+// hand_layup with the gesture monitor on; `latched` adds the stop variable, its safety rule
+// and a second attempt for a cancelled skill, so a resume can restart it.
+fs::path make_task(const fs::path& dir, bool latched) {
+  const fs::path task = dir / "hand_layup";
+  fs::create_directories(task);
+  for (const auto& entry : fs::directory_iterator(kTask)) {
+    if (entry.path().filename() == "episodes") continue;
+    fs::copy(entry.path(), task / entry.path().filename(), fs::copy_options::recursive);
+  }
+  json profile = read_json(task / "task_profile.json");
+  json gesture = {{"name", "gesture"}, {"plugin", "gesture"}, {"enabled", true}, {"priority", 70}, {"config", json::object()}};
+  if (latched) {
+    gesture["config"]["stop_variable"] = "safety_stop";
+    json schema = read_json(task / "state_schema.json");
+    schema["variables"]["safety_stop"] = {{"type", "boolean"}, {"default", false}, {"description", "stop gesture latched"}};
+    write_json(task / "state_schema.json", schema);
+    profile["safety_rules"].push_back({{"id", "gesture_stop"},
+                                       {"condition", "safety_stop == true"},
+                                       {"decision", "ABORT"},
+                                       {"message", "Stop gesture: the robot holds until a resume gesture."}});
+    profile["workflow_config"]["decision_engine"]["config"]["max_attempts"] = 2;
+  }
+  profile["workflow_config"]["monitors"].push_back(gesture);
+  write_json(task / "task_profile.json", profile);
+  return task;
+}
+
+std::string host_args(const fs::path& task, const fs::path& ep, const fs::path& out) {
+  return "--task '" + task.string() + "' --source '" + ep.string() + "' --offline blocking --mode bt-only --out '" +
+         out.string() +
+         "' --set workflow_config.monitors.replay.enabled=true"
+         " --set 'workflow_config.monitors.replay.config={\"from\":\"events\"}'"
+         " --set workflow_config.monitors.perception.enabled=false";
+}
+
+std::vector<json> decisions_of(const std::vector<json>& all, const std::string& type) {
+  std::vector<json> out;
+  for (const auto& d : all)
+    if (d["decision"] == type) out.push_back(d);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("an open palm mid-motion aborts the running skill through the task's reactive rule") {
+  aura::test::TempDir dir;
+  // In the shipped episode the robot brings the resin from 6.6 s to 23.6 s.
+  const fs::path ep = make_episode(dir.path(), {{aura::test::open_palm(), 10.0, 11.0}});
+  const fs::path out = dir.path() / "run";
+  const Run host = run(host_args(make_task(dir.path(), false), ep, out), dir.path());
+  INFO(host.out << host.err);
+  REQUIRE(host.status == 0);
+
+  const auto decisions = lines(out / "decisions.jsonl");
+  const auto aborts = decisions_of(decisions, "ABORT");
+  REQUIRE(!aborts.empty());
+  const json& first = aborts.front();
+  // Stable after 3 messages (10.0, 10.1, 10.2): the abort comes at the first cycle after.
+  CHECK(first["t"].get<double>() >= 10.2);
+  CHECK(first["t"].get<double>() <= 10.4 + 1e-9);
+  const std::string trace = first["trace"].dump();
+  CHECK(trace.find("reactive:stop_gesture") != std::string::npos);
+
+  const json track = read_json(out / "predicted_track.json");
+  REQUIRE(!track["events"].empty());
+  CHECK(track["events"][0]["skill"] == "move_resin_to_workplace");
+  CHECK(track["events"][0]["end"].get<double>() == Approx(first["t"].get<double>()));
+  // The run of the cancelled skill is not repeated (max_attempts 1).
+  for (const auto& e : track["events"]) CHECK((e["skill"] != "move_resin_to_workplace" || e["start"] < 10.0));
+
+  // The gesture reached the world model as an event from the gesture monitor.
+  bool seen = false;
+  for (const auto& e : lines(out / "evidence.jsonl"))
+    if (e["source"] == "gesture" && e["patch"].contains("events") && e["patch"]["events"][0]["gesture"] == "Open_Palm")
+      seen = true;
+  CHECK(seen);
+}
+
+TEST_CASE("Pointing_Up latches a safety stop that holds the robot until Thumb_Up resumes it") {
+  aura::test::TempDir dir;
+  const fs::path ep =
+      make_episode(dir.path(), {{aura::test::pointing_up(), 10.0, 10.6}, {aura::test::thumb_up(), 16.0, 16.5}});
+  const fs::path out = dir.path() / "run";
+  const Run host = run(host_args(make_task(dir.path(), true), ep, out), dir.path());
+  INFO(host.out << host.err);
+  REQUIRE(host.status == 0);
+
+  const auto decisions = lines(out / "decisions.jsonl");
+  const auto aborts = decisions_of(decisions, "ABORT");
+  REQUIRE(!aborts.empty());
+  CHECK(aborts.front()["t"].get<double>() <= 10.4 + 1e-9);
+  CHECK(aborts.front()["trace"].dump().find("safety:gesture_stop") != std::string::npos);
+  // Held: every decision between the stop and the resume is the safety ABORT.
+  for (const auto& d : decisions) {
+    const double t = d["t"].get<double>();
+    if (t > aborts.front()["t"].get<double>() && t < 16.2) {
+      INFO(d.dump());
+      CHECK(d["decision"] == "ABORT");
+    }
+  }
+  const json track = read_json(out / "predicted_track.json");
+  REQUIRE(track["events"].size() >= 2);
+  CHECK(track["events"][0]["skill"] == "move_resin_to_workplace");
+  CHECK(track["events"][0]["end"].get<double>() <= 10.4 + 1e-9);
+  // Resumed after Thumb_Up (stable at 16.2): the skill gets its second attempt.
+  CHECK(track["events"][1]["skill"] == "move_resin_to_workplace");
+  CHECK(track["events"][1]["start"].get<double>() >= 16.2);
+  CHECK(track["events"][1]["start"].get<double>() <= 16.6);
+}
