@@ -381,6 +381,45 @@ TEST_CASE("keep-alive: several requests on one connection") {
   }
 }
 
+TEST_CASE("a cycle that does not take a command gets 504; too many connections get 503") {
+  // A second API over the same run's world and task, but with a RuntimeControl no cycle
+  // ever takes: the command times out instead of hanging the request.
+  aura::runtime::RuntimeControl stalled;
+  aura::api::Api api({stalled, fixture().runtime->world(), fixture().task, {}}, kToken);
+  aura::api::ServerOptions options;
+  options.port = 0;
+  options.command_timeout = std::chrono::milliseconds(200);
+  options.max_connections = 1;
+  aura::api::Server server(api, options);
+
+  net::io_context ioc;
+  beast::tcp_stream first(ioc);
+  first.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server.port()));
+  http::request<http::empty_body> req(http::verb::post, "/api/robot/stop", 11);
+  req.set(http::field::host, "x");
+  req.set(http::field::authorization, std::string("Bearer ") + kToken);
+  http::write(first, req);
+  beast::flat_buffer buffer;
+  http::response<http::string_body> res;
+  const auto start = std::chrono::steady_clock::now();
+  http::read(first, buffer, res);
+  CHECK(res.result_int() == 504);
+  CHECK(json::parse(res.body())["error"]["code"] == "timeout");
+  CHECK(std::chrono::steady_clock::now() - start >= std::chrono::milliseconds(200));
+  CHECK(stalled.take().size() == 1);  // the command is still queued
+
+  // `first` is still open (keep-alive): a second connection is one too many.
+  tcp::socket second(ioc);
+  second.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server.port()));
+  net::write(second, net::buffer(std::string("GET /api/health HTTP/1.1\r\nHost: x\r\n\r\n")));
+  std::string answer;
+  beast::error_code ec;
+  char chunk[4096];
+  for (std::size_t n; (n = second.read_some(net::buffer(chunk), ec)) > 0 && !ec;) answer.append(chunk, n);
+  CHECK(answer.rfind("HTTP/1.1 503", 0) == 0);
+  CHECK(answer.find("\"too_many_connections\"") != std::string::npos);
+}
+
 TEST_CASE("after the run: reads still answer, mutations get 409") {
   fixture().end_run();
   CHECK(fixture().result.stopped_by == "signal");

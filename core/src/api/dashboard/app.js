@@ -140,18 +140,18 @@ function renderDag() {
   $("#dag-counts").textContent = `${counts.completed}/${dag.nodes.length} completed, ${counts.in_progress} in progress`;
 }
 
-// ---- camera with the perception overlays (boxes from every monitor's x-* extension) ----
+// ---- camera with the perception overlays ------------------------------------------------
+// Boxes of every object and region under an "x-*" extension (e.g. x-perception). The world
+// model merges extensions key-wise, so snapshot.extensions holds each monitor's latest
+// entry of every object and region (a monitor's last patch may carry only what changed).
 function overlayBoxes(snapshot) {
   const boxes = [];
-  for (const [monitor, info] of Object.entries(snapshot.monitors || {})) {
-    const result = info.result || {};
-    for (const [key, ext] of Object.entries(result)) {
-      if (!key.startsWith("x-") || typeof ext !== "object" || !ext) continue;
-      for (const kind of ["regions", "objects"]) {
-        for (const [id, item] of Object.entries(ext[kind] || {})) {
-          if (Array.isArray(item?.box) && item.visible !== false)
-            boxes.push({ id, kind, box: item.box, label: `${id}${item.region ? " @ " + item.region : ""}`, monitor });
-        }
+  for (const [key, ext] of Object.entries(snapshot.extensions || {})) {
+    if (!key.startsWith("x-") || typeof ext !== "object" || !ext) continue;
+    for (const kind of ["regions", "objects"]) {
+      for (const [id, item] of Object.entries(ext[kind] || {})) {
+        if (Array.isArray(item?.box) && item.box.length === 4 && item.visible !== false)
+          boxes.push({ id, kind, box: item.box, label: `${id}${item.region ? " @ " + item.region : ""}` });
       }
     }
   }
