@@ -6,7 +6,11 @@ add_library(aura_action STATIC
   kinematics.cpp
   named_positions.cpp
   program.cpp
-  sim_robot.cpp)
+  robotiq.cpp
+  rtde.cpp
+  sim_robot.cpp
+  ur_backend.cpp
+  urscript.cpp)
 target_include_directories(aura_action PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
-target_link_libraries(aura_action PUBLIC aura_json Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(aura_action PUBLIC aura_json Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 target_link_libraries(aura_core INTERFACE aura_action)

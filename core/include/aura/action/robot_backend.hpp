@@ -1,7 +1,8 @@
 // aura/action/robot_backend.hpp -- the one interface every robot backend implements.
 //
-// Implementations: SimulatedUr5 (sim_robot.hpp, the kinematic twin) and, later, the real UR
-// controller (URScript over TCP 30002, state over RTDE, the gripper over its socket).
+// Implementations: SimulatedUr5 (sim_robot.hpp, the kinematic twin) and UrBackend
+// (ur_backend.hpp: a real UR controller, URScript over TCP 30002, state over RTDE, the
+// Robotiq gripper over its URCap socket).
 //
 // Contract:
 //  - Commands are asynchronous: they return a CommandId (increasing) at once; the motion
@@ -20,6 +21,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "aura/action/kinematics.hpp"
 
@@ -39,6 +41,14 @@ struct RobotState {
   CommandId completed = 0;   // every command with id <= completed has finished
   CommandId failed = 0;      // the last command that failed (0 = none)
   std::string fault;         // why `failed` failed
+  bool available = true;     // false while a real controller is unreachable (commands fail)
+};
+
+// Something the backend observed that the host should hear about: "connection_lost",
+// "connected", "safety" (a protective or emergency stop), with a readable message.
+struct BackendEvent {
+  std::string type;
+  std::string message;
 };
 
 class RobotBackend {
@@ -48,6 +58,8 @@ class RobotBackend {
   virtual std::int64_t control_period_ns() const = 0;
   virtual void sync(std::int64_t until_ns) = 0;
   virtual const RobotState& state() const = 0;
+  // Events since the last call (oldest first); the twin has none.
+  virtual std::vector<BackendEvent> take_events() { return {}; }
 
   // Joint-space move to `target` at `speed` (fraction of the velocity/acceleration limits).
   virtual CommandId move_joints(const Joints& target, double speed) = 0;

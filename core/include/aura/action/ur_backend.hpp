@@ -1,0 +1,121 @@
+// aura/action/ur_backend.hpp -- a real UR controller (CB3 or e-Series) as a RobotBackend,
+// without ROS (docs/robot.md).
+//
+// Four TCP connections to the controller, opened and re-opened by one I/O thread:
+//  - RTDE (30004): protocol version 2, an output recipe (timestamp, actual_q, actual_qd,
+//    actual_TCP_pose, runtime_state, robot_mode, safety_mode, speed_scaling) streamed at
+//    `rtde_frequency`. The newest sample is the arm's state.
+//  - Secondary client interface (30002): each motion is one URScript program (urscript.hpp).
+//  - Dashboard server (29999): `stop`, `power on`, `brake release`, `unlock protective stop`.
+//  - Robotiq URCap socket (63352, optional): activation, SET POS/SPE/FOR/GTO, GET POS/OBJ.
+//
+// Completion: a motion is complete when a sample newer than its script shows the arm at the
+// target (joints within joint_tolerance, or the TCP within position/orientation tolerance)
+// and every joint slower than still_velocity. A safety mode other than normal/reduced
+// (protective stop, emergency stop, ...) fails the running command and queues a "safety"
+// event; the backend never clears it itself (unlock_protective_stop() is for the operator).
+// A connection lost (an error, EOF, or no RTDE package for stream_timeout_s) fails the
+// running command, makes the backend unavailable (state().available false, a
+// "connection_lost" event) and every command fails until the I/O thread has reconnected
+// (a "connected" event).
+//
+// Time: sync(until_ns) takes the newest sample and sets state().time_ns = until_ns (host
+// time). stop() and pause() write their URScript stopj (and the dashboard `stop`) before
+// they return, so the controller acts on them within one RTDE period; resume() re-sends the
+// held motion's script. The owner thread calls the RobotBackend methods; the I/O thread only
+// reads sockets and polls the gripper.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "aura/action/robot_backend.hpp"
+#include "aura/action/urscript.hpp"
+
+namespace aura::action {
+
+struct UrConfig {
+  std::string host = "192.168.1.10";
+  std::uint16_t rtde_port = 30004;
+  std::uint16_t secondary_port = 30002;
+  std::uint16_t dashboard_port = 29999;
+  std::uint16_t gripper_port = 63352;
+  bool gripper = true;                 // a Robotiq gripper behind the URCap socket
+  double rtde_frequency = 125.0;       // Hz: CB3 up to 125, e-Series up to 500
+  urscript::MotionLimits limits;       // at speed fraction 1
+  urscript::ForceMode force;           // compliant(on)
+  double joint_tolerance = 0.002;      // rad
+  double position_tolerance = 0.001;   // m
+  double orientation_tolerance = 0.01; // rad
+  double still_velocity = 0.005;       // rad/s, every joint
+  double stop_deceleration = 3.0;      // rad/s^2 of stopj on pause/stop
+  std::uint8_t gripper_speed = 255, gripper_force = 100;
+  double gripper_tolerance = 3;        // of 255: at the requested position
+  double connect_timeout_s = 1.0;
+  double reconnect_interval_s = 1.0;
+  double stream_timeout_s = 0.5;       // no RTDE package for this long = connection lost
+  double reply_timeout_s = 1.0;        // dashboard / gripper replies
+};
+
+// One row of the output recipe, as decoded.
+struct UrSample {
+  double timestamp = 0.0;  // controller time, s
+  Joints q = Joints::Zero(), qd = Joints::Zero();
+  std::array<double, 6> tcp{};  // p[x, y, z, rx, ry, rz]
+  int runtime_state = 0, robot_mode = 0, safety_mode = 0;
+  double speed_scaling = 0.0;
+  std::uint64_t sequence = 0;  // increases by one per data package
+};
+
+class UrBackend final : public RobotBackend {
+ public:
+  // Starts the I/O thread, which connects in the background (state().available is false
+  // until it has). start_time_ns is the host time of the first state.
+  UrBackend(UrConfig config, std::int64_t start_time_ns);
+  ~UrBackend() override;
+
+  std::int64_t control_period_ns() const override;
+  void sync(std::int64_t until_ns) override;
+  const RobotState& state() const override { return state_; }
+  std::vector<BackendEvent> take_events() override;
+
+  CommandId move_joints(const Joints& target, double speed) override;
+  CommandId move_linear(const Pose& target, double speed) override;
+  CommandId set_gripper(double position) override;
+  CommandId set_compliant(bool on) override;
+  void pause() override;
+  void resume() override;
+  void stop() override;
+
+  // Operator requests through the dashboard server; each returns the controller's reply
+  // line, or throws std::runtime_error when it is not connected or does not answer.
+  std::string dashboard(const std::string& command);
+  std::string power_on() { return dashboard("power on"); }
+  std::string brake_release() { return dashboard("brake release"); }
+  std::string unlock_protective_stop() { return dashboard("unlock protective stop"); }
+
+  UrSample last_sample() const;
+  const UrConfig& config() const { return config_; }
+
+ private:
+  struct Io;
+  struct Motion;
+  CommandId fail(CommandId id, std::string why);
+  bool check_available(CommandId id);
+  void send_motion();
+  void check_motion(const UrSample& s);
+
+  UrConfig config_;
+  RobotState state_;
+  CommandId next_id_ = 1;
+  std::unique_ptr<Motion> motion_;
+  CommandId gripper_command_ = 0;
+  std::uint64_t gripper_after_ = 0;  // gripper reading sequence the command was sent at
+  std::uint8_t gripper_target_ = 0;
+  int last_safety_mode_ = 1;
+  std::unique_ptr<Io> io_;
+  std::vector<BackendEvent> events_;
+};
+
+}  // namespace aura::action
