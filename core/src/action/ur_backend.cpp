@@ -200,7 +200,6 @@ struct UrBackend::Io {
           std::lock_guard lock(m);
           connected = true;
           lost_reason.clear();
-          events.push_back({"connected", "connected to the controller at " + cfg.host});
         }
         error = serve();
         close_all(error);
@@ -721,7 +720,11 @@ void UrBackend::sync(std::int64_t until_ns) {
     io_->events.clear();
   }
   state_.time_ns = std::max(state_.time_ns, until_ns);
+  const bool was_available = state_.available;
   state_.available = connected && have && (!config_.gripper || gripper_active);
+  if (state_.available && !was_available)
+    events_.push_back({"connected", "connected to the controller at " + config_.host +
+                                        (config_.gripper ? ", gripper activated" : "")});
   if (!connected || !have) {
     CommandId last = std::max(motion_ ? motion_->id : 0, gripper_command_);
     motion_.reset();

@@ -8,11 +8,17 @@
 // of those calls: bit for bit reproducible. Live (live_thread true) an own thread does the
 // same every control period of wall time; the host's calls then only read.
 //
+// Backend: "sim" (the default: the kinematic twin) or {"ur": {...}} (a real UR controller,
+// ur_backend.hpp). While the controller is unreachable the executor refuses start() with
+// AURA_BUSY and reports robot.status "unavailable"; connection and safety events become
+// world events ("robot_connection_lost", "robot_connected", "robot_safety") and log lines.
+//
 // Evidence: {"robot": {"joints": [...], "gripper": g, "compliant": b, "moving": b,
 // "run": id, "program": name, "instruction": text, "line": n, "program_state": s}} at
 // evidence_rate_hz of host time, plus one when a run ends (evidence_rate_hz 0: none).
 #include <aura/plugin.hpp>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -21,12 +27,14 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "aura/action/interpreter.hpp"
 #include "aura/action/sim_robot.hpp"
+#include "aura/action/ur_backend.hpp"
 #include "aura/json/schema.hpp"
 
 namespace {
@@ -36,11 +44,14 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 namespace act = aura::action;
 
-constexpr const char* kSchema = R"({
+constexpr const char* kSchema = R"schema({
   "type": "object",
   "additionalProperties": false,
   "properties": {
-    "backend": {"enum": ["sim"], "description": "robot backend; the UR controller backend comes with its own issue"},
+    "backend": {"description": "robot backend: \"sim\" (the twin) or {\"ur\": {...}} (a real UR controller)",
+                "oneOf": [{"enum": ["sim"]},
+                          {"type": "object", "additionalProperties": false, "required": ["ur"],
+                           "properties": {"ur": {"$ref": "#/definitions/ur"}}}]},
     "speed_scale": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
     "control_period_s": {"type": "number", "minimum": 0.001, "maximum": 0.1},
     "joint_velocity": {"type": "number", "exclusiveMinimum": 0, "maximum": 3.15},
@@ -55,12 +66,81 @@ constexpr const char* kSchema = R"({
     "event_log": {"type": "string", "minLength": 1},
     "programs": {"type": "string", "minLength": 1},
     "named_positions": {"type": "string", "minLength": 1}
+  },
+  "definitions": {
+    "port": {"type": "integer", "minimum": 1, "maximum": 65535},
+    "byte": {"type": "integer", "minimum": 0, "maximum": 255},
+    "seconds": {"type": "number", "exclusiveMinimum": 0, "maximum": 60},
+    "positive": {"type": "number", "exclusiveMinimum": 0},
+    "six": {"type": "array", "items": {"type": "number"}, "minItems": 6, "maxItems": 6},
+    "ur": {
+      "type": "object", "additionalProperties": false, "required": ["host"],
+      "properties": {
+        "host": {"type": "string", "minLength": 1},
+        "rtde_port": {"$ref": "#/definitions/port"}, "secondary_port": {"$ref": "#/definitions/port"},
+        "dashboard_port": {"$ref": "#/definitions/port"}, "gripper_port": {"$ref": "#/definitions/port"},
+        "gripper": {"type": "boolean"},
+        "rtde_frequency": {"type": "number", "exclusiveMinimum": 0, "maximum": 500},
+        "joint_tolerance": {"$ref": "#/definitions/positive"}, "position_tolerance": {"$ref": "#/definitions/positive"},
+        "orientation_tolerance": {"$ref": "#/definitions/positive"}, "still_velocity": {"$ref": "#/definitions/positive"},
+        "stop_deceleration": {"$ref": "#/definitions/positive"},
+        "gripper_speed": {"$ref": "#/definitions/byte"}, "gripper_force": {"$ref": "#/definitions/byte"},
+        "connect_timeout_s": {"$ref": "#/definitions/seconds"}, "reconnect_interval_s": {"$ref": "#/definitions/seconds"},
+        "stream_timeout_s": {"$ref": "#/definitions/seconds"}, "reply_timeout_s": {"$ref": "#/definitions/seconds"},
+        "force": {"type": "object", "additionalProperties": false, "properties": {
+          "selection": {"type": "array", "items": {"enum": [0, 1]}, "minItems": 6, "maxItems": 6},
+          "wrench": {"$ref": "#/definitions/six"},
+          "limits": {"$ref": "#/definitions/six"}}}
+      }
+    }
   }
-})";
+})schema";
+
+std::array<double, 6> six(const json& a) {
+  std::array<double, 6> v{};
+  for (std::size_t i = 0; i < 6; ++i) v[i] = a[i].get<double>();
+  return v;
+}
+
+act::UrConfig read_ur(const json& u, const act::SimConfig& sim) {
+  act::UrConfig c;
+  c.host = u["host"].get<std::string>();
+  c.rtde_port = u.value("rtde_port", c.rtde_port);
+  c.secondary_port = u.value("secondary_port", c.secondary_port);
+  c.dashboard_port = u.value("dashboard_port", c.dashboard_port);
+  c.gripper_port = u.value("gripper_port", c.gripper_port);
+  c.gripper = u.value("gripper", c.gripper);
+  c.rtde_frequency = u.value("rtde_frequency", c.rtde_frequency);
+  c.joint_tolerance = u.value("joint_tolerance", c.joint_tolerance);
+  c.position_tolerance = u.value("position_tolerance", c.position_tolerance);
+  c.orientation_tolerance = u.value("orientation_tolerance", c.orientation_tolerance);
+  c.still_velocity = u.value("still_velocity", c.still_velocity);
+  c.stop_deceleration = u.value("stop_deceleration", c.stop_deceleration);
+  c.gripper_speed = u.value("gripper_speed", c.gripper_speed);
+  c.gripper_force = u.value("gripper_force", c.gripper_force);
+  c.connect_timeout_s = u.value("connect_timeout_s", c.connect_timeout_s);
+  c.reconnect_interval_s = u.value("reconnect_interval_s", c.reconnect_interval_s);
+  c.stream_timeout_s = u.value("stream_timeout_s", c.stream_timeout_s);
+  c.reply_timeout_s = u.value("reply_timeout_s", c.reply_timeout_s);
+  // The motion limits are the executor's own (joint_velocity ... linear_acceleration).
+  c.limits.joint_velocity = sim.limits.max_velocity[0];
+  c.limits.joint_acceleration = sim.limits.max_acceleration[0];
+  c.limits.linear_velocity = sim.linear_velocity;
+  c.limits.linear_acceleration = sim.linear_acceleration;
+  if (u.contains("force")) {
+    const json& f = u["force"];
+    if (f.contains("selection"))
+      for (std::size_t i = 0; i < 6; ++i) c.force.selection[i] = f["selection"][i].get<int>();
+    if (f.contains("wrench")) c.force.wrench = six(f["wrench"]);
+    if (f.contains("limits")) c.force.limits = six(f["limits"]);
+  }
+  return c;
+}
 
 struct Config {
   double speed_scale = 1.0;
   act::SimConfig sim;
+  std::optional<act::UrConfig> ur;  // set: the real controller instead of the twin
   std::string initial_position;
   bool live_thread = false;
   double evidence_rate_hz = 5.0;
@@ -95,6 +175,14 @@ Config read_config(std::string_view text) {
   c.event_log = config.value("event_log", "");
   c.programs = config.value("programs", "programs");
   c.named_positions = config.value("named_positions", "");
+  if (config.contains("backend") && config["backend"].is_object()) {
+    for (const char* sim_only : {"initial_position", "initial_joints", "control_period_s", "gripper_stroke_time_s"})
+      if (config.contains(sim_only))
+        throw Error(AURA_INVALID_ARGUMENT, std::string("prog: invalid config:\n  /") + sim_only +
+                                               ": applies to the \"sim\" backend only (the real arm starts where it is "
+                                               "and runs at its controller's rate)");
+    c.ur = read_ur(config["backend"]["ur"], c.sim);
+  }
   return c;
 }
 
@@ -114,7 +202,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
  public:
   static constexpr const char* kName = "prog";
   static constexpr const char* kVersion = "1.0.0";
-  static constexpr const char* kDescription = "runs skills' .prog robot programs on the simulated UR5 twin";
+  static constexpr const char* kDescription = "runs skills' .prog robot programs on the simulated UR5 twin or a UR controller";
   static constexpr const char* kConfigSchema = kSchema;
 
   ProgExecutor(aura::sdk::Host host, std::string_view config_json)
@@ -138,14 +226,22 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
                                                "' is not a named position with joints");
       config_.sim.initial_joints = *p->joints;
     }
-    if (!config_.sim.limits.contains(config_.sim.initial_joints))
+    if (!config_.ur && !config_.sim.limits.contains(config_.sim.initial_joints))
       throw Error(AURA_INVALID_ARGUMENT, "prog: /initial_joints: outside the joint limits");
     if (!config_.event_log.empty()) {
       const fs::path log = fs::path(config_.event_log).is_absolute() ? fs::path(config_.event_log) : fs::path(task_dir_) / config_.event_log;
       event_log_.open(log, std::ios::app);
       if (!event_log_) throw Error(AURA_INVALID_ARGUMENT, "prog: /event_log: cannot open " + log.string());
     }
-    robot_ = std::make_unique<act::SimulatedUr5>(config_.sim, host.now_ns());
+    if (config_.ur) {
+      robot_ = std::make_unique<act::UrBackend>(*config_.ur, host.now_ns());
+      host.info("prog: UR controller backend at " + config_.ur->host + " (RTDE " + std::to_string(config_.ur->rtde_port) +
+                ", secondary " + std::to_string(config_.ur->secondary_port) + ", dashboard " +
+                std::to_string(config_.ur->dashboard_port) +
+                (config_.ur->gripper ? ", gripper " + std::to_string(config_.ur->gripper_port) : std::string(", no gripper")) + ")");
+    } else {
+      robot_ = std::make_unique<act::SimulatedUr5>(config_.sim, host.now_ns());
+    }
     if (config_.live_thread) worker_ = std::thread([this] { live_loop(); });
   }
 
@@ -170,6 +266,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     advance();
     if (interpreter_ && !act::is_terminal(interpreter_->state()))
       throw Error(AURA_BUSY, "prog: run " + std::to_string(current_run_) + " is still running");
+    if (!robot_->state().available)
+      throw Error(AURA_BUSY, "prog: the robot is unavailable (" +
+                                 (unavailable_reason_.empty() ? std::string("not connected to its controller yet") : unavailable_reason_) +
+                                 "); nothing is dispatched until it is back");
     const json inv = json::parse(invocation_json, nullptr, false);
     if (inv.is_discarded() || !inv.is_object()) throw Error(AURA_INVALID_ARGUMENT, "prog: the invocation is not a JSON object");
     if (!inv.contains("skill") || !inv["skill"].is_string())
@@ -290,12 +390,13 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     } else {
       robot_->sync(now);
     }
+    report_backend_events();
     maybe_emit();
   }
 
   void live_loop() {
     std::unique_lock lock(mutex_);
-    const auto period = std::chrono::nanoseconds(config_.sim.control_period_ns);
+    const auto period = std::chrono::nanoseconds(robot_->control_period_ns());
     while (!quit_) {
       step_to(host().now_ns());
       wake_.wait_for(lock, period, [this] { return quit_; });
@@ -343,6 +444,26 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     emit();
   }
 
+  // Connection and safety events of a real controller: log lines, world events, and
+  // robot.status "unavailable" while it is unreachable.
+  void report_backend_events() {
+    for (const act::BackendEvent& e : robot_->take_events()) {
+      json patch = {{"events", json::array({{{"type", "robot_" + e.type}, {"message", e.message}}})}};
+      if (e.type == "connection_lost") {
+        unavailable_reason_ = e.message;
+        patch["robot"] = {{"status", "unavailable"}};
+        host().error("prog: " + e.message + "; the robot is unavailable until it reconnects");
+      } else if (e.type == "connected") {
+        unavailable_reason_.clear();
+        patch["robot"] = {{"status", "idle"}};
+        host().info("prog: " + e.message);
+      } else {
+        host().error("prog: " + e.message);
+      }
+      host().emit_evidence(patch.dump());
+    }
+  }
+
   void maybe_emit() {
     if (config_.evidence_rate_hz <= 0) return;
     const auto period = static_cast<std::int64_t>(1e9 / config_.evidence_rate_hz);
@@ -355,7 +476,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     if (config_.evidence_rate_hz <= 0) return;
     const act::RobotState& s = robot_->state();
     json robot = {{"joints", joints_json(s.joints)}, {"gripper", s.gripper}, {"compliant", s.compliant},
-                  {"moving", s.moving || s.gripper_moving}};
+                  {"moving", s.moving || s.gripper_moving}, {"available", s.available}};
     if (interpreter_) {
       robot["run"] = current_run_;
       robot["skill"] = current_skill_;
@@ -383,7 +504,8 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   std::string task_dir_;
   json skills_ = json::array();
   act::NamedPositions positions_;
-  std::unique_ptr<act::SimulatedUr5> robot_;
+  std::unique_ptr<act::RobotBackend> robot_;
+  std::string unavailable_reason_;
   std::unique_ptr<act::Interpreter> interpreter_;
   std::uint64_t current_run_ = 0, last_run_ = 0;
   std::string current_skill_;

@@ -1,7 +1,9 @@
-# The prog skill executor loaded as a shared object through the real C ABI.
+# The prog skill executor loaded as a shared object through the real C ABI; the UR backend
+# cases drive it against the local fake controller of tests/unit/action.
 aura_add_test(test_prog_executor
-  SOURCES test_prog_executor.cpp
-  LIBRARIES Aura::sdk nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+  SOURCES test_prog_executor.cpp ${PROJECT_SOURCE_DIR}/tests/unit/action/fake_ur_controller.cpp
+  LIBRARIES Aura::sdk aura_action nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
 if(TARGET test_prog_executor)
+  target_include_directories(test_prog_executor PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/action)
   add_dependencies(test_prog_executor aura_plugin_prog)
 endif()

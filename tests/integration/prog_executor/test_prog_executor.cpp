@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fake_ur_controller.hpp"
+
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -323,4 +325,124 @@ TEST_CASE("live mode steps the twin on its own thread and stops it in destroy") 
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   std::lock_guard l(host.mutex);
   CHECK(host.evidence.size() == evidence);
+}
+
+// ---------------------------------------------------------------- the UR controller backend
+
+namespace {
+
+std::string ur_config(const aura::test::FakeUrController& fake) {
+  const auto c = fake.backend_config();
+  return json{{"live_thread", true},
+              {"evidence_rate_hz", 20},
+              {"backend",
+               {{"ur",
+                 {{"host", c.host},
+                  {"rtde_port", c.rtde_port},
+                  {"secondary_port", c.secondary_port},
+                  {"dashboard_port", c.dashboard_port},
+                  {"gripper_port", c.gripper_port},
+                  {"rtde_frequency", 500},
+                  {"reconnect_interval_s", 0.05}}}}}}
+      .dump();
+}
+
+json ur_invocation() {
+  return {{"skill", "on_the_arm"},
+          {"skill_definition",
+           {{"id", "on_the_arm"},
+            {"executor", "prog"},
+            {"x-inline-program", {"movej(above_table)", "closegripper", "movej(home)", "opengripper"}}}}};
+}
+
+template <class Pred>
+bool eventually(TestHost& host, Pred pred, int ms = 5000) {
+  for (int i = 0; i < ms / 5; ++i) {
+    {
+      std::lock_guard l(host.mutex);
+      if (pred()) return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::lock_guard l(host.mutex);
+  return pred();
+}
+
+bool has_status(const std::vector<json>& evidence, const std::string& status) {
+  for (const auto& e : evidence)
+    if (e.contains("robot") && e["robot"].value("status", "") == status) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("backend ur: a bad robot block is refused with the field named") {
+  TestHost host;
+  aura_instance* self = nullptr;
+  const aura_plugin_descriptor* d = library().d;
+  for (const auto& [config, named] :
+       std::vector<std::pair<std::string, std::string>>{{R"({"backend": "ros"})", "/backend"},
+                                                        {R"({"backend": {"ur": {"rtde_port": 30004}}})", "host"},
+                                                        {R"({"backend": {"ur": {"host": "r", "rtde_port": 70000}}})", "/backend"},
+                                                        {R"({"backend": {"ur": {"host": "r"}}, "initial_joints": [0,0,0,0,0,0]})",
+                                                         "/initial_joints: applies to the \"sim\" backend only"}}) {
+    INFO(config);
+    CHECK(d->create(&host.api, host.ctx(), view(config), &self) == AURA_INVALID_ARGUMENT);
+    CHECK(self == nullptr);
+    CHECK_THAT(view(d->last_error(nullptr)), Catch::Contains(named));
+  }
+}
+
+TEST_CASE("backend ur: a skill runs on the controller through the plugin") {
+  aura::test::FakeUrOptions fo;
+  fo.time_scale = 20;
+  aura::test::FakeUrController fake(fo);
+  TestHost host;
+  host.wall_clock = true;
+  Instance in(host, ur_config(fake));
+  REQUIRE(eventually(host, [&] { return has_status(host.evidence, "idle"); }));  // connected
+  std::uint64_t run = 0;
+  REQUIRE(in.start(ur_invocation(), run) == AURA_OK);
+  REQUIRE(eventually(host, [&] { return !host.finished.empty(); }));
+  {
+    std::lock_guard l(host.mutex);
+    INFO(host.finished_messages[0]);
+    CHECK(host.finished[0] == std::make_pair(run, AURA_RUN_SUCCEEDED));
+  }
+  std::size_t moves = 0;
+  for (const auto& s : fake.scripts()) moves += s.find("movej(") != std::string::npos;
+  CHECK(moves == 2);
+  CHECK(fake.gripper_position() == 0);
+  bool closed = false;
+  for (const auto& c : fake.gripper_commands()) closed |= c.rfind("SET POS 255 ", 0) == 0;
+  CHECK(closed);
+}
+
+TEST_CASE("backend ur: while the controller is unreachable the robot is unavailable and nothing starts") {
+  aura::test::FakeUrOptions fo;
+  fo.time_scale = 20;
+  aura::test::FakeUrController fake(fo);
+  TestHost host;
+  host.wall_clock = true;
+  Instance in(host, ur_config(fake));
+  REQUIRE(eventually(host, [&] { return has_status(host.evidence, "idle"); }));
+  fake.drop_connections(/*refuse=*/true);
+  REQUIRE(eventually(host, [&] { return has_status(host.evidence, "unavailable"); }));
+  std::uint64_t run = 0;
+  CHECK(in.start(ur_invocation(), run) == AURA_BUSY);
+  CHECK_THAT(in.error(), Catch::Contains("the robot is unavailable"));
+  {
+    std::lock_guard l(host.mutex);
+    bool event = false;
+    for (const auto& e : host.evidence)
+      if (e.contains("events")) event |= e["events"][0]["type"] == "robot_connection_lost";
+    CHECK(event);
+    host.evidence.clear();
+  }
+  fake.accept_connections();
+  REQUIRE(eventually(host, [&] { return has_status(host.evidence, "idle"); }));
+  REQUIRE(in.start(ur_invocation(), run) == AURA_OK);
+  REQUIRE(eventually(host, [&] { return !host.finished.empty(); }));
+  std::lock_guard l(host.mutex);
+  CHECK(host.finished.back().second == AURA_RUN_SUCCEEDED);
 }

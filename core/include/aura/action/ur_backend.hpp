@@ -17,7 +17,7 @@
 // A connection lost (an error, EOF, or no RTDE package for stream_timeout_s) fails the
 // running command, makes the backend unavailable (state().available false, a
 // "connection_lost" event) and every command fails until the I/O thread has reconnected
-// (a "connected" event).
+// and the gripper is active again (a "connected" event).
 //
 // Time: sync(until_ns) takes the newest sample and sets state().time_ns = until_ns (host
 // time). stop() and pause() write their URScript stopj (and the dashboard `stop`) before
