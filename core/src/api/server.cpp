@@ -1,5 +1,6 @@
 #include "aura/api/server.hpp"
 
+#include <array>
 #include <atomic>
 #include <charconv>
 #include <random>
@@ -29,6 +30,8 @@ using tcp = net::ip::tcp;
 constexpr std::chrono::milliseconds kCommandPoll{2};
 constexpr std::chrono::seconds kStreamKeepAlive{15};
 constexpr std::chrono::seconds kWriteTimeout{10};
+constexpr std::chrono::seconds kDrainTimeout{2};
+constexpr std::size_t kMaxDrainBytes = 1 << 20;
 
 std::string_view view(beast::string_view s) { return {s.data(), s.size()}; }
 
@@ -150,9 +153,23 @@ class Session : public std::enable_shared_from_this<Session> {
     });
   }
 
+  // Half-closes, then reads (and drops) what the peer still sends until it closes: closing
+  // with unread input would reset the connection, and the peer could lose the answer it
+  // has not read yet (e.g. a 413 sent before the oversized body was read).
   void close() {
     beast::error_code ignored;
     stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+    drain();
+  }
+
+  void drain() {
+    if (drained_ > kMaxDrainBytes) return;
+    stream_.expires_after(kDrainTimeout);
+    stream_.async_read_some(net::buffer(discard_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      if (ec) return;
+      self->drained_ += n;
+      self->drain();
+    });
   }
 
   // ---- GET /api/events: Server-Sent Events -------------------------------------------
@@ -207,6 +224,8 @@ class Session : public std::enable_shared_from_this<Session> {
   std::chrono::steady_clock::time_point deadline_;
   std::chrono::steady_clock::time_point last_write_;
   std::string last_update_;
+  std::array<char, 4096> discard_{};
+  std::size_t drained_ = 0;
 };
 
 }  // namespace
