@@ -270,7 +270,7 @@ struct UrBackend::Io {
     auto reply = exchange(rtde::request_protocol_version(rtde::kProtocolVersion));
     if (!reply) return false;
     if (!rtde::decode_accepted(*reply, rtde::type::request_protocol_version)) {
-      error = "RTDE: the controller refused protocol version 2 (it needs PolyScope 3.4 or newer)";
+      error = "RTDE: the controller refused protocol version 2 (update its PolyScope software)";
       return false;
     }
     if (!(reply = exchange(rtde::encode(rtde::type::get_urcontrol_version)))) return false;

@@ -382,8 +382,8 @@ TEST_CASE("backend ur: a bad robot block is refused with the field named") {
   const aura_plugin_descriptor* d = library().d;
   for (const auto& [config, named] :
        std::vector<std::pair<std::string, std::string>>{{R"({"backend": "ros"})", "/backend"},
-                                                        {R"({"backend": {"ur": {"rtde_port": 30004}}})", "host"},
-                                                        {R"({"backend": {"ur": {"host": "r", "rtde_port": 70000}}})", "/backend"},
+                                                        {R"({"backend": {"ur": {"rtde_port": 30004}}})", "/backend/ur: missing required field \"host\""},
+                                                        {R"({"backend": {"ur": {"host": "r", "rtde_port": 70000}}})", "/backend/ur/rtde_port: found integer 70000, expected at most 65535"},
                                                         {R"({"backend": {"ur": {"host": "r"}}, "initial_joints": [0,0,0,0,0,0]})",
                                                          "/initial_joints: applies to the \"sim\" backend only"}}) {
     INFO(config);
