@@ -129,6 +129,35 @@ json track_events(const std::vector<eval::Event>& events) {
   return out;
 }
 
+// The GET endpoints (/api/events is streamed by the server, the rest answered here).
+constexpr std::string_view kReadEndpoints[] = {"/api/health", "/api/state",    "/api/dag",      "/api/decisions",
+                                               "/api/monitors", "/api/skills", "/api/robot",    "/api/timeline",
+                                               "/api/frame.jpg", "/api/events"};
+
+bool is_read_endpoint(std::string_view path) {
+  return std::find(std::begin(kReadEndpoints), std::end(kReadEndpoints), path) != std::end(kReadEndpoints) ||
+         (path.rfind("/api/", 0) != 0 && find_asset(path == "/" ? "/index.html" : path));
+}
+
+enum class PostKind { none, execute, stop, utterance, monitor };
+
+// Which action a POST path names; `parts` are its decoded segments.
+PostKind post_kind(const std::vector<std::string>& parts) {
+  if (parts.empty() || parts[0] != "api") return PostKind::none;
+  if (parts.size() == 4 && parts[1] == "skills" && parts[3] == "execute") return PostKind::execute;
+  if (parts.size() == 3 && parts[1] == "robot" && parts[2] == "stop") return PostKind::stop;
+  if (parts.size() == 2 && parts[1] == "utterance") return PostKind::utterance;
+  if (parts.size() == 4 && parts[1] == "monitors" && (parts[3] == "enable" || parts[3] == "disable"))
+    return PostKind::monitor;
+  return PostKind::none;
+}
+
+Reply wrong_method(std::string_view path, std::string_view allow) {
+  Reply r = error_reply(405, "method_not_allowed", std::string(path) + " takes " + std::string(allow));
+  r.headers.emplace_back("Allow", std::string(allow));
+  return r;
+}
+
 }  // namespace
 
 Reply error_reply(unsigned status, std::string_view code, std::string_view message) {
@@ -218,33 +247,16 @@ Reply Api::get(std::string_view path, std::string_view query) const {
       return r;
     }
   }
-  const bool is_post_only = path == "/api/robot/stop" || path == "/api/utterance" ||
-                            (path.rfind("/api/skills/", 0) == 0 && path.size() > 20) ||
-                            path.rfind("/api/monitors/", 0) == 0;
-  if (is_post_only) {
-    Reply r = error_reply(405, "method_not_allowed", std::string(path) + " takes POST");
-    r.headers.emplace_back("Allow", "POST");
-    return r;
-  }
+  if (post_kind(segments(path)) != PostKind::none) return wrong_method(path, "POST");
   return error_reply(404, "not_found", "no endpoint " + std::string(path) + " (see docs/api.md)");
 }
 
 std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Request& request) {
   const std::vector<std::string> parts = segments(path);
-  enum class Kind { none, execute, stop, utterance, monitor } kind = Kind::none;
-  if (parts.size() == 4 && parts[0] == "api" && parts[1] == "skills" && parts[3] == "execute") kind = Kind::execute;
-  else if (parts.size() == 3 && parts[0] == "api" && parts[1] == "robot" && parts[2] == "stop") kind = Kind::stop;
-  else if (parts.size() == 2 && parts[0] == "api" && parts[1] == "utterance") kind = Kind::utterance;
-  else if (parts.size() == 4 && parts[0] == "api" && parts[1] == "monitors" && (parts[3] == "enable" || parts[3] == "disable"))
-    kind = Kind::monitor;
-  if (kind == Kind::none) {
-    const Reply as_get = get(path, {});
-    if (as_get.status != 404) {
-      Reply r = error_reply(405, "method_not_allowed", std::string(path) + " takes GET");
-      r.headers.emplace_back("Allow", "GET");
-      return r;
-    }
-    return as_get;
+  const PostKind kind = post_kind(parts);
+  if (kind == PostKind::none) {
+    if (is_read_endpoint(path)) return wrong_method(path, "GET");
+    return error_reply(404, "not_found", "no endpoint " + std::string(path) + " (see docs/api.md)");
   }
   if (!authorized(request.authorization)) {
     Reply r = error_reply(401, "unauthorized",
@@ -262,7 +274,7 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
 
   runtime::Command command;
   switch (kind) {
-    case Kind::execute: {
+    case PostKind::execute: {
       if (auto bad = only_keys(body, {"parameters"})) return *bad;
       const std::string& id = parts[2];
       if (!sources_.task.find_skill(id)) return error_reply(404, "unknown_skill", "no skill '" + id + "' in this task");
@@ -273,11 +285,11 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
       command = runtime::ExecuteSkill{id, parameters};
       break;
     }
-    case Kind::stop:
+    case PostKind::stop:
       if (auto bad = only_keys(body, {})) return *bad;
       command = runtime::StopRobot{};
       break;
-    case Kind::utterance: {
+    case PostKind::utterance: {
       if (auto bad = only_keys(body, {"text", "source"})) return *bad;
       const json& text = member(body, "text");
       if (!text.is_string() || text.get_ref<const std::string&>().empty())
@@ -293,11 +305,11 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
       command = runtime::Utterance{text.get<std::string>(), source.is_string() ? source.get<std::string>() : "operator"};
       break;
     }
-    case Kind::monitor:
+    case PostKind::monitor:
       if (auto bad = only_keys(body, {})) return *bad;
       command = runtime::SetMonitorEnabled{parts[2], parts[3] == "enable"};
       break;
-    case Kind::none: break;
+    case PostKind::none: break;
   }
   return PendingCommand{sources_.control.submit(std::move(command))};
 }

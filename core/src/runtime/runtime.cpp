@@ -228,9 +228,11 @@ struct Runtime::State {
     nlohmann::json events = nlohmann::json::array();
     for (const auto& e : frames.events) {
       for (auto& runner : runners) runner->deliver_event(e);
-      // Ground truth (the twin's or a recording's step states) reaches the world model only
-      // through a monitor that turns it into evidence (the replay monitor), never directly.
-      if (e.value("type", std::string()) == "step_state") continue;
+      // Ground truth (step_state: the twin's or a recording's step states) and simulator
+      // sensor streams (object_poses) reach the world model only as the evidence a monitor
+      // makes of them (replay, sim_poses), never directly.
+      const std::string type = e.value("type", std::string());
+      if (type == "step_state" || type == "object_poses") continue;
       nlohmann::json event = e;
       event.erase("t");
       events.push_back(event);

@@ -107,15 +107,16 @@ std::optional<std::pair<std::string, bool>> TwinRobot::take_finished() {
 
 Eigen::Vector3d TwinRobot::flange() const { return arm_points(state().joints)[6]; }
 
-double TwinRobot::duration_of(const std::string& skill) {
-  if (auto it = durations_.find(skill); it != durations_.end()) return it->second;
+double TwinRobot::duration_of(const std::string& skill, const nlohmann::json& parameters) {
+  const std::string key = skill + parameters.dump();
+  if (auto it = durations_.find(key); it != durations_.end()) return it->second;
   action::SimulatedUr5 robot(action::SimConfig{}, 0);
-  action::Interpreter run(load(skill, nlohmann::json::object()), robot, positions_);
+  action::Interpreter run(load(skill, parameters), robot, positions_);
   std::int64_t t = 0;
   constexpr std::int64_t kStep = 100'000'000, kLimit = 1'800'000'000'000;
   while (!action::is_terminal(run.state()) && t < kLimit) run.advance_to(t += kStep);
   const double seconds = static_cast<double>(t) * 1e-9;
-  durations_[skill] = seconds;
+  durations_[key] = seconds;
   return seconds;
 }
 

@@ -20,6 +20,7 @@ constexpr const char* kSchema = R"JSON({
     "description": {"type": "string"},
     "seed": {"type": "integer", "minimum": 0, "maximum": 9007199254740991},
     "tail_s": {"type": "number", "minimum": 0, "maximum": 60},
+    "emit_poses": {"type": "boolean"},
     "render": {
       "type": "object", "additionalProperties": false,
       "required": ["width", "height", "fps", "base_px", "px_per_m"],
@@ -108,7 +109,8 @@ constexpr const char* kSchema = R"JSON({
           "skill": {"type": "string", "minLength": 1},
           "step": {"type": "string", "minLength": 1},
           "at": {"enum": ["start", "end"]},
-          "offset_s": {"type": "number", "minimum": -600, "maximum": 600}
+          "offset_s": {"type": "number", "minimum": -600, "maximum": 600},
+          "parameters": {"type": "object", "additionalProperties": {"type": ["string", "number", "boolean"]}}
         }
       }
     }
@@ -287,6 +289,7 @@ Script parse_script(const nlohmann::json& doc, const std::string& file, const ta
   s.file = file;
   s.seed = doc.value("seed", std::uint64_t{1});
   s.tail_s = doc.value("tail_s", s.tail_s);
+  s.emit_poses = doc.value("emit_poses", false);
   const auto& r = doc["render"];
   s.render = {r["width"], r["height"], r["fps"], vec2(r["base_px"]), r["px_per_m"]};
   s.work_region = doc["work_region"];
@@ -325,7 +328,8 @@ Script parse_script(const nlohmann::json& doc, const std::string& file, const ta
       s.initiatives.push_back({j["step"], j["probability"], j.value("duration_s", 5.0),
                                j["carry"].get<std::map<std::string, std::string>>()});
   for (const auto& j : doc["interventions"])
-    s.interventions.push_back({j["skill"], j["step"], j["at"] == "start" ? Anchor::start : Anchor::end, j.value("offset_s", 0.0)});
+    s.interventions.push_back({j["skill"], j["step"], j["at"] == "start" ? Anchor::start : Anchor::end, j.value("offset_s", 0.0),
+                               j.value("parameters", nlohmann::json::object())});
   check_against_task(s, doc, task, c);
   if (!c.diagnostics().empty()) throw DiagnosticError(c.diagnostics());
   return s;

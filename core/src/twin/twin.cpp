@@ -46,6 +46,7 @@ struct Twin::Impl {
   };
   struct Pending {  // expert mode: an intervention due
     std::string skill;
+    nlohmann::json parameters;
     double due = 0.0;
   };
 
@@ -204,7 +205,7 @@ struct Twin::Impl {
                        (iv.at == Anchor::end && s == task::StepStatus::completed);
       if (!hit) continue;
       intervention_scheduled[i] = true;
-      if (options.robot == RobotMode::expert) pending.push_back({iv.skill, std::max(now, now + iv.offset_s)});
+      if (options.robot == RobotMode::expert) pending.push_back({iv.skill, iv.parameters, std::max(now, now + iv.offset_s)});
       else if (!already_done(iv.skill)) intervention_anchor[i] = std::max(0.0, now + iv.offset_s);
     }
   }
@@ -214,9 +215,10 @@ struct Twin::Impl {
     auto due = std::find_if(pending.begin(), pending.end(), [&](const Pending& p) { return p.due <= now + kEps; });
     if (due == pending.end()) return;
     const std::string skill = due->skill;
+    const nlohmann::json parameters = due->parameters;
     pending.erase(due);
     if (already_done(skill)) return;  // the human saw to it
-    robot.start(skill, nlohmann::json::object(), now);
+    robot.start(skill, parameters, now);
     expert_running = {skill, now};
     on_robot_started(skill);
   }
@@ -441,6 +443,18 @@ struct Twin::Impl {
     }
   }
 
+  // object_poses for the sim_poses monitor: every object's position when any moved.
+  void emit_poses_if_moved() {
+    if (!script.emit_poses) return;
+    nlohmann::json poses = nlohmann::json::object();
+    const double flange_z = robot.flange().z();
+    for (const auto& o : scene.objects)
+      poses[o.id] = {{"position", {o.position[0], o.position[1], o.location == "robot" ? flange_z : 0.0}}};
+    if (poses == last_poses) return;
+    events.push_back({{"t", now}, {"type", "object_poses"}, {"poses", poses}});
+    last_poses = std::move(poses);
+  }
+
   void emit_state_if_changed() {
     derive_state();
     if (state == last_state && status == last_status) return;
@@ -463,6 +477,7 @@ struct Twin::Impl {
     human_tick();
     animate_hands();
     emit_state_if_changed();
+    emit_poses_if_moved();
     return std::move(events);
   }
 
@@ -474,8 +489,8 @@ struct Twin::Impl {
       return out;
     }
     for (const auto& [i, start] : intervention_anchor) {
-      const std::string& skill = script.interventions[i].skill;
-      out.push_back({{"skill", skill}, {"start", start}, {"end", start + robot.duration_of(skill)}});
+      const auto& iv = script.interventions[i];
+      out.push_back({{"skill", iv.skill}, {"start", start}, {"end", start + robot.duration_of(iv.skill, iv.parameters)}});
     }
     return out;
   }
@@ -495,6 +510,7 @@ struct Twin::Impl {
   }
 
   std::map<std::string, Vec2> carry_origin_;
+  nlohmann::json last_poses;
 };
 
 Twin::Twin(const task::Task& task, Script script, TwinOptions options)

@@ -87,6 +87,10 @@ TEST_CASE("hand layup on the twin fires the four interventions of §5.4") {
   CHECK(full.a_score > 0.5);
   CHECK(fs::exists(dir.path() / "full" / "timeline.png"));
   CHECK(fs::exists(dir.path() / "full" / "annotations.json"));
+  // The ground truth reached the world model only as the replay monitor's evidence.
+  const std::string evidence = read(dir.path() / "full" / "evidence.jsonl");
+  CHECK(evidence.find("step_state") == std::string::npos);
+  CHECK(evidence.find("\"source\":\"replay\"") != std::string::npos);
 }
 
 TEST_CASE("two runs on the twin write the same decisions, evidence and track") {

@@ -281,6 +281,10 @@ TEST_CASE("unknown ids, paths and methods") {
   CHECK(wrong_method.status == 405);
   CHECK(std::string(wrong_method.raw[http::field::allow]) == "POST");
   CHECK(post("/api/state").status == 405);
+  CHECK(std::string(post("/api/events").raw[http::field::allow]) == "GET");
+  CHECK(get("/api/monitors/perception/enable").status == 405);
+  CHECK(post("/api/monitors/perception").code() == "not_found");
+  CHECK(post("/api/skills/x/run").code() == "not_found");
   CHECK(request(http::verb::delete_, "/api/state").status == 405);
 }
 

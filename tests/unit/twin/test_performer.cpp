@@ -178,3 +178,38 @@ TEST_CASE("a seeded initiative: the human brings the hardener along, and the exp
   run(follow);
   for (const auto& e : follow.annotations()["interventions"]) CHECK(e["skill"] != "move_hardener_to_workplace");
 }
+
+TEST_CASE("an intervention of a template skill runs with the script's parameters") {
+  auto doc = aura::test::hand_layup_script_json();
+  doc["interventions"] = {{{"skill", "move_to_position"}, {"step", "place_cup_on_scale"}, {"at", "start"},
+                           {"parameters", {{"position", "mold_above"}}}}};
+  const auto script = aura::twin::parse_script(doc, "twin.json", aura::test::hand_layup());
+  Twin twin(aura::test::hand_layup(), script, options(RobotMode::expert));
+  for (int i = 0; i < 40; ++i) twin.advance();
+  const auto track = twin.annotations()["interventions"];
+  REQUIRE(track.size() == 1);
+  CHECK(track[0]["skill"] == "move_to_position");
+  CHECK(track[0]["end"].get<double>() > track[0]["start"].get<double>());
+  // The arm went to mold_above (base angle 0, shoulder -1.3).
+  CHECK(twin.scene().joints[1] == Approx(-1.3).margin(0.01));
+}
+
+TEST_CASE("emit_poses: object_poses events when something moved, for the sim_poses monitor") {
+  auto doc = aura::test::hand_layup_script_json();
+  doc["emit_poses"] = true;
+  const auto script = aura::twin::parse_script(doc, "twin.json", aura::test::hand_layup());
+  Twin twin(aura::test::hand_layup(), script, options(RobotMode::expert));
+  std::vector<nlohmann::json> poses;
+  for (int i = 0; i < 80; ++i)
+    for (auto& e : twin.advance())
+      if (e["type"] == "object_poses") poses.push_back(e);
+  REQUIRE(poses.size() > 2);
+  CHECK(poses[0]["t"] == 0.0);
+  CHECK(poses[0]["poses"].size() == aura::test::hand_layup().scene.objects.size());
+  CHECK(poses[0]["poses"]["resin_bottle"]["position"][0] == Approx(-0.179));
+  // Not every tick: only while something moves (80 ticks, the resin carried in ~10 s of them).
+  CHECK(poses.size() < 80);
+  Twin quiet(aura::test::hand_layup(), aura::test::hand_layup_script(), options(RobotMode::expert));
+  for (int i = 0; i < 80; ++i)
+    for (auto& e : quiet.advance()) CHECK(e["type"] != "object_poses");
+}

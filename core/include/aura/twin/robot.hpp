@@ -48,8 +48,8 @@ class TwinRobot {
   bool gripper_closed() const { return state().gripper > 0.5; }
   Eigen::Vector3d flange() const;
 
-  // How long `skill` takes from the home pose (simulated once, then remembered).
-  double duration_of(const std::string& skill);
+  // How long `skill` (with `parameters`) takes from the home pose (simulated once, then remembered).
+  double duration_of(const std::string& skill, const nlohmann::json& parameters = nlohmann::json::object());
 
  private:
   action::Program load(const std::string& skill, const nlohmann::json& parameters) const;

@@ -90,6 +90,7 @@ struct InterventionScript {
   std::string step;
   Anchor at = Anchor::end;
   double offset_s = 0.0;
+  nlohmann::json parameters = nlohmann::json::object();  // for a template skill's {params}
 };
 
 // Something the human sometimes does of their own accord (seeded): before starting `step`,
@@ -122,6 +123,7 @@ struct Script {
   std::vector<InterventionScript> interventions;
   std::vector<InitiativeScript> initiatives;
   double tail_s = 3.0;  // frames rendered after the terminal step
+  bool emit_poses = false;  // also emit object_poses events (for the sim_poses monitor)
 
   const StepScript* step(std::string_view id) const;
 };
