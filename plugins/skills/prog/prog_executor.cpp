@@ -391,6 +391,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
       robot_->sync(now);
     }
     report_backend_events();
+    report_unavailable(now);
     maybe_emit();
   }
 
@@ -464,6 +465,18 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     }
   }
 
+  // While the robot is unavailable, robot.status says so once a second of host time, so a
+  // run's end (which the runtime reports as "idle") does not hide it.
+  void report_unavailable(std::int64_t now) {
+    if (robot_->state().available) {
+      last_unavailable_ns_.reset();
+      return;
+    }
+    if (last_unavailable_ns_ && now < *last_unavailable_ns_ + 1'000'000'000) return;
+    last_unavailable_ns_ = now;
+    host().emit_evidence(json{{"robot", {{"status", "unavailable"}}}}.dump());
+  }
+
   void maybe_emit() {
     if (config_.evidence_rate_hz <= 0) return;
     const auto period = static_cast<std::int64_t>(1e9 / config_.evidence_rate_hz);
@@ -506,6 +519,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   act::NamedPositions positions_;
   std::unique_ptr<act::RobotBackend> robot_;
   std::string unavailable_reason_;
+  std::optional<std::int64_t> last_unavailable_ns_;
   std::unique_ptr<act::Interpreter> interpreter_;
   std::uint64_t current_run_ = 0, last_run_ = 0;
   std::string current_skill_;

@@ -426,6 +426,11 @@ TEST_CASE("backend ur: while the controller is unreachable the robot is unavaila
   host.wall_clock = true;
   Instance in(host, ur_config(fake));
   REQUIRE(eventually(host, [&] { return has_status(host.evidence, "idle"); }));
+  {
+    std::lock_guard l(host.mutex);
+    CHECK(has_status(host.evidence, "unavailable"));  // until it had connected
+    host.evidence.clear();
+  }
   fake.drop_connections(/*refuse=*/true);
   REQUIRE(eventually(host, [&] { return has_status(host.evidence, "unavailable"); }));
   std::uint64_t run = 0;
