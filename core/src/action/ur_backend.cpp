@@ -54,6 +54,13 @@ const char* safety_name(int mode) {
 }
 bool safety_ok(int mode) { return mode == 1 || mode == 2; }
 
+constexpr int kRobotModeRunning = 7;
+const char* robot_mode_name(int mode) {
+  static const char* names[] = {"NO_CONTROLLER", "DISCONNECTED", "CONFIRM_SAFETY", "BOOTING", "POWER_OFF",
+                                "POWER_ON",      "IDLE",         "BACKDRIVE",      "RUNNING", "UPDATING_FIRMWARE"};
+  return mode >= -1 && mode <= 8 ? names[mode + 1] : "UNKNOWN";
+}
+
 std::string errno_text() { return std::strerror(errno); }
 
 // A TCP connection with a timeout on connect; non-blocking afterwards.
@@ -543,6 +550,9 @@ bool UrBackend::check_available(CommandId id) {
     else if (!safety_ok(io_->sample.safety_mode))
       why = std::string("robot in safety mode ") + safety_name(io_->sample.safety_mode) +
             " (an operator must clear it on the pendant or through the dashboard)";
+    else if (io_->sample.robot_mode != kRobotModeRunning)
+      why = std::string("the arm is not ready (robot mode ") + robot_mode_name(io_->sample.robot_mode) +
+            "): power it on and release the brakes";
   }
   if (why.empty()) return true;
   fail(id, why);

@@ -117,6 +117,7 @@ struct FakeUrController::Impl {
   double joint_speed = 1.0;
   bool force = false;
   int safety = 1;
+  int robot_mode = 7;  // RUNNING
   double gripper = 0.0, gripper_target = 0.0;
   int sta = 0;
   double activation_left = 0.0;
@@ -190,7 +191,7 @@ struct FakeUrController::Impl {
     scripts.push_back(script);
     target.reset();
     force = false;
-    if (safety != 1) return;  // a program cannot start during a protective stop
+    if (safety != 1 || robot_mode != 7) return;  // no program runs during a protective stop or powered off
     if (const auto at = script.find("movej("); at != std::string::npos) {
       const auto v = list_after(script, at);
       if (v.size() == 6) target = Eigen::Map<const Joints>(v.data());
@@ -225,15 +226,21 @@ struct FakeUrController::Impl {
       force = false;
       return was ? "Stopped" : "Failed to execute: stop";
     }
-    if (cmd == "robotmode") return "Robotmode: RUNNING";
+    if (cmd == "robotmode") return robot_mode == 7 ? "Robotmode: RUNNING" : robot_mode == 3 ? "Robotmode: POWER_OFF" : "Robotmode: IDLE";
     if (cmd == "safetystatus") return safety == 1 ? "Safetystatus: NORMAL" : "Safetystatus: PROTECTIVE_STOP";
     if (cmd == "unlock protective stop") {
       if (safety != 3) return "Cannot unlock protective stop until 5s after occurrence. Always inspect cause of protective stop before unlocking";
       safety = 1;
       return "Protective stop releasing";
     }
-    if (cmd == "power on") return "Powering on";
-    if (cmd == "brake release") return "Brake releasing";
+    if (cmd == "power on") {
+      if (robot_mode == 3) robot_mode = 5;  // IDLE: powered, brakes engaged
+      return "Powering on";
+    }
+    if (cmd == "brake release") {
+      if (robot_mode == 5) robot_mode = 7;
+      return "Brake releasing";
+    }
     if (cmd == "close safety popup") return "closing safety popup";
     return "could not understand: '" + cmd + "'";
   }
@@ -274,7 +281,7 @@ struct FakeUrController::Impl {
 
   void step(double dt) {
     const Joints before = q;
-    if (target && safety == 1) {
+    if (target && safety == 1 && robot_mode == 7) {
       const Joints delta = *target - q;
       const double far = delta.cwiseAbs().maxCoeff();
       const double reach = joint_speed * dt;
@@ -302,7 +309,7 @@ struct FakeUrController::Impl {
       return {p.begin(), p.end()};
     }
     if (name == "runtime_state") return {(target || force) ? 2.0 : 1.0};
-    if (name == "robot_mode") return {7.0};
+    if (name == "robot_mode") return {static_cast<double>(robot_mode)};
     if (name == "safety_mode") return {static_cast<double>(safety)};
     if (name == "speed_scaling") return {1.0};
     return {};
@@ -400,6 +407,13 @@ action::UrConfig FakeUrController::backend_config() const {
 void FakeUrController::protective_stop() {
   std::lock_guard lock(impl_->m);
   impl_->safety = 3;
+  impl_->target.reset();
+  impl_->force = false;
+}
+
+void FakeUrController::power_off() {
+  std::lock_guard lock(impl_->m);
+  impl_->robot_mode = 3;
   impl_->target.reset();
   impl_->force = false;
 }

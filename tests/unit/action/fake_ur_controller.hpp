@@ -36,6 +36,7 @@ class FakeUrController {
   action::UrConfig backend_config() const;
 
   void protective_stop();
+  void power_off();  // robot mode POWER_OFF until the dashboard's "power on" and "brake release"
   // Closes every client connection; while `refuse`, new connections are closed at once.
   void drop_connections(bool refuse);
   void accept_connections();

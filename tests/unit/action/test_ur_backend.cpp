@@ -195,3 +195,22 @@ TEST_CASE("compliant(on) sends force mode, compliant(off) ends it") {
   REQUIRE(sync_until(robot, [&] { return !fake.force_mode(); }));
   CHECK_THAT(fake.scripts().back(), Catch::Contains("end_force_mode()"));
 }
+
+TEST_CASE("a powered-off arm refuses motions until the operator powers it on and releases the brakes") {
+  FakeUrController fake;
+  UrBackend robot(fake.backend_config(), host_now());
+  REQUIRE(sync_until(robot, [&] { return robot.state().available; }));
+  fake.power_off();
+  REQUIRE(sync_until(robot, [&] { return robot.last_sample().robot_mode == 3; }));
+  const CommandId refused = robot.move_joints(kTarget, 1.0);
+  CHECK(robot.state().failed == refused);
+  CHECK_THAT(robot.state().fault, Catch::Contains("robot mode POWER_OFF"));
+  CHECK(fake.scripts().empty());
+  CHECK(robot.power_on() == "Powering on");
+  CHECK(robot.brake_release() == "Brake releasing");
+  CHECK(robot.dashboard("robotmode") == "Robotmode: RUNNING");
+  REQUIRE(sync_until(robot, [&] { return robot.last_sample().robot_mode == 7; }));
+  const CommandId id = robot.move_joints(kTarget, 1.0);
+  REQUIRE(sync_until(robot, [&] { return robot.state().completed >= id; }));
+  CHECK(robot.state().failed == refused);
+}

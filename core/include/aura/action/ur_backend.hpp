@@ -14,6 +14,8 @@
 // and every joint slower than still_velocity. A safety mode other than normal/reduced
 // (protective stop, emergency stop, ...) fails the running command and queues a "safety"
 // event; the backend never clears it itself (unlock_protective_stop() is for the operator).
+// Commands also fail at once while the robot mode is not RUNNING (powered off, brakes
+// engaged: power_on() and brake_release() are the operator's).
 // A connection lost (an error, EOF, or no RTDE package for stream_timeout_s) fails the
 // running command, makes the backend unavailable (state().available false, a
 // "connection_lost" event) and every command fails until the I/O thread has reconnected
