@@ -1,8 +1,8 @@
 # The monitors of issue #13 through aura-host on hand_layup's shipped twin episode, with
-# hand landmark events the test synthesises.
-aura_add_test(test_gesture_host SOURCES test_gesture_host.cpp LIBRARIES aura_pose_core)
-if(TARGET test_gesture_host AND TARGET aura-host)
-  add_dependencies(test_gesture_host aura-host aura_plugin_gesture aura_plugin_replay aura_plugin_hybrid_bt aura_plugin_prog)
-  target_include_directories(test_gesture_host PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/monitors)
-  target_compile_definitions(test_gesture_host PRIVATE AURA_HOST_EXE="$<TARGET_FILE:aura-host>")
+# hand landmark and body keypoint events the test synthesises.
+aura_add_test(test_monitors_host SOURCES test_monitors_host.cpp LIBRARIES aura_pose_core)
+if(TARGET test_monitors_host AND TARGET aura-host)
+  add_dependencies(test_monitors_host aura-host aura_plugin_gesture aura_plugin_activity aura_plugin_perception aura_plugin_replay aura_plugin_hybrid_bt aura_plugin_prog)
+  target_include_directories(test_monitors_host PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/monitors)
+  target_compile_definitions(test_monitors_host PRIVATE AURA_HOST_EXE="$<TARGET_FILE:aura-host>")
 endif()

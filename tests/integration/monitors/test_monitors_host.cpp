@@ -1,8 +1,13 @@
-// A stop gesture mid-motion halts the simulated robot (issue #13): aura-host runs
+// The monitors of issue #13 through aura-host.
+//
+// A stop gesture mid-motion halts the simulated robot: aura-host runs
 // hand_layup offline on its shipped twin episode, whose events.jsonl the test extends with
 // synthetic hand_landmarks events; the gesture monitor classifies them and the decision
 // engine aborts the running skill in the same cycle. With a latched stop variable and a
 // safety rule over it, nothing starts until a resume gesture.
+//
+// The activity gate: body_keypoints events open and close the perception monitor's gate;
+// once they stop, the gate falls back to always-on and says so.
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
@@ -86,7 +91,7 @@ fs::path make_episode(const fs::path& dir, const std::vector<Hold>& holds) {
 
 // hand_layup with the gesture monitor on; `latched` adds the stop variable, its safety rule
 // and a second attempt for a cancelled skill, so a resume can restart it.
-fs::path make_task(const fs::path& dir, bool latched) {
+fs::path make_task(const fs::path& dir, bool latched, const json& extra_monitor = nullptr) {
   const fs::path task = dir / "hand_layup";
   fs::create_directories(task);
   for (const auto& entry : fs::directory_iterator(kTask)) {
@@ -106,7 +111,18 @@ fs::path make_task(const fs::path& dir, bool latched) {
                                        {"message", "Stop gesture: the robot holds until a resume gesture."}});
     profile["workflow_config"]["decision_engine"]["config"]["max_attempts"] = 2;
   }
-  profile["workflow_config"]["monitors"].push_back(gesture);
+  // The shipped profile lists gesture and activity disabled: replace those entries.
+  json& monitors = profile["workflow_config"]["monitors"];
+  const auto put = [&monitors](const json& entry) {
+    for (auto& m : monitors)
+      if (m["name"] == entry["name"]) {
+        m = entry;
+        return;
+      }
+    monitors.push_back(entry);
+  };
+  put(gesture);
+  if (!extra_monitor.is_null()) put(extra_monitor);
   write_json(task / "task_profile.json", profile);
   return task;
 }
@@ -192,4 +208,55 @@ TEST_CASE("Pointing_Up latches a safety stop that holds the robot until Thumb_Up
   CHECK(track["events"][1]["skill"] == "move_resin_to_workplace");
   CHECK(track["events"][1]["start"].get<double>() >= 16.2);
   CHECK(track["events"][1]["start"].get<double>() <= 16.6);
+}
+
+TEST_CASE("body keypoints gate the perception monitor; without them the gate is always on") {
+  aura::test::TempDir dir;
+  const fs::path ep = dir.path() / "episode";
+  make_episode(dir.path(), {});
+  {
+    std::ofstream events(ep / "events.jsonl", std::ios::app);
+    const auto body = [](double t, double dx) {
+      json keypoints = json::array();
+      for (int k = 0; k < 12; ++k) keypoints.push_back({300 + dx + 5 * k, 200 + 20 * k, 0.9});
+      return json{{"t", t}, {"type", "body_keypoints"}, {"bodies", {{{"keypoints", keypoints}}}}};
+    };
+    for (int k = 0; k < 400; ++k) {
+      const double t = k * 0.1;  // moving (15 px per message) until 20 s, then still until 40 s
+      events << body(t, t < 20.0 ? 15.0 * (k % 2) : 0.0).dump() << "\n";
+    }
+  }
+  const json activity = {{"name", "activity"}, {"plugin", "activity"}, {"priority", 10},
+                         {"config", {{"threshold_px", 5.0}, {"hold_s", 1.0}, {"stale_after_s", 2.0}}}};
+  const fs::path out = dir.path() / "run";
+  const Run host = run("--task '" + make_task(dir.path(), false, activity).string() + "' --source '" + ep.string() +
+                           "' --offline blocking --mode bt-only --out '" + out.string() +
+                           "' --set workflow_config.monitors.perception.gate=extensions.activity.active"
+                           " --set workflow_config.monitors.gesture.enabled=false",
+                       dir.path());
+  INFO(host.out << host.err);
+  REQUIRE(host.status == 0);
+  const std::string log = host.out + host.err;
+  CHECK(log.find("activity: no body_keypoints received yet") == std::string::npos);  // events from t=0
+  CHECK(log.find("activity: no keypoints for 2.2 s: gate always on") != std::string::npos);
+
+  const json summary = read_json(out / "summary.json");
+  const json& perception = summary["monitors"]["perception"];
+  INFO(perception.dump());
+  // Idle from about 21 s (20 s + hold) to 42 s (40 s + stale_after_s): while it is closed,
+  // every 5 fps tick past the 1 s rate is a skipped run, ~100 of them.
+  CHECK(perception["skipped_gate"].get<int>() >= 95);
+  CHECK(perception["skipped_gate"].get<int>() <= 110);
+  CHECK(perception["calls"].get<int>() >= 150);
+
+  bool idle_seen = false, fallback_seen = false;
+  for (const auto& s : lines(out / "snapshots.jsonl")) {
+    const double t = s["t"].get<double>();
+    if (!s["extensions"].contains("activity")) continue;
+    const json& a = s["extensions"]["activity"];
+    if (t > 25 && t < 38) idle_seen = idle_seen || (a["active"] == false && a["fallback"] == false);
+    if (t > 45) fallback_seen = fallback_seen || (a["active"] == true && a["fallback"] == true);
+  }
+  CHECK(idle_seen);
+  CHECK(fallback_seen);
 }
