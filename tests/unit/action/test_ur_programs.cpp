@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kTimeScale = 200.0;
+constexpr double kTimeScale = 500.0;
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -94,6 +94,7 @@ TEST_CASE("every skill program in tasks/ runs end to end on the UR backend again
   int runs = 0;
   for (const fs::path& dir : dirs) {
     const NamedPositions named = NamedPositions::load(dir / "named_positions.json");
+    std::set<std::string> covered;  // programs that ran, directly or through a call
     const nlohmann::json scene = read_json(dir / "initial_scene.json");
     const nlohmann::json list = read_json(dir / "robot_skills.json").value("skills", nlohmann::json::array());
     for (const auto& listed : list) {
@@ -121,6 +122,9 @@ TEST_CASE("every skill program in tasks/ runs end to end on the UR backend again
         if (!fixed.count(k)) open.emplace_back(k, candidates(kind.get<std::string>(), scene, named));
       auto program = first_runnable(file, fixed, open, named);
       REQUIRE(program);
+      covered.insert(program->name);
+      for (const Step& step : program->steps)
+        if (const auto* call = std::get_if<EnterCall>(&step.operation)) covered.insert(call->program);
       Interpreter in(std::move(*program), robot, named);
       const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
       while (!is_terminal(in.state()) && std::chrono::steady_clock::now() < end) {
@@ -132,6 +136,12 @@ TEST_CASE("every skill program in tasks/ runs end to end on the UR backend again
       // The program's last arm position is where the controller is.
       CHECK((robot.state().joints - fake.joints()).cwiseAbs().maxCoeff() < 0.01);
       ++runs;
+    }
+    // Every program file of the task ran, as a skill's program or called by one.
+    for (const auto& e : fs::directory_iterator(dir / "programs")) {
+      if (e.path().extension() != ".prog") continue;
+      INFO("task " << dir.filename().string() << ": " << e.path().filename().string() << " never ran");
+      CHECK(covered.count(e.path().stem().string()) == 1);
     }
   }
   CHECK(runs >= 10);
