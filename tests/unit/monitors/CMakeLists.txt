@@ -5,3 +5,8 @@ aura_add_test(test_monitors_gesture
 aura_add_test(test_monitors_activity
   SOURCES test_activity.cpp
   LIBRARIES aura_activity_core aura_opencv Boost::headers Threads::Threads)
+if(TARGET aura_world)
+  aura_add_test(test_monitors_affordance
+    SOURCES test_affordance.cpp
+    LIBRARIES aura_affordance_core aura_world)
+endif()
