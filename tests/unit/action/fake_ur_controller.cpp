@@ -424,6 +424,12 @@ void FakeUrController::drop_connections(bool refuse) {
   impl_->refuse = refuse;
 }
 
+void FakeUrController::send_malformed_rtde() {
+  std::lock_guard lock(impl_->m);
+  for (auto& c : impl_->clients)
+    if (c.kind == Impl::Kind::rtde) send_all(c.fd, std::string("\x00\x01U", 3));
+}
+
 void FakeUrController::accept_connections() {
   std::lock_guard lock(impl_->m);
   impl_->refuse = false;

@@ -40,6 +40,8 @@ class FakeUrController {
   // Closes every client connection; while `refuse`, new connections are closed at once.
   void drop_connections(bool refuse);
   void accept_connections();
+  // Writes a package header with size 1 (below the 3-byte minimum) to every RTDE client.
+  void send_malformed_rtde();
 
   action::Joints joints() const;
   bool moving() const;

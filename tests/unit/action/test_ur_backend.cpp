@@ -214,3 +214,17 @@ TEST_CASE("a powered-off arm refuses motions until the operator powers it on and
   REQUIRE(sync_until(robot, [&] { return robot.state().completed >= id; }));
   CHECK(robot.state().failed == refused);
 }
+
+TEST_CASE("a malformed RTDE stream is a lost connection with the decoder's reason, then a reconnect") {
+  FakeUrController fake;
+  UrBackend robot(fake.backend_config(), host_now());
+  REQUIRE(sync_until(robot, [&] { return robot.state().available; }));
+  fake.send_malformed_rtde();
+  REQUIRE(sync_until(robot, [&] { return !robot.state().available; }));
+  std::vector<BackendEvent> seen;
+  CHECK(has_event(seen, robot, "connection_lost"));
+  bool named = false;
+  for (const auto& e : seen) named |= e.message.find("package size of 1, expected at least 3") != std::string::npos;
+  CHECK(named);
+  REQUIRE(sync_until(robot, [&] { return robot.state().available; }));  // the fake accepts again
+}
