@@ -13,8 +13,8 @@
 // AURA_BUSY and reports robot.status "unavailable"; connection and safety events become
 // world events ("robot_connection_lost", "robot_connected", "robot_safety") and log lines.
 //
-// Evidence: {"robot": {"joints": [...], "gripper": g, "compliant": b, "moving": b,
-// "run": id, "program": name, "instruction": text, "line": n, "program_state": s}} at
+// Evidence: {"extensions": {"robot": {"joints": [...], "gripper": g, "compliant": b, "moving": b,
+// "run": id, "program": name, "instruction": text, "line": n, "program_state": s}}} at
 // evidence_rate_hz of host time, plus one when a run ends (evidence_rate_hz 0: none).
 #include <aura/plugin.hpp>
 
@@ -500,7 +500,9 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
       robot["line"] = step ? json(step->line) : json(nullptr);
     }
     last_evidence_ns_ = s.time_ns;
-    host().emit_evidence(json{{"robot", robot}}.dump());
+    // Telemetry has no typed field in the scene schema: it goes to the untyped, key-wise
+    // merged extensions (a null removes a key, as RFC 7386 says).
+    host().emit_evidence(json{{"extensions", {{"robot", robot}}}}.dump());
   }
 
   void log_event(const act::ProgramEvent& e) {

@@ -201,11 +201,12 @@ TEST_CASE("a skill runs its program to success, with evidence and run_finished")
   REQUIRE(host.evidence.size() > 5);
   bool saw_instruction = false;
   for (const json& e : host.evidence) {
-    REQUIRE(e["robot"]["joints"].size() == 6);
-    saw_instruction |= e["robot"].value("instruction", json()).is_string();
+    const json& robot = e["extensions"]["robot"];
+    REQUIRE(robot["joints"].size() == 6);
+    saw_instruction |= robot.value("instruction", json()).is_string();
   }
   CHECK(saw_instruction);
-  CHECK(host.evidence.back()["robot"]["program_state"] == "succeeded");
+  CHECK(host.evidence.back()["extensions"]["robot"]["program_state"] == "succeeded");
   // Finished runs stay queryable; a new run may start.
   CHECK(in.status(run).state == AURA_RUN_SUCCEEDED);
   REQUIRE(in.start(pick_invocation(), other) == AURA_OK);
