@@ -8,6 +8,9 @@
 //
 // The activity gate: body_keypoints events open and close the perception monitor's gate;
 // once they stop, the gate falls back to always-on and says so.
+//
+// The performance monitor: with perception off, no skill's effect is ever observed, so each
+// completed transport is classified effect_not_observed and a reactive rule asks the human.
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
@@ -259,4 +262,38 @@ TEST_CASE("body keypoints gate the perception monitor; without them the gate is 
   }
   CHECK(idle_seen);
   CHECK(fallback_seen);
+}
+
+TEST_CASE("a skill whose effect is never observed is classified, and the engine reacts to it") {
+  aura::test::TempDir dir;
+  const fs::path ep = make_episode(dir.path(), {});
+  const json performance = {{"name", "performance"}, {"plugin", "performance"}, {"enabled", true},
+                            {"config", {{"observer", "perception"}, {"effect_timeout_s", 3.0}}}};
+  const fs::path task = make_task(dir.path(), false, performance);
+  json profile = read_json(task / "task_profile.json");
+  profile["reactive_rules"].push_back({{"id", "effect_missing"}, {"on", "event"}, {"match", "skill_failure"},
+                                       {"decision", "ASK_HUMAN"}, {"message", "Did the robot put it down?"}});
+  write_json(task / "task_profile.json", profile);
+  const fs::path out = dir.path() / "run";
+  const Run host = run(host_args(task, ep, out) + " --set workflow_config.monitors.gesture.enabled=false", dir.path());
+  INFO(host.out << host.err);
+  REQUIRE(host.status == 0);
+
+  std::vector<json> failures;
+  for (const auto& e : lines(out / "evidence.jsonl"))
+    if (e["source"] == "performance" && e["patch"].contains("events"))
+      for (const auto& ev : e["patch"]["events"]) failures.push_back(ev);
+  REQUIRE(!failures.empty());
+  // move_resin_to_workplace ends at 23.6 s in this episode; 3 s later it is classified.
+  CHECK(failures[0]["skill"] == "move_resin_to_workplace");
+  CHECK(failures[0]["class"] == "effect_not_observed");
+  for (const auto& f : failures) CHECK(f["class"] == "effect_not_observed");
+
+  bool asked = false;
+  for (const auto& d : lines(out / "decisions.jsonl")) {
+    if (d["decision"] != "ASK_HUMAN" || d["trace"].dump().find("reactive:effect_missing") == std::string::npos) continue;
+    const double t = d["t"].get<double>();
+    if (t > 26.6 && t < 27.2) asked = true;
+  }
+  CHECK(asked);
 }

@@ -10,3 +10,4 @@ if(TARGET aura_world)
     SOURCES test_affordance.cpp
     LIBRARIES aura_affordance_core aura_world)
 endif()
+aura_add_test(test_monitors_performance SOURCES test_performance.cpp LIBRARIES aura_performance_core)
