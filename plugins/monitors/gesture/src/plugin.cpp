@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <aura/plugin.hpp>
 #include <nlohmann/json.hpp>
@@ -53,7 +54,10 @@ class GesturePlugin final : public sdk::Monitor {
 
   void on_event(std::string_view event_json) override {
     if (monitor_.config().source != "events") return;
-    const nlohmann::json event = nlohmann::json::parse(event_json, nullptr, /*allow_exceptions=*/false);
+    std::vector<Diagnostic> ignored;  // the host sends JSON it rendered itself
+    const auto parsed = json::parse_text(event_json, "event", ignored);
+    if (!parsed) return;
+    const nlohmann::json& event = *parsed;
     if (!event.is_object() || event.value("type", std::string()) != monitor_.config().event_type) return;
     try {
       emit(monitor_.observe(pose::parse_pose_message(event, monitor_.config().event_type + " event"), seconds()));
