@@ -11,6 +11,9 @@
 //
 // The performance monitor: with perception off, no skill's effect is ever observed, so each
 // completed transport is classified effect_not_observed and a reactive rule asks the human.
+//
+// The sound monitor (when built): a spoken command that espeak-ng synthesises at test time
+// triggers its skill through the task's utterance rule.
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
@@ -298,3 +301,33 @@ TEST_CASE("a skill whose effect is never observed is classified, and the engine 
   }
   CHECK(asked);
 }
+
+#ifdef AURA_ESPEAK_NG
+TEST_CASE("a spoken command triggers its skill") {
+  aura::test::TempDir dir;
+  const fs::path ep = make_episode(dir.path(), {});
+  const std::string speak = std::string("'") + AURA_ESPEAK_NG + "' -w '" + (ep / "speech_1.wav").string() + "' 'bring the roller'";
+  REQUIRE(std::system(speak.c_str()) == 0);
+  // Between 41 s and 112 s the robot is idle in this episode; the roller is in storage.
+  std::ofstream(ep / "events.jsonl", std::ios::app) << json{{"t", 50.0}, {"type", "speech"}, {"wav", "speech_1.wav"}}.dump() << "\n";
+  const json sound = {{"name", "sound"}, {"plugin", "sound"}, {"enabled", true}, {"config", json::object()}};
+  const fs::path out = dir.path() / "run";
+  const Run host = run(host_args(make_task(dir.path(), false, sound), ep, out, 300) +
+                           " --set workflow_config.monitors.gesture.enabled=false",
+                       dir.path());
+  INFO(host.out << host.err);
+  REQUIRE(host.status == 0);
+  bool started = false;
+  for (const auto& d : lines(out / "decisions.jsonl"))
+    if (d["decision"] == "EXECUTE_ACTION" && d["action"] == "move_roller_to_workplace") {
+      CHECK(d["t"].get<double>() == Approx(50.0).margin(0.21));
+      CHECK(d["trace"].dump().find("reactive:ask_for_roller") != std::string::npos);
+      started = true;
+    }
+  CHECK(started);
+  const json track = read_json(out / "predicted_track.json");
+  bool ran = false;
+  for (const auto& e : track["events"]) ran = ran || e["skill"] == "move_roller_to_workplace";
+  CHECK(ran);
+}
+#endif
