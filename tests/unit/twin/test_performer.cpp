@@ -176,7 +176,8 @@ TEST_CASE("a seeded initiative: the human brings the hardener along, and the exp
   // Follow mode drops it from the expert track the same way.
   Twin follow(task, aura::test::hand_layup_script(), options(RobotMode::none, 3));
   run(follow);
-  for (const auto& e : follow.annotations()["interventions"]) CHECK(e["skill"] != "move_hardener_to_workplace");
+  const auto follow_track = follow.annotations();
+  for (const auto& e : follow_track["interventions"]) CHECK(e["skill"] != "move_hardener_to_workplace");
 }
 
 TEST_CASE("an intervention of a template skill runs with the script's parameters") {
