@@ -38,3 +38,6 @@ if(AURA_BUILD_TESTS OR AURA_BUILD_FUZZERS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+include(AuraPrecompiledHeaders)
+aura_precompile_headers()

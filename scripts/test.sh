@@ -7,6 +7,8 @@ cd "$(dirname "$0")/.."
 preset="${1:-default}"
 # ccache keys on paths relative to the checkout, so fresh clones reuse earlier builds.
 export CCACHE_BASEDIR="$PWD"
+# Precompiled headers (cmake/AuraPrecompiledHeaders.cmake) are cacheable only with these.
+export CCACHE_SLOPPINESS="${CCACHE_SLOPPINESS:-pch_defines,time_macros,include_file_mtime,include_file_ctime}"
 scripts/setup.sh
 cmake --preset "$preset"
 cmake --build --preset "$preset"

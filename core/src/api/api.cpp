@@ -473,7 +473,7 @@ Reply Api::timeline() const {
   json predicted = json::array();
   for (const auto& run : member(*status, "runs")) predicted.push_back(run);
   const json& robot = member(*status, "robot");
-  if (robot.value("busy", false))
+  if (robot.is_object() && robot.value("busy", false))
     predicted.push_back({{"skill", robot.value("skill", "")}, {"start", robot.value("started", 0.0)}, {"end", nullptr},
                          {"state", "running"}});
   std::shared_ptr<const eval::Annotations> annotations;

@@ -50,10 +50,11 @@ struct Run {
   std::string out, err;
 };
 
-Run run(const std::string& arguments, const fs::path& dir) {
+// `environment` prefixes the command ("NAME=value ").
+Run run(const std::string& arguments, const fs::path& dir, const std::string& environment = "") {
   const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string command =
-      std::string("'") + AURA_HOST_EXE + "' " + arguments + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const std::string command = environment + "'" + AURA_HOST_EXE + "' " + arguments + " >'" + out.string() +
+                              "' 2>'" + err.string() + "'";
   const int raw = std::system(command.c_str());
   return Run{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
 }
@@ -312,9 +313,12 @@ TEST_CASE("a spoken command triggers its skill") {
   std::ofstream(ep / "events.jsonl", std::ios::app) << json{{"t", 50.0}, {"type", "speech"}, {"wav", "speech_1.wav"}}.dump() << "\n";
   const json sound = {{"name", "sound"}, {"plugin", "sound"}, {"enabled", true}, {"config", json::object()}};
   const fs::path out = dir.path() / "run";
+  // PocketSphinx's grammar parser leaks (tests/support/lsan.supp names libsphinxbase), but
+  // the host unloads the plugin before exit, so LeakSanitizer sees the leak in an unknown
+  // module and no suppression can match it: leak checking is off for this one run only.
   const Run host = run(host_args(make_task(dir.path(), false, sound), ep, out, 300) +
                            " --set workflow_config.monitors.gesture.enabled=false",
-                       dir.path());
+                       dir.path(), "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 ");
   INFO(host.out << host.err);
   REQUIRE(host.status == 0);
   bool started = false;

@@ -11,7 +11,9 @@
 #include <string>
 #include <thread>
 
-namespace {
+// A named namespace: each build of this file uses one of the classes, and clang warns about
+// the unused constants of the others when they have internal linkage.
+namespace rt_test {
 
 // Finds `"key": <number>` in a flat JSON object (enough for these configs).
 double config_number(std::string_view json, const std::string& key, double fallback) {
@@ -127,6 +129,6 @@ class TimedExecutor : public aura::sdk::SkillExecutor {
   std::uint64_t run_ = 0;
 };
 
-}  // namespace
+}  // namespace rt_test
 
-AURA_PLUGIN(RUNTIME_TEST_PLUGIN)
+AURA_PLUGIN(rt_test::RUNTIME_TEST_PLUGIN)
