@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "aura/json/parse.hpp"
 #include "aura/json/schema.hpp"
 #include "documents.hpp"
 #include "schemas.hpp"
@@ -1249,6 +1250,17 @@ Skill instantiate_skill(const Task& task, std::string_view skill_id, const std::
 }
 
 Task load_task(const std::filesystem::path& dir, const LoadOptions& options) { return Loader(dir, options.profile, options.overrides).run(); }
+
+Task load_task_from_read_task(std::string_view read_task_json) {
+  const nlohmann::json j = aura::json::parse_text_or_throw(read_task_json, "read_task");
+  if (!j.is_object() || !j.contains("task_dir") || !j["task_dir"].is_string())
+    throw DiagnosticError({Diagnostic{"read_task", "/task_dir", 0, 0, "missing, expected the task folder"}});
+  LoadOptions options;
+  if (j.contains("overrides") && j["overrides"].is_array())
+    for (const auto& o : j["overrides"])
+      if (o.is_string()) options.overrides.push_back(o.get<std::string>());
+  return load_task(j["task_dir"].get<std::string>(), options);
+}
 
 const std::vector<TaskFileSchema>& task_file_schemas() { return detail::schema_texts(); }
 

@@ -197,3 +197,20 @@ TEST_CASE("write_dag_png renders the DAG with Graphviz when dot is installed", "
   std::filesystem::remove(png);
   CHECK_THROWS_AS(write_dag_png(task, "/nonexistent_dir/x.png"), std::runtime_error);
 }
+
+TEST_CASE("a task reloads from the host's read_task description, overrides included", "[task][tasks]") {
+  aura::task::LoadOptions options;
+  options.overrides = {"workflow_config.monitors.perception.enabled=false"};
+  const Task original = load_task(kTasks / "hand_layup", options);
+  nlohmann::json described = aura::task::to_read_task_json(original);
+  described["overrides"] = options.overrides;  // as the runtime's read_task adds them
+  const Task again = aura::task::load_task_from_read_task(described.dump());
+  CHECK(again.skills.size() == original.skills.size());
+  CHECK(again.dir == original.dir);
+  bool perception_disabled = false;
+  for (const auto& use : again.profile.workflow.monitors)
+    if (use.name == "perception") perception_disabled = !use.enabled;
+  CHECK(perception_disabled);  // the override came along
+  CHECK_THROWS_WITH(aura::task::load_task_from_read_task("{}"),
+                    Catch::Contains("read_task: /task_dir: missing, expected the task folder"));
+}

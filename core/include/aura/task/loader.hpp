@@ -34,6 +34,11 @@ struct LoadOptions {
 // Throws aura::DiagnosticError (never empty) when anything is wrong.
 Task load_task(const std::filesystem::path& dir, const LoadOptions& options = {});
 
+// The task a host describes in its read_task answer (JSON with "task_dir" and the "--set"
+// "overrides" it was loaded with), loaded again the same way: what a plugin that needs the
+// typed task (skills, expressions) rather than its JSON calls. Throws DiagnosticError.
+Task load_task_from_read_task(std::string_view read_task_json);
+
 // A template skill (one with parameter_kinds) bound to arguments, as when the model asks
 // for pick_and_place_item(cup, counter): parameters merged over the template's defaults,
 // {param} tokens substituted in its preconditions and effects, which are then parsed and

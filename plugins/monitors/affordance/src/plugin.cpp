@@ -26,15 +26,8 @@ nlohmann::json parse_or_throw(std::string_view text, const char* what) {
 
 // The task as the host loaded it: its folder and the same --set overrides.
 task::Task load(const sdk::Host& host) {
-  const nlohmann::json j = parse_or_throw(host.read_task(), "read_task");
-  if (!j.contains("task_dir") || !j["task_dir"].is_string())
-    throw sdk::Error(AURA_INVALID_ARGUMENT, "affordance: read_task: missing \"task_dir\", expected the task folder");
-  task::LoadOptions options;
-  if (j.contains("overrides") && j["overrides"].is_array())
-    for (const auto& o : j["overrides"])
-      if (o.is_string()) options.overrides.push_back(o.get<std::string>());
   try {
-    return task::load_task(j["task_dir"].get<std::string>(), options);
+    return task::load_task_from_read_task(host.read_task());
   } catch (const DiagnosticError& e) {
     throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("affordance: ") + e.what());
   }

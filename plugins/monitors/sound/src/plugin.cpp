@@ -18,24 +18,9 @@
 namespace aura::sound {
 namespace {
 
-nlohmann::json parse_or_throw(std::string_view text, const char* what) {
-  try {
-    return json::parse_text_or_throw(text, what);
-  } catch (const std::exception& e) {
-    throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("sound: ") + e.what());
-  }
-}
-
 task::Task load(const sdk::Host& host) {
-  const nlohmann::json j = parse_or_throw(host.read_task(), "read_task");
-  if (!j.contains("task_dir") || !j["task_dir"].is_string())
-    throw sdk::Error(AURA_INVALID_ARGUMENT, "sound: read_task: missing \"task_dir\", expected the task folder");
-  task::LoadOptions options;
-  if (j.contains("overrides") && j["overrides"].is_array())
-    for (const auto& o : j["overrides"])
-      if (o.is_string()) options.overrides.push_back(o.get<std::string>());
   try {
-    return task::load_task(j["task_dir"].get<std::string>(), options);
+    return task::load_task_from_read_task(host.read_task());
   } catch (const DiagnosticError& e) {
     throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("sound: ") + e.what());
   }
