@@ -5,6 +5,7 @@ add_library(aura_model STATIC
   chat_client.cpp
   chat_request.cpp
   chat_response.cpp
+  chat_stream.cpp
   codec.cpp
   endpoint_config.cpp
   errors.cpp

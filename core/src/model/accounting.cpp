@@ -19,7 +19,10 @@ nlohmann::json to_json(const CallRecord& record) {
       {"prompt_tokens", record.usage.prompt_tokens},
       {"completion_tokens", record.usage.completion_tokens},
       {"total_tokens", record.usage.total_tokens},
-      {"error", record.error}};
+      {"error", record.error},
+      {"streamed", record.streamed},
+      {"deltas", record.deltas},
+      {"first_delta_ms", record.first_delta_ms ? nlohmann::json(*record.first_delta_ms) : nlohmann::json()}};
 }
 
 Accounting::Accounting(std::filesystem::path jsonl_path) : jsonl_path_(std::move(jsonl_path)) {

@@ -4,11 +4,13 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <exception>
 #include <mutex>
 
 #include <curl/curl.h>
 #include <spdlog/spdlog.h>
 
+#include "aura/model/chat_stream.hpp"
 #include "aura/model/errors.hpp"
 
 namespace aura::model {
@@ -67,12 +69,53 @@ std::string excerpt(const std::string& text, std::size_t limit = 300) {
   return out;
 }
 
+std::string lower(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
+  return text;
+}
+
+}  // namespace
+
+namespace detail {
+
+// One attempt's receive state. For a streamed call (on_delta set), a 2xx answer with
+// Content-Type text/event-stream is parsed as it arrives instead of being only buffered.
 struct Transfer {
   std::string body;
   std::optional<std::string> retry_after;
   const Cancellation* cancellation = nullptr;
   bool too_large = false;
+
+  bool stream_requested = false;
+  const DeltaCallback* on_delta = nullptr;  // may point to an empty function
+  std::chrono::steady_clock::time_point start;
+  int status = 0;            // of the latest status line
+  std::string content_type;  // of the latest response, lower case
+  SseParser parser;
+  StreamAssembler assembler;
+  std::vector<std::string> deltas;
+  std::optional<double> first_delta_ms;
+  std::exception_ptr failure;  // a malformed chunk or an exception from on_delta
+
+  bool streaming() const {
+    return stream_requested && status >= 200 && status < 300 && content_type.rfind("text/event-stream", 0) == 0;
+  }
+
+  void deliver(std::string_view data) {
+    std::optional<std::string> delta = assembler.add(data);
+    if (!delta) return;
+    if (!first_delta_ms)
+      first_delta_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (*on_delta) (*on_delta)(*delta);
+    deltas.push_back(std::move(*delta));
+  }
 };
+
+}  // namespace detail
+
+namespace {
+
+using detail::Transfer;
 
 std::size_t on_body(char* data, std::size_t size, std::size_t count, void* user) {
   auto* transfer = static_cast<Transfer*>(user);
@@ -82,6 +125,14 @@ std::size_t on_body(char* data, std::size_t size, std::size_t count, void* user)
     return 0;  // aborts the transfer with CURLE_WRITE_ERROR
   }
   transfer->body.append(data, bytes);
+  if (transfer->streaming()) {
+    try {
+      transfer->parser.feed(std::string_view(data, bytes), [transfer](std::string_view event) { transfer->deliver(event); });
+    } catch (...) {
+      transfer->failure = std::current_exception();
+      return 0;  // aborts the transfer; the failure is reported after it
+    }
+  }
   return bytes;
 }
 
@@ -91,13 +142,16 @@ std::size_t on_header(char* data, std::size_t size, std::size_t count, void* use
   const std::string line(data, bytes);
   if (line.rfind("HTTP/", 0) == 0) {
     transfer->retry_after.reset();  // a new response (after 100 Continue or a redirect)
+    transfer->content_type.clear();
+    const auto space = line.find(' ');
+    transfer->status = space == std::string::npos ? 0 : std::atoi(line.c_str() + space + 1);
     return bytes;
   }
   const auto colon = line.find(':');
   if (colon == std::string::npos) return bytes;
-  std::string name = line.substr(0, colon);
-  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::string name = lower(line.substr(0, colon));
   if (name == "retry-after") transfer->retry_after = trim(line.substr(colon + 1));
+  if (name == "content-type") transfer->content_type = lower(trim(line.substr(colon + 1)));
   return bytes;
 }
 
@@ -190,9 +244,8 @@ bool ChatClient::cancelled() const { return cancellation_->cancelled(); }
 
 std::string ChatClient::url() const { return config_.base_url + "/chat/completions"; }
 
-ChatClient::Attempt ChatClient::attempt_once(const std::string& body, const std::string& key) const {
+ChatClient::Attempt ChatClient::attempt_once(const std::string& body, const std::string& key, Transfer& transfer) const {
   Attempt attempt;
-  Transfer transfer;
   transfer.cancellation = cancellation_.get();
   std::unique_ptr<CURL, EasyDeleter> easy(curl_easy_init());
   std::unique_ptr<CURLM, MultiDeleter> multi(curl_multi_init());
@@ -202,7 +255,8 @@ ChatClient::Attempt ChatClient::attempt_once(const std::string& body, const std:
   }
   curl_slist* raw_headers = nullptr;
   raw_headers = curl_slist_append(raw_headers, "Content-Type: application/json");
-  raw_headers = curl_slist_append(raw_headers, "Accept: application/json");
+  raw_headers = curl_slist_append(raw_headers, transfer.stream_requested ? "Accept: text/event-stream, application/json"
+                                                                        : "Accept: application/json");
   raw_headers = curl_slist_append(raw_headers, "Expect:");  // no 100-continue round trip
   if (!key.empty()) raw_headers = curl_slist_append(raw_headers, ("Authorization: Bearer " + key).c_str());
   std::unique_ptr<curl_slist, HeaderListDeleter> headers(raw_headers);
@@ -276,7 +330,13 @@ ChatClient::Attempt ChatClient::attempt_once(const std::string& body, const std:
   return attempt;
 }
 
-CallResult ChatClient::complete(const std::string& body) const {
+CallResult ChatClient::complete(const std::string& body) const { return run(body, nullptr); }
+
+CallResult ChatClient::complete_stream(const std::string& body, const DeltaCallback& on_delta) const {
+  return run(body, &on_delta);
+}
+
+CallResult ChatClient::run(const std::string& body, const DeltaCallback* on_delta) const {
   const std::string prefix = "model endpoint \"" + config_.name + "\" (" + url() + "): ";
   if (cancellation_->cancelled()) {
     throw ModelError(ErrorKind::cancelled, prefix + "cancelled: the model client is shutting down");
@@ -287,8 +347,23 @@ CallResult ChatClient::complete(const std::string& body) const {
   }
   const int max_attempts = 1 + config_.max_retries;
   const auto start = std::chrono::steady_clock::now();
+  const auto elapsed_ms = [&] {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  };
   for (int attempt_number = 1;; ++attempt_number) {
-    Attempt attempt = attempt_once(body, key);
+    Transfer transfer;
+    transfer.stream_requested = on_delta != nullptr;
+    transfer.on_delta = on_delta;
+    transfer.start = start;
+    Attempt attempt = attempt_once(body, key, transfer);
+    if (transfer.failure) {
+      try {
+        std::rethrow_exception(transfer.failure);
+      } catch (const ModelError& error) {  // a malformed chunk; an exception of on_delta propagates as it is
+        throw ModelError(error.kind(), redact(prefix + "HTTP " + std::to_string(transfer.status) + ", " + error.what(), key),
+                         transfer.status, attempt_number);
+      }
+    }
     if (attempt.outcome == Attempt::Outcome::cancelled) {
       throw ModelError(ErrorKind::cancelled, prefix + "cancelled during attempt " + std::to_string(attempt_number) +
                                                  ": the model client is shutting down",
@@ -303,7 +378,16 @@ CallResult ChatClient::complete(const std::string& body) const {
       if (status >= 200 && status < 300) {
         CallResult result;
         try {
-          result.response = parse_chat_response(attempt.body);
+          if (transfer.streaming()) {
+            result.response = transfer.assembler.response();
+          } else {
+            result.response = parse_chat_response(attempt.body);
+            if (on_delta && !result.response.content.empty()) {  // the server ignored "stream": one delta
+              transfer.first_delta_ms = elapsed_ms();
+              if (*on_delta) (*on_delta)(result.response.content);
+              transfer.deltas.push_back(result.response.content);
+            }
+          }
         } catch (const ModelError& error) {
           throw ModelError(ErrorKind::bad_response, redact(prefix + "HTTP " + std::to_string(status) + ", " + error.what(), key),
                            status, attempt_number);
@@ -311,8 +395,10 @@ CallResult ChatClient::complete(const std::string& body) const {
         result.body_text = std::move(attempt.body);
         result.http_status = status;
         result.attempts = attempt_number;
-        result.latency_ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        result.latency_ms = elapsed_ms();
+        result.streamed = on_delta != nullptr;
+        result.deltas = std::move(transfer.deltas);
+        result.first_delta_ms = transfer.first_delta_ms;
         return result;
       }
       last_kind = ErrorKind::http_status;
@@ -333,6 +419,17 @@ CallResult ChatClient::complete(const std::string& body) const {
                              " (" + attempt.error + ")"
                        : "transport error: " + attempt.error;
       retryable = is_retryable_transport(attempt.code);
+      if (transfer.streaming()) {
+        last_status = transfer.status;
+        last_error += "; the stream was cut after " + std::to_string(transfer.assembler.chunks()) + " chunks and " +
+                      std::to_string(transfer.deltas.size()) + " deltas, before \"data: [DONE]\"";
+        if (!transfer.deltas.empty()) {
+          // The caller has seen part of an answer: starting again would deliver it twice.
+          throw ModelError(last_kind, redact(prefix + last_error, key) + " (attempt " + std::to_string(attempt_number) +
+                                          ", not retried once deltas were delivered)",
+                           last_status, attempt_number);
+        }
+      }
     }
     last_error = redact(std::move(last_error), key);
     if (!retryable) {

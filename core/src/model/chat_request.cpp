@@ -83,6 +83,18 @@ ChatRequest& ChatRequest::image_url(std::string url) {
   return *this;
 }
 
+ChatRequest& ChatRequest::audio(const std::vector<std::uint8_t>& bytes, std::string format) {
+  user_parts().push_back({{"type", "input_audio"},
+                          {"input_audio", {{"data", base64_encode(std::span<const std::uint8_t>(bytes.data(), bytes.size()))},
+                                           {"format", std::move(format)}}}});
+  return *this;
+}
+
+ChatRequest& ChatRequest::stream(bool include_usage) {
+  stream_include_usage_ = include_usage;
+  return *this;
+}
+
 ChatRequest& ChatRequest::json_schema(std::string name, nlohmann::json schema, bool strict) {
   response_format_ = nlohmann::json{
       {"type", "json_schema"},
@@ -105,6 +117,10 @@ nlohmann::json ChatRequest::body() const {
   if (response_format_) out["response_format"] = *response_format_;
   if (temperature_) out["temperature"] = *temperature_;
   if (max_tokens_) out["max_tokens"] = *max_tokens_;
+  if (stream_include_usage_) {
+    out["stream"] = true;
+    if (*stream_include_usage_) out["stream_options"] = {{"include_usage", true}};
+  }
   return out;
 }
 

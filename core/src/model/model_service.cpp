@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "aura/model/codec.hpp"
 #include "aura/model/errors.hpp"
 
 namespace aura::model {
@@ -23,7 +24,8 @@ using detail::type_name;
 void check_part(const nlohmann::json& part, const std::string& pointer) {
   if (!part.is_object()) invalid(pointer, std::string("found ") + type_name(part) + ", expected a content part object");
   const auto type = part.find("type");
-  if (type == part.end() || !type->is_string()) invalid(pointer + "/type", "expected \"text\" or \"image_url\"");
+  if (type == part.end() || !type->is_string())
+    invalid(pointer + "/type", "expected \"text\", \"image_url\" or \"input_audio\"");
   if (*type == "text") {
     if (!part.contains("text") || !part["text"].is_string()) invalid(pointer + "/text", "expected a string");
   } else if (*type == "image_url") {
@@ -34,8 +36,20 @@ void check_part(const nlohmann::json& part, const std::string& pointer) {
     const std::string& url = image["url"].get_ref<const std::string&>();
     if (url.rfind("data:", 0) == 0 && (url.rfind("data:image/", 0) != 0 || url.find(";base64,") == std::string::npos))
       invalid(pointer + "/image_url/url", "found a data URL that is not \"data:image/<type>;base64,...\"");
+  } else if (*type == "input_audio") {
+    if (!part.contains("input_audio") || !part["input_audio"].is_object())
+      invalid(pointer + "/input_audio", "expected an object {\"data\": \"<base64>\", \"format\": \"wav\"}");
+    const nlohmann::json& audio = part["input_audio"];
+    if (!audio.contains("data") || !audio["data"].is_string() || audio["data"].get_ref<const std::string&>().empty())
+      invalid(pointer + "/input_audio/data", "expected a non-empty base64 string");
+    if (!base64_decode(audio["data"].get_ref<const std::string&>()))
+      invalid(pointer + "/input_audio/data", "found a string that is not padded standard base64");
+    if (!audio.contains("format") || (audio["format"] != "wav" && audio["format"] != "mp3"))
+      invalid(pointer + "/input_audio/format",
+              "found " + (audio.contains("format") ? audio["format"].dump() : std::string("nothing")) +
+                  ", expected \"wav\" or \"mp3\"");
   } else {
-    invalid(pointer + "/type", "found " + type->dump() + ", expected \"text\" or \"image_url\"");
+    invalid(pointer + "/type", "found " + type->dump() + ", expected \"text\", \"image_url\" or \"input_audio\"");
   }
 }
 
@@ -84,8 +98,10 @@ void check_request(const nlohmann::json& request) {
       invalid("/response_format/type", "found \"" + type + "\", expected \"json_schema\", \"json_object\" or \"text\"");
     }
   }
-  if (const auto stream = request.find("stream"); stream != request.end() && *stream != false)
-    invalid("/stream", "streaming is not supported by the model client, expected false or no field");
+  if (const auto stream = request.find("stream"); stream != request.end() && !stream->is_boolean())
+    invalid("/stream", std::string("found ") + type_name(*stream) + ", expected a boolean");
+  if (const auto options = request.find("stream_options"); options != request.end() && !options->is_object())
+    invalid("/stream_options", std::string("found ") + type_name(*options) + ", expected an object");
   if (const auto model = request.find("model"); model != request.end() && !model->is_string())
     invalid("/model", std::string("found ") + type_name(*model) + ", expected a string (it is replaced by the endpoint's model)");
   if (const auto endpoint = request.find(kEndpointField); endpoint != request.end() && !endpoint->is_string())
@@ -146,7 +162,9 @@ nlohmann::json ModelService::prepare(const nlohmann::json& request, const Endpoi
   return body;
 }
 
-ChatOutcome ModelService::chat(const nlohmann::json& request) {
+ChatOutcome ModelService::chat(const nlohmann::json& request) { return chat(request, DeltaCallback()); }
+
+ChatOutcome ModelService::chat(const nlohmann::json& request, const DeltaCallback& on_delta) {
   const auto start = std::chrono::steady_clock::now();
   CallRecord record;
   const auto elapsed_ms = [&] {
@@ -158,6 +176,7 @@ ChatOutcome ModelService::chat(const nlohmann::json& request) {
     record.endpoint = endpoint.name;
     record.model = endpoint.model;
     const nlohmann::json body = prepare(request, endpoint);
+    record.streamed = body.value("stream", false);
     std::string body_text;
     try {
       body_text = body.dump();
@@ -169,6 +188,14 @@ ChatOutcome ModelService::chat(const nlohmann::json& request) {
     if (mode == CacheMode::replay || mode == CacheMode::replay_or_call) {
       if (auto entry = cache_.load(record.request_hash)) {
         const ChatResponse parsed = parse_chat_response_json(entry->response);
+        if (record.streamed) {
+          if (!entry->deltas)
+            throw ModelError(ErrorKind::cache_io, "model cache file " + cache_.file_for(record.request_hash).string() +
+                                                      ": /stream: missing for a streamed request (delete the file to record it again)");
+          for (const std::string& delta : *entry->deltas)
+            if (on_delta) on_delta(delta);
+          record.deltas = entry->deltas->size();
+        }
         record.cached = true;
         record.status = "ok";
         record.usage = parsed.usage;
@@ -185,13 +212,17 @@ ChatOutcome ModelService::chat(const nlohmann::json& request) {
                              "; record it first with cache mode record or replay-or-call)");
       }
     }
-    const CallResult result = clients_.at(endpoint.name)->complete(body_text);
+    const ChatClient& client = *clients_.at(endpoint.name);
+    const CallResult result = record.streamed ? client.complete_stream(body_text, on_delta) : client.complete(body_text);
     record.http_status = result.http_status;
     record.attempts = result.attempts;
     record.usage = result.response.usage;
+    record.deltas = result.deltas.size();
+    record.first_delta_ms = result.first_delta_ms;
     if (mode == CacheMode::record || mode == CacheMode::replay_or_call) {
-      cache_.store(body, CacheEntry{record.request_hash, endpoint.name, endpoint.model, result.latency_ms,
-                                    result.response.body});
+      CacheEntry entry{record.request_hash, endpoint.name, endpoint.model, result.latency_ms, result.response.body, {}};
+      if (record.streamed) entry.deltas = result.deltas;
+      cache_.store(body, entry);
     }
     record.status = "ok";
     record.latency_ms = elapsed_ms();

@@ -82,6 +82,12 @@ nlohmann::json strip_image_payloads(const nlohmann::json& body) {
   for (auto& message : out["messages"]) {
     if (!message.is_object() || !message.contains("content") || !message["content"].is_array()) continue;
     for (auto& part : message["content"]) {
+      if (part.is_object() && part.contains("input_audio") && part["input_audio"].is_object() &&
+          part["input_audio"].contains("data") && part["input_audio"]["data"].is_string()) {
+        const std::string data = part["input_audio"]["data"].get<std::string>();
+        part["input_audio"]["data"] = "sha256:" + sha256_hex(data) + ";bytes=" + std::to_string(data.size());
+        continue;
+      }
       if (!part.is_object() || !part.contains("image_url") || !part["image_url"].is_object()) continue;
       auto& image = part["image_url"];
       if (!image.contains("url") || !image["url"].is_string()) continue;
@@ -137,17 +143,38 @@ std::optional<CacheEntry> ResponseCache::load(const std::string& key) const {
   entry.model = file.value("model", std::string());
   if (file.contains("latency_ms") && file["latency_ms"].is_number()) entry.latency_ms = file["latency_ms"].get<double>();
   entry.response = file["response"];
+  if (const auto stream = file.find("stream"); stream != file.end()) {
+    if (!stream->is_object() || !stream->contains("deltas") || !(*stream)["deltas"].is_array())
+      throw bad("/stream: expected an object {\"deltas\": [strings]}");
+    std::vector<std::string> deltas;
+    std::string joined;
+    for (const auto& delta : (*stream)["deltas"]) {
+      if (!delta.is_string()) throw bad("/stream/deltas: expected strings only");
+      deltas.push_back(delta.get<std::string>());
+      joined += deltas.back();
+    }
+    const nlohmann::json* content = nullptr;
+    const nlohmann::json& response = entry.response;
+    if (response.contains("choices") && response["choices"].is_array() && !response["choices"].empty() &&
+        response["choices"][0].is_object() && response["choices"][0].contains("message") &&
+        response["choices"][0]["message"].is_object() && response["choices"][0]["message"].contains("content"))
+      content = &response["choices"][0]["message"]["content"];
+    if (!content || !content->is_string() || content->get_ref<const std::string&>() != joined)
+      throw bad("/stream/deltas: do not join to /response/choices/0/message/content");
+    entry.deltas = std::move(deltas);
+  }
   return entry;
 }
 
 void ResponseCache::store(const nlohmann::json& request_body, const CacheEntry& entry) const {
-  const nlohmann::json file = {{"format", kFormat},
-                               {"key", entry.key},
-                               {"endpoint", entry.endpoint},
-                               {"model", entry.model},
-                               {"latency_ms", entry.latency_ms},
-                               {"request", strip_image_payloads(request_body)},
-                               {"response", entry.response}};
+  nlohmann::json file = {{"format", kFormat},
+                         {"key", entry.key},
+                         {"endpoint", entry.endpoint},
+                         {"model", entry.model},
+                         {"latency_ms", entry.latency_ms},
+                         {"request", strip_image_payloads(request_body)},
+                         {"response", entry.response}};
+  if (entry.deltas) file["stream"] = {{"deltas", *entry.deltas}};
   const std::string text = file.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   static std::atomic<unsigned long> counter{0};
   const std::filesystem::path final_path = file_for(entry.key);

@@ -92,8 +92,8 @@ TEST_CASE("bad plugin requests are refused with the JSON pointer of the problem"
              Catch::Contains("/messages/0/role: found \"robot\""));
   CHECK_THAT(message_of(json{{"messages", {{{"role", "user"}, {"content", {{{"type", "audio"}}}}}}}}),
              Catch::Contains("/messages/0/content/0/type: found \"audio\""));
-  CHECK_THAT(message_of(json{{"messages", {{{"role", "user"}, {"content", "x"}}}}, {"stream", true}}),
-             Catch::Contains("/stream: streaming is not supported"));
+  CHECK_THAT(message_of(json{{"messages", {{{"role", "user"}, {"content", "x"}}}}, {"stream", "yes"}}),
+             Catch::Contains("/stream: found a string, expected a boolean"));
   CHECK_THAT(message_of(json{{"messages", {{{"role", "user"}, {"content", "x"}}}},
                              {"response_format", {{"type", "json_schema"}, {"schema", json::object()}}}}),
              Catch::Contains("/response_format/json_schema: expected the nested object"));

@@ -5,12 +5,13 @@
 //   {"seq":3,"endpoint":"default","model":"qwen2.5-vl","request_hash":"<sha256>",
 //    "status":"ok","http_status":200,"attempts":2,"cached":false,"latency_ms":812.4,
 //    "recorded_latency_ms":null,"prompt_tokens":1204,"completion_tokens":88,
-//    "total_tokens":1292,"error":""}
+//    "total_tokens":1292,"error":"","streamed":false,"deltas":0,"first_delta_ms":null}
 // "status" is "ok" or the ErrorKind name ("timeout", "replay_miss", ...). No key, no
 // request or response text is recorded. THREAD: record() and the readers may be used from
 // several threads; records keep the order in which record() was called.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +39,9 @@ struct CallRecord {
   std::optional<double> recorded_latency_ms;  // a cached answer: the latency when it was recorded
   Usage usage;
   std::string error;  // the error message for a failed call (keys redacted)
+  bool streamed = false;   // the request had "stream": true
+  std::size_t deltas = 0;  // content deltas delivered (streamed; from the cache too)
+  std::optional<double> first_delta_ms;  // a streamed call: time to its first delta (null from the cache)
 };
 
 nlohmann::json to_json(const CallRecord& record);

@@ -12,6 +12,15 @@
 // loop polls the flag; a progress callback checks it too) and every later call fail at once
 // with ErrorKind::cancelled; a backoff sleep is interrupted as well. cancel() is final.
 //
+// Streaming: complete_stream() sends a body with "stream": true and reads the answer as
+// server-sent events (chat_stream.hpp), calling on_delta with each piece of content as it
+// arrives and returning the assembled answer in the same shape complete() returns. Retries
+// and timeouts are the same, with one difference: once a delta has reached on_delta, a cut
+// stream is not retried (the caller has seen part of an answer); it is a transport error
+// saying how many deltas came before the cut. A stream that ends without "data: [DONE]" or
+// carries a malformed chunk is bad_response. A server that ignores "stream" and answers
+// with one JSON body is accepted: its content is delivered as one delta.
+//
 // THREAD: complete() may be called from several threads at once; each call uses its own
 // curl handles, the config is immutable and the cancel flag is atomic. The key is read
 // from the environment on every call and is never logged or put into an error message.
@@ -23,13 +32,20 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "aura/model/chat_response.hpp"
 #include "aura/model/endpoint_config.hpp"
 
 namespace aura::model {
+
+namespace detail {
+struct Transfer;  // one HTTP attempt's receive state (chat_client.cpp)
+}
 
 // The delay before retry number `retry` (1-based), for a given config. Deterministic:
 // the jitter factor comes from a hash of (jitter_seed, retry). A Retry-After value (in
@@ -55,12 +71,19 @@ class Cancellation {
   mutable std::condition_variable changed_;
 };
 
+// Receives each content delta of a streamed answer, in order, on the calling thread. An
+// exception it throws aborts the transfer and propagates out of complete_stream.
+using DeltaCallback = std::function<void(std::string_view delta)>;
+
 struct CallResult {
-  ChatResponse response;
-  std::string body_text;  // the response body as received
+  ChatResponse response;  // for a stream: the assembled answer (StreamAssembler::body)
+  std::string body_text;  // the response body as received (for a stream: the event-stream text)
   int http_status = 0;
   int attempts = 0;       // HTTP attempts made, >= 1
   double latency_ms = 0;  // from the first attempt's start to the final answer, incl. backoff
+  bool streamed = false;              // answered through complete_stream
+  std::vector<std::string> deltas;    // the content deltas delivered, in order (streamed)
+  std::optional<double> first_delta_ms;  // from the start to the first delta (streamed, when any)
 };
 
 class ChatClient {
@@ -73,6 +96,8 @@ class ChatClient {
   // Sends `body` (a complete request body, "model" included) and parses the answer.
   // Throws ModelError: transport, timeout, http_status, bad_response, cancelled.
   CallResult complete(const std::string& body) const;
+  // The same for a body with "stream": true; see "Streaming" above. on_delta may be empty.
+  CallResult complete_stream(const std::string& body, const DeltaCallback& on_delta) const;
 
   void cancel();
   bool cancelled() const;
@@ -82,7 +107,8 @@ class ChatClient {
 
  private:
   struct Attempt;
-  Attempt attempt_once(const std::string& body, const std::string& key) const;
+  Attempt attempt_once(const std::string& body, const std::string& key, detail::Transfer& transfer) const;
+  CallResult run(const std::string& body, const DeltaCallback* on_delta) const;
 
   EndpointConfig config_;
   std::shared_ptr<Cancellation> cancellation_;

@@ -11,9 +11,13 @@
 // {"role": ..., "content": [{"type": "text", ...}, {"type": "image_url", "image_url":
 // {"url": "data:image/jpeg;base64,..."}}]} once it has an image. Structured output is
 // the nested form {"type": "json_schema", "json_schema": {"name", "schema", "strict"}}.
+// Audio is a part {"type": "input_audio", "input_audio": {"data": "<base64>", "format":
+// "wav"}} (the shape OpenAI-compatible audio models take); stream() asks for a streamed
+// answer ("stream": true, and "stream_options": {"include_usage": true} when asked).
 // Value type; not shared between threads while being built.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,6 +54,10 @@ class ChatRequest {
   ChatRequest& text(std::string text);
   ChatRequest& image(const cv::Mat& image, const ImageOptions& options);
   ChatRequest& image_url(std::string url);  // an already built data URL (or http URL)
+  // An audio part with the file's bytes (base64 encoded here); format "wav" or "mp3".
+  ChatRequest& audio(const std::vector<std::uint8_t>& bytes, std::string format = "wav");
+
+  ChatRequest& stream(bool include_usage = true);
 
   // Structured output: response_format = {"type": "json_schema", "json_schema":
   // {"name": name, "schema": schema, "strict": strict}}.
@@ -67,6 +75,7 @@ class ChatRequest {
   std::optional<nlohmann::json> response_format_;
   std::optional<double> temperature_;
   std::optional<int> max_tokens_;
+  std::optional<bool> stream_include_usage_;  // set: "stream": true
 };
 
 }  // namespace aura::model

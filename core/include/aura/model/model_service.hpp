@@ -12,6 +12,12 @@
 //   5. records a CallRecord in its Accounting, and returns the response body as JSON.
 // A record-then-replay of the same request returns an identical response body.
 //
+// A request with "stream": true is streamed (ChatClient::complete_stream): chat() passes
+// each content delta to on_delta as it arrives and returns the assembled answer as the
+// response body; a replay from the cache delivers the recorded deltas in the same order.
+// model_chat (the C ABI) has no per-delta callback: a plugin gets the assembled answer.
+// Content parts may be text, image_url or input_audio ({"data": base64, "format": "wav"}).
+//
 // THREAD: chat() and model_chat() may be called from several threads at once. shutdown()
 // cancels in-flight calls (they end with ErrorKind::cancelled) and refuses later ones.
 #pragma once
@@ -57,6 +63,9 @@ class ModelService {
 
   // Steps 1-5. Throws ModelError; failures are recorded in the accounting first.
   ChatOutcome chat(const nlohmann::json& request);
+  // The same, with on_delta called for each content delta of a streamed request (it may be
+  // empty; it is not called for a request without "stream": true).
+  ChatOutcome chat(const nlohmann::json& request, const DeltaCallback& on_delta);
 
   // The HostServices::model_chat shape: parses `request_json`, calls chat(), writes the
   // response body text into `response`. Never throws. Errors are logged (with the

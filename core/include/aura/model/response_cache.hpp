@@ -11,7 +11,11 @@
 //   {"format": "aura-model-cache/1", "key": "<key>", "endpoint": "default",
 //    "model": "...", "latency_ms": 812.4,
 //    "request": <the body, each data URL replaced by "sha256:<hex of the URL>;bytes=<n>">,
-//    "response": <the response body as JSON>}
+//    "response": <the response body as JSON>,
+//    "stream": {"deltas": ["...", ...]}}   (only for a streamed request, "stream": true)
+// A streamed answer is stored assembled (as the non-streamed body) with the content deltas
+// in the order they arrived; load() checks that the deltas join to the content. Audio
+// (input_audio data) is replaced by its hash in "request" like image data URLs.
 // and is written atomically (a temporary file in the same directory, then rename).
 //
 // Modes: off (no cache), record (always call, then store), replay (only the cache; a miss
@@ -24,6 +28,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -38,8 +43,8 @@ std::optional<CacheMode> parse_cache_mode(std::string_view text);  // the invers
 std::string canonical_json(const nlohmann::json& value);
 // The cache key of a request body.
 std::string request_key(const nlohmann::json& body);
-// The body with every "data:" URL in messages[*].content[*].image_url.url replaced by
-// "sha256:<hex>;bytes=<n>".
+// The body with every "data:" URL in messages[*].content[*].image_url.url, and every
+// messages[*].content[*].input_audio.data, replaced by "sha256:<hex>;bytes=<n>".
 nlohmann::json strip_image_payloads(const nlohmann::json& body);
 
 struct CacheEntry {
@@ -48,6 +53,7 @@ struct CacheEntry {
   std::string model;
   double latency_ms = 0;   // latency of the call that was recorded
   nlohmann::json response;  // the response body
+  std::optional<std::vector<std::string>> deltas;  // a streamed answer's content deltas
 };
 
 class ResponseCache {
