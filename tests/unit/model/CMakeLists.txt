@@ -9,5 +9,6 @@ aura_add_test(test_model
     test_chat_request.cpp
     test_chat_response.cpp
     test_chat_client.cpp
+    test_chat_stream.cpp
     test_model_service.cpp
   LIBRARIES aura_model Boost::headers OpenSSL::SSL OpenSSL::Crypto Threads::Threads spdlog::spdlog aura_opencv)

@@ -2,6 +2,8 @@
 #include "model_test_support.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstring>
 #include <deque>
 #include <mutex>
 #include <stdexcept>
@@ -129,11 +131,30 @@ void check_shape(ReceivedRequest& request, const FakeOpenAIServer::Options& opti
           continue;
         }
         request.images.emplace_back(image.cols, image.rows);
+      } else if (type == "input_audio") {
+        if (!part.contains("input_audio") || !part["input_audio"].is_object() || !part["input_audio"].contains("data") ||
+            !part["input_audio"]["data"].is_string()) {
+          errors.push_back("input_audio part without input_audio.data");
+          continue;
+        }
+        if (part["input_audio"].value("format", "") != "wav") {
+          errors.push_back("input_audio format is not wav");
+          continue;
+        }
+        const auto bytes = decode_base64(part["input_audio"]["data"].get<std::string>());
+        if (!bytes || bytes->size() < 44 || std::memcmp(bytes->data(), "RIFF", 4) != 0 ||
+            std::memcmp(bytes->data() + 8, "WAVE", 4) != 0) {
+          errors.push_back("input_audio data is not base64 of a RIFF/WAVE file");
+          continue;
+        }
+        request.audio.push_back(*bytes);
       } else {
         errors.push_back("unknown content part type " + type);
       }
     }
   }
+  if (body.contains("stream") && !body["stream"].is_boolean()) errors.push_back("stream is not a boolean");
+  if (body.contains("stream_options") && !body["stream_options"].is_object()) errors.push_back("stream_options is not an object");
   if (body.contains("response_format")) {
     const auto& format = body["response_format"];
     if (!format.is_object() || format.value("type", "") != "json_schema" || !format.contains("json_schema") ||
@@ -146,8 +167,7 @@ void check_shape(ReceivedRequest& request, const FakeOpenAIServer::Options& opti
   }
 }
 
-std::string completion_body(const nlohmann::json& request) {
-  const std::string content = canned_content(request);
+std::string completion_body(const nlohmann::json& request, const std::string& content) {
   const long long prompt = static_cast<long long>(request.dump().size() / 4);
   const long long completion = static_cast<long long>(content.size() / 4);
   return nlohmann::json{{"id", "chatcmpl-test"},
@@ -163,7 +183,86 @@ std::string completion_body(const nlohmann::json& request) {
       .dump();
 }
 
+bool wants_stream(const nlohmann::json& request) {
+  return request.is_object() && request.contains("stream") && request["stream"] == true;
+}
+
+// The events of a streamed answer; content deltas are marked so a cut can count them.
+struct StreamEvents {
+  std::vector<std::string> events;
+  std::vector<bool> is_delta;
+};
+
+StreamEvents stream_events(const nlohmann::json& request, const std::string& content, std::size_t delta_bytes) {
+  StreamEvents out;
+  const auto chunk = [&](nlohmann::json delta, nlohmann::json finish) {
+    return "data: " +
+           nlohmann::json{{"id", "chatcmpl-test"},
+                          {"object", "chat.completion.chunk"},
+                          {"created", 1700000000},
+                          {"model", request.value("model", "")},
+                          {"choices", {{{"index", 0}, {"delta", std::move(delta)}, {"finish_reason", std::move(finish)}}}}}
+               .dump() +
+           "\n\n";
+  };
+  const auto add = [&](std::string event, bool delta) {
+    out.events.push_back(std::move(event));
+    out.is_delta.push_back(delta);
+  };
+  add(chunk({{"role", "assistant"}, {"content", ""}}, nullptr), false);
+  for (std::size_t at = 0; at < content.size();) {
+    std::size_t end = std::min(content.size(), at + std::max<std::size_t>(1, delta_bytes));
+    while (end < content.size() && (static_cast<unsigned char>(content[end]) & 0xC0) == 0x80) ++end;
+    add(chunk({{"content", content.substr(at, end - at)}}, nullptr), true);
+    if (at == 0) add(": keep-alive\n\n", false);
+    at = end;
+  }
+  add(chunk(nlohmann::json::object(), "stop"), false);
+  if (request.contains("stream_options") && request["stream_options"].value("include_usage", false)) {
+    const long long prompt = static_cast<long long>(request.dump().size() / 4);
+    const long long completion = static_cast<long long>(content.size() / 4);
+    add("data: " +
+            nlohmann::json{{"id", "chatcmpl-test"},
+                           {"object", "chat.completion.chunk"},
+                           {"created", 1700000000},
+                           {"model", request.value("model", "")},
+                           {"choices", nlohmann::json::array()},
+                           {"usage",
+                            {{"prompt_tokens", prompt}, {"completion_tokens", completion}, {"total_tokens", prompt + completion}}}}
+                .dump() +
+            "\n\n",
+        false);
+  }
+  add("data: [DONE]\n\n", false);
+  return out;
+}
+
+std::string http_chunk(const std::string& data) {
+  char size[32];
+  std::snprintf(size, sizeof size, "%zx\r\n", data.size());
+  return size + data + "\r\n";
+}
+
 }  // namespace
+
+Reply Reply::stream_split(std::size_t piece_bytes, std::chrono::milliseconds pause) {
+  Reply reply;
+  reply.kind = Kind::stream_split;
+  reply.count = piece_bytes;
+  reply.delay = pause;
+  return reply;
+}
+Reply Reply::stream_cut(std::size_t deltas_before_cut) {
+  Reply reply;
+  reply.kind = Kind::stream_cut;
+  reply.count = deltas_before_cut;
+  return reply;
+}
+Reply Reply::stream_without_done() {
+  Reply reply;
+  reply.kind = Kind::stream_without_done;
+  return reply;
+}
 
 Reply Reply::http_status(int status, std::string body, std::optional<std::string> retry_after) {
   Reply reply;
@@ -243,6 +342,10 @@ struct FakeOpenAIServer::Impl {
     return reply;
   }
 
+  std::string content_for(const nlohmann::json& request) const {
+    return options.responder ? options.responder(request) : canned_content(request);
+  }
+
   void accept();
 };
 
@@ -304,7 +407,10 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
       return respond(400, nlohmann::json{{"error", {{"message", "bad request shape: " + text}}}}.dump(), std::nullopt);
     }
     switch (reply.kind) {
-      case Reply::Kind::canned: return respond(200, completion_body(body), std::nullopt);
+      case Reply::Kind::canned:
+      case Reply::Kind::stream_split:
+      case Reply::Kind::stream_cut:
+      case Reply::Kind::stream_without_done: return answer(body, reply);
       case Reply::Kind::status: return respond(reply.status, reply.body, reply.retry_after);
       case Reply::Kind::malformed_json: return respond(200, "{\"choices\": [{\"message\": {\"content\": \"x\"", std::nullopt);
       case Reply::Kind::missing_choices: return respond(200, "{\"id\": \"chatcmpl-test\", \"object\": \"chat.completion\"}", std::nullopt);
@@ -315,7 +421,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
         timer_.expires_after(reply.delay);
         timer_.async_wait([self = this->shared_from_this(), body](beast::error_code wait_error) {
           if (wait_error) return self->close();
-          self->respond(200, completion_body(body), std::nullopt);
+          self->answer(body, Reply::canned());
         });
         return;
       }
@@ -328,6 +434,58 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
       }
       case Reply::Kind::hang_up: return close();
     }
+  }
+
+  // The completion for `body`: one JSON body, or server-sent events for "stream": true.
+  void answer(const nlohmann::json& body, const Reply& reply) {
+    const std::string content = server_.content_for(body);
+    if (!wants_stream(body)) return respond(200, completion_body(body, content), std::nullopt);
+    const StreamEvents plan = stream_events(body, content, server_.options.stream_delta_bytes);
+    auto pieces = std::make_shared<std::vector<std::string>>();
+    pieces->push_back(std::string("HTTP/1.1 200 OK\r\nServer: aura-fake-openai\r\nContent-Type: text/event-stream\r\n"
+                                  "Cache-Control: no-cache\r\nTransfer-Encoding: chunked\r\n") +
+                      (keep_alive_ ? "" : "Connection: close\r\n") + "\r\n");
+    bool finish = true;
+    std::chrono::milliseconds pause{0};
+    if (reply.kind == Reply::Kind::stream_split) {
+      std::string text;
+      for (const auto& event : plan.events) text += event;
+      for (std::size_t at = 0; at < text.size(); at += std::max<std::size_t>(1, reply.count))
+        pieces->push_back(http_chunk(text.substr(at, std::max<std::size_t>(1, reply.count))));
+      pause = reply.delay;
+    } else {
+      std::size_t deltas = 0;
+      for (std::size_t i = 0; i < plan.events.size(); ++i) {
+        if (reply.kind == Reply::Kind::stream_cut && plan.is_delta[i] && deltas == reply.count) {
+          finish = false;  // the connection closes here, without the terminating chunk
+          break;
+        }
+        if (reply.kind == Reply::Kind::stream_without_done && i + 1 == plan.events.size()) break;
+        deltas += plan.is_delta[i] ? 1 : 0;
+        pieces->push_back(http_chunk(plan.events[i]));
+      }
+      if (reply.kind == Reply::Kind::stream_cut) pause = std::chrono::milliseconds(20);  // the client sees the deltas first
+    }
+    if (finish) pieces->push_back("0\r\n\r\n");
+    write_pieces(pieces, 0, finish, pause);
+  }
+
+  void write_pieces(std::shared_ptr<std::vector<std::string>> pieces, std::size_t index, bool finish,
+                    std::chrono::milliseconds pause) {
+    if (index == pieces->size()) {
+      if (!finish || !keep_alive_) return close();
+      return read();
+    }
+    asio::async_write(stream_, asio::buffer((*pieces)[index]),
+                      [self = this->shared_from_this(), pieces, index, finish, pause](beast::error_code ec, std::size_t) {
+                        if (ec) return self->close();
+                        if (pause.count() == 0) return self->write_pieces(pieces, index + 1, finish, pause);
+                        self->timer_.expires_after(pause);
+                        self->timer_.async_wait([self, pieces, index, finish, pause](beast::error_code wait_error) {
+                          if (wait_error) return self->close();
+                          self->write_pieces(pieces, index + 1, finish, pause);
+                        });
+                      });
   }
 
   void respond(int status, std::string body, std::optional<std::string> retry_after) {
