@@ -1,1 +1,2 @@
 aura_add_bench(bench_model SOURCES bench_model.cpp LIBRARIES aura_model aura_opencv)
+aura_add_bench(bench_model_stream SOURCES bench_model_stream.cpp LIBRARIES aura_model)

@@ -1,2 +1,3 @@
 aura_add_fuzzer(fuzz_model_response SOURCES fuzz_model_response.cpp LIBRARIES aura_model)
 aura_add_fuzzer(fuzz_model_endpoint_config SOURCES fuzz_model_endpoint_config.cpp LIBRARIES aura_model)
+aura_add_fuzzer(fuzz_model_stream SOURCES fuzz_model_stream.cpp LIBRARIES aura_model)
