@@ -1,13 +1,12 @@
 # The intent monitor through aura-host on a generated hand_layup episode, against the local
 # OpenAI-compatible server of tests/unit/model: record the answers into the model cache,
 # then replay the run with the server gone.
-if(NOT TARGET aura-host OR NOT EXISTS ${PROJECT_SOURCE_DIR}/tests/unit/model/fake_openai_server.cpp)
+if(NOT TARGET aura-host OR NOT TARGET aura_test_openai_server)
   return()
 endif()
-find_package(OpenSSL REQUIRED)
 aura_add_test(test_intent_host
-  SOURCES test_intent_host.cpp ${PROJECT_SOURCE_DIR}/tests/unit/model/fake_openai_server.cpp
-  LIBRARIES aura_task Boost::headers OpenSSL::SSL OpenSSL::Crypto Threads::Threads spdlog::spdlog aura_opencv)
+  SOURCES test_intent_host.cpp
+  LIBRARIES aura_task aura_test_openai_server)
 if(TARGET test_intent_host)
   add_dependencies(test_intent_host aura-host aura-eval aura_plugin_intent aura_plugin_perception aura_plugin_hybrid_bt
                    aura_plugin_prog)

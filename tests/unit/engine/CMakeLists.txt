@@ -7,12 +7,10 @@ endif()
 
 # The model path over a real socket: the real ModelService against the model area's local
 # OpenAI-compatible test server (tests/unit/model/fake_openai_server.cpp).
-if(TARGET aura_model AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/../model/fake_openai_server.cpp)
-  find_package(OpenSSL REQUIRED)
+if(TARGET aura_test_openai_server)
   aura_add_test(test_engine_model_http
-    SOURCES test_model_http.cpp ../model/fake_openai_server.cpp
-    LIBRARIES aura_hybrid_bt_core aura_world aura_plugin aura_model Boost::headers OpenSSL::SSL OpenSSL::Crypto
-              Threads::Threads spdlog::spdlog aura_opencv)
+    SOURCES test_model_http.cpp
+    LIBRARIES aura_hybrid_bt_core aura_world aura_plugin aura_test_openai_server)
   if(TARGET test_engine_model_http)
     add_dependencies(test_engine_model_http aura_plugin_hybrid_bt)
   endif()
