@@ -302,7 +302,7 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
       const json& source = member(body, "source");
       if (!source.is_null() && !source.is_string())
         return error_reply(400, "malformed_body", "\"source\" must be a string, found " + source.dump());
-      command = runtime::Utterance{text.get<std::string>(), source.is_string() ? source.get<std::string>() : "operator"};
+      command = runtime::Utterance{text.get<std::string>(), source.is_string() ? source.get<std::string>() : "api"};
       break;
     }
     case PostKind::monitor:

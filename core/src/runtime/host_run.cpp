@@ -1,8 +1,15 @@
 #include "aura/runtime/host_run.hpp"
 
+#include <poll.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <memory>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
@@ -117,6 +124,73 @@ void score(const RunResult& result, const RunOptions& run, std::ostream& out) {
   }
   if (auto gt = load_annotations(result.annotations)) print_ascore(result, *gt, "the episode's interventions", run.out_dir, out);
 }
+
+// aura-host --stdin: one utterance a line from standard input, on its own thread, until EOF
+// or the run ends. Lines are trimmed; empty ones are skipped; one over the API's limit of
+// 2,000 bytes is refused with a warning.
+class StdinUtterances {
+ public:
+  explicit StdinUtterances(RuntimeControl& control) : control_(control), thread_([this] { run(); }) {}
+  ~StdinUtterances() {
+    stop_.store(true);
+    thread_.join();
+  }
+  StdinUtterances(const StdinUtterances&) = delete;
+  StdinUtterances& operator=(const StdinUtterances&) = delete;
+
+ private:
+  static constexpr std::size_t kMaxLine = 2000;
+
+  void submit(std::string line) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) return;
+    line = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+    if (line.size() > kMaxLine) {
+      spdlog::warn("stdin: a line of {} bytes refused; at most {} are accepted", line.size(), kMaxLine);
+      return;
+    }
+    spdlog::info("stdin: utterance \"{}\"", line);
+    control_.submit(Utterance{std::move(line), "stdin"});
+  }
+
+  void run() {
+    std::string pending;
+    char chunk[4096];
+    while (!stop_.load()) {
+      pollfd p{STDIN_FILENO, POLLIN, 0};
+      const int ready = ::poll(&p, 1, 100);
+      if (ready < 0 && errno != EINTR) {
+        spdlog::error("stdin: poll failed: {}; no more utterances are read", std::strerror(errno));
+        return;
+      }
+      if (ready <= 0) continue;
+      const ssize_t n = ::read(STDIN_FILENO, chunk, sizeof chunk);
+      if (n < 0) {
+        if (errno == EINTR || errno == EAGAIN) continue;
+        spdlog::error("stdin: read failed: {}; no more utterances are read", std::strerror(errno));
+        return;
+      }
+      if (n == 0) {
+        submit(std::move(pending));
+        spdlog::info("stdin: end of input; the run goes on");
+        return;
+      }
+      pending.append(chunk, static_cast<std::size_t>(n));
+      for (std::size_t end; (end = pending.find('\n')) != std::string::npos;) {
+        submit(pending.substr(0, end));
+        pending.erase(0, end + 1);
+      }
+      if (pending.size() > 16 * kMaxLine) {
+        spdlog::warn("stdin: {} bytes without a newline dropped", pending.size());
+        pending.clear();
+      }
+    }
+  }
+
+  RuntimeControl& control_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;  // last: starts once the rest is built
+};
 
 std::optional<task::Task> load(const HostRunOptions& options, std::ostream& err) {
   task::LoadOptions load;
@@ -239,7 +313,10 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
     }
     install_signal_handlers();
     std::unique_ptr<RunObserver> observer = options.observer ? options.observer(runtime, task) : nullptr;
+    std::unique_ptr<StdinUtterances> typed =
+        options.stdin_utterances ? std::make_unique<StdinUtterances>(runtime.control()) : nullptr;
     const RunResult result = runtime.run();
+    typed.reset();
     if (observer) observer->run_ended(result);
     if (service) service->shutdown();
     print_result(result, out);

@@ -426,11 +426,18 @@ struct Runtime::State {
     return {true, "ok", "the robot was idle"};
   }
 
+  // Typed text takes the path of speech when a sound monitor is on: it interprets the text
+  // and writes the utterance (mapped) itself. Without one, the text is a raw utterance event.
   CommandResult command(const Utterance& c, double t) {
-    const nlohmann::json event = {{"type", "utterance"}, {"text", c.text}, {"source", c.source}};
+    for (auto& runner : runners) {
+      if (runner->instance().plugin().name != "sound" || !runner->enabled()) continue;
+      runner->deliver_event({{"type", "typed_utterance"}, {"text", c.text}, {"channel", c.source}});
+      return {true, "ok", "utterance passed to the sound monitor '" + runner->name() + "'"};
+    }
+    const nlohmann::json event = {{"type", "utterance"}, {"text", c.text}, {"channel", c.source}};
     for (auto& runner : runners) runner->deliver_event(event);
     services.submit_from(kEventSource, t, {{"events", nlohmann::json::array({event})}});
-    return {true, "ok", "utterance queued"};
+    return {true, "ok", "utterance queued as a raw event (no sound monitor)"};
   }
 
   CommandResult command(const SetMonitorEnabled& c, double) {

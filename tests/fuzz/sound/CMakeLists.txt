@@ -1,3 +1,7 @@
 if(TARGET aura_sound_core)
   aura_add_fuzzer(fuzz_wav_decoder SOURCES fuzz_wav_decoder.cpp LIBRARIES aura_sound_core)
 endif()
+aura_add_fuzzer(fuzz_utterance_text SOURCES fuzz_utterance_text.cpp LIBRARIES aura_sound_text)
+if(TARGET fuzz_utterance_text)
+  target_compile_definitions(fuzz_utterance_text PRIVATE AURA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -3,6 +3,12 @@ aura_add_test(test_api_server SOURCES test_api_server.cpp LIBRARIES aura_api)
 if(TARGET test_api_server)
   add_dependencies(test_api_server aura_plugins)
   set_tests_properties(test_api_server PROPERTIES TIMEOUT 120)
+  if(TARGET aura_plugin_sound)
+    target_compile_definitions(test_api_server PRIVATE AURA_SOUND_PLUGIN=1)
+    # sphinxbase's known JSGF leak (tests/support/lsan.supp) is matched by module name; linked
+    # here, the library stays loaded after the sound plugin is unloaded, so LSan still can.
+    target_link_libraries(test_api_server PRIVATE -Wl,--push-state,--no-as-needed sphinxbase -Wl,--pop-state)
+  endif()
 endif()
 
 # aura-host's --http flags refuse bad values before anything starts.

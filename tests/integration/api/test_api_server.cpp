@@ -3,6 +3,8 @@
 // server on an ephemeral loopback port and a Boost.Beast client. Covers every endpoint's
 // shape, auth failures, malformed bodies, unknown ids, oversized requests, a manual skill
 // trigger that reaches the robot, a stop that halts it, the SSE stream, and the ended run.
+// With the sound plugin built, the run has a sound monitor (in the disabled affordance
+// entry's place), so a typed utterance is interpreted like speech.
 #include <catch2/catch.hpp>
 
 #include <chrono>
@@ -47,6 +49,10 @@ struct Fixture {
       : task(aura::task::load_task(AURA_SOURCE_DIR "/tasks/hand_layup",
                                    {"",
                                     {"workflow_config.monitors.perception.enabled=false",
+#ifdef AURA_SOUND_PLUGIN
+                                     "workflow_config.monitors.affordance={\"name\": \"sound\", \"plugin\": \"sound\", "
+                                     "\"enabled\": true, \"config\": {}}",
+#endif
                                      "workflow_config.decision_engine.mode=bt-only"}})),
         registry(aura::plugin::SearchPath::standard(task.dir, {AURA_BINARY_DIR "/lib/aura/plugins"}, "", {})) {
     aura::runtime::RunOptions options;
@@ -335,12 +341,37 @@ TEST_CASE("a manual trigger reaches the robot and a stop halts it") {
 }
 
 TEST_CASE("utterances reach the world model; monitors toggle") {
-  REQUIRE(post("/api/utterance", "{\"text\": \"please bring the roller\"}").status == 200);
-  wait_for("/api/state", [](const json& s) {
+  const auto posted = post("/api/utterance", "{\"text\": \"please bring the roller\"}");
+  REQUIRE(posted.status == 200);
+  const json state = wait_for("/api/state", [](const json& s) {
     for (const auto& e : s["events"])
       if (e.value("type", "") == "utterance" && e.value("text", "") == "please bring the roller") return true;
     return false;
   });
+  std::vector<json> same;
+  for (const auto& e : state["events"])
+    if (e.value("text", "") == "please bring the roller") same.push_back(e);
+  REQUIRE(same.size() == 1);  // once: never a raw copy beside the interpreted one
+  CHECK(same[0]["channel"] == "api");
+#ifdef AURA_SOUND_PLUGIN
+  // Interpreted like speech by the sound monitor: mapped, with confidence 1.
+  CHECK(posted.body_json()["message"] == "utterance passed to the sound monitor 'sound'");
+  CHECK(same[0]["source"] == "sound");  // the world model's own: the evidence's source
+  CHECK(same[0]["skill"] == "move_roller_to_workplace");
+  CHECK(same[0]["item"] == "roller");
+  CHECK(same[0]["confidence"] == 1.0);
+  CHECK(state["monitors"]["sound"]["result"]["extensions"]["sound"]["last"]["mapping"]["skill"] == "move_roller_to_workplace");
+  // A typed context statement moves the object in the world model.
+  REQUIRE(post("/api/utterance", "{\"text\": \"The mixing cup is on the storage.\", \"source\": \"dashboard\"}").status == 200);
+  const json moved = wait_for("/api/state", [](const json& s) { return s["objects"]["mixing_cup"]["location"] == "storage_area"; });
+  CHECK(moved["monitors"]["sound"]["result"]["objects"]["mixing_cup"]["location"] == "storage_area");
+  CHECK(moved["monitors"]["sound"]["result"]["events"][0]["type"] == "context_statement");
+  CHECK(moved["monitors"]["sound"]["result"]["events"][0]["channel"] == "dashboard");
+#else
+  CHECK(posted.body_json()["message"] == "utterance queued as a raw event (no sound monitor)");
+  CHECK(same[0]["source"] == "events");
+  CHECK(!same[0].contains("skill"));
+#endif
 }
 
 TEST_CASE("the event stream pushes updates as the cycle moves") {

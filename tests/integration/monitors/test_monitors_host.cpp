@@ -13,11 +13,14 @@
 // completed transport is classified effect_not_observed and a reactive rule asks the human.
 //
 // The sound monitor (when built): a spoken command that espeak-ng synthesises at test time
-// triggers its skill through the task's utterance rule.
+// triggers its skill through the task's utterance rule; so does the same command typed on
+// aura-host's standard input (--stdin, a real pipe), interpreted by the same path, and a
+// typed context statement moves an object in the world model.
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -333,5 +336,64 @@ TEST_CASE("a spoken command triggers its skill") {
   bool ran = false;
   for (const auto& e : track["events"]) ran = ran || e["skill"] == "move_roller_to_workplace";
   CHECK(ran);
+}
+#endif
+
+#ifdef AURA_ESPEAK_NG
+TEST_CASE("a command typed on stdin takes the path of speech and triggers its skill") {
+  aura::test::TempDir dir;
+  const fs::path ep = make_episode(dir.path(), {});
+  const json sound = {{"name", "sound"}, {"plugin", "sound"}, {"enabled", true}, {"config", json::object()}};
+  const fs::path out = dir.path() / "run";
+  const fs::path err = dir.path() / "stderr.txt", log_file = dir.path() / "stdout.txt";
+  // Paced at 20x real time: the lines (read at once) land in the first cycles, while the
+  // robot is idle (the episode's first skill starts at 6.6 s). After them, stdin closes;
+  // the run goes on to --max-cycles.
+  const std::string command = "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 '" + std::string(AURA_HOST_EXE) + "' " +
+                              host_args(make_task(dir.path(), false, sound), ep, out, 100) +
+                              " --set workflow_config.monitors.gesture.enabled=false --speed 20 --stdin >'" +
+                              log_file.string() + "' 2>'" + err.string() + "'";
+  FILE* host = ::popen(command.c_str(), "w");
+  REQUIRE(host != nullptr);
+  std::fputs("Bring the roller, please!\nthe hardener bottle is already on the workplace\n\n", host);
+  const int raw = ::pclose(host);
+  const std::string log = slurp(log_file) + slurp(err);
+  INFO(log);
+  REQUIRE(WIFEXITED(raw));
+  REQUIRE(WEXITSTATUS(raw) == 0);
+  CHECK(log.find("stdin: end of input; the run goes on") != std::string::npos);
+  CHECK(read_json(out / "summary.json")["stopped_by"] == "max_cycles");
+
+  // One interpreted utterance from the sound monitor, no raw copy from the runtime.
+  std::vector<json> from_sound;
+  for (const auto& e : lines(out / "evidence.jsonl")) {
+    if (!e["patch"].contains("events")) continue;
+    for (const auto& ev : e["patch"]["events"]) {
+      if (e["source"] == "sound") from_sound.push_back(ev);
+      else CHECK(ev.value("type", "") != "utterance");
+    }
+  }
+  REQUIRE(from_sound.size() == 2);
+  CHECK(from_sound[0] == json{{"type", "utterance"}, {"text", "Bring the roller, please!"}, {"confidence", 1.0},
+                              {"channel", "stdin"}, {"skill", "move_roller_to_workplace"}, {"item", "roller"}});
+  CHECK(from_sound[1] == json{{"type", "context_statement"}, {"text", "the hardener bottle is already on the workplace"},
+                              {"confidence", 1.0}, {"channel", "stdin"}, {"object", "hardener_bottle"}, {"location", "workplace"}});
+
+  bool started = false;
+  for (const auto& d : lines(out / "decisions.jsonl"))
+    if (d["decision"] == "EXECUTE_ACTION" && d["action"] == "move_roller_to_workplace") {
+      CHECK(d["trace"].dump().find("reactive:ask_for_roller") != std::string::npos);
+      started = true;
+    }
+  CHECK(started);
+  // The context statement is in the world model, with the sound monitor as its source.
+  bool moved = false;
+  for (const auto& s : lines(out / "snapshots.jsonl"))
+    if (s["objects"]["hardener_bottle"]["location"] == "workplace") {
+      CHECK(s["monitors"]["sound"]["result"]["objects"]["hardener_bottle"]["location"] == "workplace");
+      moved = true;
+      break;
+    }
+  CHECK(moved);
 }
 #endif

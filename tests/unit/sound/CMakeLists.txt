@@ -1,4 +1,6 @@
-# The sound monitor's recognizer on speech espeak-ng synthesises at test time.
+# The sound monitor's interpreter and endpointer (always), and its recognizer and
+# microphone capture on speech espeak-ng synthesises at test time.
+aura_add_test(test_sound_text SOURCES test_sound_text.cpp LIBRARIES aura_sound_text)
 find_program(ESPEAK_NG espeak-ng)
 if(TARGET aura_sound_core AND ESPEAK_NG)
   aura_add_test(test_sound SOURCES test_sound.cpp LIBRARIES aura_sound_core)

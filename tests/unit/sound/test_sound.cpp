@@ -1,12 +1,20 @@
 // The sound monitor's parts on hand_layup: the grammar generated from its catalog, the WAV
-// reader, and recognition of phrasings espeak-ng speaks at test time (the accuracy over
-// them is printed and must be at least 5 of 6).
+// reader, recognition of commands and context statements espeak-ng speaks at test time
+// (the accuracy over them is printed; the test requires a floor), and, with ALSA, the
+// microphone path on the real ALSA library: a `type file` PCM of a test-local ALSA
+// configuration plays espeak-ng speech (16 kHz raw) as capture data over a `null` slave.
 #include <catch2/catch.hpp>
 
+#include <chrono>
+#include <condition_variable>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
 
 #include "aura/sound/speech.hpp"
+#ifdef AURA_SOUND_ALSA
+#include "aura/sound/alsa_capture.hpp"
+#endif
 #include "aura/task/loader.hpp"
 #include "temp_dir.hpp"
 
@@ -55,6 +63,112 @@ TEST_CASE("spoken commands are recognised and mapped to their skill") {
   WARN("command accuracy over " << std::size(phrasings) << " espeak-ng phrasings: " << right);
   CHECK(right >= 5);
 }
+
+TEST_CASE("spoken context statements become an object's location") {
+  aura::test::TempDir dir;
+  aura::sound::Recognizer recognizer(task());
+  struct Case {
+    const char* text;
+    const char* object;
+    const char* location;
+  };
+  const Case phrasings[] = {{"the hardener bottle is already on the workplace", "hardener_bottle", "workplace"},
+                            {"the resin bottle is at the storage", "resin_bottle", "storage_area"},
+                            {"the roller is on the workplace", "roller", "workplace"},
+                            {"the hardener is already at the storage area", "hardener_bottle", "storage_area"},
+                            {"i put the resin bottle on the workplace", "resin_bottle", "workplace"},
+                            {"the mixing cup is on the storage", "mixing_cup", "storage_area"}};
+  int right = 0;
+  for (const auto& c : phrasings) {
+    const auto r = recognizer.recognize(aura::sound::read_wav_16k(speak(dir.path(), c.text)));
+    if (r.context && r.context->object == c.object && r.context->location == c.location) ++right;
+    else WARN("misheard \"" << c.text << "\" as \"" << r.text << "\"");
+    CHECK(!r.command);
+  }
+  WARN("context accuracy over " << std::size(phrasings) << " espeak-ng phrasings: " << right);
+  CHECK(right >= 5);
+  // The first one, the issue's example, must be right.
+  const auto first = recognizer.recognize(aura::sound::read_wav_16k(speak(dir.path(), phrasings[0].text)));
+  REQUIRE(first.context);
+  CHECK(first.context->object == "hardener_bottle");
+  CHECK(first.context->location == "workplace");
+}
+
+#ifdef AURA_SOUND_ALSA
+namespace {
+
+// espeak-ng's WAV at 16 kHz as raw S16 samples, with a second of silence around it.
+std::filesystem::path raw_speech(const std::filesystem::path& dir, const std::string& text) {
+  auto pcm = aura::sound::read_wav_16k(speak(dir, text));
+  std::vector<std::int16_t> padded(16000, 0);
+  padded.insert(padded.end(), pcm.begin(), pcm.end());
+  padded.insert(padded.end(), 16000, 0);
+  const auto raw = dir / "speech.raw";
+  std::ofstream(raw, std::ios::binary).write(reinterpret_cast<const char*>(padded.data()),
+                                             static_cast<std::streamsize>(padded.size() * 2));
+  return raw;
+}
+
+std::filesystem::path alsa_config(const std::filesystem::path& dir, const std::filesystem::path& raw) {
+  const auto file = dir / "asound.conf";
+  std::ofstream(file) << "pcm.aura_test {\n  type file\n  slave.pcm { type null }\n  file \"/dev/null\"\n  infile \""
+                      << raw.string() << "\"\n  format raw\n}\n";
+  return file;
+}
+
+}  // namespace
+
+TEST_CASE("microphone input: ALSA capture, endpointing and recognition") {
+  aura::test::TempDir dir;
+  aura::sound::Recognizer recognizer(task());
+  aura::sound::AlsaInput input;
+  input.device = "aura_test";
+  input.config_file = alsa_config(dir.path(), raw_speech(dir.path(), "bring me the resin bottle"));
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<aura::sound::Recognition> heard;
+  std::vector<std::string> errors;
+  {
+    aura::sound::AlsaCapture capture(
+        input,
+        [&](std::vector<std::int16_t> pcm) {
+          auto r = recognizer.recognize(pcm);
+          std::lock_guard lock(mutex);
+          heard.push_back(std::move(r));
+          cv.notify_all();
+        },
+        [&](const std::string& e) {
+          std::lock_guard lock(mutex);
+          errors.push_back(e);
+          cv.notify_all();
+        });
+    capture.start();
+    std::unique_lock lock(mutex);
+    cv.wait_for(lock, std::chrono::seconds(20), [&] { return !heard.empty() || !errors.empty(); });
+  }
+  INFO((errors.empty() ? "" : errors[0]));
+  REQUIRE(heard.size() == 1);  // after the file, the null slave gives silence: one utterance
+  CHECK(heard[0].text == "bring me the resin bottle");
+  REQUIRE(heard[0].command);
+  CHECK(heard[0].command->skill == "move_resin_to_workplace");
+}
+
+TEST_CASE("microphone input: a device that is not there is refused, naming it") {
+  aura::test::TempDir dir;
+  aura::sound::AlsaInput input;
+  input.device = "no_such_pcm";
+  input.config_file = alsa_config(dir.path(), dir.path() / "none.raw");
+  const auto none = [](std::vector<std::int16_t>) {};
+  const auto ignore = [](const std::string&) {};
+  CHECK_THROWS_WITH(aura::sound::AlsaCapture(input, none, ignore),
+                    Catch::Matchers::Contains("ALSA device \"no_such_pcm\"") && Catch::Matchers::Contains("not available"));
+  input.config_file = dir.path() / "missing.conf";
+  CHECK_THROWS_WITH(aura::sound::AlsaCapture(input, none, ignore), Catch::Matchers::Contains("cannot open the configuration file"));
+  std::ofstream(dir.path() / "bad.conf") << "pcm.x { type file ";
+  input.config_file = dir.path() / "bad.conf";
+  CHECK_THROWS_WITH(aura::sound::AlsaCapture(input, none, ignore), Catch::Matchers::Contains("does not parse"));
+}
+#endif
 
 TEST_CASE("bad WAV files are refused with the file and what is wrong") {
   aura::test::TempDir dir;

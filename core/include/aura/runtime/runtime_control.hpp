@@ -32,9 +32,12 @@ struct ExecuteSkill {
   nlohmann::json parameters = nlohmann::json::object();
 };
 struct StopRobot {};
+// Typed text (POST /api/utterance: source "api" unless the client names one; aura-host
+// --stdin: "stdin"), the event's "channel". With a sound monitor on, it is interpreted like
+// speech; see runtime.cpp.
 struct Utterance {
   std::string text;
-  std::string source = "operator";
+  std::string source = "typed";
 };
 struct SetMonitorEnabled {
   std::string monitor;

@@ -1,9 +1,17 @@
-// The sound monitor plugin: a source event {"type": "speech", "wav": PATH} (an episode's
-// recorded speech; a relative PATH is read from the run's source folder) is recognized
-// against the task's command grammar and becomes an utterance event the engine's
-// utterance rules match: {"type": "utterance", "text": ..., "confidence": ...,
-// "skill": ..., "item": ...} (skill and item when the text maps to a command).
+// The sound monitor plugin. Three inputs take one path (aura/sound/interpret.hpp):
+//  - a source event {"type": "speech", "wav": PATH} (an episode's recorded speech; a
+//    relative PATH is read from the run's source folder), recognised by PocketSphinx;
+//  - the microphone ("input": {"alsa": {...}}), cut into utterances on a capture thread
+//    and recognised there;
+//  - typed text: the runtime's {"type": "typed_utterance", "text": ..., "channel": ...}
+//    (POST /api/utterance, aura-host --stdin), confidence 1.
+// What was heard since the last frame is written once per cycle, in on_frame, as one patch:
+// a command or unmapped text is an utterance event {"type": "utterance", "text",
+// "confidence", "channel"[, "skill", "item"]}; a context statement is a context_statement
+// event plus objects.<id>.location; extensions.sound holds the count and the last one.
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -14,6 +22,9 @@
 #include "aura/json/parse.hpp"
 #include "aura/sound/speech.hpp"
 #include "aura/task/loader.hpp"
+#ifdef AURA_SOUND_ALSA
+#include "aura/sound/alsa_capture.hpp"
+#endif
 
 namespace aura::sound {
 namespace {
@@ -26,60 +37,202 @@ task::Task load(const sdk::Host& host) {
   }
 }
 
-// The run's source folder (an episode), when the host says.
-std::filesystem::path source_dir(const sdk::Host& host) {
+nlohmann::json run_of(const sdk::Host& host) {
   const auto run = host.read_run();
-  if (!run) return {};
-  const nlohmann::json j = nlohmann::json::parse(*run, nullptr, false);
-  if (!j.is_object() || !j.contains("source") || !j["source"].is_object()) return {};
-  const auto& location = j["source"].value("location", nlohmann::json());
+  if (!run) return nlohmann::json::object();
+  nlohmann::json j = nlohmann::json::parse(*run, nullptr, false);
+  return j.is_object() ? j : nlohmann::json::object();
+}
+
+// The run's source folder (an episode), when the host says.
+std::filesystem::path source_dir(const nlohmann::json& run) {
+  if (!run.contains("source") || !run["source"].is_object()) return {};
+  const auto& location = run["source"].value("location", nlohmann::json());
   if (!location.is_string()) return {};
   const std::filesystem::path source = location.get<std::string>();
   return std::filesystem::is_directory(source) ? source : source.parent_path();
 }
+
+struct Heard {
+  std::string text;
+  double confidence = 1.0;
+  std::string channel;  // speech, microphone, or where typed text came from (api, stdin, ...)
+  Meaning meaning;
+  double t = 0.0;
+};
+
+constexpr std::size_t kMaxPending = 64;  // heard between two frames; more are dropped
 
 }  // namespace
 
 class SoundPlugin final : public sdk::Monitor {
  public:
   static constexpr const char* kName = "sound";
-  static constexpr const char* kVersion = "1.0.0";
+  static constexpr const char* kVersion = "1.1.0";
   static constexpr const char* kDescription =
-      "Spoken commands (PocketSphinx, grammar from the skill catalog and object names) as utterance events";
-  static constexpr const char* kConfigSchema = R"({"type": "object", "additionalProperties": false, "properties": {}})";
+      "Spoken and typed commands and context statements (PocketSphinx, grammar from the skill catalog and the scene) "
+      "as utterance events and object locations";
+  static constexpr const char* kConfigSchema = R"({"type": "object", "additionalProperties": false, "properties": {
+    "input": {"type": "object", "additionalProperties": false, "properties": {
+      "alsa": {"type": "object", "additionalProperties": false, "properties": {
+        "device": {"type": "string", "minLength": 1},
+        "config_file": {"type": "string", "minLength": 1},
+        "threshold_dbfs": {"type": "number", "minimum": -100, "maximum": 0},
+        "min_speech_s": {"type": "number", "minimum": 0},
+        "trailing_silence_s": {"type": "number", "minimum": 0.02},
+        "max_utterance_s": {"type": "number", "minimum": 0.5}}}}}}})";
 
-  SoundPlugin(sdk::Host host, std::string_view) : Monitor(host), task_(load(host)), recognizer_(task_), dir_(source_dir(host)) {}
+  SoundPlugin(sdk::Host host, std::string_view config_json)
+      : Monitor(host), task_(load(host)), recognizer_(task_), run_(run_of(host)), dir_(source_dir(run_)) {
+    const nlohmann::json config = nlohmann::json::parse(config_json, nullptr, false);
+    if (config.is_object() && config.contains("input") && config["input"].contains("alsa")) open_alsa(config["input"]["alsa"]);
+  }
 
-  void on_frame(const sdk::Frame&) override {}
+  void start() override {
+#ifdef AURA_SOUND_ALSA
+    if (capture_) capture_->start();
+#endif
+  }
+  void stop() override {
+#ifdef AURA_SOUND_ALSA
+    if (capture_) capture_->stop();
+#endif
+  }
+
+  void on_frame(const sdk::Frame&) override { flush(); }
 
   void on_event(std::string_view event_json) override {
     std::vector<Diagnostic> ignored;
     const auto event = json::parse_text(event_json, "event", ignored);
-    if (!event || !event->is_object() || event->value("type", std::string()) != "speech") return;
-    if (!event->contains("wav") || !(*event)["wav"].is_string()) {
+    if (!event || !event->is_object()) return;
+    const std::string type = event->value("type", std::string());
+    if (type == "typed_utterance") typed(*event);
+    else if (type == "speech") speech(*event);
+  }
+
+ private:
+  void typed(const nlohmann::json& event) {
+    if (!event.contains("text") || !event["text"].is_string()) {
+      host().warn("sound: dropped a typed utterance: /text: expected a string");
+      return;
+    }
+    const std::string text = event["text"].get<std::string>();
+    const std::string channel = event.contains("channel") && event["channel"].is_string() ? event["channel"].get<std::string>() : "typed";
+    host().info("sound: typed (" + channel + ") \"" + text + "\"");
+    add({text, 1.0, channel, interpret(recognizer_.grammar(), text), now()});
+  }
+
+  void speech(const nlohmann::json& event) {
+    if (!event.contains("wav") || !event["wav"].is_string()) {
       host().warn("sound: dropped a speech event: /wav: expected the path of a WAV file");
       return;
     }
-    std::filesystem::path wav = (*event)["wav"].get<std::string>();
+    std::filesystem::path wav = event["wav"].get<std::string>();
     if (wav.is_relative() && !dir_.empty()) wav = dir_ / wav;
     try {
-      const Recognition r = recognizer_.recognize(read_wav_16k(wav));
-      nlohmann::json utterance = {{"type", "utterance"}, {"text", r.text}, {"confidence", r.confidence}};
-      if (r.command) {
-        utterance["skill"] = r.command->skill;
-        utterance["item"] = r.command->object;
-      }
-      host().info("sound: heard \"" + r.text + "\"");
-      if (!r.text.empty()) host().emit_evidence(nlohmann::json{{"events", {utterance}}}.dump());
+      hear(read_wav_16k(wav), "speech");
     } catch (const SoundError& e) {
       host().warn(std::string("sound: ") + e.what());
     }
   }
 
- private:
+  void hear(const std::vector<std::int16_t>& pcm, const std::string& source) {
+    Recognition r;
+    {
+      std::lock_guard lock(recognizer_mutex_);
+      r = recognizer_.recognize(pcm);
+    }
+    host().info("sound: heard \"" + r.text + "\" (" + source + ")");
+    if (r.text.empty()) return;
+    add({r.text, r.confidence, source, Meaning{r.command, r.context}, now()});
+  }
+
+  void add(Heard heard) {
+    std::lock_guard lock(pending_mutex_);
+    if (pending_.size() >= kMaxPending) {
+      host().warn("sound: dropped \"" + heard.text + "\": " + std::to_string(kMaxPending) + " utterances wait for a frame");
+      return;
+    }
+    pending_.push_back(std::move(heard));
+  }
+
+  // One patch for everything heard since the last frame.
+  void flush() {
+    std::vector<Heard> heard;
+    {
+      std::lock_guard lock(pending_mutex_);
+      heard.swap(pending_);
+    }
+    if (heard.empty()) return;
+    nlohmann::json patch = {{"events", nlohmann::json::array()}};
+    nlohmann::json last;
+    for (const Heard& h : heard) {
+      nlohmann::json event = {{"text", h.text}, {"confidence", h.confidence}, {"channel", h.channel}};
+      nlohmann::json mapping = nullptr;
+      if (h.meaning.context) {
+        const Context& c = *h.meaning.context;
+        event["type"] = "context_statement";
+        event["object"] = c.object;
+        event["location"] = c.location;
+        patch["objects"][c.object]["location"] = c.location;
+        mapping = {{"object", c.object}, {"location", c.location}};
+      } else {
+        event["type"] = "utterance";
+        if (h.meaning.command) {
+          event["skill"] = h.meaning.command->skill;
+          event["item"] = h.meaning.command->object;
+          mapping = {{"skill", h.meaning.command->skill}, {"item", h.meaning.command->object}};
+        }
+      }
+      patch["events"].push_back(event);
+      last = {{"t", h.t}, {"text", h.text}, {"confidence", h.confidence}, {"channel", h.channel}, {"mapping", mapping}};
+    }
+    total_ += heard.size();
+    patch["extensions"] = {{"sound", {{"heard", total_}, {"last", last}}}};
+    if (host().emit_evidence(patch.dump()) != AURA_OK) host().warn("sound: the host refused the evidence");
+  }
+
+  double now() const { return static_cast<double>(host().now_ns()) / 1e9; }
+
+  void open_alsa(const nlohmann::json& alsa) {
+#ifdef AURA_SOUND_ALSA
+    AlsaInput input;
+    input.device = alsa.value("device", input.device);
+    if (alsa.contains("config_file")) {
+      std::filesystem::path file = alsa["config_file"].get<std::string>();
+      if (file.is_relative() && run_.contains("task_dir") && run_["task_dir"].is_string())
+        file = std::filesystem::path(run_["task_dir"].get<std::string>()) / file;
+      input.config_file = file;
+    }
+    input.endpoint.threshold_dbfs = alsa.value("threshold_dbfs", input.endpoint.threshold_dbfs);
+    input.endpoint.min_speech_s = alsa.value("min_speech_s", input.endpoint.min_speech_s);
+    input.endpoint.trailing_silence_s = alsa.value("trailing_silence_s", input.endpoint.trailing_silence_s);
+    input.endpoint.max_utterance_s = alsa.value("max_utterance_s", input.endpoint.max_utterance_s);
+    try {
+      capture_ = std::make_unique<AlsaCapture>(
+          input, [this](std::vector<std::int16_t> pcm) { hear(pcm, "microphone"); },
+          [this](const std::string& message) { host().error(message); });
+    } catch (const SoundError& e) {
+      throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("config /input/alsa: ") + e.what());
+    }
+#else
+    (void)alsa;
+    throw sdk::Error(AURA_INVALID_ARGUMENT,
+                     "sound: config /input/alsa: this build has no ALSA (install libasound2-dev and rebuild)");
+#endif
+  }
+
   task::Task task_;
   Recognizer recognizer_;
+  std::mutex recognizer_mutex_;
+  nlohmann::json run_;
   std::filesystem::path dir_;
+  std::mutex pending_mutex_;
+  std::vector<Heard> pending_;
+  std::size_t total_ = 0;
+#ifdef AURA_SOUND_ALSA
+  std::unique_ptr<AlsaCapture> capture_;  // last: its thread stops before the rest goes
+#endif
 };
 
 }  // namespace aura::sound

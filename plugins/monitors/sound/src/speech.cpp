@@ -7,8 +7,6 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
-#include <set>
-#include <sstream>
 
 namespace aura::sound {
 namespace {
@@ -23,20 +21,6 @@ std::uint32_t le32(const std::vector<char>& b, std::size_t at) {
 }
 std::uint16_t le16(const std::vector<char>& b, std::size_t at) {
   return static_cast<std::uint16_t>(static_cast<unsigned char>(b[at]) | static_cast<unsigned char>(b[at + 1]) << 8);
-}
-
-std::vector<std::string> words_of(const std::string& id) {
-  std::vector<std::string> out;
-  std::stringstream s(id);
-  for (std::string w; std::getline(s, w, '_');)
-    if (!w.empty()) out.push_back(w);
-  return out;
-}
-
-std::string join(const std::vector<std::string>& words) {
-  std::string out;
-  for (const auto& w : words) out += (out.empty() ? "" : " ") + w;
-  return out;
 }
 
 }  // namespace
@@ -98,33 +82,6 @@ std::vector<std::int16_t> decode_wav_16k(const std::vector<char>& b, const std::
   return out;
 }
 
-Grammar make_grammar(const task::Task& task, const std::vector<std::string>& dictionary) {
-  const std::set<std::string> known(dictionary.begin(), dictionary.end());
-  Grammar g;
-  std::set<std::string> objects;
-  for (const auto& skill : task.skills) {
-    if (skill.category != "transport") continue;
-    for (const auto& effect : skill.effects) {
-      const auto dot = effect.field.find('.');
-      if (dot == std::string::npos || effect.field.substr(dot + 1) != "location") continue;
-      const std::string object = effect.field.substr(0, dot);
-      const task::Object* o = task.scene.find_object(object);
-      if (!o || objects.count(object) || task::format_value(effect.value) == o->location) continue;
-      const auto words = words_of(object);
-      if (!known.empty() && !std::all_of(words.begin(), words.end(), [&](const std::string& w) { return known.count(w) > 0; }))
-        continue;
-      objects.insert(object);
-      g.commands.push_back({join(words), object, skill.id});
-    }
-  }
-  std::string alternatives;
-  for (const auto& c : g.commands) alternatives += (alternatives.empty() ? "" : " | ") + c.phrase;
-  g.jsgf = "#JSGF V1.0;\ngrammar aura;\npublic <command> = ";
-  g.jsgf += alternatives.empty() ? "stop" : "((bring | fetch | get | hand) [me] the (" + alternatives + ")) | stop";
-  g.jsgf += ";\n";
-  return g;
-}
-
 struct Recognizer::Impl {
   cmd_ln_t* config = nullptr;
   ps_decoder_t* decoder = nullptr;
@@ -169,10 +126,9 @@ Recognition Recognizer::recognize(const std::vector<std::int16_t>& pcm) {
   if (!hyp || !*hyp) return r;
   r.text = hyp;
   r.confidence = std::clamp(logmath_exp(ps_get_logmath(ps), ps_get_prob(ps)), 0.0, 1.0);
-  for (const auto& c : grammar_.commands) {
-    const std::string tail = " the " + c.phrase;
-    if (r.text.size() >= tail.size() && r.text.compare(r.text.size() - tail.size(), tail.size(), tail) == 0) r.command = c;
-  }
+  Meaning meaning = interpret(grammar_, r.text);
+  r.command = std::move(meaning.command);
+  r.context = std::move(meaning.context);
   return r;
 }
 

@@ -1,11 +1,6 @@
-// aura/sound/speech.hpp -- spoken commands: a WAV reader, a JSGF grammar generated from
-// the task, and a PocketSphinx recognizer over it.
-//
-// The grammar accepts "<verb> [me] the <object>" for every scene object that a transport
-// skill moves away from its initial location (verbs: bring, fetch, get, hand), and "stop".
-// An object id's underscores are spoken as spaces ("resin_bottle" = "resin bottle"); an
-// object whose words the dictionary lacks is left out. Recognized text maps back to the
-// skill and its item ("bring me the roller" -> move_roller_to_workplace, item roller).
+// aura/sound/speech.hpp -- speech: a WAV reader and a PocketSphinx recognizer over the
+// task's JSGF grammar (aura/sound/interpret.hpp: commands, context statements and "stop").
+// The recognised text is interpreted by interpret(), exactly as typed text is.
 #pragma once
 
 #include <cstdint>
@@ -17,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "aura/sound/interpret.hpp"
 #include "aura/task/task.hpp"
 
 namespace aura::sound {
@@ -32,24 +28,11 @@ std::vector<std::int16_t> read_wav_16k(const std::filesystem::path& file);
 // The same from the file's bytes; `name` names it in errors.
 std::vector<std::int16_t> decode_wav_16k(const std::vector<char>& bytes, const std::string& name);
 
-struct Command {
-  std::string phrase;  // "roller"
-  std::string object;  // "roller"
-  std::string skill;   // "move_roller_to_workplace"
-};
-
-struct Grammar {
-  std::string jsgf;
-  std::vector<Command> commands;
-};
-
-// `dictionary` = the words the recognizer knows (empty = do not filter).
-Grammar make_grammar(const task::Task& task, const std::vector<std::string>& dictionary);
-
 struct Recognition {
   std::string text;  // "" when nothing matched
   double confidence = 0.0;
   std::optional<Command> command;
+  std::optional<Context> context;
 };
 
 class Recognizer {
@@ -59,6 +42,7 @@ class Recognizer {
   Recognizer(const Recognizer&) = delete;
   Recognizer& operator=(const Recognizer&) = delete;
 
+  // Not thread-safe: one call at a time.
   Recognition recognize(const std::vector<std::int16_t>& pcm_16k);
   const Grammar& grammar() const { return grammar_; }
 
