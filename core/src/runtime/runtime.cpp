@@ -229,10 +229,10 @@ struct Runtime::State {
     for (const auto& e : frames.events) {
       for (auto& runner : runners) runner->deliver_event(e);
       // Ground truth (step_state: the twin's or a recording's step states) and simulator
-      // sensor streams (object_poses) reach the world model only as the evidence a monitor
-      // makes of them (replay, sim_poses), never directly.
+      // sensor streams (object_poses, object_attributes) reach the world model only as the
+      // evidence a monitor makes of them (replay, sim_poses), never directly.
       const std::string type = e.value("type", std::string());
-      if (type == "step_state" || type == "object_poses") continue;
+      if (type == "step_state" || type == "object_poses" || type == "object_attributes") continue;
       nlohmann::json event = e;
       event.erase("t");
       events.push_back(event);

@@ -100,3 +100,73 @@ TEST_CASE("sim_poses: config names every object and region missing from the scen
     CHECK_THAT(e.what(), Catch::Contains("/regions/shelf: not a region of initial_scene.json"));
   }
 }
+
+namespace {
+
+json kitchen() {
+  return {{"scene",
+           {{"regions", {{{"id", "counter"}}}},
+            {"objects", {{{"id", "kettle"}, {"attributes", {{"lid", "closed"}, {"filled", false}, {"power", "off"}, {"litres", 0.0}}}},
+                         {{"id", "cup"}, {"attributes", {{"held_by", "none"}}}}}}}}};
+}
+
+json attributes(json values) { return {{"type", "object_attributes"}, {"t", 4.0}, {"attributes", std::move(values)}}; }
+
+std::string error_of(PoseMapper& mapper, const json& message) {
+  try {
+    (void)mapper.update(message);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST_CASE("sim_poses: object attributes become attribute evidence, only the configured ones and only changes",
+          "[sim_poses][attributes]") {
+  PoseMapper mapper(parse_config(json::parse(R"({"attributes": {"kettle": ["lid", "filled"]}})"), kitchen()));
+  const auto first = mapper.update(attributes({{"kettle", {{"lid", "open"}, {"filled", false}, {"power", "on"}}},
+                                               {"cup", {{"held_by", "human"}}}}));
+  REQUIRE(first);
+  // power and the cup are not configured: a simulator reports more than the task takes.
+  CHECK((*first)["objects"] == json({{"kettle", {{"filled", false}, {"lid", "open"}}}}));
+  CHECK((*first)["t"] == 4.0);
+  CHECK_FALSE(mapper.update(attributes({{"kettle", {{"lid", "open"}, {"filled", false}}}})));
+  const auto filled = mapper.update(attributes({{"kettle", {{"lid", "open"}, {"filled", true}}}}));
+  REQUIRE(filled);
+  CHECK((*filled)["objects"] == json({{"kettle", {{"filled", true}}}}));
+  CHECK(mapper.attributes().at("kettle").at("lid") == "open");
+}
+
+TEST_CASE("sim_poses: an unknown object or attribute, or a value of the wrong type, refuses the message whole",
+          "[sim_poses][attributes]") {
+  PoseMapper mapper(parse_config(json::parse(R"({"attributes": {"kettle": ["lid", "filled", "litres"]}})"), kitchen()));
+  CHECK_THAT(error_of(mapper, attributes({{"kettle", {{"lid", "open"}}}, {"teapot", {{"lid", "open"}}}})),
+             Catch::Contains("/attributes/teapot: not an object of initial_scene.json"));
+  CHECK_THAT(error_of(mapper, attributes({{"kettle", {{"colour", "red"}}}})),
+             Catch::Contains("/attributes/kettle/colour: not an attribute of \"kettle\" in initial_scene.json "
+                             "(filled, lid, litres, power)"));
+  CHECK_THAT(error_of(mapper, attributes({{"kettle", {{"lid", "open"}, {"filled", "yes"}}}})),
+             Catch::Contains("/attributes/kettle/filled: found \"yes\", expected a boolean"));
+  CHECK_THAT(error_of(mapper, attributes({{"kettle", {{"litres", "full"}}}})),
+             Catch::Contains("/attributes/kettle/litres: found \"full\", expected a number"));
+  CHECK_THAT(error_of(mapper, attributes({{"kettle", "open"}})), Catch::Contains("/attributes/kettle: expected an object"));
+  CHECK_THAT(error_of(mapper, {{"attributes", 3}}), Catch::Contains("/attributes: not an object"));
+  CHECK(mapper.attributes().empty());  // the valid lid in the first messages was not applied
+  REQUIRE(mapper.update(attributes({{"kettle", {{"litres", 1}}}})));  // an integer is a number
+}
+
+TEST_CASE("sim_poses: the attributes config names the objects and attributes the scene does not have",
+          "[sim_poses][attributes]") {
+  try {
+    (void)parse_config(json::parse(R"({"attributes": {"kettle": ["lid", "spout"], "teapot": ["lid"]}})"), kitchen());
+    FAIL("no error");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(e.what(), Catch::Contains("/attributes/kettle/1: \"spout\" is not an attribute of \"kettle\""));
+    CHECK_THAT(e.what(), Catch::Contains("/attributes/teapot: not an object of initial_scene.json"));
+  }
+  CHECK_THROWS_WITH(parse_config(json::object(), kitchen()), Catch::Contains("found neither"));
+  CHECK_THROWS_WITH(parse_config(json::parse(R"({"objects": ["cup"]})"), kitchen()),
+                    Catch::Contains("/regions: missing or empty"));
+}

@@ -162,3 +162,29 @@ TEST_CASE("sim_poses plugin: a listen address it cannot use fails create with th
   const aura_string_view why = d->last_error(nullptr);
   CHECK_THAT(std::string(why.data, why.size), Catch::Contains("is not IPv4-ADDRESS:PORT"));
 }
+
+TEST_CASE("sim_poses plugin: object_attributes events become attribute evidence; a bad one is logged",
+          "[sim_poses][plugin][attributes]") {
+  const aura_plugin_descriptor* d = load_descriptor();
+  TestHost host{nlohmann::json{{"scene",
+                                {{"regions", {{{"id", "counter"}}}},
+                                 {"objects", {{{"id", "kettle"}, {"attributes", {{"lid", "closed"}, {"filled", false}}}}}}}}}
+                    .dump(),
+                {}, {}, {}};
+  const aura_host_api api = make_api();
+  const std::string config = R"({"attributes": {"kettle": ["lid", "filled"]}})";
+  aura_instance* self = nullptr;
+  REQUIRE(d->create(&api, reinterpret_cast<aura_host_context*>(&host), {config.data(), config.size()}, &self) == AURA_OK);
+  REQUIRE(d->monitor->start(self) == AURA_OK);
+  const std::string bad = R"({"type": "object_attributes", "attributes": {"kettle": {"lid": 1}}})";
+  CHECK(d->monitor->on_event(self, {bad.data(), bad.size()}) == AURA_OK);
+  const std::string good = R"({"type": "object_attributes", "t": 2.5, "attributes": {"kettle": {"lid": "open", "filled": true}}})";
+  CHECK(d->monitor->on_event(self, {good.data(), good.size()}) == AURA_OK);
+  REQUIRE(d->monitor->stop(self) == AURA_OK);
+  d->destroy(self);
+  REQUIRE(host.evidence.size() == 1);
+  CHECK(nlohmann::json::parse(host.evidence[0]) ==
+        nlohmann::json{{"t", 2.5}, {"objects", {{"kettle", {{"lid", "open"}, {"filled", true}}}}}});
+  REQUIRE(host.logs.size() == 1);
+  CHECK_THAT(host.logs[0], Catch::Contains("/attributes/kettle/lid: found 1, expected a string"));
+}

@@ -1,7 +1,8 @@
 // The sim_poses monitor: object poses from a simulator (paper §4.3.2, where Isaac Sim
-// streams them over ROS 2) as location and stacking evidence. Poses arrive as source
-// events of type "object_poses" (the workspace twin, a recorded events.jsonl) and, when
-// "listen" is set, as UDP datagrams of the same JSON from any simulator bridge.
+// streams them over ROS 2) as location and stacking evidence, and the object attributes
+// it knows (a kettle's lid) as attribute evidence. They arrive as source events of type
+// "object_poses" / "object_attributes" (the workspace twin, a recorded events.jsonl) and,
+// when "listen" is set, as UDP datagrams of the same JSON from any simulator bridge.
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -75,7 +76,8 @@ class SimPosesMonitor final : public sdk::Monitor {
   static constexpr const char* kName = "sim_poses";
   static constexpr const char* kVersion = "1.0.0";
   static constexpr const char* kDescription =
-      "Object poses streamed by a simulator (source events or UDP JSON) as object locations and stacking";
+      "Object poses and attributes streamed by a simulator (source events or UDP JSON) as object locations, "
+      "stacking and attributes";
   static constexpr const char* kConfigSchema = aura::sim_poses::kConfigSchema;
 
   SimPosesMonitor(sdk::Host host, std::string_view config_json)
@@ -105,7 +107,9 @@ class SimPosesMonitor final : public sdk::Monitor {
 
   void on_event(std::string_view event_json) override {
     const nlohmann::json event = nlohmann::json::parse(event_json, nullptr, false);
-    if (event.is_object() && event.value("type", std::string()) == "object_poses") fold(event_json, "event");
+    if (!event.is_object()) return;
+    const std::string type = event.value("type", std::string());
+    if (type == "object_poses" || type == "object_attributes") fold(event_json, "event");
   }
 
  private:
