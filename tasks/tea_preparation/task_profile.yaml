@@ -40,6 +40,15 @@ workflow_config:
       config:
         endpoint: default
         previous_state: self
+    # Object attributes a camera cannot see (the kettle's lid, whether it holds water) as
+    # a simulator reports them: the workspace twin's object_attributes events
+    # (docs/twin.md). With no simulator nothing arrives and the monitor stays silent.
+    - name: sim_poses
+      plugin: sim_poses
+      priority: 70
+      config:
+        attributes:
+          kettle: [lid, filled, power]
     - name: replay
       plugin: replay
       enabled: false

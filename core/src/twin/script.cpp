@@ -21,6 +21,7 @@ constexpr const char* kSchema = R"JSON({
     "seed": {"type": "integer", "minimum": 0, "maximum": 9007199254740991},
     "tail_s": {"type": "number", "minimum": 0, "maximum": 60},
     "emit_poses": {"type": "boolean"},
+    "emit_attributes": {"type": "boolean"},
     "render": {
       "type": "object", "additionalProperties": false,
       "required": ["width", "height", "fps", "base_px", "px_per_m"],
@@ -82,7 +83,12 @@ constexpr const char* kSchema = R"JSON({
           "needs": {"type": "array", "items": {"type": "string", "minLength": 1}},
           "missing": {"$ref": "#/$defs/missing"},
           "state": {"type": "object"},
+          "attributes": {
+            "type": "object",
+            "additionalProperties": {"type": "object", "additionalProperties": {"type": ["string", "number", "boolean"]}}
+          },
           "by_skill": {"type": "string", "minLength": 1},
+          "done_when": {"type": "object", "additionalProperties": {"type": "string", "minLength": 1}},
           "fallback_after_s": {"type": "number", "minimum": 0, "maximum": 3600}
         }
       }
@@ -189,6 +195,33 @@ class Checker {
       if (!ok) problem(pointer + "/" + name, "found " + value.dump() + ", expected a " + task::to_string(v->type));
     }
   }
+  // object -> {attribute: value}: each attribute declared in the object's initial
+  // "attributes" of initial_scene.json, with a value of the same type.
+  void attributes(const std::map<std::string, std::map<std::string, task::Value>>& attrs, const std::string& pointer) {
+    for (const auto& [id, values] : attrs) {
+      const task::Object* o = task_.scene.find_object(id);
+      if (!o) {
+        problem(pointer + "/" + id, "found \"" + id + "\", expected an object of initial_scene.json");
+        continue;
+      }
+      for (const auto& [name, value] : values) {
+        const auto declared = o->attributes.find(name);
+        if (declared == o->attributes.end()) {
+          std::string known;
+          for (const auto& [a, v] : o->attributes) known += (known.empty() ? "" : ", ") + a;
+          problem(pointer + "/" + id + "/" + name, "found \"" + name + "\", expected an attribute of \"" + id +
+                                                       "\" in initial_scene.json (" + (known.empty() ? "it has none" : known) + ")");
+          continue;
+        }
+        const task::ValueType want = task::type_of(declared->second), got = task::type_of(value);
+        const bool numeric = (want == task::ValueType::number || want == task::ValueType::integer) &&
+                             (got == task::ValueType::number || got == task::ValueType::integer);
+        if (want != got && !(numeric && want == task::ValueType::number))
+          problem(pointer + "/" + id + "/" + name, "found " + task::describe_value(value) + ", expected a " +
+                                                       task::to_string(want) + " (its type in initial_scene.json)");
+      }
+    }
+  }
   const std::vector<Diagnostic>& diagnostics() const { return diagnostics_; }
 
  private:
@@ -235,8 +268,19 @@ void check_against_task(const Script& s, const nlohmann::json& doc, const task::
         c.problem(p + "/carry/" + object, "\"" + object + "\" has no slot in \"" + region + "\"");
     }
     c.variables(step.state, p + "/state");
+    c.attributes(step.attributes, p + "/attributes");
     if (step.by_skill) c.skill(*step.by_skill, p + "/by_skill");
-    if (step.fallback_after_s && !step.by_skill) c.problem(p + "/fallback_after_s", "is given without by_skill, expected both");
+    if (step.fallback_after_s && !step.by_skill && step.done_when.empty())
+      c.problem(p + "/fallback_after_s", "is given without by_skill or done_when, expected one of them with it");
+    if (step.by_skill && !step.done_when.empty())
+      c.problem(p + "/done_when", "is given with by_skill, expected one of them (a robot step completes when its skill succeeds)");
+    for (const auto& [object, region] : step.done_when) {
+      c.object(object, p + "/done_when/" + object, s);
+      c.region(region, p + "/done_when/" + object);
+      if (s.objects.count(object) && !s.objects.at(object).slots.count(region))
+        c.problem(p + "/done_when/" + object, "\"" + object + "\" has no slot in \"" + region +
+                                                  "\", expected one for the person to put it there");
+    }
     if (!step.by_skill && !doc.at("steps").at(id).contains("duration_s"))
       c.problem(p, "has no duration_s, expected one for a step the human does");
   }
@@ -290,6 +334,7 @@ Script parse_script(const nlohmann::json& doc, const std::string& file, const ta
   s.seed = doc.value("seed", std::uint64_t{1});
   s.tail_s = doc.value("tail_s", s.tail_s);
   s.emit_poses = doc.value("emit_poses", false);
+  s.emit_attributes = doc.value("emit_attributes", false);
   const auto& r = doc["render"];
   s.render = {r["width"], r["height"], r["fps"], vec2(r["base_px"]), r["px_per_m"]};
   s.work_region = doc["work_region"];
@@ -316,7 +361,13 @@ Script parse_script(const nlohmann::json& doc, const std::string& file, const ta
     if (j.contains("needs")) step.needs = j["needs"].get<std::vector<std::string>>();
     if (j.contains("missing")) step.missing = missing_rule(j["missing"]);
     if (j.contains("state")) step.state = j["state"];
+    if (j.contains("attributes"))
+      for (const auto& [object, values] : j["attributes"].items())
+        for (const auto& [name, value] : values.items()) step.attributes[object][name] = *task::value_from_json(value);
     if (j.contains("by_skill")) step.by_skill = j["by_skill"].get<std::string>();
+    if (j.contains("done_when")) step.done_when = j["done_when"].get<std::map<std::string, std::string>>();
+    if (j.contains("done_when") && step.done_when.empty())
+      c.problem("/steps/" + id + "/done_when", "is empty, expected at least one object -> region");
     if (j.contains("fallback_after_s")) step.fallback_after_s = j["fallback_after_s"].get<double>();
     if (step.activity.jitter_s > step.activity.duration_s)
       c.problem("/steps/" + id + "/jitter_s", "found " + std::to_string(step.activity.jitter_s) +

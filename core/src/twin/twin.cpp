@@ -44,6 +44,12 @@ struct Twin::Impl {
     double since = 0.0;
     bool asked = false;
   };
+  struct Awaiting {  // a done_when step whose own activity ended
+    std::string step;
+    std::size_t arrived = 0;  // done_when objects at their region
+    double since = 0.0;       // last arrival (or the activity's end)
+    bool gave_up = false;     // fallback_after_s passed: the person sorts the rest now
+  };
   struct Pending {  // expert mode: an intervention due
     std::string skill;
     nlohmann::json parameters;
@@ -60,9 +66,13 @@ struct Twin::Impl {
   std::map<std::string, double> started, ended;
   std::map<std::string, double> durations;  // per human step, jitter drawn from the seed
   nlohmann::json state = nlohmann::json::object();
+  // The object attributes the script changes (object -> attribute -> value), from the
+  // initial scene; what object_attributes events report.
+  nlohmann::json attributes = nlohmann::json::object();
   std::vector<std::string> order;
   std::optional<Current> current;
   std::optional<Waiting> waiting;
+  std::optional<Awaiting> awaiting;
   std::map<std::string, double> robot_step_ready;  // robot step -> when it became ready
   std::optional<double> done_at;
   std::uint64_t ticks = 0;
@@ -112,6 +122,10 @@ struct Twin::Impl {
                                object.location});
     }
     scene.hands = script.human.rest;
+    for (const auto& [id, step] : script.steps)
+      for (const auto& [object_id, values] : step.attributes)
+        for (const auto& [name, value] : values)
+          attributes[object_id][name] = task::to_json(task.scene.find_object(object_id)->attributes.at(name));
   }
 
   ObjectState* object(const std::string& id) {
@@ -168,6 +182,8 @@ struct Twin::Impl {
       if (!started.count(id)) started[id] = now;
       ended[id] = now;
       for (const auto& [k, v] : script.step(id)->state.items()) set_var(k, v);
+      for (const auto& [object_id, values] : script.step(id)->attributes)
+        for (const auto& [name, value] : values) attributes[object_id][name] = task::to_json(value);
       if (std::all_of(task.dag.terminal.begin(), task.dag.terminal.end(),
                       [&](const std::string& t) { return status.at(t) == task::StepStatus::completed; }))
         done_at = now;
@@ -237,7 +253,10 @@ struct Twin::Impl {
       if (expert_running)
         expert_runs.push_back({{"skill", expert_running->first}, {"start", expert_running->second}, {"end", now}});
       expert_running.reset();
-      if (finished->second) succeeded.insert(finished->first);
+      if (finished->second) {
+        succeeded.insert(finished->first);
+        apply_attribute_effects(finished->first);
+      }
       for (const auto& id : order) {
         const StepScript* s = script.step(id);
         if (!s || s->by_skill != finished->first) continue;
@@ -272,6 +291,19 @@ struct Twin::Impl {
     }
     if (held) object(*held)->position = flange;
     gripper_was_closed = closed;
+  }
+
+  // The robot's skill succeeded: its effects on tracked attributes (kettle.lid: closed)
+  // happened in the workspace too.
+  void apply_attribute_effects(const std::string& skill_id) {
+    const task::Skill* skill = task.find_skill(skill_id);
+    if (!skill) return;
+    for (const auto& e : skill->effects) {
+      const auto dot = e.field.find('.');
+      if (dot == std::string::npos) continue;
+      const std::string object_id = e.field.substr(0, dot), name = e.field.substr(dot + 1);
+      if (attributes.contains(object_id) && attributes[object_id].contains(name)) attributes[object_id][name] = task::to_json(e.value);
+    }
   }
 
   bool robot_bringing(const std::string& object_id) const {
@@ -342,8 +374,52 @@ struct Twin::Impl {
       obj->position = script.objects.at(o).slots.at(region);
       obj->location = region;
     }
-    if (current->kind == Kind::step) set_status(current->step, task::StepStatus::completed);
+    if (current->kind == Kind::step) {
+      if (script.step(current->step)->done_when.empty()) set_status(current->step, task::StepStatus::completed);
+      else awaiting = Awaiting{current->step, arrived(current->step), now};
+    }
     current.reset();
+  }
+
+  // done_when: how many of the step's objects are at their region.
+  std::size_t arrived(const std::string& step) {
+    std::size_t n = 0;
+    for (const auto& [o, region] : script.step(step)->done_when) n += object(o)->location == region ? 1 : 0;
+    return n;
+  }
+
+  // A done_when step waits for its objects: completes when all are there; after
+  // fallback_after_s with no arrival the person gives up waiting and carries the missing
+  // ones, one after the other. True while it holds the person.
+  bool await_arrangement() {
+    if (!awaiting) return false;
+    const StepScript& s = *script.step(awaiting->step);
+    const std::size_t n = arrived(awaiting->step);
+    if (n == s.done_when.size()) {
+      set_status(awaiting->step, task::StepStatus::completed);
+      awaiting.reset();
+      return false;
+    }
+    if (n > awaiting->arrived) {
+      awaiting->arrived = n;
+      awaiting->since = now;
+    }
+    if (!awaiting->gave_up && (!s.fallback_after_s || now - awaiting->since + kEps < *s.fallback_after_s)) return true;
+    awaiting->gave_up = true;
+    for (const auto& [o, region] : s.done_when) {
+      ObjectState* obj = object(o);
+      if (obj->location == region || obj->location == "robot") continue;
+      Current c;
+      c.kind = Kind::fetch;
+      c.step = awaiting->step;
+      c.start = now;
+      c.end = now + durations.at(awaiting->step);
+      c.carry.emplace_back(o, region);
+      c.hand = nearest_hand(obj->position);
+      current = std::move(c);
+      return true;
+    }
+    return true;
   }
 
   void animate_hands() {
@@ -390,7 +466,7 @@ struct Twin::Impl {
 
   void human_tick() {
     if (current && now + kEps >= current->end) finish_current();
-    if (current) return;
+    if (current || await_arrangement()) return;
     for (const auto& id : order) {
       if (status.at(id) != task::StepStatus::pending || !deps_done(*task.dag.find(id))) continue;
       const StepScript& s = *script.step(id);
@@ -455,6 +531,13 @@ struct Twin::Impl {
     last_poses = std::move(poses);
   }
 
+  // object_attributes for the sim_poses monitor: every tracked attribute when any changed.
+  void emit_attributes_if_changed() {
+    if (!script.emit_attributes || attributes.empty() || attributes == last_attributes) return;
+    events.push_back({{"t", now}, {"type", "object_attributes"}, {"attributes", attributes}});
+    last_attributes = attributes;
+  }
+
   void emit_state_if_changed() {
     derive_state();
     if (state == last_state && status == last_status) return;
@@ -478,6 +561,7 @@ struct Twin::Impl {
     animate_hands();
     emit_state_if_changed();
     emit_poses_if_moved();
+    emit_attributes_if_changed();
     return std::move(events);
   }
 
@@ -511,6 +595,7 @@ struct Twin::Impl {
 
   std::map<std::string, Vec2> carry_origin_;
   nlohmann::json last_poses;
+  nlohmann::json last_attributes;
 };
 
 Twin::Twin(const task::Task& task, Script script, TwinOptions options)
@@ -527,6 +612,7 @@ bool Twin::task_done() const { return impl_->done_at.has_value(); }
 const SceneState& Twin::scene() const { return impl_->scene; }
 const std::map<std::string, task::StepStatus>& Twin::steps() const { return impl_->status; }
 const nlohmann::json& Twin::state() const { return impl_->state; }
+const nlohmann::json& Twin::attributes() const { return impl_->attributes; }
 
 void Twin::robot_started(const std::string& skill, const nlohmann::json& parameters, double t) {
   impl_->robot.start(skill, parameters, t);

@@ -214,3 +214,67 @@ TEST_CASE("emit_poses: object_poses events when something moved, for the sim_pos
   for (int i = 0; i < 80; ++i)
     for (auto& e : quiet.advance()) CHECK(e["type"] != "object_poses");
 }
+
+// Tea's script opens the kettle's lid (approach_kettle) and fills it (fill_kettle); the
+// expert robot's close_lid_and_switch_on_kettle closes it and switches it on. Each change is
+// one object_attributes event with every tracked attribute; nothing else emits one.
+TEST_CASE("the performer changes object attributes as the person acts and the robot's skills take effect") {
+  const auto& tea = aura::test::tea_preparation();
+  const auto script = aura::twin::parse_script(aura::test::tea_script_json(), "twin.json", tea);
+  Twin twin(tea, script, options(RobotMode::expert));
+  CHECK(twin.attributes() == nlohmann::json{{"kettle", {{"filled", false}, {"lid", "closed"}, {"power", "off"}}}});
+  const auto events = run(twin);
+  REQUIRE(twin.finished());
+  std::vector<nlohmann::json> changes;
+  for (const auto& e : events)
+    if (e["type"] == "object_attributes") changes.push_back(e);
+  REQUIRE(changes.size() == 4);
+  CHECK(changes[0]["t"] == 0.0);
+  CHECK(changes[1]["attributes"]["kettle"] == nlohmann::json{{"filled", false}, {"lid", "open"}, {"power", "off"}});
+  CHECK(changes[1]["t"] == first_time(events, "approach_kettle", "completed"));
+  CHECK(changes[2]["attributes"]["kettle"] == nlohmann::json{{"filled", true}, {"lid", "open"}, {"power", "off"}});
+  CHECK(changes[2]["t"] == first_time(events, "fill_kettle", "completed"));
+  CHECK(changes[3]["attributes"]["kettle"] == nlohmann::json{{"filled", true}, {"lid", "closed"}, {"power", "on"}});
+  CHECK(changes[3]["t"] == first_time(events, "boil_water", "completed"));  // the robot's run succeeded
+
+  // Without emit_attributes the twin keeps them but says nothing.
+  auto quiet = aura::test::tea_script_json();
+  quiet["emit_attributes"] = false;
+  Twin silent(tea, aura::twin::parse_script(quiet, "twin.json", tea), options(RobotMode::expert));
+  for (const auto& e : run(silent)) CHECK(e["type"] != "object_attributes");
+  CHECK(silent.attributes()["kettle"]["lid"] == "closed");
+}
+
+// cuboid_sorting's rearrangement is a done_when step: the person sorts red_cuboid_2, then
+// the step stays in progress until every cuboid is in its zone. The expert robot sorts the
+// other four; with no robot the person sorts them one by one after fallback_after_s.
+TEST_CASE("a done_when step completes when every object is at its region, whoever put it there") {
+  const auto& task = aura::test::cuboid_sorting();
+  const auto script = aura::twin::load_script(task);
+  const auto* rearrange = script.step("rearrange_cuboids");
+  REQUIRE(rearrange);
+  REQUIRE(rearrange->done_when.size() == 5);
+  auto zone_of = [](const std::string& id) { return id.substr(0, id.find('_')) + "_zone"; };
+
+  Twin expert(task, script, options(RobotMode::expert));
+  const auto events = run(expert);
+  REQUIRE(expert.finished());
+  for (const auto& o : expert.scene().objects) CHECK(o.location == zone_of(o.id));
+  const auto track = expert.annotations()["interventions"];
+  REQUIRE(track.size() == 4);  // red_cuboid_2 was the person's
+  for (const auto& iv : track) CHECK(iv["skill"] != "sort_red_cuboid_2");
+  const double done = first_time(events, "rearrange_cuboids", "completed");
+  CHECK(done > track.back()["start"].get<double>());  // not before the robot's last run
+  CHECK(expert.state()["goal_reached"] == true);
+  bool poses = false;
+  for (const auto& e : events) poses = poses || e["type"] == "object_poses";
+  CHECK(poses);
+
+  Twin alone(task, script, options(RobotMode::none));
+  const auto solo = run(alone);
+  REQUIRE(alone.finished());
+  for (const auto& o : alone.scene().objects) CHECK(o.location == zone_of(o.id));
+  // Nobody helped: the person waited fallback_after_s before sorting the rest.
+  CHECK(first_time(solo, "rearrange_cuboids", "completed") > done);
+  CHECK(alone.annotations()["interventions"].size() == 4);
+}

@@ -94,3 +94,32 @@ TEST_CASE("text that is not JSON, or overflows a double, is a diagnostic, not a 
     CHECK(d[0].line == 1);
   }
 }
+
+TEST_CASE("step attributes must be declared by their object in initial_scene.json, with its type") {
+  auto doc = aura::test::tea_script_json();
+  const auto& tea = aura::test::tea_preparation();
+  REQUIRE_NOTHROW(parse_script(doc, "twin.json", tea));
+  doc["steps"]["fill_kettle"]["attributes"] = {{"kettle", {{"filled", "yes"}, {"colour", "red"}}}, {"teapot", {{"lid", "open"}}}};
+  std::vector<std::string> p;
+  try {
+    parse_script(doc, "twin.json", tea);
+  } catch (const aura::DiagnosticError& e) {
+    for (const auto& d : e.diagnostics()) p.push_back(d.to_string());
+  }
+  CHECK(mentions(p, "/steps/fill_kettle/attributes/kettle/filled: found \"yes\", expected a boolean"));
+  CHECK(mentions(p, "/steps/fill_kettle/attributes/kettle/colour: found \"colour\", expected an attribute of \"kettle\" "
+                    "in initial_scene.json (filled, lid, power)"));
+  CHECK(mentions(p, "/steps/fill_kettle/attributes/teapot: found \"teapot\", expected an object of initial_scene.json"));
+}
+
+TEST_CASE("done_when names objects with a slot in their region and excludes by_skill") {
+  auto doc = aura::test::hand_layup_script_json();
+  doc["steps"]["add_resin"]["done_when"] = {{"resin_bottle", "nowhere"}, {"ghost", "workplace"}};
+  doc["steps"]["consolidate_laminate"]["done_when"] = {{"roller", "workplace"}};
+  doc["steps"]["add_hardener"]["done_when"] = nlohmann::json::object();
+  const auto p = problems(doc);
+  CHECK(mentions(p, "/steps/add_resin/done_when/resin_bottle: found \"nowhere\", expected a region"));
+  CHECK(mentions(p, "/steps/add_resin/done_when/ghost: found \"ghost\", expected an object"));
+  CHECK(mentions(p, "/steps/consolidate_laminate/done_when: is given with by_skill"));
+  CHECK(mentions(p, "/steps/add_hardener/done_when: is empty"));
+}

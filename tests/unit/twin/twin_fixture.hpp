@@ -1,4 +1,4 @@
-// Shared by the twin tests: the shipped hand-layup task and its twin.json.
+// Shared by the twin tests: the shipped tasks and their twin.json.
 #pragma once
 
 #include <fstream>
@@ -25,6 +25,21 @@ inline const twin::Script& hand_layup_script() {
 inline nlohmann::json hand_layup_script_json() {
   std::ifstream in(std::string(AURA_SOURCE_DIR) + "/tasks/hand_layup/twin.json");
   return nlohmann::json::parse(in);
+}
+
+inline const task::Task& tea_preparation() {
+  static const task::Task task = task::load_task(std::string(AURA_SOURCE_DIR) + "/tasks/tea_preparation");
+  return task;
+}
+
+inline nlohmann::json tea_script_json() {
+  std::ifstream in(std::string(AURA_SOURCE_DIR) + "/tasks/tea_preparation/twin.json");
+  return nlohmann::json::parse(in);
+}
+
+inline const task::Task& cuboid_sorting() {
+  static const task::Task task = task::load_task(std::string(AURA_SOURCE_DIR) + "/tasks/cuboid_sorting");
+  return task;
 }
 
 }  // namespace aura::test

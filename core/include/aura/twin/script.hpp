@@ -79,8 +79,15 @@ struct StepScript {
   std::vector<std::string> needs;              // objects that must be at the work region
   std::optional<MissingRule> missing;          // overrides the script's default
   nlohmann::json state = nlohmann::json::object();  // state variables set when it completes
+  // object -> attribute -> value, set when it completes (the kettle's lid opened)
+  std::map<std::string, std::map<std::string, task::Value>> attributes;
   std::optional<std::string> by_skill;         // the robot does it: completed when this skill succeeds
-  std::optional<double> fallback_after_s;      // robot step: the human does it after this wait
+  // The step completes only when each of these objects is at its region (whoever put it
+  // there: the robot's skills, the person's own carry): cuboid_sorting's rearrangement.
+  std::map<std::string, std::string> done_when;
+  // robot step: the human does it after this wait; done_when step: after this long with
+  // no object arriving, the human carries the ones still missing, one after the other
+  std::optional<double> fallback_after_s;
 };
 
 enum class Anchor { start, end };
@@ -124,6 +131,7 @@ struct Script {
   std::vector<InitiativeScript> initiatives;
   double tail_s = 3.0;  // frames rendered after the terminal step
   bool emit_poses = false;  // also emit object_poses events (for the sim_poses monitor)
+  bool emit_attributes = false;  // also emit object_attributes events (for the sim_poses monitor)
 
   const StepScript* step(std::string_view id) const;
 };

@@ -11,7 +11,10 @@
 //     `after_s`, then fetches it (policy fetch), asks once and fetches after another
 //     `after_s` (ask), or keeps waiting (wait). A robot step (`by_skill`) is in progress
 //     while its skill runs and completed when it succeeds; with `fallback_after_s` the
-//     human does it after waiting that long for the robot;
+//     human does it after waiting that long for the robot. A step with `done_when` stays
+//     in progress after the person's own part until every listed object is at its region
+//     (the robot sorting the rest); with `fallback_after_s` the person carries the missing
+//     ones after that long without an arrival;
 //  3. a `step_state` event is emitted whenever a step status or state variable changed:
 //     {"t", "type": "step_state", "steps": {id: completed|in_progress|pending}, "state": {...}}.
 // Robot modes: expert (the twin makes the script's interventions itself, at their anchor
@@ -77,6 +80,11 @@ class Twin {
   const SceneState& scene() const;
   const std::map<std::string, task::StepStatus>& steps() const;
   const nlohmann::json& state() const;
+  // The object attributes the script's steps change, {object: {attribute: value}}: set by
+  // a step's `attributes` when it completes and by the attribute effects of a robot skill
+  // that succeeded. With emit_attributes, each change is emitted as
+  // {"t", "type": "object_attributes", "attributes": {...every tracked attribute...}}.
+  const nlohmann::json& attributes() const;
 
   // Follow mode: the host's robot started / ended a skill at media time t.
   void robot_started(const std::string& skill, const nlohmann::json& parameters, double t);
