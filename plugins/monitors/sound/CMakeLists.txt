@@ -40,4 +40,8 @@ else()
   message(STATUS "sound monitor: ALSA not found, built without microphone input")
 endif()
 
+# The optional audio-LLM recognizer (aura/sound/audio_llm.hpp), through the model service.
+target_sources(aura_sound_core PRIVATE src/audio_llm.cpp)
+target_link_libraries(aura_sound_core PUBLIC aura_model)
+
 aura_add_plugin(sound SOURCES src/plugin.cpp LIBRARIES aura_sound_core)

@@ -8,3 +8,13 @@ if(TARGET aura_sound_core AND ESPEAK_NG)
     target_compile_definitions(test_sound PRIVATE AURA_ESPEAK_NG="${ESPEAK_NG}")
   endif()
 endif()
+
+# The plugin with the audio_llm recognizer, against the model area's local server.
+if(TARGET aura_plugin_sound AND TARGET aura_test_openai_server AND ESPEAK_NG)
+  aura_add_test(test_sound_audio_llm SOURCES test_sound_audio_llm.cpp
+    LIBRARIES aura_plugin aura_task aura_sound_core aura_test_openai_server)
+  if(TARGET test_sound_audio_llm)
+    add_dependencies(test_sound_audio_llm aura_plugin_sound)
+    target_compile_definitions(test_sound_audio_llm PRIVATE AURA_ESPEAK_NG="${ESPEAK_NG}")
+  endif()
+endif()

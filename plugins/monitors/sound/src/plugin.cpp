@@ -1,6 +1,7 @@
 // The sound monitor plugin. Three inputs take one path (aura/sound/interpret.hpp):
 //  - a source event {"type": "speech", "wav": PATH} (an episode's recorded speech; a
-//    relative PATH is read from the run's source folder), recognised by PocketSphinx;
+//    relative PATH is read from the run's source folder), recognised by PocketSphinx (or,
+//    with "recognizer": {"audio_llm": ...}, by an audio model: aura/sound/audio_llm.hpp);
 //  - the microphone ("input": {"alsa": {...}}), cut into utterances on a capture thread
 //    and recognised there;
 //  - typed text: the runtime's {"type": "typed_utterance", "text": ..., "channel": ...}
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,7 @@
 
 #include "aura/json/diagnostic.hpp"
 #include "aura/json/parse.hpp"
+#include "aura/sound/audio_llm.hpp"
 #include "aura/sound/speech.hpp"
 #include "aura/task/loader.hpp"
 #ifdef AURA_SOUND_ALSA
@@ -73,6 +76,9 @@ class SoundPlugin final : public sdk::Monitor {
       "Spoken and typed commands and context statements (PocketSphinx, grammar from the skill catalog and the scene) "
       "as utterance events and object locations";
   static constexpr const char* kConfigSchema = R"({"type": "object", "additionalProperties": false, "properties": {
+    "recognizer": {"oneOf": [{"const": "pocketsphinx"}, {"type": "object", "additionalProperties": false, "required": ["audio_llm"],
+      "properties": {"audio_llm": {"type": "object", "additionalProperties": false, "required": ["endpoint"], "properties": {
+        "endpoint": {"type": "string", "minLength": 1}, "prompt": {"type": "string", "minLength": 1}}}}}]},
     "input": {"type": "object", "additionalProperties": false, "properties": {
       "alsa": {"type": "object", "additionalProperties": false, "properties": {
         "device": {"type": "string", "minLength": 1},
@@ -86,6 +92,13 @@ class SoundPlugin final : public sdk::Monitor {
       : Monitor(host), task_(load(host)), recognizer_(task_), run_(run_of(host)), dir_(source_dir(run_)) {
     const nlohmann::json config = nlohmann::json::parse(config_json, nullptr, false);
     if (config.is_object() && config.contains("input") && config["input"].contains("alsa")) open_alsa(config["input"]["alsa"]);
+    try {
+      if (auto llm = parse_recognizer(config))
+        audio_llm_.emplace(std::move(*llm), recognizer_.grammar(),
+                           [this](const std::string& request) { return this->host().model_chat(request); });
+    } catch (const SoundError& e) {
+      throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("sound: ") + e.what());
+    }
   }
 
   void start() override {
@@ -138,7 +151,14 @@ class SoundPlugin final : public sdk::Monitor {
 
   void hear(const std::vector<std::int16_t>& pcm, const std::string& source) {
     Recognition r;
-    {
+    if (audio_llm_) {
+      try {
+        r = audio_llm_->recognize(pcm);
+      } catch (const SoundError& e) {
+        host().warn(std::string("sound: ") + e.what());
+        return;
+      }
+    } else {
       std::lock_guard lock(recognizer_mutex_);
       r = recognizer_.recognize(pcm);
     }
@@ -225,6 +245,7 @@ class SoundPlugin final : public sdk::Monitor {
   task::Task task_;
   Recognizer recognizer_;
   std::mutex recognizer_mutex_;
+  std::optional<AudioLlmRecognizer> audio_llm_;  // set: "recognizer": {"audio_llm": ...}
   nlohmann::json run_;
   std::filesystem::path dir_;
   std::mutex pending_mutex_;
