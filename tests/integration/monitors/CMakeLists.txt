@@ -11,5 +11,7 @@ if(TARGET test_monitors_host AND TARGET aura_plugin_sound)
   if(ESPEAK_NG)
     add_dependencies(test_monitors_host aura_plugin_sound)
     target_compile_definitions(test_monitors_host PRIVATE AURA_ESPEAK_NG="${ESPEAK_NG}")
+    # read_wav_16k for the microphone case, and AURA_SOUND_ALSA when the plugin has ALSA.
+    target_link_libraries(test_monitors_host PRIVATE aura_sound_core)
   endif()
 endif()

@@ -15,7 +15,9 @@
 // The sound monitor (when built): a spoken command that espeak-ng synthesises at test time
 // triggers its skill through the task's utterance rule; so does the same command typed on
 // aura-host's standard input (--stdin, a real pipe), interpreted by the same path, and a
-// typed context statement moves an object in the world model.
+// typed context statement moves an object in the world model; and, with ALSA, the same
+// command spoken into the "microphone": a test-local ALSA `type file` PCM whose capture
+// data is espeak-ng's speech.
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
@@ -32,6 +34,9 @@
 
 #include "hand_model.hpp"
 #include "temp_dir.hpp"
+#ifdef AURA_SOUND_ALSA
+#include "aura/sound/speech.hpp"
+#endif
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -395,5 +400,44 @@ TEST_CASE("a command typed on stdin takes the path of speech and triggers its sk
       break;
     }
   CHECK(moved);
+}
+#endif
+
+#if defined(AURA_ESPEAK_NG) && defined(AURA_SOUND_ALSA)
+TEST_CASE("a command spoken into the microphone (ALSA) triggers its skill in a live run") {
+  aura::test::TempDir dir;
+  const fs::path wav = dir.path() / "speech.wav", raw = dir.path() / "speech.raw", conf = dir.path() / "asound.conf";
+  const std::string speak = std::string("'") + AURA_ESPEAK_NG + "' -w '" + wav.string() + "' 'bring the roller'";
+  REQUIRE(std::system(speak.c_str()) == 0);
+  std::vector<std::int16_t> pcm(8000, 0);  // half a second of silence first
+  const auto speech = aura::sound::read_wav_16k(wav);
+  pcm.insert(pcm.end(), speech.begin(), speech.end());
+  std::ofstream(raw, std::ios::binary).write(reinterpret_cast<const char*>(pcm.data()), static_cast<std::streamsize>(pcm.size() * 2));
+  // After the file, the null slave gives silence, which ends the utterance.
+  std::ofstream(conf) << "pcm.mic {\n  type file\n  slave.pcm { type null }\n  file \"/dev/null\"\n  infile \"" << raw.string()
+                      << "\"\n  format raw\n}\n";
+  const json sound = {{"name", "sound"}, {"plugin", "sound"}, {"enabled", true},
+                      {"config", {{"input", {{"alsa", {{"device", "mic"}, {"config_file", conf.string()}}}}}}}};
+  const fs::path out = dir.path() / "run";
+  const Run host = run("--task '" + make_task(dir.path(), false, sound).string() +
+                           "' --source pattern:64x48@10:4 --live --mode bt-only --out '" + out.string() +
+                           "' --set workflow_config.monitors.perception.enabled=false"
+                           " --set workflow_config.monitors.gesture.enabled=false",
+                       dir.path(), "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 ");
+  INFO(host.out << host.err);
+  REQUIRE(host.status == 0);
+  std::vector<json> heard;
+  for (const auto& e : lines(out / "evidence.jsonl"))
+    if (e["source"] == "sound")
+      for (const auto& ev : e["patch"]["events"]) heard.push_back(ev);
+  REQUIRE(heard.size() == 1);
+  CHECK(heard[0]["channel"] == "microphone");
+  CHECK(heard[0]["text"] == "bring the roller");
+  CHECK(heard[0]["skill"] == "move_roller_to_workplace");
+  bool started = false;
+  for (const auto& d : lines(out / "decisions.jsonl"))
+    if (d["decision"] == "EXECUTE_ACTION" && d["action"] == "move_roller_to_workplace")
+      started = started || d["trace"].dump().find("reactive:ask_for_roller") != std::string::npos;
+  CHECK(started);
 }
 #endif

@@ -21,7 +21,7 @@ struct AlsaCapture::Handle {
 namespace {
 
 std::string device_error(const AlsaInput& input, const std::string& what) {
-  return "sound: ALSA device \"" + input.device + "\"" +
+  return "ALSA device \"" + input.device + "\"" +
          (input.config_file ? " (from " + input.config_file->string() + ")" : std::string()) + " not available: " + what;
 }
 
@@ -86,7 +86,7 @@ void AlsaCapture::run() {
     try {
       for (auto& utterance : endpointer.push(buffer.data(), static_cast<std::size_t>(n))) on_utterance_(std::move(utterance));
     } catch (const std::exception& e) {
-      on_error_(std::string("sound: an utterance from the microphone was lost: ") + e.what());
+      on_error_(std::string("an utterance from the microphone was lost: ") + e.what());
     }
   }
 }

@@ -231,9 +231,9 @@ class SoundPlugin final : public sdk::Monitor {
     try {
       capture_ = std::make_unique<AlsaCapture>(
           input, [this](std::vector<std::int16_t> pcm) { hear(pcm, "microphone"); },
-          [this](const std::string& message) { host().error(message); });
+          [this](const std::string& message) { host().error("sound: " + message); });
     } catch (const SoundError& e) {
-      throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("config /input/alsa: ") + e.what());
+      throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("sound: config /input/alsa: ") + e.what());
     }
 #else
     (void)alsa;
