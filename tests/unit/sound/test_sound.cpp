@@ -94,6 +94,47 @@ TEST_CASE("spoken context statements become an object's location") {
   CHECK(first.context->location == "workplace");
 }
 
+// The wider measurement of docs/monitors.md, on demand (hidden: `test_sound "[accuracy]"`):
+// 14 phrasings (8 commands, 6 context statements) in 4 espeak-ng voices at 2 speeds.
+TEST_CASE("accuracy over voices and speeds", "[.][accuracy]") {
+  aura::test::TempDir dir;
+  aura::sound::Recognizer recognizer(task());
+  const std::pair<const char*, const char*> phrasings[] = {
+      {"bring me the roller", "move_roller_to_workplace"},
+      {"bring the roller", "move_roller_to_workplace"},
+      {"fetch the resin bottle", "move_resin_to_workplace"},
+      {"bring me the resin bottle", "move_resin_to_workplace"},
+      {"get the hardener bottle", "move_hardener_to_workplace"},
+      {"hand me the hardener bottle", "move_hardener_to_workplace"},
+      {"get me the resin", "move_resin_to_workplace"},
+      {"fetch the hardener", "move_hardener_to_workplace"},
+      {"the hardener bottle is already on the workplace", "hardener_bottle@workplace"},
+      {"the resin bottle is at the storage", "resin_bottle@storage_area"},
+      {"the roller is on the workplace", "roller@workplace"},
+      {"the hardener is already at the storage area", "hardener_bottle@storage_area"},
+      {"i put the resin bottle on the workplace", "resin_bottle@workplace"},
+      {"the mixing cup is on the storage", "mixing_cup@storage_area"}};
+  int commands = 0, contexts = 0, total = 0;
+  for (const char* voice : {"en-us", "en", "en-us+f3", "en+m3"}) {
+    for (int speed : {150, 175}) {
+      for (const auto& [text, want] : phrasings) {
+        const auto wav = dir.path() / "x.wav";
+        const std::string command = std::string("'") + AURA_ESPEAK_NG + "' -v " + voice + " -s " + std::to_string(speed) +
+                                    " -w '" + wav.string() + "' '" + text + "'";
+        REQUIRE(std::system(command.c_str()) == 0);
+        const auto r = recognizer.recognize(aura::sound::read_wav_16k(wav));
+        const std::string got = r.command ? r.command->skill : r.context ? r.context->object + "@" + r.context->location : "";
+        ++total;
+        if (got != want) WARN(voice << " at " << speed << " wpm: \"" << text << "\" heard as \"" << r.text << "\"");
+        else (r.command ? commands : contexts)++;
+      }
+    }
+  }
+  WARN("commands " << commands << " of 64, context statements " << contexts << " of 48, all " << commands + contexts
+                   << " of " << total);
+  CHECK(commands + contexts >= 100);
+}
+
 #ifdef AURA_SOUND_ALSA
 namespace {
 
