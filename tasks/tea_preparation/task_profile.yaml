@@ -40,6 +40,11 @@ workflow_config:
       config:
         endpoint: default
         previous_state: self
+    - name: replay
+      plugin: replay
+      enabled: false
+      config:
+        annotations: source
     # Object attributes a camera cannot see (the kettle's lid, whether it holds water) as
     # a simulator reports them: the workspace twin's object_attributes events
     # (docs/twin.md). With no simulator nothing arrives and the monitor stays silent.
@@ -49,11 +54,6 @@ workflow_config:
       config:
         attributes:
           kettle: [lid, filled, power]
-    - name: replay
-      plugin: replay
-      enabled: false
-      config:
-        annotations: source
   decision_engine:
     plugin: hybrid_bt
     mode: hybrid

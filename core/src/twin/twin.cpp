@@ -376,7 +376,7 @@ struct Twin::Impl {
     }
     if (current->kind == Kind::step) {
       if (script.step(current->step)->done_when.empty()) set_status(current->step, task::StepStatus::completed);
-      else awaiting = Awaiting{current->step, arrived(current->step), now};
+      else awaiting = Awaiting{current->step, arrived(current->step), now, false};
     }
     current.reset();
   }

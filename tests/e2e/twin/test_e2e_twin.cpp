@@ -1,17 +1,21 @@
 // The main job through the workspace twin, end to end (run_task, real plugins): the
 // hand-layup run fires the four interventions of paper §5.4; switching perception off
 // lowers the A-Score against the twin's expert track; an offline run of the shipped episode
-// writes the same decisions.jsonl twice. Low frame rates keep it to seconds.
+// writes the same decisions.jsonl twice; tea preparation fires its six interventions;
+// cuboid sorting is decided by a model over real HTTP and replays from the model cache.
+// Low frame rates keep it to seconds.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "aura/runtime/host_run.hpp"
+#include "fake_openai_server.hpp"
 #include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -103,26 +107,30 @@ TEST_CASE("two runs on the twin write the same decisions, evidence and track") {
     CHECK(read(dir.path() / "a" / file) == read(dir.path() / "b" / file));
 }
 
-// Seed 3 draws the operator's initiative of twin.json: they bring the hardener bottle along
-// before the first step, so the expert has three interventions. Perception sees the bottle
-// on the workplace and the hardener transfer's precondition fails; without perception the
-// world model still believes the initial scene and the robot fetches a bottle that is gone.
+// Seeds 3 and 5 draw the operator's initiative of twin.json: they bring the hardener bottle
+// along before the first step, so the expert has three interventions. Perception sees the
+// bottle on the workplace and the hardener transfer's precondition fails; without
+// perception the world model still believes the initial scene and the robot fetches a
+// bottle that is gone.
 TEST_CASE("switching perception off lowers the A-Score (Table 5's ablation, in kind)") {
-  aura::test::TempDir dir;
-  const Outcome full = twin_run(dir.path() / "full", {}, "twin:fps=2,seed=3");
-  INFO(full.out << full.err);
-  REQUIRE(full.rc == 0);
-  const auto gt = nlohmann::json::parse(read(dir.path() / "full" / "annotations.json"));
-  REQUIRE(gt["interventions"].size() == 3);
-  CHECK(succeeded_skills(full.summary).size() == 3);
+  for (const char* seed : {"3", "5"}) {
+    INFO("seed " << seed);
+    const std::string spec = std::string("twin:fps=2,seed=") + seed;
+    aura::test::TempDir dir;
+    const Outcome full = twin_run(dir.path() / "full", {}, spec);
+    INFO(full.out << full.err);
+    REQUIRE(full.rc == 0);
+    const auto gt = nlohmann::json::parse(read(dir.path() / "full" / "annotations.json"));
+    REQUIRE(gt["interventions"].size() == 3);
+    CHECK(succeeded_skills(full.summary).size() == 3);
 
-  const Outcome blind = twin_run(dir.path() / "blind", {"workflow_config.monitors.perception.enabled=false"},
-                                 "twin:fps=2,seed=3");
-  INFO(blind.out << blind.err);
-  REQUIRE(blind.rc == 0);
-  CHECK(succeeded_skills(blind.summary).size() == 4);
-  REQUIRE(blind.a_score >= 0.0);
-  CHECK(blind.a_score < full.a_score);
+    const Outcome blind = twin_run(dir.path() / "blind", {"workflow_config.monitors.perception.enabled=false"}, spec);
+    INFO(blind.out << blind.err);
+    REQUIRE(blind.rc == 0);
+    CHECK(succeeded_skills(blind.summary).size() == 4);
+    REQUIRE(blind.a_score >= 0.0);
+    CHECK(blind.a_score < full.a_score);
+  }
 }
 
 TEST_CASE("an offline run of the shipped hand-layup episode writes the same decisions.jsonl twice") {
@@ -150,10 +158,10 @@ TEST_CASE("an offline run of the shipped hand-layup episode writes the same deci
 
 // Tea preparation through its twin. Its profile's perception entry is written for a
 // segmentation service and its intent monitor needs a model, so both are off here; the
-// replay monitor reads the twin's step states. The kettle transfer needs kettle.lid and
-// kettle.filled, object attributes no shipped monitor reports yet, so it cannot fire: the
-// other five interventions must.
-TEST_CASE("tea preparation runs through its twin and the robot fetches and tidies") {
+// replay monitor reads the twin's step states, and sim_poses takes the kettle's attributes
+// (lid opened, filled) from the twin's object_attributes events, so the kettle transfer's
+// precondition holds when fill_kettle ends: all six interventions fire.
+TEST_CASE("tea preparation runs through its twin and the robot makes all six interventions") {
   aura::test::TempDir dir;
   auto o = base(dir.path() / "tea", {"workflow_config.monitors.perception.enabled=false",
                                      "workflow_config.monitors.intent.enabled=false"});
@@ -165,7 +173,139 @@ TEST_CASE("tea preparation runs through its twin and the robot fetches and tidie
   INFO(r.out << r.err);
   REQUIRE(r.rc == 0);
   CHECK(r.summary["stopped_by"] == "terminal");
-  CHECK(succeeded_skills(r.summary) == std::vector<std::string>{"bring_water_bottle", "return_water_bottle", "stage_cup",
-                                                                "stage_tea_bag", "return_tea_bag"});
+  CHECK(succeeded_skills(r.summary) ==
+        std::vector<std::string>{"bring_water_bottle", "close_lid_and_switch_on_kettle", "return_water_bottle",
+                                 "stage_cup", "stage_tea_bag", "return_tea_bag"});
   CHECK(r.a_score > 0.5);
+  // The attributes reached the world model as sim_poses evidence, never as events.
+  bool opened = false, filled = false;
+  std::istringstream evidence(read(dir.path() / "tea" / "evidence.jsonl"));
+  for (std::string line; std::getline(evidence, line);) {
+    const auto row = nlohmann::json::parse(line);
+    if (row["source"] != "sim_poses") continue;
+    const auto kettle = row["patch"]["objects"].value("kettle", nlohmann::json::object());
+    opened = opened || kettle.value("lid", "") == "open";
+    filled = filled || kettle.value("filled", false);
+  }
+  CHECK(opened);
+  CHECK(filled);
+  CHECK(read(dir.path() / "tea" / "evidence.jsonl").find("object_attributes") == std::string::npos);
+}
+
+namespace {
+
+const char* const kCuboids[] = {"red_cuboid_1", "red_cuboid_2", "blue_cuboid_1", "blue_cuboid_2", "green_cuboid_1"};
+
+// A scripted model behind the local OpenAI-compatible server: it reads the world the engine
+// put into its prompt and answers the engine's decision schema with the sorting skill of the
+// first cuboid (in scene order) that is not yet in the zone of its colour and is a candidate.
+std::string sorting_model(const nlohmann::json& request) {
+  const auto prompt = nlohmann::json::parse(request.at("messages").at(1).at("content").get<std::string>());
+  std::set<std::string> candidates;
+  for (const auto& c : prompt.at("candidates")) candidates.insert(c.at("id").get<std::string>());
+  const auto& objects = prompt.at("world").at("objects");
+  for (const char* id : kCuboids) {
+    const auto& o = objects.at(id);
+    const std::string zone = o.at("colour").get<std::string>() + "_zone";
+    if (o.at("location") != zone && candidates.count(std::string("sort_") + id))
+      return nlohmann::json{{"decision", "EXECUTE_ACTION"}, {"action", std::string("sort_") + id}, {"message", ""},
+                            {"confidence", 0.9}, {"reason", std::string(id) + " is the first cuboid not in " + zone}}
+          .dump();
+  }
+  return R"({"decision": "WAIT", "action": null, "message": "", "confidence": 0.9, "reason": "nothing left to sort"})";
+}
+
+aura::runtime::HostRunOptions cuboid_run(const fs::path& out, const std::string& base_url, const fs::path& cache,
+                                         const std::string& cache_mode) {
+  auto o = base(out, {"model_endpoints.default.base_url=" + base_url, "model_endpoints.default.max_retries=0",
+                      "model_endpoints.default.timeout_s=5"});
+  o.task_dir = fs::path(AURA_SOURCE_DIR) / "tasks/cuboid_sorting";
+  std::ostringstream said;
+  aura::runtime::use_default_run(o, 0.0, said);
+  CHECK(said.str().find("replay monitor") != std::string::npos);
+  o.run.source = "twin:fps=2";
+  o.model_cache = cache;
+  o.model_cache_mode = cache_mode;
+  return o;
+}
+
+std::vector<nlohmann::json> jsonl(const fs::path& file) {
+  std::vector<nlohmann::json> rows;
+  std::istringstream in(read(file));
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) rows.push_back(nlohmann::json::parse(line));
+  return rows;
+}
+
+}  // namespace
+
+// Cuboid sorting through its twin: the person sorts red_cuboid_2 as the robot starts; the
+// sorting skills all trigger once the scene is observed, so while two or more are eligible
+// the hybrid engine's fallback asks the model (real HTTP client, local server) which one;
+// the last one left the tree dispatches alone. The world the model reads comes from
+// sim_poses on the twin's object poses, so it never sends the robot for the person's cuboid.
+TEST_CASE("cuboid sorting runs through its twin with the hybrid engine's model over HTTP, and replays") {
+  aura::test::FakeOpenAIServer::Options options;
+  options.responder = sorting_model;
+  aura::test::FakeOpenAIServer server(options);
+  aura::test::TempDir dir;
+  const fs::path cache = dir.path() / "model_cache";
+  const Outcome r = run(cuboid_run(dir.path() / "live", server.base_url(), cache, "record"));
+  INFO(r.out << r.err);
+  REQUIRE(r.rc == 0);
+  CHECK(r.summary["stopped_by"] == "terminal");
+  CHECK(succeeded_skills(r.summary) ==
+        std::vector<std::string>{"sort_red_cuboid_1", "sort_blue_cuboid_1", "sort_blue_cuboid_2", "sort_green_cuboid_1"});
+  // The profile's goal holds in the last snapshot: every cuboid in the zone of its colour.
+  const auto snapshots = jsonl(dir.path() / "live" / "snapshots.jsonl");
+  REQUIRE(!snapshots.empty());
+  for (const char* id : kCuboids) {
+    const auto& o = snapshots.back()["objects"][id];
+    CHECK(o["location"] == o["colour"].get<std::string>() + "_zone");
+  }
+  // Who decided: the model for every move chosen among several, the tree for the last one.
+  std::vector<std::pair<std::string, std::string>> moves;
+  std::size_t asked = 0;
+  for (const auto& d : jsonl(dir.path() / "live" / "decisions.jsonl")) {
+    if (d.value("source", "") == "fallback:llm") ++asked;
+    if (d["decision"] == "EXECUTE_ACTION") moves.emplace_back(d["action"], d["source"]);
+  }
+  CHECK(moves == std::vector<std::pair<std::string, std::string>>{{"sort_red_cuboid_1", "fallback:llm"},
+                                                                  {"sort_blue_cuboid_1", "fallback:llm"},
+                                                                  {"sort_blue_cuboid_2", "fallback:llm"},
+                                                                  {"sort_green_cuboid_1", "auto:sort_green_cuboid_1"}});
+  CHECK(asked == server.request_count());
+  CHECK(server.request_count() == 3);
+  REQUIRE(r.a_score >= 0.0);
+  CHECK(r.a_score > 0.5);
+
+  // Replayed from the record/replay cache with the server gone: the same decisions.
+  server.stop();
+  const Outcome replayed = run(cuboid_run(dir.path() / "replayed", server.base_url(), cache, "replay"));
+  INFO(replayed.out << replayed.err);
+  REQUIRE(replayed.rc == 0);
+  CHECK(read(dir.path() / "replayed" / "decisions.jsonl") == read(dir.path() / "live" / "decisions.jsonl"));
+}
+
+// No model reachable (the port is closed): every model call fails fast, the engine waits
+// with the reason, and the person sorts the rest after the twin's fallback_after_s; the run
+// still ends at the terminal step, with a lower A-Score than with the model.
+TEST_CASE("cuboid sorting without a reachable model degrades to the person sorting, with the reason in the decisions") {
+  std::string closed_url;
+  {
+    aura::test::FakeOpenAIServer gone;
+    closed_url = gone.base_url();
+  }
+  aura::test::TempDir dir;
+  const Outcome r = run(cuboid_run(dir.path() / "nomodel", closed_url, dir.path() / "cache", "off"));
+  INFO(r.out << r.err);
+  REQUIRE(r.rc == 0);
+  CHECK(r.summary["stopped_by"] == "terminal");
+  CHECK(succeeded_skills(r.summary).size() <= 1);  // at most the tree's lone last move
+  bool reason = false;
+  for (const auto& d : jsonl(dir.path() / "nomodel" / "decisions.jsonl"))
+    reason = reason || d.value("message", "").find("model call failed") != std::string::npos;
+  CHECK(reason);
+  CHECK(r.a_score >= 0.0);
+  CHECK(r.a_score < 0.5);
 }
