@@ -420,7 +420,7 @@ TEST_CASE("a command spoken into the microphone (ALSA) triggers its skill in a l
                       {"config", {{"input", {{"alsa", {{"device", "mic"}, {"config_file", conf.string()}}}}}}}};
   const fs::path out = dir.path() / "run";
   const Run host = run("--task '" + make_task(dir.path(), false, sound).string() +
-                           "' --source pattern:64x48@10:4 --live --mode bt-only --out '" + out.string() +
+                           "' --source pattern:64x48@10:6 --live --mode bt-only --out '" + out.string() +
                            "' --set workflow_config.monitors.perception.enabled=false"
                            " --set workflow_config.monitors.gesture.enabled=false",
                        dir.path(), "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 ");
