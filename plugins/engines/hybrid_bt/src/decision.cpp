@@ -33,6 +33,9 @@ nlohmann::json Decision::to_json(bool with_timers) const {
   out["type"] = to_string(type);
   out["action"] = action.empty() ? nlohmann::json() : nlohmann::json(action);
   out["target"] = target;
+  // What the runtime hands the skill executor (SkillDispatcher::start merges it over the
+  // skill's own parameters).
+  if (type == DecisionType::execute_action && target.is_object()) out["parameters"] = target;
   out["confidence"] = confidence;
   out["message"] = message;
   out["source"] = source;

@@ -11,6 +11,8 @@
 
 #include "aura/hybrid_bt/model_prompt.hpp"
 #include "aura/hybrid_bt/snapshot_view.hpp"
+#include "aura/json/diagnostic.hpp"
+#include "aura/task/loader.hpp"
 
 namespace aura::hybrid_bt {
 
@@ -88,9 +90,9 @@ std::string_view event_string(const nlohmann::json& event, std::string_view key)
 class Tick {
  public:
   Tick(const CompiledTree& tree, const SnapshotView& view, Decision& out, std::map<std::string, double>& timers,
-       const ModelChat& chat, std::uint64_t& model_calls)
+       const ModelChat& chat, std::uint64_t& model_calls, std::optional<double>& goal_asked_t)
       : tree_(tree), view_(view), out_(out), timers_(timers), chat_(chat), model_calls_(model_calls),
-        handled_(view.events().size(), false) {}
+        goal_asked_t_(goal_asked_t), handled_(view.events().size(), false) {}
 
   void run() {
     out_.nodes_visited = 1;  // the root selector
@@ -256,7 +258,9 @@ class Tick {
   }
 
   // ---- the gates every skill passes -------------------------------------------------------
-  // Appends " ✓ facts" or " ✗ reason" to `line`.
+  // Appends " ✓ facts" or " ✗ reason" to `line`. A template (or its instance bound to the
+  // model's arguments) runs many times, once per set of arguments: for it, no repetition is
+  // "not running" plus the instance's preconditions, which its effects undo.
   bool check_gates(const SkillLeaf& leaf, bool check_robot, bool asked, std::string& line) {
     const task::Skill& skill = *leaf.skill;
     const SkillRun run = view_.skill_run(skill.id);
@@ -264,7 +268,8 @@ class Tick {
       put(line, kFail, "running");
       return false;
     }
-    if (run.status == "succeeded" || run.runs >= tree_.config.max_attempts) {
+    const bool parametric = !skill.parameter_kinds.empty() && !skill.instance_of;
+    if (!parametric && (run.status == "succeeded" || run.runs >= tree_.config.max_attempts)) {
       line += std::string(kFail) + "already ran (" + std::string(run.status) + ", " + std::to_string(run.runs) + " run" +
               (run.runs == 1 ? "" : "s") + ")";
       return false;
@@ -385,10 +390,13 @@ class Tick {
     if (!situation) situation = low_confidence(confidence_note);
     const bool bt_only = tree_.config.mode == Mode::bt_only;
     const std::string_view label = bt_only ? "fallback:ask_human" : "fallback:llm";
+    std::string goal_note;
+    if (!situation && !bt_only) situation = goal_pending(goal_note);
     if (!situation) {
       std::string line = line_for(label);
       put(line, kFail, "no conflict, no unhandled gesture or utterance");
       if (!confidence_note.empty()) put(line, ", ", confidence_note);
+      if (!goal_note.empty()) put(line, ", ", goal_note);
       out_.trace.push_back(std::move(line));
       return false;
     }
@@ -399,7 +407,9 @@ class Tick {
       decide(DecisionType::ask_human, std::string(label), clarifying_question(*situation), 1.0);
       return true;
     }
-    if (situation->reason != ModelReason::conflict) situation->candidates = feasible(situation->asked_by_human);
+    if (situation->reason != ModelReason::conflict && situation->reason != ModelReason::goal)
+      situation->candidates = feasible(situation->asked_by_human);
+    if (situation->reason == ModelReason::goal) goal_asked_t_ = view_.t();
     ask_model(*situation, label);
     return true;
   }
@@ -450,6 +460,40 @@ class Tick {
     return ModelSituation{ModelReason::low_confidence, text + " < " + number(tree_.confidence_threshold), {}, false};
   }
 
+  // The goal-driven fallback (hybrid): the profile's goal does not hold, the robot is idle
+  // and some skill passes the gates. Asked again at once after a skill run ended since the
+  // last goal-driven call, otherwise not before goal_retry_s has passed.
+  std::optional<ModelSituation> goal_pending(std::string& note) {
+    const auto& goal = tree_.task->profile.goal;
+    if (!goal) return std::nullopt;
+    const task::Evaluation achieved = goal->achieved.evaluate(view_);
+    if (achieved.holds) {
+      note = "goal holds";
+      return std::nullopt;
+    }
+    const std::string_view robot = view_.robot_status();
+    if (robot != "idle") {
+      note = "goal pending, robot.status == " + (robot.empty() ? std::string("unknown") : std::string(robot));
+      return std::nullopt;
+    }
+    if (goal_asked_t_) {
+      const double next = *goal_asked_t_ + tree_.config.goal_retry_s;
+      const auto ended = view_.last_skill_end();
+      if (!(ended && *ended >= *goal_asked_t_) && view_.t() < next) {
+        note = "goal pending, model asked at " + number(*goal_asked_t_) + " s, next at " + number(next) + " s";
+        return std::nullopt;
+      }
+    }
+    std::vector<std::size_t> candidates = feasible(false);
+    if (candidates.empty()) {
+      note = "goal pending, no skill passes the gates";
+      return std::nullopt;
+    }
+    std::string detail = "goal not achieved: ";
+    append_facts(detail, achieved.facts);
+    return ModelSituation{ModelReason::goal, std::move(detail), std::move(candidates), false};
+  }
+
   std::string clarifying_question(const ModelSituation& situation) const {
     switch (situation.reason) {
       case ModelReason::conflict: {
@@ -464,6 +508,7 @@ class Tick {
       case ModelReason::unhandled_utterance: return "I heard " + situation.detail.substr(situation.detail.find(' ') + 1) + ". What should I do?";
       case ModelReason::unhandled_gesture: return "I saw the " + situation.detail + ". What do you need?";
       case ModelReason::low_confidence: return "I am not sure which step you are on. What are you doing now?";
+      case ModelReason::goal:
       case ModelReason::every_decision: break;
     }
     return "What should I do?";
@@ -516,15 +561,29 @@ class Tick {
     if (answer.type == DecisionType::execute_action) {
       const SkillLeaf* leaf = tree_.find_skill(answer.action);
       if (!leaf) return refuse(label, head, "\"" + answer.action + "\" is not in the skill catalog");
+      // A template runs as its instance bound to the answer's arguments.
+      std::optional<task::Skill> instance;
+      SkillLeaf bound;
+      std::string call = answer.action;
+      if (is_template(*leaf->skill) || !answer.parameters.empty()) {
+        std::string why;
+        instance = instantiate(*leaf->skill, answer.parameters, why);
+        if (!instance) return refuse(label, head, answer.action + " with parameters " + answer.parameters.dump() + ": " + why);
+        nlohmann::json arguments = nlohmann::json::object();
+        for (const auto& [name, value] : instance->parameters) arguments[name] = task::to_json(value);
+        bound = {&*instance, leaf->label, touched_objects(*tree_.task, *instance), std::move(arguments)};
+        call = describe_call(*instance);
+        leaf = &bound;
+      }
       std::string gates;
-      if (!check_gates(*leaf, /*check_robot=*/true, situation.asked_by_human, gates))
-        return refuse(label, head, answer.action + gates);
-      const auto index = static_cast<std::size_t>(leaf - tree_.skills.data());
+      if (!check_gates(*leaf, /*check_robot=*/true, situation.asked_by_human, gates)) return refuse(label, head, call + gates);
+      const SkillLeaf* catalog = tree_.find_skill(answer.action);
+      const auto index = static_cast<std::size_t>(catalog - tree_.skills.data());
       if (std::find(situation.candidates.begin(), situation.candidates.end(), index) == situation.candidates.end())
         return refuse(label, head, answer.action + " is not one of the candidates");
       std::string line = line_for(label);
-      put(line, kPass, head, "model → EXECUTE_ACTION ", answer.action, " (", number(answer.confidence), "): ", answer.reason,
-          "; ", answer.action, gates);
+      put(line, kPass, head, "model → EXECUTE_ACTION ", call, " (", number(answer.confidence), "): ", answer.reason, "; ", call,
+          gates);
       out_.trace.push_back(std::move(line));
       decide(DecisionType::execute_action, std::string(label), answer.message, answer.confidence);
       out_.action = leaf->skill->id;
@@ -535,6 +594,45 @@ class Tick {
     put(line, kPass, head, "model → ", to_string(answer.type), " (", number(answer.confidence), "): ", answer.reason);
     out_.trace.push_back(std::move(line));
     decide(answer.type, std::string(label), answer.message, answer.confidence);
+  }
+
+  // `skill` bound to the model's arguments: every declared parameter given, each naming an
+  // existing object / region / location of its kind, no unknown key (task::instantiate_skill).
+  std::optional<task::Skill> instantiate(const task::Skill& skill, const nlohmann::json& parameters, std::string& why) const {
+    if (!is_template(skill)) {
+      why = "found arguments for a skill without parameter_kinds, expected none";
+      return std::nullopt;
+    }
+    std::map<std::string, task::Value> arguments;
+    for (const auto& [name, value] : parameters.items()) {
+      auto converted = task::value_from_json(value);
+      if (!converted) {
+        why = "found " + value.dump() + " for \"" + name + "\", expected a string, number or boolean";
+        return std::nullopt;
+      }
+      arguments.emplace(name, std::move(*converted));
+    }
+    try {
+      return task::instantiate_skill(*tree_.task, skill.id, arguments);
+    } catch (const DiagnosticError& error) {
+      for (std::size_t i = 0; i < error.diagnostics().size(); ++i) {
+        if (i) why += "; ";
+        why += error.diagnostics()[i].message;
+      }
+      return std::nullopt;
+    }
+  }
+
+  // "pick_and_place_item(destination=red_zone, item=red_cuboid_1)"
+  static std::string describe_call(const task::Skill& skill) {
+    std::string out = skill.id + "(";
+    bool first = true;
+    for (const auto& [name, value] : skill.parameters) {
+      if (!first) out += ", ";
+      first = false;
+      out += name + "=" + task::format_value(value);
+    }
+    return out + ")";
   }
 
   // ---- 5 idle --------------------------------------------------------------------------
@@ -578,6 +676,7 @@ class Tick {
   std::map<std::string, double>& timers_;
   const ModelChat& chat_;
   std::uint64_t& model_calls_;
+  std::optional<double>& goal_asked_t_;
   std::vector<bool> handled_;
   std::optional<task::Evaluation> active_work_;
 };
@@ -602,12 +701,15 @@ Decision Engine::decide(const nlohmann::json& snapshot) {
   decision.trace.reserve(4 + tree_.safety.size() + tree_.reactive.size() + tree_.dispatch.size());
   const bool pure = tree_.config.mode == Mode::bt_only;
   std::map<std::string, double> timers = pure ? timers_from(view) : timers_;
-  Tick(tree_, view, decision, timers, chat_, model_calls_).run();
+  Tick(tree_, view, decision, timers, chat_, model_calls_, goal_asked_t_).run();
   decision.timers = timers;
   if (!pure) timers_ = std::move(timers);
   return decision;
 }
 
-void Engine::reset() { timers_.clear(); }
+void Engine::reset() {
+  timers_.clear();
+  goal_asked_t_.reset();
+}
 
 }  // namespace aura::hybrid_bt

@@ -10,6 +10,7 @@ const char* to_string(ModelReason reason) {
     case ModelReason::unhandled_gesture: return "unhandled_gesture";
     case ModelReason::unhandled_utterance: return "unhandled_utterance";
     case ModelReason::low_confidence: return "low_confidence";
+    case ModelReason::goal: return "goal";
     case ModelReason::every_decision: return "llm_only";
   }
   return "llm_only";
@@ -24,7 +25,11 @@ const nlohmann::json& answer_schema() {
       "action": {"type": ["string", "null"]},
       "message": {"type": "string"},
       "confidence": {"type": "number", "minimum": 0, "maximum": 1},
-      "reason": {"type": "string"}
+      "reason": {"type": "string"},
+      "parameters": {
+        "type": ["object", "null"],
+        "additionalProperties": {"type": ["string", "number", "boolean"]}
+      }
     },
     "additionalProperties": false
   })schema");
@@ -41,7 +46,9 @@ const char* kPrinciples =
 const char* kAnswerFormat =
     "Answer with one JSON object and nothing else: {\"decision\": \"WAIT\" | \"EXECUTE_ACTION\" | \"ASK_HUMAN\" | "
     "\"SPEAK\", \"action\": a candidate skill id for EXECUTE_ACTION, otherwise null, \"message\": what to say to "
-    "the human (required for ASK_HUMAN and SPEAK, else \"\"), \"confidence\": 0..1, \"reason\": one sentence}. "
+    "the human (required for ASK_HUMAN and SPEAK, else \"\"), \"confidence\": 0..1, \"reason\": one sentence, "
+    "\"parameters\": for a candidate with parameter_kinds, an object giving every parameter a value from "
+    "\"values\" of its kind (its preconditions, with the values put in, must hold now), otherwise omit it or null}. "
     "Only the listed candidate skills can be executed now.";
 
 std::string system_prompt(const CompiledTree& tree) {
@@ -49,6 +56,7 @@ std::string system_prompt(const CompiledTree& tree) {
   std::string out = "You decide what a collaborative robot does next while a person performs a procedure (task \"" +
                     task.name + "\").\n";
   if (!task.profile.sop.empty()) out += "Standard operating procedure:\n" + task.profile.sop + "\n";
+  if (task.profile.goal) out += "Goal: " + task.profile.goal->description + "\n";
   out += kPrinciples;
   out += "\n";
   out += kAnswerFormat;
@@ -95,17 +103,51 @@ nlohmann::json world_summary(const CompiledTree& tree, const SnapshotView& view)
   return out;
 }
 
+// The ids a parameter of `kind` may name; empty for free kinds (string, number, ...).
+std::vector<std::string> kind_values(const task::Task& task, task::ParameterKind kind) {
+  std::vector<std::string> out;
+  switch (kind) {
+    case task::ParameterKind::object:
+      for (const auto& object : task.scene.objects) out.push_back(object.id);
+      break;
+    case task::ParameterKind::region:
+      for (const auto& region : task.scene.regions) out.push_back(region.id);
+      break;
+    case task::ParameterKind::location: out = task.scene.location_values(); break;
+    default: break;
+  }
+  return out;
+}
+
 }  // namespace
 
 nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView& view, const ModelSituation& situation) {
+  const auto& task = *tree.task;
   nlohmann::json candidates = nlohmann::json::array();
+  nlohmann::json values = nlohmann::json::object();
   for (std::size_t index : situation.candidates) {
     const auto& skill = *tree.skills.at(index).skill;
-    candidates.push_back({{"id", skill.id}, {"category", skill.category}, {"description", skill.description}});
+    nlohmann::json entry = {{"id", skill.id}, {"category", skill.category}, {"description", skill.description}};
+    if (is_template(skill)) {
+      nlohmann::json kinds = nlohmann::json::object();
+      for (const auto& [name, kind] : skill.parameter_kinds) {
+        kinds[name] = task::to_string(kind);
+        const auto ids = kind_values(task, kind);
+        if (!ids.empty()) values[task::to_string(kind)] = ids;
+      }
+      entry["parameter_kinds"] = std::move(kinds);
+      if (auto pre = skill.definition.find("preconditions"); pre != skill.definition.end()) entry["preconditions"] = *pre;
+    }
+    candidates.push_back(std::move(entry));
   }
   nlohmann::json user = nlohmann::json::object();
   user["situation"] = {{"why", to_string(situation.reason)}, {"detail", situation.detail}, {"asked_by_human", situation.asked_by_human}};
+  if (task.profile.goal) {
+    const task::Evaluation achieved = task.profile.goal->achieved.evaluate(view);
+    user["goal"] = {{"description", task.profile.goal->description}, {"achieved", achieved.holds}};
+  }
   user["candidates"] = std::move(candidates);
+  if (!values.empty()) user["values"] = std::move(values);
   user["world"] = world_summary(tree, view);
 
   nlohmann::json request = nlohmann::json::object();
@@ -185,6 +227,9 @@ ParsedAnswer parse_model_answer(std::string_view body) {
   out.message = answer["message"].get<std::string>();
   out.confidence = answer["confidence"].get<double>();
   out.reason = answer["reason"].get<std::string>();
+  if (auto it = answer.find("parameters"); it != answer.end() && it->is_object()) out.parameters = *it;
+  if (out.type != DecisionType::execute_action && !out.parameters.empty())
+    return failure(std::string("answer /parameters: found arguments with ") + to_string(out.type) + ", expected them only with EXECUTE_ACTION");
   if (out.type == DecisionType::execute_action && out.action.empty())
     return failure("answer /action: found null or \"\" with EXECUTE_ACTION, expected a skill id");
   if ((out.type == DecisionType::ask_human || out.type == DecisionType::speak) && out.message.empty())

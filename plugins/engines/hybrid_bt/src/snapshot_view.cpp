@@ -77,6 +77,16 @@ SkillRun SnapshotView::skill_run(std::string_view skill) const {
   return run;
 }
 
+std::optional<double> SnapshotView::last_skill_end() const {
+  std::optional<double> out;
+  if (!skills_ || !skills_->is_object()) return out;
+  for (const auto& [id, entry] : skills_->items()) {
+    const auto* end = object_member(&entry, "last_end");
+    if (end && end->is_number() && (!out || end->get<double>() > *out)) out = end->get<double>();
+  }
+  return out;
+}
+
 const nlohmann::json& SnapshotView::events() const {
   const auto* events = object_member(&snapshot_, "events");
   return events && events->is_array() ? *events : empty_array();

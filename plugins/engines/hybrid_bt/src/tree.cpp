@@ -46,20 +46,6 @@ nlohmann::json parameters_json(const std::map<std::string, task::Value>& paramet
   return out;
 }
 
-std::vector<std::string> touched_objects(const task::Task& task, const task::Skill& skill) {
-  std::set<std::string> out;
-  for (const auto& [name, value] : skill.parameters) {
-    if (const auto* text = std::get_if<std::string>(&value); text && task.scene.find_object(*text)) out.insert(*text);
-  }
-  for (const auto& effect : skill.effects) {
-    const auto dot = effect.field.find('.');
-    if (dot == std::string::npos) continue;
-    std::string head = effect.field.substr(0, dot);
-    if (task.scene.find_object(head)) out.insert(std::move(head));
-  }
-  return {out.begin(), out.end()};
-}
-
 DecisionType safety_decision(const std::string& text) {
   return decision_type_from_string(text).value_or(DecisionType::abort);
 }
@@ -105,6 +91,22 @@ std::size_t CompiledTree::node_count() const {
   if (config.mode == Mode::llm_only) return count + 1;
   return count + 1 + reactive.size() + 1 + dispatch.size() + 1 + 1;
 }
+
+std::vector<std::string> touched_objects(const task::Task& task, const task::Skill& skill) {
+  std::set<std::string> out;
+  for (const auto& [name, value] : skill.parameters) {
+    if (const auto* text = std::get_if<std::string>(&value); text && task.scene.find_object(*text)) out.insert(*text);
+  }
+  for (const auto& effect : skill.effects) {
+    const auto dot = effect.field.find('.');
+    if (dot == std::string::npos) continue;
+    std::string head = effect.field.substr(0, dot);
+    if (task.scene.find_object(head)) out.insert(std::move(head));
+  }
+  return {out.begin(), out.end()};
+}
+
+bool is_template(const task::Skill& skill) { return !skill.parameter_kinds.empty() && !skill.instance_of; }
 
 CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineConfig& config) {
   if (!task) throw std::invalid_argument("compile_tree: no task");
@@ -270,6 +272,11 @@ std::vector<PrintNode> print_nodes(const CompiledTree& tree) {
   if (!tree.intent_confidence_field.empty() && tree.config.fallback_on_low_confidence) {
     std::ostringstream text;
     text << tree.intent_confidence_field << " < " << tree.confidence_threshold;
+    triggers.push_back(text.str());
+  }
+  if (tree.config.mode != Mode::bt_only && tree.task->profile.goal) {
+    std::ostringstream text;
+    text << "goal not achieved (robot idle; again after a run ends or every " << tree.config.goal_retry_s << " s)";
     triggers.push_back(text.str());
   }
   if (tree.config.mode == Mode::bt_only) {

@@ -5,6 +5,8 @@
 //   {"mode": "hybrid|bt-only|llm-only",
 //    "model_endpoint": "default",            host model endpoint name (x-aura-endpoint)
 //    "max_attempts": 1,                      runs of a skill before it is never dispatched again
+//    "goal_retry_s": 5,                      hybrid: seconds between goal-driven model calls
+//                                            while nothing changed (docs/decision-engine.md)
 //    "intent": {"source": "intent",          evidence source whose report gates the check
 //               "confidence_field": "...",   state variable with the intent confidence
 //               "fallback_on_low_confidence": true},
@@ -30,6 +32,7 @@ struct EngineConfig {
   Mode mode = Mode::hybrid;
   std::string model_endpoint;           // empty: the host's default endpoint
   int max_attempts = 1;                 // >= 1
+  double goal_retry_s = 5.0;            // >= 0
   std::string intent_source = "intent";
   std::string intent_confidence_field;  // empty: predicted_next_action_confidence when declared
   bool fallback_on_low_confidence = true;

@@ -35,8 +35,9 @@ struct Decision {
   std::size_t nodes_visited = 0;            // tree nodes ticked for this decision
   std::map<std::string, double> timers;     // timer rule id -> time it last fired (s)
 
-  // {"type", "action" (string|null), "target", "confidence", "message", "source", "trace",
-  //  "nodes_visited", "timers" (only when the task has timer rules)}.
+  // {"type", "action" (string|null), "target", "parameters" (EXECUTE_ACTION with a target:
+  //  the same object, what the runtime passes to the executor), "confidence", "message",
+  //  "source", "trace", "nodes_visited", "timers" (only when the task has timer rules)}.
   nlohmann::json to_json(bool with_timers) const;
 };
 

@@ -12,7 +12,14 @@
 //     (extensions.skills in the snapshot) never starts again;
 //   - the robot is idle and the skill's preconditions hold.
 // A model answer that is malformed, outside the catalog or the candidates, or fails a
-// gate becomes WAIT with the reason in the trace; it never reaches the robot.
+// gate becomes WAIT with the reason in the trace; it never reaches the robot. An answer
+// running a template skill carries its arguments ("parameters"): every parameter_kinds
+// entry given, each naming a scene object / region of its kind, no unknown key, and the
+// preconditions with the arguments put in holding now; the decision's target is them.
+//
+// Goal-driven fallback (hybrid): when the profile's goal does not hold, the robot is idle
+// and no safety, reactive or dispatch leaf decides, the model is asked -- again at once
+// after a skill run ended, otherwise at most every goal_retry_s. No call once it holds.
 //
 // Timers keep the time each timer rule last fired. In hybrid and llm-only modes the engine
 // keeps them itself (reset() clears them). In bt-only mode the engine is a pure function of
@@ -24,6 +31,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -52,6 +60,7 @@ class Engine {
   ModelChat chat_;
   std::map<std::string, double> timers_;
   std::uint64_t model_calls_ = 0;
+  std::optional<double> goal_asked_t_;  // t of the last goal-driven model call
 };
 
 }  // namespace aura::hybrid_bt

@@ -5,6 +5,10 @@
 // principles and the answer format; a user message with the situation (why the model is
 // asked), the candidate skills and a compact view of the snapshot; and a structured-output
 // response_format whose schema is answer_schema(). The model service adds the model name.
+// When the profile declares a goal, the request says what it is and whether it holds now; a
+// template skill among the candidates (one with parameter_kinds) is listed with its kinds,
+// its precondition template and the values each kind may take (scene object / region ids),
+// and the answer names its arguments in "parameters". The engine checks them (engine.hpp).
 // The answer is the content of choices[0].message.content, parsed as JSON (a ```json
 // fence around it is tolerated) and validated against answer_schema(). parse_model_answer()
 // never throws: a malformed body or answer comes back as an error text, so it can never
@@ -24,8 +28,8 @@
 
 namespace aura::hybrid_bt {
 
-enum class ModelReason { conflict, unhandled_gesture, unhandled_utterance, low_confidence, every_decision };
-const char* to_string(ModelReason reason);  // "conflict", "unhandled_gesture", ..., "llm_only"
+enum class ModelReason { conflict, unhandled_gesture, unhandled_utterance, low_confidence, goal, every_decision };
+const char* to_string(ModelReason reason);  // "conflict", "unhandled_gesture", ..., "goal", "llm_only"
 
 struct ModelSituation {
   ModelReason reason = ModelReason::every_decision;
@@ -35,7 +39,8 @@ struct ModelSituation {
 };
 
 // {"decision": WAIT|EXECUTE_ACTION|ASK_HUMAN|SPEAK, "action": string|null,
-//  "message": string, "confidence": 0..1, "reason": string}
+//  "message": string, "confidence": 0..1, "reason": string,
+//  "parameters" (optional): {name: string|number|boolean} or null -- a template's arguments}
 const nlohmann::json& answer_schema();
 
 nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView& view, const ModelSituation& situation);
@@ -43,6 +48,7 @@ nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView&
 struct ModelAnswer {
   DecisionType type = DecisionType::wait;
   std::string action;  // EXECUTE_ACTION only
+  nlohmann::json parameters = nlohmann::json::object();  // always an object; {} when absent or null
   std::string message;
   double confidence = 0.0;
   std::string reason;

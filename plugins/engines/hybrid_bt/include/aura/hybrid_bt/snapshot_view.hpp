@@ -41,6 +41,8 @@ class SnapshotView final : public task::FieldResolver {
   // An object's attribute as a string ("" when absent or not a string).
   std::string_view object_string(std::string_view object, std::string_view attribute) const;
   SkillRun skill_run(std::string_view skill) const;
+  // The latest extensions.skills.<id>.last_end (a run's end time); nullopt when none ended.
+  std::optional<double> last_skill_end() const;
   const nlohmann::json& events() const;               // always an array
   const nlohmann::json& last_decision() const;        // always an object
   const nlohmann::json& monitors() const;             // always an object

@@ -68,6 +68,13 @@ struct CompiledTree {
   std::size_t node_count() const;  // every node of the printed tree
 };
 
+// A template skill: it declares parameter_kinds and is no instance; the model may run it
+// with arguments it chooses (the engine instantiates and checks them).
+bool is_template(const task::Skill& skill);
+
+// The scene objects a skill touches: those its parameters name and those its effects write.
+std::vector<std::string> touched_objects(const task::Task& task, const task::Skill& skill);
+
 // Throws aura::DiagnosticError when the config does not fit the task (an active_work
 // condition that does not parse or bind, a confidence field that is no numeric variable).
 CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineConfig& config);
