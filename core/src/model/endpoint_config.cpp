@@ -143,7 +143,8 @@ const std::vector<std::string>& known_fields() {
       "base_url",          "model",         "api_key_env",    "timeout_s",
       "connect_timeout_s", "max_retries",   "temperature",    "max_tokens",
       "backoff_initial_s", "backoff_max_s", "backoff_jitter", "jitter_seed",
-      "image_max_side",    "image_jpeg_quality", "proxy",     "ca_file"};
+      "image_max_side",    "image_jpeg_quality", "proxy",     "ca_file",
+      "unreachable_cooldown_s"};
   return fields;
 }
 
@@ -211,6 +212,7 @@ void parse_into(const nlohmann::json& value, const std::string& file, const std:
   reader.number("backoff_initial_s", config.backoff_initial_s, 0.0, 3600.0, false);
   reader.number("backoff_max_s", config.backoff_max_s, 0.0, 3600.0, false);
   reader.number("backoff_jitter", config.backoff_jitter, 0.0, 1.0, false);
+  reader.number("unreachable_cooldown_s", config.unreachable_cooldown_s, 0.0, 86400.0, false);
   integer = static_cast<long long>(config.jitter_seed);
   reader.integer("jitter_seed", integer, 0, std::numeric_limits<long long>::max());
   config.jitter_seed = static_cast<std::uint64_t>(integer);
@@ -281,7 +283,8 @@ nlohmann::json to_json(const EndpointConfig& config) {
                         {"backoff_jitter", config.backoff_jitter},
                         {"jitter_seed", config.jitter_seed},
                         {"image_max_side", config.image_max_side},
-                        {"image_jpeg_quality", config.image_jpeg_quality}};
+                        {"image_jpeg_quality", config.image_jpeg_quality},
+                        {"unreachable_cooldown_s", config.unreachable_cooldown_s}};
   if (!config.api_key_env.empty()) out["api_key_env"] = config.api_key_env;
   if (config.max_tokens) out["max_tokens"] = *config.max_tokens;
   if (config.proxy) out["proxy"] = *config.proxy;

@@ -13,6 +13,7 @@ const char* to_string(ErrorKind kind) {
     case ErrorKind::cache_io: return "cache_io";
     case ErrorKind::cancelled: return "cancelled";
     case ErrorKind::not_configured: return "not_configured";
+    case ErrorKind::unreachable: return "unreachable";
   }
   return "unknown";
 }

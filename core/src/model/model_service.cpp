@@ -212,8 +212,17 @@ ChatOutcome ModelService::chat(const nlohmann::json& request, const DeltaCallbac
                              "; record it first with cache mode record or replay-or-call)");
       }
     }
+    check_reachable(endpoint);
     const ChatClient& client = *clients_.at(endpoint.name);
-    const CallResult result = record.streamed ? client.complete_stream(body_text, on_delta) : client.complete(body_text);
+    const CallResult result = [&] {
+      try {
+        return record.streamed ? client.complete_stream(body_text, on_delta) : client.complete(body_text);
+      } catch (const ModelError& error) {
+        note_outcome(endpoint, &error);
+        throw;
+      }
+    }();
+    note_outcome(endpoint, nullptr);
     record.http_status = result.http_status;
     record.attempts = result.attempts;
     record.usage = result.response.usage;
@@ -239,6 +248,34 @@ ChatOutcome ModelService::chat(const nlohmann::json& request, const DeltaCallbac
   }
 }
 
+void ModelService::check_reachable(const EndpointConfig& endpoint) const {
+  std::lock_guard lock(unreachable_mutex_);
+  const auto found = unreachable_.find(endpoint.name);
+  if (found == unreachable_.end()) return;
+  const double left = std::chrono::duration<double>(found->second.until - std::chrono::steady_clock::now()).count();
+  if (left <= 0) return;
+  throw ModelError(ErrorKind::unreachable,
+                   fmt::format("model endpoint \"{}\" is unreachable ({}); not called for another {:.1f} s "
+                               "(unreachable_cooldown_s {})",
+                               endpoint.name, found->second.cause, left, endpoint.unreachable_cooldown_s));
+}
+
+void ModelService::note_outcome(const EndpointConfig& endpoint, const ModelError* error) {
+  std::lock_guard lock(unreachable_mutex_);
+  if (!error) {
+    if (unreachable_.erase(endpoint.name) > 0) spdlog::info("model endpoint \"{}\" answers again", endpoint.name);
+    return;
+  }
+  if (endpoint.unreachable_cooldown_s <= 0) return;
+  if (error->kind() != ErrorKind::transport && error->kind() != ErrorKind::timeout) return;
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(endpoint.unreachable_cooldown_s));
+  unreachable_[endpoint.name] = Unreachable{until, error->what()};
+  spdlog::warn("model endpoint \"{}\" is unreachable: {}; calls to it fail at once for {} s", endpoint.name,
+               error->what(), endpoint.unreachable_cooldown_s);
+}
+
 aura_status ModelService::model_chat(const std::string& instance, std::string_view request_json,
                                      std::string& response) noexcept {
   try {
@@ -250,7 +287,9 @@ aura_status ModelService::model_chat(const std::string& instance, std::string_vi
     response = chat(request).response.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     return AURA_OK;
   } catch (const ModelError& error) {
-    spdlog::warn("{}: model_chat failed ({}): {}", instance, to_string(error.kind()), error.what());
+    // An unreachable endpoint was reported once, when it went down.
+    spdlog::log(error.kind() == ErrorKind::unreachable ? spdlog::level::debug : spdlog::level::warn,
+                "{}: model_chat failed ({}): {}", instance, to_string(error.kind()), error.what());
     return status_for(error.kind());
   } catch (const std::exception& error) {
     spdlog::error("{}: model_chat failed: {}", instance, error.what());

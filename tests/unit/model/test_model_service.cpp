@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include <fstream>
+#include <thread>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -321,4 +322,51 @@ TEST_CASE("model_chat maps errors to statuses and shutdown cancels", "[model][se
   service.shutdown();
   CHECK(service.model_chat("p", R"({"messages": [{"role": "user", "content": "hi"}]})", response) == AURA_STOPPED);
   CHECK(server.request_count() == 1);
+}
+
+TEST_CASE("an endpoint that did not answer is not called again until its cooldown ends", "[model][service]") {
+  FakeOpenAIServer server;
+  auto endpoints = endpoints_for(server.base_url(), 0);
+  endpoints.at("default").unreachable_cooldown_s = 0.3;
+  ModelService service(endpoints, {});
+  const json request = ChatRequest().user("hi").body();
+
+  server.script({Reply::hang_up()});
+  CHECK(error_of(service, request).kind() == ErrorKind::transport);
+  CHECK(server.request_count() == 1);
+
+  const ModelError fast = error_of(service, request);
+  CHECK(fast.kind() == ErrorKind::unreachable);
+  CHECK_THAT(fast.what(), Catch::Contains("\"default\" is unreachable") && Catch::Contains("unreachable_cooldown_s"));
+  CHECK(server.request_count() == 1);  // failed without a call
+  std::string response;
+  CHECK(service.model_chat("p", request.dump(), response) == AURA_ERROR);
+  CHECK(server.request_count() == 1);
+
+  std::this_thread::sleep_for(std::chrono::milliseconds(350));
+  CHECK(service.chat(request).response["choices"][0]["message"]["content"].is_string());
+  CHECK(server.request_count() == 2);
+  const auto records = service.accounting().records();
+  REQUIRE(records.size() == 4);
+  CHECK(records[0].status == "transport");
+  CHECK(records[1].status == "unreachable");
+  CHECK(records[2].status == "unreachable");
+  CHECK(records[3].status == "ok");
+}
+
+TEST_CASE("a cooldown of 0 tries an unreachable endpoint every time; HTTP errors start no cooldown", "[model][service]") {
+  FakeOpenAIServer server;
+  auto endpoints = endpoints_for(server.base_url(), 0);
+  endpoints.at("default").unreachable_cooldown_s = 0;
+  ModelService service(endpoints, {});
+  const json request = ChatRequest().user("hi").body();
+  server.script({Reply::hang_up(), Reply::hang_up()});
+  CHECK(error_of(service, request).kind() == ErrorKind::transport);
+  CHECK(error_of(service, request).kind() == ErrorKind::transport);
+  CHECK(server.request_count() == 2);
+
+  ModelService answering(endpoints_for(server.base_url(), 0), {});
+  server.script({Reply::http_status(503, "overloaded")});
+  CHECK(error_of(answering, request).kind() == ErrorKind::http_status);
+  CHECK(answering.chat(request).record.status == "ok");
 }

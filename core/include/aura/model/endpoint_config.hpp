@@ -43,6 +43,9 @@ struct EndpointConfig {
   // variables). A string: that proxy URL. "": no proxy, even if the environment sets one.
   std::optional<std::string> proxy;
   std::string ca_file;           // PEM bundle for TLS verification; "" = the system store
+  // After a call ends in a transport error or timeout (all retries spent), calls to this
+  // endpoint fail at once (ErrorKind::unreachable) for this long; 0 = always try.
+  double unreachable_cooldown_s = 30.0;
 };
 
 // Parses one endpoint object. `file` and `pointer` locate it for diagnostics

@@ -22,6 +22,7 @@ enum class ErrorKind {
   cache_io,          // the cache directory or a cache file could not be read/written
   cancelled,         // shutdown was requested while (or before) the call ran
   not_configured,    // no endpoint with the requested name
+  unreachable,       // the endpoint failed to answer recently; not called until its cooldown ends
 };
 
 const char* to_string(ErrorKind kind);

@@ -18,13 +18,20 @@
 // model_chat (the C ABI) has no per-delta callback: a plugin gets the assembled answer.
 // Content parts may be text, image_url or input_audio ({"data": base64, "format": "wav"}).
 //
+// An endpoint whose call ended in a transport error or a timeout (after its retries) is
+// marked unreachable for its unreachable_cooldown_s: calls to it then fail at once with
+// ErrorKind::unreachable (logged once when it goes down, not per call), and the first call
+// after the cooldown tries it again. Cache replays are answered either way.
+//
 // THREAD: chat() and model_chat() may be called from several threads at once. shutdown()
 // cancels in-flight calls (they end with ErrorKind::cancelled) and refuses later ones.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
 
@@ -35,6 +42,7 @@
 #include "aura/model/accounting.hpp"
 #include "aura/model/chat_client.hpp"
 #include "aura/model/endpoint_config.hpp"
+#include "aura/model/errors.hpp"
 #include "aura/model/response_cache.hpp"
 
 namespace aura::model {
@@ -82,6 +90,18 @@ class ModelService {
 
  private:
   const EndpointConfig& select_endpoint(const nlohmann::json& request) const;
+  // ModelError(unreachable) while `endpoint` is in its cooldown.
+  void check_reachable(const EndpointConfig& endpoint) const;
+  // Starts the cooldown after `error` when it is a transport error or a timeout; ends it
+  // after a success (error == nullptr).
+  void note_outcome(const EndpointConfig& endpoint, const ModelError* error);
+
+  struct Unreachable {
+    std::chrono::steady_clock::time_point until;
+    std::string cause;  // the error that started the cooldown
+  };
+  mutable std::mutex unreachable_mutex_;
+  std::map<std::string, Unreachable> unreachable_;  // endpoint name -> its cooldown
 
   std::map<std::string, EndpointConfig> endpoints_;
   std::map<std::string, std::unique_ptr<ChatClient>> clients_;
