@@ -6,11 +6,15 @@
 // Low frame rates keep it to seconds.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <mutex>
 #include <regex>
-#include <set>
+#include <cstdio>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -197,23 +201,36 @@ namespace {
 const char* const kCuboids[] = {"red_cuboid_1", "red_cuboid_2", "blue_cuboid_1", "blue_cuboid_2", "green_cuboid_1"};
 
 // A scripted model behind the local OpenAI-compatible server: it reads the world the engine
-// put into its prompt and answers the engine's decision schema with the sorting skill of the
-// first cuboid (in scene order) that is not yet in the zone of its colour and is a candidate.
-std::string sorting_model(const nlohmann::json& request) {
-  const auto prompt = nlohmann::json::parse(request.at("messages").at(1).at("content").get<std::string>());
-  std::set<std::string> candidates;
-  for (const auto& c : prompt.at("candidates")) candidates.insert(c.at("id").get<std::string>());
-  const auto& objects = prompt.at("world").at("objects");
-  for (const char* id : kCuboids) {
-    const auto& o = objects.at(id);
-    const std::string zone = o.at("colour").get<std::string>() + "_zone";
-    if (o.at("location") != zone && candidates.count(std::string("sort_") + id))
-      return nlohmann::json{{"decision", "EXECUTE_ACTION"}, {"action", std::string("sort_") + id}, {"message", ""},
-                            {"confidence", 0.9}, {"reason", std::string(id) + " is the first cuboid not in " + zone}}
-          .dump();
+// put into its prompt and answers the engine's decision schema with the template
+// pick_and_place_item and its arguments: the first cuboid (in scene order) still on the
+// table, into the zone of its colour -- when the template is a candidate and the zone is
+// among the region values the prompt offers. Every answer is kept in `answers`.
+struct SortingModel {
+  std::vector<nlohmann::json> answers;
+  std::mutex mutex;
+
+  std::string operator()(const nlohmann::json& request) {
+    const auto prompt = nlohmann::json::parse(request.at("messages").at(1).at("content").get<std::string>());
+    bool candidate = false;
+    for (const auto& c : prompt.at("candidates"))
+      candidate = candidate || (c.at("id") == "pick_and_place_item" && c.at("parameter_kinds").at("item") == "object");
+    nlohmann::json answer = {{"decision", "WAIT"}, {"action", nullptr}, {"message", ""}, {"confidence", 0.9}, {"reason", "nothing left to sort"}};
+    const auto& objects = prompt.at("world").at("objects");
+    const auto& regions = prompt.value("values", nlohmann::json::object()).value("region", nlohmann::json::array());
+    for (const char* id : kCuboids) {
+      const auto& o = objects.at(id);
+      const std::string zone = o.at("colour").get<std::string>() + "_zone";
+      if (!candidate || o.at("location") != "table" || std::find(regions.begin(), regions.end(), zone) == regions.end()) continue;
+      answer = {{"decision", "EXECUTE_ACTION"}, {"action", "pick_and_place_item"}, {"message", ""}, {"confidence", 0.9},
+                {"reason", std::string(id) + " is the first cuboid on the table"},
+                {"parameters", {{"item", id}, {"destination", zone}}}};
+      break;
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    answers.push_back(answer);
+    return answer.dump();
   }
-  return R"({"decision": "WAIT", "action": null, "message": "", "confidence": 0.9, "reason": "nothing left to sort"})";
-}
+};
 
 aura::runtime::HostRunOptions cuboid_run(const fs::path& out, const std::string& base_url, const fs::path& cache,
                                          const std::string& cache_mode) {
@@ -239,14 +256,16 @@ std::vector<nlohmann::json> jsonl(const fs::path& file) {
 
 }  // namespace
 
-// Cuboid sorting through its twin: the person sorts red_cuboid_2 as the robot starts; the
-// sorting skills all trigger once the scene is observed, so while two or more are eligible
-// the hybrid engine's fallback asks the model (real HTTP client, local server) which one;
-// the last one left the tree dispatches alone. The world the model reads comes from
-// sim_poses on the twin's object poses, so it never sends the robot for the person's cuboid.
+// Cuboid sorting through its twin: the person sorts red_cuboid_2 as the robot starts. The
+// task has only its template skills; the hybrid engine's goal-driven fallback asks the
+// model (real HTTP client, local server) whenever the robot is idle and the profile's goal
+// does not hold, and runs pick_and_place_item with the arguments the model gave. The world
+// the model reads comes from sim_poses on the twin's object poses, so it never sends the
+// robot for the person's cuboid.
 TEST_CASE("cuboid sorting runs through its twin with the hybrid engine's model over HTTP, and replays") {
+  auto model = std::make_shared<SortingModel>();
   aura::test::FakeOpenAIServer::Options options;
-  options.responder = sorting_model;
+  options.responder = [model](const nlohmann::json& request) { return (*model)(request); };
   aura::test::FakeOpenAIServer server(options);
   aura::test::TempDir dir;
   const fs::path cache = dir.path() / "model_cache";
@@ -255,7 +274,7 @@ TEST_CASE("cuboid sorting runs through its twin with the hybrid engine's model o
   REQUIRE(r.rc == 0);
   CHECK(r.summary["stopped_by"] == "terminal");
   CHECK(succeeded_skills(r.summary) ==
-        std::vector<std::string>{"sort_red_cuboid_1", "sort_blue_cuboid_1", "sort_blue_cuboid_2", "sort_green_cuboid_1"});
+        std::vector<std::string>{"pick_and_place_item", "pick_and_place_item", "pick_and_place_item", "pick_and_place_item"});
   // The profile's goal holds in the last snapshot: every cuboid in the zone of its colour.
   const auto snapshots = jsonl(dir.path() / "live" / "snapshots.jsonl");
   REQUIRE(!snapshots.empty());
@@ -263,21 +282,35 @@ TEST_CASE("cuboid sorting runs through its twin with the hybrid engine's model o
     const auto& o = snapshots.back()["objects"][id];
     CHECK(o["location"] == o["colour"].get<std::string>() + "_zone");
   }
-  // Who decided: the model for every move chosen among several, the tree for the last one.
-  std::vector<std::pair<std::string, std::string>> moves;
+  // Who decided: the model, every move, with the arguments it answered (in order); the
+  // decision carries them to the executor as "parameters". The person's cuboid is never one.
+  std::vector<nlohmann::json> given;
+  for (const auto& a : model->answers)
+    if (a["decision"] == "EXECUTE_ACTION") given.push_back(a["parameters"]);
+  std::vector<nlohmann::json> moved;
   std::size_t asked = 0;
   for (const auto& d : jsonl(dir.path() / "live" / "decisions.jsonl")) {
     if (d.value("source", "") == "fallback:llm") ++asked;
-    if (d["decision"] == "EXECUTE_ACTION") moves.emplace_back(d["action"], d["source"]);
+    if (d["decision"] != "EXECUTE_ACTION") continue;
+    CHECK(d["source"] == "fallback:llm");
+    CHECK(d["action"] == "pick_and_place_item");
+    CHECK(d["parameters"] == d["target"]);
+    moved.push_back(d["parameters"]);
   }
-  CHECK(moves == std::vector<std::pair<std::string, std::string>>{{"sort_red_cuboid_1", "fallback:llm"},
-                                                                  {"sort_blue_cuboid_1", "fallback:llm"},
-                                                                  {"sort_blue_cuboid_2", "fallback:llm"},
-                                                                  {"sort_green_cuboid_1", "auto:sort_green_cuboid_1"}});
+  CHECK(moved == given);
+  CHECK(moved == std::vector<nlohmann::json>{{{"item", "red_cuboid_1"}, {"destination", "red_zone"}},
+                                             {{"item", "blue_cuboid_1"}, {"destination", "blue_zone"}},
+                                             {{"item", "blue_cuboid_2"}, {"destination", "blue_zone"}},
+                                             {{"item", "green_cuboid_1"}, {"destination", "green_zone"}}});
   CHECK(asked == server.request_count());
-  CHECK(server.request_count() == 3);
+  CHECK(model->answers.size() == server.request_count());
+  // Once the goal holds the engine stops asking: the last request comes before the last move ends.
+  const auto last = jsonl(dir.path() / "live" / "decisions.jsonl").back();
+  INFO(last.dump());
+  CHECK(last["trace"].dump().find("goal holds") != std::string::npos);
   REQUIRE(r.a_score >= 0.0);
   CHECK(r.a_score > 0.5);
+  std::printf("cuboid sorting: A-Score %.3f, %zu model calls\n", r.a_score, server.request_count());
 
   // Replayed from the record/replay cache with the server gone: the same decisions.
   server.stop();

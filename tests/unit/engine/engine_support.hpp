@@ -1,4 +1,5 @@
-// Shared helpers of the decision-engine tests: the hand-layup fixture task, snapshots made
+// Shared helpers of the decision-engine tests: the hand-layup fixture task (and the shipped
+// cuboid_sorting task for template skills and the goal), snapshots made
 // by the real world model (so the engine reads exactly what the runtime publishes), and a
 // scripted model provider with canned chat-completion bodies.
 #pragma once
@@ -31,6 +32,13 @@ inline std::shared_ptr<const aura::task::Task> hand_layup() {
   return task;
 }
 
+// The shipped cuboid-sorting task: template skills only, a profile goal.
+inline std::shared_ptr<const aura::task::Task> cuboid_sorting() {
+  static const auto task = std::make_shared<const aura::task::Task>(
+      aura::task::load_task(std::filesystem::path(AURA_SOURCE_DIR) / "tasks" / "cuboid_sorting"));
+  return task;
+}
+
 inline aura::hybrid_bt::CompiledTree tree(aura::hybrid_bt::Mode mode, nlohmann::json extra = nlohmann::json::object()) {
   extra["mode"] = aura::hybrid_bt::to_string(mode);
   return aura::hybrid_bt::compile_tree(hand_layup(), aura::hybrid_bt::parse_engine_config(extra, "test config"));
@@ -40,7 +48,7 @@ inline aura::hybrid_bt::CompiledTree tree(aura::hybrid_bt::Mode mode, nlohmann::
 // and returns the published snapshot JSON.
 class World {
  public:
-  World() : model_(aura::world::world_spec_from_task(*hand_layup())) {}
+  explicit World(const aura::task::Task& task = *hand_layup()) : model_(aura::world::world_spec_from_task(task)) {}
 
   World& patch(nlohmann::json patch, std::string source = "test") {
     aura::world::Evidence evidence;

@@ -298,6 +298,17 @@ class Tick {
       if (!facts.empty()) facts += "; ";
       facts += "robot idle";
     }
+    if (!leaf.instances.empty()) {
+      std::size_t hold = 0;
+      for (const auto& instance : leaf.instances)
+        if (instance.preconditions.evaluate(view_).holds) ++hold;
+      if (hold == 0) {
+        put(line, kFail, "preconditions: no arguments (of ", std::to_string(leaf.instances.size()), ") meet them");
+        return false;
+      }
+      if (!facts.empty()) facts += "; ";
+      facts += std::to_string(hold) + " of " + std::to_string(leaf.instances.size()) + " argument sets meet the preconditions";
+    }
     if (!skill.preconditions.always_true()) {
       const task::Evaluation evaluation = skill.preconditions.evaluate(view_);
       if (!evaluation.holds) {
@@ -461,8 +472,9 @@ class Tick {
   }
 
   // The goal-driven fallback (hybrid): the profile's goal does not hold, the robot is idle
-  // and some skill passes the gates. Asked again at once after a skill run ended since the
-  // last goal-driven call, otherwise not before goal_retry_s has passed.
+  // and a skill whose effects write a field the goal reads passes the gates. Asked again on
+  // the first snapshot after a skill run ended since the last goal-driven call, otherwise
+  // not before goal_retry_s has passed.
   std::optional<ModelSituation> goal_pending(std::string& note) {
     const auto& goal = tree_.task->profile.goal;
     if (!goal) return std::nullopt;
@@ -476,17 +488,25 @@ class Tick {
       note = "goal pending, robot.status == " + (robot.empty() ? std::string("unknown") : std::string(robot));
       return std::nullopt;
     }
+    // The model decides on the world a run left: not in the cycle the run ended in, whose
+    // snapshot may not show its outcome yet (poses arrive as evidence), but on the next one.
+    const auto ended = view_.last_skill_end();
+    if (ended && *ended >= view_.t()) {
+      note = "goal pending, a run ended at " + number(*ended) + " s, the model is asked on the next snapshot";
+      return std::nullopt;
+    }
     if (goal_asked_t_) {
       const double next = *goal_asked_t_ + tree_.config.goal_retry_s;
-      const auto ended = view_.last_skill_end();
       if (!(ended && *ended >= *goal_asked_t_) && view_.t() < next) {
         note = "goal pending, model asked at " + number(*goal_asked_t_) + " s, next at " + number(next) + " s";
         return std::nullopt;
       }
     }
-    std::vector<std::size_t> candidates = feasible(false);
+    std::vector<std::size_t> candidates;
+    for (std::size_t index : feasible(false))
+      if (tree_.skills[index].serves_goal) candidates.push_back(index);
     if (candidates.empty()) {
-      note = "goal pending, no skill passes the gates";
+      note = "goal pending, no skill that serves it passes the gates";
       return std::nullopt;
     }
     std::string detail = "goal not achieved: ";
@@ -571,7 +591,10 @@ class Tick {
         if (!instance) return refuse(label, head, answer.action + " with parameters " + answer.parameters.dump() + ": " + why);
         nlohmann::json arguments = nlohmann::json::object();
         for (const auto& [name, value] : instance->parameters) arguments[name] = task::to_json(value);
-        bound = {&*instance, leaf->label, touched_objects(*tree_.task, *instance), std::move(arguments)};
+        bound.skill = &*instance;
+        bound.label = leaf->label;
+        bound.touched_objects = touched_objects(*tree_.task, *instance);
+        bound.target = std::move(arguments);
         call = describe_call(*instance);
         leaf = &bound;
       }

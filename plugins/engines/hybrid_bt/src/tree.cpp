@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <map>
 #include <set>
 #include <sstream>
 
 #include "aura/json/diagnostic.hpp"
+#include "aura/task/loader.hpp"
 
 namespace aura::hybrid_bt {
 
@@ -43,6 +45,45 @@ nlohmann::json parameters_json(const std::map<std::string, task::Value>& paramet
   if (parameters.empty()) return nullptr;
   nlohmann::json out = nlohmann::json::object();
   for (const auto& [name, value] : parameters) out[name] = task::to_json(value);
+  return out;
+}
+
+// Every binding of a template's object / region / location parameters, instantiated; empty
+// when a parameter has another kind or there are more than kMaxInstances bindings.
+std::vector<task::Skill> enumerate_instances(const task::Task& task, const task::Skill& skill) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> choices;
+  std::size_t total = 1;
+  for (const auto& [name, kind] : skill.parameter_kinds) {
+    std::vector<std::string> ids;
+    if (kind == task::ParameterKind::object) {
+      for (const auto& object : task.scene.objects) ids.push_back(object.id);
+    } else if (kind == task::ParameterKind::region) {
+      for (const auto& region : task.scene.regions) ids.push_back(region.id);
+    } else if (kind == task::ParameterKind::location) {
+      ids = task.scene.location_values();
+    } else {
+      return {};
+    }
+    if (ids.empty()) return {};
+    total *= ids.size();
+    if (total > kMaxInstances) return {};
+    choices.emplace_back(name, std::move(ids));
+  }
+  std::vector<task::Skill> out;
+  std::vector<std::size_t> at(choices.size(), 0);
+  for (std::size_t n = 0; n < total; ++n) {
+    std::map<std::string, task::Value> arguments;
+    for (std::size_t i = 0; i < choices.size(); ++i) arguments.emplace(choices[i].first, task::Value(choices[i].second[at[i]]));
+    try {
+      out.push_back(task::instantiate_skill(task, skill.id, arguments));
+    } catch (const DiagnosticError&) {
+      // A binding the task rejects (e.g. a value the precondition's field cannot take) is no instance.
+    }
+    for (std::size_t i = choices.size(); i-- > 0;) {
+      if (++at[i] < choices[i].second.size()) break;
+      at[i] = 0;
+    }
+  }
   return out;
 }
 
@@ -117,8 +158,24 @@ CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineCo
 
   for (const auto& rule : task->profile.safety_rules) tree.safety.push_back({&rule, "safety:" + rule.id, safety_decision(rule.decision)});
 
+  std::set<std::string> goal_fields;
+  if (task->profile.goal)
+    for (auto& field : task->profile.goal->achieved.fields()) goal_fields.insert(std::move(field));
+  auto writes_goal = [&](const task::Skill& skill) {
+    for (const auto& effect : skill.effects)
+      if (goal_fields.count(effect.field)) return true;
+    return false;
+  };
   for (const auto& skill : task->skills) {
-    tree.skills.push_back({&skill, "auto:" + skill.id, touched_objects(*task, skill), parameters_json(skill.parameters)});
+    SkillLeaf leaf;
+    leaf.skill = &skill;
+    leaf.label = "auto:" + skill.id;
+    leaf.touched_objects = touched_objects(*task, skill);
+    leaf.target = parameters_json(skill.parameters);
+    if (is_template(skill)) leaf.instances = enumerate_instances(*task, skill);
+    leaf.serves_goal = writes_goal(skill);
+    for (const auto& instance : leaf.instances) leaf.serves_goal = leaf.serves_goal || writes_goal(instance);
+    tree.skills.push_back(std::move(leaf));
   }
   for (std::size_t i = 0; i < tree.skills.size(); ++i)
     if (tree.skills[i].skill->auto_dispatch()) tree.dispatch.push_back(i);

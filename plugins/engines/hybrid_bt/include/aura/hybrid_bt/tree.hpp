@@ -38,7 +38,14 @@ struct SkillLeaf {
   std::string label;                         // "auto:<id>"
   std::vector<std::string> touched_objects;  // scene objects named by parameters or effects, sorted
   nlohmann::json target;                     // the skill's parameters; null when none
+  // A template whose parameters are all object / region / location kinds: each binding of
+  // them (up to kMaxInstances, else none) as an instance. The engine's gates pass such a
+  // template while some instance's preconditions hold.
+  std::vector<task::Skill> instances;
+  bool serves_goal = false;  // an effect (of the skill or an instance) writes a field the profile goal reads
 };
+
+inline constexpr std::size_t kMaxInstances = 512;
 
 struct ReactiveLeaf {
   const task::ReactiveRule* rule = nullptr;
