@@ -19,9 +19,13 @@ namespace {
 
 const char* const kCuboids[] = {"red_cuboid_1", "red_cuboid_2", "blue_cuboid_1", "blue_cuboid_2", "green_cuboid_1"};
 
+// The engine config of the task's profile (goal_after_steps observe_scene), in `mode`.
 aura::hybrid_bt::CompiledTree cuboid_tree(Mode mode) {
-  return aura::hybrid_bt::compile_tree(engine_test::cuboid_sorting(),
-                                       aura::hybrid_bt::parse_engine_config({{"mode", aura::hybrid_bt::to_string(mode)}}, "test config"));
+  const auto task = engine_test::cuboid_sorting();
+  json config = task->profile_json.at("workflow_config").at("decision_engine").at("config");
+  REQUIRE(config["goal_after_steps"] == json{"observe_scene"});
+  config["mode"] = aura::hybrid_bt::to_string(mode);
+  return aura::hybrid_bt::compile_tree(task, aura::hybrid_bt::parse_engine_config(config, "test config"));
 }
 
 // The scene observed (start and observe_scene completed), the robot idle, every cuboid on
@@ -100,7 +104,7 @@ TEST_CASE("template arguments that do not fit are refused with the reason", "[en
       {"preconditions that fail with the arguments",
        {{"item", "red_cuboid_1"}, {"destination", "red_zone"}},
        {{{"objects", {{"red_cuboid_1", {{"location", "red_zone"}}}}}}},
-       "preconditions: steps.observe_scene == completed; red_cuboid_1.location == red_zone"},
+       "pick_and_place_item(destination=red_zone, item=red_cuboid_1) ✗ preconditions: red_cuboid_1.location == red_zone"},
   };
   for (const auto& c : cases) {
     SECTION(c.name) {
@@ -162,11 +166,18 @@ TEST_CASE("the goal-driven fallback asks the model only while the goal does not 
     CHECK(noted);
     CHECK(engine.model_calls() == 0);
   }
-  SECTION("the scene is not observed yet: no skill serves the goal, no call") {
+  SECTION("the scene is not observed yet (the profile's goal_after_steps): no call") {
     engine_test::World world(*engine_test::cuboid_sorting());
     const auto d = engine.decide(world.commit(1.0));
     CHECK(model.requests.empty());
     CHECK(d.type == DecisionType::wait);
+    CHECK(json(d.trace).dump().find("goal pending, waits for observe_scene (pending)") != std::string::npos);
+  }
+  SECTION("no binding of a goal-serving skill meets its preconditions: no call") {
+    json objects = json::object();
+    for (const char* id : kCuboids) objects[id] = {{"location", "basket"}};
+    const auto d = engine.decide(observed(5.0, {{{"objects", objects}}}));
+    CHECK(model.requests.empty());
     CHECK(json(d.trace).dump().find("goal pending, no skill that serves it passes the gates") != std::string::npos);
   }
   SECTION("the robot is busy: no call") {
@@ -209,4 +220,18 @@ TEST_CASE("bt-only mode never calls a model for the goal", "[engine][parameters]
     CHECK(d.type == DecisionType::wait);
   }
   CHECK(model.requests.empty());
+}
+
+TEST_CASE("goal_after_steps must name DAG steps", "[engine][parameters][goal]") {
+  const auto config = aura::hybrid_bt::parse_engine_config({{"goal_after_steps", {"observe_scene", "look_around"}}}, "test config");
+  CHECK(config.goal_after_steps == std::vector<std::string>{"observe_scene", "look_around"});
+  try {
+    aura::hybrid_bt::compile_tree(engine_test::cuboid_sorting(), config);
+    FAIL("compiled with an unknown step");
+  } catch (const aura::DiagnosticError& error) {
+    REQUIRE(error.diagnostics().size() == 1);
+    CHECK(error.diagnostics()[0].pointer == "/goal_after_steps/1");
+    CHECK(error.diagnostics()[0].message == "found \"look_around\", expected a node of the task DAG");
+  }
+  CHECK_THROWS_AS(aura::hybrid_bt::parse_engine_config({{"goal_after_steps", "observe_scene"}}, "test config"), aura::DiagnosticError);
 }

@@ -33,6 +33,7 @@ const char* engine_config_schema() {
     "model_endpoint": {"type": "string", "minLength": 1},
     "max_attempts": {"type": "integer", "minimum": 1, "maximum": 100},
     "goal_retry_s": {"type": "number", "minimum": 0},
+    "goal_after_steps": {"type": "array", "items": {"type": "string", "minLength": 1}},
     "intent": {
       "type": "object",
       "properties": {
@@ -83,6 +84,7 @@ EngineConfig parse_engine_config(const nlohmann::json& config, const std::string
   if (auto it = config.find("model_endpoint"); it != config.end()) out.model_endpoint = it->get<std::string>();
   if (auto it = config.find("max_attempts"); it != config.end()) out.max_attempts = it->get<int>();
   if (auto it = config.find("goal_retry_s"); it != config.end()) out.goal_retry_s = it->get<double>();
+  if (auto it = config.find("goal_after_steps"); it != config.end()) out.goal_after_steps = it->get<std::vector<std::string>>();
   if (auto intent = config.find("intent"); intent != config.end()) {
     out.intent_source = intent->value("source", out.intent_source);
     out.intent_confidence_field = intent->value("confidence_field", out.intent_confidence_field);

@@ -483,6 +483,13 @@ class Tick {
       note = "goal holds";
       return std::nullopt;
     }
+    for (const auto& step : tree_.config.goal_after_steps) {
+      const std::string_view status = view_.step(step);
+      if (status != "completed") {
+        note = "goal pending, waits for " + step + " (" + (status.empty() ? std::string("unknown") : std::string(status)) + ")";
+        return std::nullopt;
+      }
+    }
     const std::string_view robot = view_.robot_status();
     if (robot != "idle") {
       note = "goal pending, robot.status == " + (robot.empty() ? std::string("unknown") : std::string(robot));

@@ -230,6 +230,12 @@ CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineCo
                                         "column " + std::to_string(error.column()) + ": " + error.detail()));
     }
   }
+  for (std::size_t i = 0; i < config.goal_after_steps.size(); ++i) {
+    const std::string& step = config.goal_after_steps[i];
+    bool known = false;
+    for (const auto& node : task->dag.nodes) known = known || node.id == step;
+    if (!known) problems.push_back(config_problem("/goal_after_steps/" + std::to_string(i), "found \"" + step + "\", expected a node of the task DAG"));
+  }
   tree.intent_confidence_field = resolve_confidence_field(*task, config, problems);
   tree.confidence_threshold = task->profile.intent.confidence_threshold;
 

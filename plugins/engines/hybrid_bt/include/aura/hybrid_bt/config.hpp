@@ -7,6 +7,7 @@
 //    "max_attempts": 1,                      runs of a skill before it is never dispatched again
 //    "goal_retry_s": 5,                      hybrid: seconds between goal-driven model calls
 //                                            while nothing changed (docs/decision-engine.md)
+//    "goal_after_steps": ["observe_scene"],  DAG steps completed before the goal is pursued
 //    "intent": {"source": "intent",          evidence source whose report gates the check
 //               "confidence_field": "...",   state variable with the intent confidence
 //               "fallback_on_low_confidence": true},
@@ -19,6 +20,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -33,6 +35,7 @@ struct EngineConfig {
   std::string model_endpoint;           // empty: the host's default endpoint
   int max_attempts = 1;                 // >= 1
   double goal_retry_s = 5.0;            // >= 0
+  std::vector<std::string> goal_after_steps;  // DAG node ids (checked when the tree is compiled)
   std::string intent_source = "intent";
   std::string intent_confidence_field;  // empty: predicted_next_action_confidence when declared
   bool fallback_on_low_confidence = true;
