@@ -86,3 +86,66 @@ TEST_CASE("the fallback reaches a local OpenAI-compatible server through the mod
   }
   CHECK(service.accounting().records().size() == 4);
 }
+
+// The goal-driven fallback over the socket, on the shipped cuboid_sorting task (template
+// skills only): the server's scripted model answers pick_and_place_item with arguments --
+// first an id the scene does not have (refused, no robot action), then a valid one, which
+// becomes the decision's target and parameters. Once the goal holds, no request is sent.
+TEST_CASE("the goal-driven fallback sends a template skill's arguments over HTTP", "[engine][model][http][goal]") {
+  int answered = 0;  // touched by the server thread only while the engine waits for it
+  aura::test::FakeOpenAIServer::Options options;
+  options.responder = [&answered](const json&) {
+    const std::string item = answered++ == 0 ? "purple_cuboid_9" : "green_cuboid_1";
+    return json{{"decision", "EXECUTE_ACTION"}, {"action", "pick_and_place_item"}, {"message", ""}, {"confidence", 0.8},
+                {"reason", "sort it"}, {"parameters", {{"item", item}, {"destination", "green_zone"}}}}
+        .dump();
+  };
+  aura::test::FakeOpenAIServer server(options);
+  aura::model::EndpointConfig endpoint;
+  endpoint.name = "default";
+  endpoint.base_url = server.base_url();
+  endpoint.model = "planner-test";
+  endpoint.max_retries = 0;
+  endpoint.timeout_s = 10.0;
+  aura::model::ModelService service({{"default", endpoint}}, aura::model::ModelServiceOptions{});
+
+  const auto task = engine_test::cuboid_sorting();
+  const auto plugin = aura::plugin::load_plugin_library(
+      std::filesystem::path(AURA_BINARY_DIR) / "lib" / "aura" / "plugins" / "aura_hybrid_bt.so", "hybrid_bt");
+  ModelServiceHost host(json({{"task_dir", task->dir.string()}}).dump(), service);
+  aura::plugin::DecisionEngineInstance engine(
+      plugin, "engine", {{"mode", "hybrid"}, {"model_endpoint", "default"}, {"goal_after_steps", {"observe_scene"}}}, host);
+
+  auto world_at = [&](double t, bool sorted) {
+    engine_test::World world(*task);
+    world.patch(engine_test::steps_done({"start", "observe_scene"}));
+    if (sorted) {
+      world.patch({{"objects", {{"red_cuboid_1", {{"location", "red_zone"}}}, {"red_cuboid_2", {{"location", "red_zone"}}},
+                                {"blue_cuboid_1", {{"location", "blue_zone"}}}, {"blue_cuboid_2", {{"location", "blue_zone"}}},
+                                {"green_cuboid_1", {{"location", "green_zone"}}}}}});
+    }
+    return world.commit(t).dump();
+  };
+
+  const json refused = json::parse(engine.decide(world_at(2.0, false)));
+  CHECK(refused["type"] == "WAIT");
+  CHECK(refused["message"].get<std::string>().find("expected a scene object id") != std::string::npos);
+  CHECK_FALSE(refused.contains("parameters"));
+
+  const json chosen = json::parse(engine.decide(world_at(8.0, false)));  // after goal_retry_s (5 s)
+  CHECK(chosen["type"] == "EXECUTE_ACTION");
+  CHECK(chosen["action"] == "pick_and_place_item");
+  CHECK(chosen["parameters"] == json{{"item", "green_cuboid_1"}, {"destination", "green_zone"}});
+  CHECK(chosen["source"] == "fallback:llm");
+
+  const json done = json::parse(engine.decide(world_at(20.0, true)));
+  CHECK(done["type"] == "WAIT");
+  CHECK(server.request_count() == 2);
+  for (const auto& request : server.requests()) {
+    CHECK(request.shape_errors.empty());
+    const json user = json::parse(request.json["messages"][1]["content"].get<std::string>());
+    CHECK(user["situation"]["why"] == "goal");
+    CHECK(user["goal"]["achieved"] == false);
+    CHECK(user["values"]["region"].size() == 5);
+  }
+}
