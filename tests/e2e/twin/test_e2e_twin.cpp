@@ -334,11 +334,12 @@ TEST_CASE("cuboid sorting without a reachable model degrades to the person sorti
   INFO(r.out << r.err);
   REQUIRE(r.rc == 0);
   CHECK(r.summary["stopped_by"] == "terminal");
-  CHECK(succeeded_skills(r.summary).size() <= 1);  // at most the tree's lone last move
+  CHECK(succeeded_skills(r.summary).empty());  // every move needs the model's arguments
   bool reason = false;
   for (const auto& d : jsonl(dir.path() / "nomodel" / "decisions.jsonl"))
     reason = reason || d.value("message", "").find("model call failed") != std::string::npos;
   CHECK(reason);
   CHECK(r.a_score >= 0.0);
   CHECK(r.a_score < 0.5);
+  std::printf("cuboid sorting without a model: A-Score %.3f\n", r.a_score);
 }
