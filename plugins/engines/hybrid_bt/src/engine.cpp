@@ -268,8 +268,7 @@ class Tick {
       put(line, kFail, "running");
       return false;
     }
-    const bool parametric = !skill.parameter_kinds.empty() && !skill.instance_of;
-    if (!parametric && (run.status == "succeeded" || run.runs >= tree_.config.max_attempts)) {
+    if (!is_template(skill) && (run.status == "succeeded" || run.runs >= tree_.config.max_attempts)) {
       line += std::string(kFail) + "already ran (" + std::string(run.status) + ", " + std::to_string(run.runs) + " run" +
               (run.runs == 1 ? "" : "s") + ")";
       return false;
