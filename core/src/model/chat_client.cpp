@@ -244,6 +244,24 @@ bool ChatClient::cancelled() const { return cancellation_->cancelled(); }
 
 std::string ChatClient::url() const { return config_.base_url + "/chat/completions"; }
 
+std::optional<std::string> ChatClient::probe(double timeout_s) const {
+  std::unique_ptr<CURL, EasyDeleter> easy(curl_easy_init());
+  if (!easy) return "libcurl could not create a handle";
+  CURL* h = easy.get();
+  char error_buffer[CURL_ERROR_SIZE] = {};
+  const std::string target = url();
+  curl_easy_setopt(h, CURLOPT_URL, target.c_str());
+  curl_easy_setopt(h, CURLOPT_CONNECT_ONLY, 1L);
+  curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);
+  curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS, static_cast<long>(std::max(1LL, std::llround(timeout_s * 1000.0))));
+  curl_easy_setopt(h, CURLOPT_ERRORBUFFER, error_buffer);
+  if (config_.proxy) curl_easy_setopt(h, CURLOPT_PROXY, config_.proxy->c_str());
+  if (!config_.ca_file.empty()) curl_easy_setopt(h, CURLOPT_CAINFO, config_.ca_file.c_str());
+  const CURLcode result = curl_easy_perform(h);
+  if (result == CURLE_OK) return std::nullopt;
+  return std::string(curl_easy_strerror(result)) + (error_buffer[0] ? std::string(" (") + error_buffer + ")" : "");
+}
+
 ChatClient::Attempt ChatClient::attempt_once(const std::string& body, const std::string& key, Transfer& transfer) const {
   Attempt attempt;
   transfer.cancellation = cancellation_.get();

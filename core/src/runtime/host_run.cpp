@@ -16,6 +16,7 @@
 #include "aura/eval/ascore.hpp"
 #include "aura/eval/plot.hpp"
 #include "aura/eval/track.hpp"
+#include "aura/model/chat_client.hpp"
 #include "aura/model/endpoint_config.hpp"
 #include "aura/model/errors.hpp"
 #include "aura/model/model_service.hpp"
@@ -236,25 +237,62 @@ int check_task(const HostRunOptions& options, std::ostream& out, std::ostream& e
   return 0;
 }
 
+namespace {
+
+// Why the intent monitor's model endpoint cannot serve this run (nothing listens there),
+// or nullopt when it can or when answers come from the model cache instead.
+std::optional<std::string> intent_endpoint_down(const task::Task& task, const plugin::PluginUse& intent,
+                                                const HostRunOptions& options) {
+  const auto mode = model::parse_cache_mode(options.model_cache_mode);
+  if (mode && (*mode == model::CacheMode::replay || *mode == model::CacheMode::replay_or_call)) return std::nullopt;
+  if (!task.profile_json.contains("model_endpoints")) return "the profile declares no model_endpoints";
+  std::map<std::string, model::EndpointConfig> endpoints;
+  try {
+    endpoints =
+        model::parse_model_endpoints(task.profile_json["model_endpoints"], task.files.profile.string(), "/model_endpoints");
+  } catch (const DiagnosticError&) {
+    return std::nullopt;  // run_task reports the profile's problems
+  }
+  const std::string name = intent.config.is_object() ? intent.config.value("endpoint", "default") : "default";
+  const auto endpoint = endpoints.find(name);
+  if (endpoint == endpoints.end()) return std::nullopt;  // the intent monitor reports it
+  const auto failure = model::ChatClient(endpoint->second).probe(0.5);
+  if (!failure) return std::nullopt;
+  return "nothing answers at model endpoint \"" + name + "\" (" + endpoint->second.base_url + "): " + *failure;
+}
+
+}  // namespace
+
 void use_default_run(HostRunOptions& options, std::optional<double> speed, std::ostream& out) {
   options.run.source = "twin";
   options.run.pace_speed = speed.value_or(4.0);
   bool intent = false, replay = false;
+  std::optional<std::string> intent_down;
   try {
     task::LoadOptions load;
     load.profile = options.profile;
     load.overrides = options.overrides;
     const task::Task task = task::load_task(options.task_dir, load);
     for (const auto& use : task.profile.workflow.monitors) {
-      if (use.name == "intent" && use.enabled) intent = true;
       if (use.name == "replay") replay = true;
+      if (use.name == "intent" && use.enabled) intent = true;
     }
+    for (const auto& use : task.profile.workflow.monitors)
+      if (use.name == "intent" && use.enabled && replay) intent_down = intent_endpoint_down(task, use, options);
   } catch (const DiagnosticError&) {
     return;  // run_task reports the task's problems
+  }
+  if (intent_down) {
+    options.overrides.insert(options.overrides.begin(), "workflow_config.monitors.intent.enabled=false");
+    intent = false;
   }
   if (!intent && replay)
     options.overrides.insert(options.overrides.begin(), {"workflow_config.monitors.replay.enabled=true",
                                                           "workflow_config.monitors.replay.config.from=events"});
+  if (intent_down)
+    out << "aura-host: the profile's intent monitor needs a model, but " << *intent_down
+        << "; the replay monitor stands in for it in this default run (start the model, or pass --source twin to "
+           "keep the profile as written)\n";
   out << "aura-host: no --source, so the embedded default runs: the workspace twin (simulated camera and operator), "
       << (intent ? "intent from the profile's model endpoint"
                  : replay ? "intent from the replay monitor on the twin's ground truth (no model)"

@@ -223,6 +223,17 @@ TEST_CASE("nothing listening: connect errors are retried, then reported", "[mode
   CHECK_THAT(error.what(), Catch::Contains("model endpoint \"default\" (http://127.0.0.1:"));
 }
 
+TEST_CASE("probe connects without sending a request, and says why it could not", "[model][client]") {
+  FakeOpenAIServer server;
+  CHECK_FALSE(ChatClient(aura::test::local_endpoint(server.base_url())).probe(1.0).has_value());
+  CHECK(server.request_count() == 0);
+  const auto failure =
+      ChatClient(aura::test::local_endpoint("http://127.0.0.1:" + std::to_string(aura::test::closed_port()) + "/v1"))
+          .probe(1.0);
+  REQUIRE(failure.has_value());
+  CHECK_THAT(*failure, Catch::Contains("connect"));
+}
+
 TEST_CASE("cancel ends an in-flight slow call quickly and refuses later calls", "[model][client]") {
   FakeOpenAIServer server;
   server.script({Reply::slow(10000ms)});

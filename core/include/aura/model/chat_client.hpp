@@ -105,6 +105,12 @@ class ChatClient {
   const EndpointConfig& config() const { return config_; }
   std::string url() const;  // base_url + "/chat/completions"
 
+  // Opens a connection to the endpoint (TCP, and TLS for https, through the configured
+  // proxy) without sending a request, bounded by `timeout_s`. nullopt when it connects,
+  // else what went wrong. For "is anything listening" checks; it is no health check of
+  // the model.
+  std::optional<std::string> probe(double timeout_s) const;
+
  private:
   struct Attempt;
   Attempt attempt_once(const std::string& body, const std::string& key, detail::Transfer& transfer) const;

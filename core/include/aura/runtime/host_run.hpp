@@ -57,7 +57,9 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
 // The embedded default run (`aura-host --task DIR` without --source, docs/twin.md): the
 // source becomes the workspace twin, paced at `speed` x real time (default 4); unless the
 // profile enables the model-driven "intent" monitor, the "replay" monitor is enabled with
-// "from": "events" so intent comes from the twin's step_state ground truth. Says so on `out`.
+// "from": "events" so intent comes from the twin's step_state ground truth. When it does
+// but nothing listens at the intent's endpoint (a 0.5 s connect, skipped when answers are
+// replayed from the model cache), intent is switched off and replay stands in. Says so on `out`.
 void use_default_run(HostRunOptions& options, std::optional<double> speed, std::ostream& out);
 
 // `aura-host --task DIR --check`: loads the task with every cross-file check, prints its
