@@ -107,7 +107,7 @@ AScoreResult compute_ascore(const Track& ground_truth, const Track& predictions,
   check_params(params);
   const double horizon = ground_truth.duration;
   const auto table = detail::SkillTable::of(ground_truth, predictions);
-  const std::size_t skills = table.names.size();
+  const std::size_t skills = table.keys.size();
   const BySkill predicted = group(detail::normalized_spans(predictions, horizon, table), skills);
   const std::vector<Span> gt = detail::spans_of(ground_truth, table);
 
@@ -126,12 +126,12 @@ AScoreResult compute_ascore(const Track& ground_truth, const Track& predictions,
   result.events.reserve(gt.size());
   for (std::size_t i = 0; i < gt.size(); ++i) {
     const auto& event = ground_truth.events[i];
-    EventQuality quality{event.skill, event.start, event.end, 0.0, std::nullopt};
+    EventQuality quality{event.skill, event.start, event.end, 0.0, std::nullopt, event.parameters};
     const auto& candidates = predicted[static_cast<std::size_t>(gt[i].skill)];
     if (!candidates.empty()) {
       const auto [exponent, index] = best_match(candidates, event.start, event.end, params.alpha * event.length());
       quality.q = std::exp(-exponent);
-      quality.matched = Event{event.skill, candidates[index].start, candidates[index].end};
+      quality.matched = Event{event.skill, candidates[index].start, candidates[index].end, event.parameters};
     }
     result.task_term += event.length() / result.z * quality.q;
     result.events.push_back(std::move(quality));

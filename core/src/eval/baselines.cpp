@@ -20,8 +20,8 @@ std::vector<Segment> label_timeline(const Track& track, double horizon) {
   const auto table = detail::SkillTable::of(track, Track{});
   std::vector<Segment> out;
   for (const auto& span : detail::label_spans(detail::spans_of(track, table), horizon))
-    out.push_back({span.skill == kWait ? kWaitLabel : table.names[static_cast<std::size_t>(span.skill)], span.start,
-                   span.end});
+    out.push_back({span.skill == kWait ? kWaitLabel : action_label(table.actions[static_cast<std::size_t>(span.skill)]),
+                   span.start, span.end});
   return out;
 }
 

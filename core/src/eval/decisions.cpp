@@ -38,6 +38,14 @@ std::vector<DecisionTick> parse_decision_log(const std::string& text, const std:
         tick.action = it->get<std::string>();
       }
     }
+    if (const auto it = object.find("parameters"); it != object.end() && !it->is_null()) {
+      if (!it->is_object()) {
+        out.push_back({file, "/parameters", line, 0, "found " + json_kind(*it) + ", expected an object or null"});
+        ok = false;
+      } else if (!it->empty()) {
+        tick.parameters = *it;
+      }
+    }
     if (!ok) return;
     previous = tick.t;
     ticks.push_back(std::move(tick));
@@ -67,9 +75,12 @@ Track merge_ticks(const std::vector<DecisionTick>& ticks, double duration, const
       continue;
     }
     const std::size_t first = i;
-    while (i + 1 < ticks.size() && is_intervention(ticks[i + 1]) && ticks[i + 1].action == ticks[first].action) ++i;
+    while (i + 1 < ticks.size() && is_intervention(ticks[i + 1]) && ticks[i + 1].action == ticks[first].action &&
+           ticks[i + 1].parameters == ticks[first].parameters)
+      ++i;
     const double end = i + 1 < ticks.size() ? ticks[i + 1].t : duration;
-    if (end > ticks[first].t) track.events.push_back({ticks[first].action, ticks[first].t, end});
+    if (end > ticks[first].t)
+      track.events.push_back({ticks[first].action, ticks[first].t, end, ticks[first].parameters});
     ++i;
   }
   return track;

@@ -33,7 +33,9 @@ nlohmann::json to_json(const AScoreResult& r, const Baselines& baselines) {
   for (const auto& e : r.events) {
     nlohmann::json matched = nullptr;
     if (e.matched) matched = {{"start", e.matched->start}, {"end", e.matched->end}};
-    events.push_back({{"skill", e.skill}, {"start", e.start}, {"end", e.end}, {"q", e.q}, {"matched", matched}});
+    nlohmann::json event = {{"skill", e.skill}, {"start", e.start}, {"end", e.end}, {"q", e.q}, {"matched", matched}};
+    if (e.parameters.is_object() && !e.parameters.empty()) event["parameters"] = e.parameters;
+    events.push_back(std::move(event));
   }
   return {{"a_score", r.a_score}, {"task_term", r.task_term}, {"wait_term", r.wait_term},
           {"q_wait", r.q_wait},   {"t_fp", r.t_fp},           {"t_wait", r.t_wait},
@@ -77,7 +79,11 @@ std::string format_score_table(const AScoreResult& r, const Baselines& b, const 
     const auto& e = r.events[i];
     const std::string matched =
         e.matched ? fmt::format("[{:.3f}, {:.3f}]", e.matched->start, e.matched->end) : std::string("-");
-    out += fmt::format("  {:>3}  {:<28} {:>9.3f} {:>9.3f} {:>7.4f}  {}\n", i, e.skill, e.start, e.end, e.q, matched);
+    // An event's arguments follow its match: the same-action prediction has the same ones.
+    const std::string arguments =
+        e.parameters.is_object() && !e.parameters.empty() ? "  " + e.parameters.dump() : std::string();
+    out += fmt::format("  {:>3}  {:<28} {:>9.3f} {:>9.3f} {:>7.4f}  {}{}\n", i, e.skill, e.start, e.end, e.q, matched,
+                       arguments);
   }
   out += fmt::format("\nBaselines\n  event-F1 (+-15 s) {:.4f}  (tp {}, fp {}, fn {})\n", b.event_f1, b.event.tp,
                      b.event.fp, b.event.fn);

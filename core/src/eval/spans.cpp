@@ -8,31 +8,45 @@
 
 namespace aura::eval::detail {
 
+std::string action_key(const Event& event) {
+  if (!has_parameters(event)) return event.skill;
+  std::string key = event.skill;
+  key += '\0';  // not in a skill id, so no parameterless skill shares the key
+  key += event.parameters.dump();
+  return key;
+}
+
 SkillTable SkillTable::of(const Track& a, const Track& b) {
-  // A hash set only to find the distinct names; the table itself is sorted.
-  std::unordered_map<std::string_view, int> seen;
-  SkillTable table;
+  // A hash map only to find the distinct actions; the table itself is sorted.
+  std::unordered_map<std::string, const Event*> seen;
   for (const Track* track : {&a, &b})
-    for (const auto& event : track->events)
-      if (seen.emplace(event.skill, 0).second) table.names.push_back(event.skill);
-  std::sort(table.names.begin(), table.names.end());
+    for (const auto& event : track->events) seen.emplace(action_key(event), &event);
+  SkillTable table;
+  for (const auto& [key, event] : seen) table.keys.push_back(key);
+  std::sort(table.keys.begin(), table.keys.end());
+  table.actions.reserve(table.keys.size());
+  for (const auto& key : table.keys) {
+    const Event* event = seen.at(key);
+    table.actions.push_back({event->skill, 0.0, 0.0, has_parameters(*event) ? event->parameters : nullptr});
+  }
   return table;
 }
 
-int SkillTable::id(const std::string& name) const {
-  const auto it = std::lower_bound(names.begin(), names.end(), name);
-  return it != names.end() && *it == name ? static_cast<int>(it - names.begin()) : -1;
+int SkillTable::id(const Event& event) const {
+  const std::string key = action_key(event);
+  const auto it = std::lower_bound(keys.begin(), keys.end(), key);
+  return it != keys.end() && *it == key ? static_cast<int>(it - keys.begin()) : -1;
 }
 
 std::vector<Span> spans_of(const Track& track, const SkillTable& table) {
   // One hash lookup per event; the map is only a cache of table.id().
   std::unordered_map<std::string_view, int> ids;
-  ids.reserve(table.names.size());
-  for (std::size_t i = 0; i < table.names.size(); ++i) ids.emplace(table.names[i], static_cast<int>(i));
+  ids.reserve(table.keys.size());
+  for (std::size_t i = 0; i < table.keys.size(); ++i) ids.emplace(table.keys[i], static_cast<int>(i));
   std::vector<Span> out;
   out.reserve(track.events.size());
   for (const auto& event : track.events) {
-    const auto it = ids.find(event.skill);
+    const auto it = ids.find(action_key(event));
     out.push_back({it == ids.end() ? -1 : it->second, event.start, event.end});
   }
   return out;
@@ -54,7 +68,7 @@ std::vector<Span> normalized_spans(const Track& predictions, double horizon, con
   // merging, so the output stays ordered by (start, skill, end).
   std::vector<Span> merged;
   merged.reserve(clipped.size());
-  std::vector<std::ptrdiff_t> open(table.names.size(), -1);
+  std::vector<std::ptrdiff_t> open(table.keys.size(), -1);
   for (const auto& span : clipped) {
     auto& index = open[static_cast<std::size_t>(span.skill)];
     if (index >= 0 && span.start <= merged[static_cast<std::size_t>(index)].end) {

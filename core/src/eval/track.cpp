@@ -19,6 +19,12 @@ std::string format_seconds(double seconds) {
   return text;
 }
 
+bool has_parameters(const Event& event) { return event.parameters.is_object() && !event.parameters.empty(); }
+
+std::string action_label(const Event& event) {
+  return has_parameters(event) ? event.skill + " " + event.parameters.dump() : event.skill;
+}
+
 std::string read_text_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw DiagnosticError({Diagnostic{path, "", 0, 0, "cannot open file for reading"}});
@@ -83,7 +89,18 @@ std::vector<Event> parse_events(const nlohmann::json& array, const std::string& 
     const bool has_skill = read_string(item, "skill", file, at, event.skill, out);
     const bool has_start = read_number(item, "start", file, at, event.start, out);
     const bool has_end = read_number(item, "end", file, at, event.end, out);
-    if (has_skill && has_start && has_end) events.push_back(std::move(event));
+    bool parameters_ok = true;
+    if (item.contains("parameters")) {
+      const auto& parameters = item["parameters"];
+      if (parameters.is_object()) {
+        if (!parameters.empty()) event.parameters = parameters;
+      } else {
+        out.push_back({file, at + "/parameters", 0, 0,
+                       "found " + json_kind(parameters) + ", expected an object of the skill's arguments"});
+        parameters_ok = false;
+      }
+    }
+    if (has_skill && has_start && has_end && parameters_ok) events.push_back(std::move(event));
   }
   return events;
 }
@@ -104,6 +121,9 @@ std::vector<Diagnostic> validate_track(const Track& track, const std::string& fi
     const auto& event = track.events[i];
     const std::string at = "/events/" + std::to_string(i);
     if (event.skill.empty()) out.push_back({file, at + "/skill", 0, 0, "found \"\", expected a skill id"});
+    if (!event.parameters.is_null() && !event.parameters.is_object())
+      out.push_back({file, at + "/parameters", 0, 0,
+                     "found " + json_kind(event.parameters) + ", expected an object of the skill's arguments"});
     check_interval(event.start, event.end, track.duration, file, at, out);
   }
   return out;
@@ -236,15 +256,20 @@ Annotations load_annotations(const std::string& path) {
 Track normalize_predictions(const Track& predictions, double horizon) {
   const auto table = detail::SkillTable::of(predictions, Track{});
   Track out{horizon, {}};
-  for (const auto& span : detail::normalized_spans(predictions, horizon, table))
-    out.events.push_back({table.names[static_cast<std::size_t>(span.skill)], span.start, span.end});
+  for (const auto& span : detail::normalized_spans(predictions, horizon, table)) {
+    const Event& action = table.actions[static_cast<std::size_t>(span.skill)];
+    out.events.push_back({action.skill, span.start, span.end, action.parameters});
+  }
   return out;
 }
 
 nlohmann::json to_json(const Track& track) {
   nlohmann::json events = nlohmann::json::array();
-  for (const auto& event : track.events)
-    events.push_back({{"skill", event.skill}, {"start", event.start}, {"end", event.end}});
+  for (const auto& event : track.events) {
+    nlohmann::json item = {{"skill", event.skill}, {"start", event.start}, {"end", event.end}};
+    if (has_parameters(event)) item["parameters"] = event.parameters;
+    events.push_back(std::move(item));
+  }
   return {{"duration", track.duration}, {"events", std::move(events)}};
 }
 

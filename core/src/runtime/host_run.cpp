@@ -88,7 +88,7 @@ void print_ascore(const RunResult& result, const eval::Annotations& gt, const st
   eval::Track predicted{gt.duration, {}};
   for (const auto& run : result.summary["skills"]) {
     const double start = run["start"], end = run["end"];
-    if (end > start) predicted.events.push_back({run["skill"], start, end});
+    if (end > start) predicted.events.push_back({run["skill"], start, end, run.value("parameters", nlohmann::json())});
   }
   try {
     predicted = eval::normalize_predictions(predicted, gt.duration);

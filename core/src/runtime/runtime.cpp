@@ -691,12 +691,31 @@ struct Runtime::State {
     for (const auto& run : dispatcher->finished()) {
       const double start = std::clamp(run.start_t, 0.0, duration);
       const double end = std::clamp(run.end_t, 0.0, duration);
-      if (end > start) events.push_back({{"skill", run.skill}, {"start", start}, {"end", end}});
+      if (end <= start) continue;
+      nlohmann::json event = {{"skill", run.skill}, {"start", start}, {"end", end}};
+      if (auto arguments = chosen_arguments(run); !arguments.empty()) event["parameters"] = std::move(arguments);
+      events.push_back(std::move(event));
     }
     outputs.write_json("predicted_track.json", {{"duration", duration}, {"events", events}});
     result.summary = summary(result, duration);
     outputs.write_json("summary.json", result.summary);
     outputs.flush();
+  }
+
+  // The arguments the caller chose for the run (a template's item, destination, ...): the
+  // part of an intervention's identity the evaluation matches on beyond the skill id.
+  // Arguments the skill binds itself (an instance's item) are already in its id and stay
+  // out unless the caller overrode them. {} when nothing was chosen.
+  nlohmann::json chosen_arguments(const SkillRun& run) const {
+    nlohmann::json out = nlohmann::json::object();
+    const task::Skill* skill = task.find_skill(run.skill);
+    if (!skill || !run.parameters.is_object()) return out;
+    for (const auto& [key, value] : run.parameters.items()) {
+      if (!skill->parameter_kinds.contains(key)) continue;
+      const auto bound = skill->parameters.find(key);
+      if (bound == skill->parameters.end() || task::to_json(bound->second) != value) out[key] = value;
+    }
+    return out;
   }
 
   nlohmann::json summary(const RunResult& result, double duration) {
@@ -718,8 +737,10 @@ struct Runtime::State {
     }
     nlohmann::json skills = nlohmann::json::array();
     for (const auto& run : dispatcher->finished()) {
-      skills.push_back({{"skill", run.skill}, {"start", run.start_t}, {"end", run.end_t},
-                        {"state", run_state_name(run.state)}, {"message", run.message}});
+      nlohmann::json entry = {{"skill", run.skill}, {"start", run.start_t}, {"end", run.end_t},
+                              {"state", run_state_name(run.state)}, {"message", run.message}};
+      if (auto arguments = chosen_arguments(run); !arguments.empty()) entry["parameters"] = std::move(arguments);
+      skills.push_back(std::move(entry));
     }
     nlohmann::json sources = nlohmann::json::object();
     for (const auto& [name, s] : world.source_stats()) {

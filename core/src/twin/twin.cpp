@@ -89,7 +89,12 @@ struct Twin::Impl {
   std::vector<bool> initiative_due;                   // drawn from the seed
   std::set<std::string> succeeded;                    // skills the robot completed (ahead of their step, too)
   nlohmann::json expert_runs = nlohmann::json::array();  // expert mode: what the robot did
-  std::optional<std::pair<std::string, double>> expert_running;  // skill, start
+  struct ExpertRun {
+    std::string skill;
+    nlohmann::json parameters;
+    double start = 0.0;
+  };
+  std::optional<ExpertRun> expert_running;
 
   Impl(const task::Task& t, Script s, TwinOptions o)
       : task(t), script(std::move(s)), options(o), render(script.render), robot(t) {
@@ -235,7 +240,7 @@ struct Twin::Impl {
     pending.erase(due);
     if (already_done(skill)) return;  // the human saw to it
     robot.start(skill, parameters, now);
-    expert_running = {skill, now};
+    expert_running = ExpertRun{skill, parameters, now};
     on_robot_started(skill);
   }
 
@@ -251,7 +256,7 @@ struct Twin::Impl {
     robot.advance_to(now);
     if (auto finished = robot.take_finished()) {
       if (expert_running)
-        expert_runs.push_back({{"skill", expert_running->first}, {"start", expert_running->second}, {"end", now}});
+        expert_runs.push_back(intervention(expert_running->skill, expert_running->parameters, expert_running->start, now));
       expert_running.reset();
       if (finished->second) {
         succeeded.insert(finished->first);
@@ -565,16 +570,26 @@ struct Twin::Impl {
     return std::move(events);
   }
 
+  // An annotations.json intervention; a template skill's arguments go with it, since the
+  // evaluation tells moves of different objects apart by them (docs/evaluation.md).
+  static nlohmann::json intervention(const std::string& skill, const nlohmann::json& parameters, double start,
+                                     double end) {
+    nlohmann::json out = {{"skill", skill}, {"start", start}, {"end", end}};
+    if (parameters.is_object() && !parameters.empty()) out["parameters"] = parameters;
+    return out;
+  }
+
   nlohmann::json intervention_track() {
     nlohmann::json out = nlohmann::json::array();
     if (options.robot == RobotMode::expert) {
       out = expert_runs;
-      if (expert_running) out.push_back({{"skill", expert_running->first}, {"start", expert_running->second}, {"end", now}});
+      if (expert_running)
+        out.push_back(intervention(expert_running->skill, expert_running->parameters, expert_running->start, now));
       return out;
     }
     for (const auto& [i, start] : intervention_anchor) {
       const auto& iv = script.interventions[i];
-      out.push_back({{"skill", iv.skill}, {"start", start}, {"end", start + robot.duration_of(iv.skill, iv.parameters)}});
+      out.push_back(intervention(iv.skill, iv.parameters, start, start + robot.duration_of(iv.skill, iv.parameters)));
     }
     return out;
   }

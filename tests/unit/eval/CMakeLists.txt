@@ -5,6 +5,7 @@ aura_add_test(test_eval
     test_baselines.cpp
     test_decisions.cpp
     test_intent.cpp
+    test_parameters.cpp
     test_plot_report.cpp
     test_properties.cpp
     test_track.cpp

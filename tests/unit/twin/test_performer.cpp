@@ -2,6 +2,9 @@
 // with the robot, the expert track, determinism under a seed.
 #include <catch2/catch.hpp>
 
+#include <set>
+#include <string>
+
 #include "aura/eval/track.hpp"
 #include "aura/twin/twin.hpp"
 #include "twin_fixture.hpp"
@@ -262,7 +265,16 @@ TEST_CASE("a done_when step completes when every object is at its region, whoeve
   for (const auto& o : expert.scene().objects) CHECK(o.location == zone_of(o.id));
   const auto track = expert.annotations()["interventions"];
   REQUIRE(track.size() == 4);  // red_cuboid_2 was the person's
-  for (const auto& iv : track) CHECK(iv["skill"] != "sort_red_cuboid_2");
+  std::set<std::string> moved;
+  for (const auto& iv : track) {
+    CHECK(iv["skill"] == "pick_and_place_item");
+    REQUIRE(iv.contains("parameters"));  // the expert's arguments go into the annotations
+    const std::string item = iv["parameters"]["item"];
+    CHECK(iv["parameters"]["destination"] == zone_of(item));
+    moved.insert(item);
+  }
+  CHECK_FALSE(moved.count("red_cuboid_2"));  // the person sorted it
+  CHECK(moved == std::set<std::string>{"red_cuboid_1", "blue_cuboid_1", "blue_cuboid_2", "green_cuboid_1"});
   const double done = first_time(events, "rearrange_cuboids", "completed");
   CHECK(done > track.back()["start"].get<double>());  // not before the robot's last run
   CHECK(expert.state()["goal_reached"] == true);

@@ -6,7 +6,9 @@
 //   T_fp = sum_j (|I_j| - |I_j n Phi_{a_j}|), Phi_a = union of GT intervals of skill a
 //   q_wait = exp(-T_fp / (beta T_wait)), 1 when T_wait = 0
 //   A = sum (L_i/Z) q_i + w_w (T_wait/Z) q_wait
-// The predictions are normalized first (normalize_predictions: clipped to [0, T], same-skill
+// "Skill" a_i here is the action: skill id plus parameters when the event has them
+// (track.hpp), so a prediction with other arguments neither matches nor escapes T_fp.
+// The predictions are normalized first (normalize_predictions: clipped to [0, T], same-action
 // overlaps merged). Several GT events may claim the same prediction. The functions are pure
 // and deterministic; invalid parameters or a ground truth with T_wait < 0 or Z = 0 throw
 // std::invalid_argument.
@@ -34,7 +36,8 @@ struct EventQuality {
   double start = 0.0;
   double end = 0.0;
   double q = 0.0;
-  std::optional<Event> matched;  // the same-skill prediction attaining q_i (earliest on ties)
+  std::optional<Event> matched;  // the same-action prediction attaining q_i (earliest on ties)
+  nlohmann::json parameters = nullptr;  // the GT event's, as in Event
 };
 
 struct AScoreResult {

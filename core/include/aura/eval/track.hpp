@@ -6,6 +6,12 @@
 // report each problem as an aura::Diagnostic naming the file and JSON pointer; they throw
 // aura::DiagnosticError with every problem found. A ground-truth file may be a track or an
 // episode's annotations.json (its "interventions" are the events).
+//
+// An event may carry "parameters", a JSON object (a template skill's arguments, e.g.
+// pick_and_place_item's item and destination). An event's action is its skill id plus its
+// parameters in canonical form (keys sorted, compact JSON); events without parameters, or
+// with an empty object, are the bare skill. Matching, merging and pollution work on
+// actions, so a run with the wrong arguments is a different action (docs/evaluation.md).
 #pragma once
 
 #include <string>
@@ -21,9 +27,15 @@ struct Event {
   std::string skill;
   double start = 0.0;
   double end = 0.0;
+  nlohmann::json parameters = nullptr;  // null or an object; {} counts as none
   double length() const { return end - start; }
   bool operator==(const Event&) const = default;
 };
+
+// True when the event names arguments (a non-empty parameters object).
+bool has_parameters(const Event& event);
+// The action as people read it: "skill" or "skill {\"item\":\"a\",...}" (canonical JSON).
+std::string action_label(const Event& event);
 
 struct Track {
   double duration = 0.0;
@@ -71,11 +83,11 @@ Track load_ground_truth(const std::string& path);  // load_track + validate_grou
 Annotations load_annotations(const std::string& path);
 
 // The prediction set P the A-Score is defined on: every interval clipped to [0, horizon],
-// empty ones dropped, and same-skill intervals that overlap or touch merged into one.
-// Result ordered by (start, skill, end).
+// empty ones dropped, and same-action intervals (same skill and parameters) that overlap or
+// touch merged into one. Result ordered by (start, action, end).
 Track normalize_predictions(const Track& predictions, double horizon);
 
-nlohmann::json to_json(const Track& track);
+nlohmann::json to_json(const Track& track);  // events with parameters keep them
 
 // Seconds as the diagnostics print them: shortest round-trip form, always with a point
 // ("4.0", "12.25", "1e+20").
