@@ -302,6 +302,12 @@ TEST_CASE("cuboid sorting runs through its twin with the hybrid engine's model o
                                              {{"item", "blue_cuboid_1"}, {"destination", "blue_zone"}},
                                              {{"item", "blue_cuboid_2"}, {"destination", "blue_zone"}},
                                              {{"item", "green_cuboid_1"}, {"destination", "green_zone"}}});
+  // The predicted track carries each run's arguments, which the A-Score matches on
+  // together with the skill id (docs/evaluation.md).
+  const auto predicted = nlohmann::json::parse(read(dir.path() / "live" / "predicted_track.json"));
+  std::vector<nlohmann::json> tracked;
+  for (const auto& e : predicted["events"]) tracked.push_back(e.value("parameters", nlohmann::json()));
+  CHECK(tracked == moved);
   CHECK(asked == server.request_count());
   CHECK(model->answers.size() == server.request_count());
   // Once the goal holds the engine stops asking: the last request comes before the last move ends.
