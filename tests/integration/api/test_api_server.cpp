@@ -3,8 +3,8 @@
 // server on an ephemeral loopback port and a Boost.Beast client. Covers every endpoint's
 // shape, auth failures, malformed bodies, unknown ids, oversized requests, a manual skill
 // trigger that reaches the robot, a stop that halts it, the SSE stream, and the ended run.
-// With the sound plugin built, the run has a sound monitor (in the disabled affordance
-// entry's place), so a typed utterance is interpreted like speech.
+// With the sound plugin built, the profile's sound monitor is switched on, so a typed
+// utterance is interpreted like speech.
 #include <catch2/catch.hpp>
 
 #include <chrono>
@@ -50,8 +50,7 @@ struct Fixture {
                                    {"",
                                     {"workflow_config.monitors.perception.enabled=false",
 #ifdef AURA_SOUND_PLUGIN
-                                     "workflow_config.monitors.affordance={\"name\": \"sound\", \"plugin\": \"sound\", "
-                                     "\"enabled\": true, \"config\": {}}",
+                                     "workflow_config.monitors.sound.enabled=true",
 #endif
                                      "workflow_config.decision_engine.mode=bt-only"}})),
         registry(aura::plugin::SearchPath::standard(task.dir, {AURA_BINARY_DIR "/lib/aura/plugins"}, "", {})) {

@@ -67,13 +67,14 @@ TEST_CASE("hand_layup loads and matches paper §4.3.1", "[task][tasks]") {
     CHECK(std::filesystem::exists(task.dir / *skill.program));
   }
   const auto& workflow = task.profile.workflow;
-  REQUIRE(workflow.monitors.size() == 7);
+  REQUIRE(workflow.monitors.size() == 8);
   CHECK(workflow.monitors[2].name == "replay");
   CHECK_FALSE(workflow.monitors[2].enabled);
   // The monitors of issue #13 are listed, switched off (docs/monitors.md).
-  for (std::size_t i = 3; i < 7; ++i) CHECK_FALSE(workflow.monitors[i].enabled);
+  for (std::size_t i = 3; i < 8; ++i) CHECK_FALSE(workflow.monitors[i].enabled);
   CHECK(workflow.monitors[3].name == "gesture");
   CHECK(workflow.monitors[6].name == "performance");
+  CHECK(workflow.monitors[7].name == "sound");
   REQUIRE(workflow.decision_engine);
   CHECK(workflow.decision_engine->plugin == "hybrid_bt");
   CHECK(workflow.decision_engine->mode == "hybrid");
