@@ -166,7 +166,7 @@ struct UrBackend::Io {
     const char x = 0;
     (void)!::write(wake[1], &x, 1);
     thread.join();
-    close_all("shut down");
+    close_all("shut down", false);
     ::close(wake[0]);
     ::close(wake[1]);
   }
@@ -209,25 +209,25 @@ struct UrBackend::Io {
           lost_reason.clear();
         }
         error = serve();
-        close_all(error);
-        std::lock_guard lock(m);
-        connected = false;
-        lost_reason = error;
-        if (!quit) events.push_back({"connection_lost", "connection to the controller lost: " + error});
+        close_all(error, true);
       } else {
-        close_all(error);
-        std::lock_guard lock(m);
-        lost_reason = error;
+        close_all(error, false);
       }
       std::unique_lock lock(m);
       cv.wait_for(lock, std::chrono::duration<double>(cfg.reconnect_interval_s), [this] { return quit; });
     }
   }
 
-  void close_all(const std::string&) {
+  // Closes every connection and records why, in one step under the lock, so that sync()
+  // never sees the sample gone without the reason and (after a connection that served,
+  // `was_connected`) the connection_lost event.
+  void close_all(const std::string& error, bool was_connected) {
     std::deque<Reply> orphans;
     {
       std::lock_guard lock(m);
+      connected = false;
+      lost_reason = error;
+      if (was_connected && !quit) events.push_back({"connection_lost", "connection to the controller lost: " + error});
       close_fd(rtde_fd);
       close_fd(secondary);
       for (Line* l : {&dash, &grip}) {
