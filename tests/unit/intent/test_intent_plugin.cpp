@@ -16,6 +16,7 @@
 #include "aura/plugin/instance.hpp"
 #include "aura/plugin/library.hpp"
 #include "aura/task/loader.hpp"
+#include "model_host.hpp"
 #include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -24,24 +25,6 @@ using nlohmann::json;
 namespace {
 
 const fs::path kTask = fs::path(AURA_SOURCE_DIR) / "tasks" / "hand_layup";
-
-class ModelHost final : public aura::plugin::DefaultHostServices {
- public:
-  ModelHost(aura::model::ModelService& service, const fs::path& out, const fs::path& annotations = {})
-      : DefaultHostServices("{}", aura::task::to_read_task_json(aura::task::load_task(kTask)).dump()),
-        service_(service) {
-    json source = {{"kind", "episode"}, {"location", "ep"}, {"annotations", nullptr}};
-    if (!annotations.empty()) source["annotations"] = annotations.string();
-    set_run(json{{"task_dir", kTask.string()}, {"output_dir", out.string()}, {"clock", "blocking"}, {"source", source}}
-                .dump());
-  }
-  aura_status model_chat(const std::string& instance, std::string_view request, std::string& response) override {
-    return service_.model_chat(instance, request, response);
-  }
-
- private:
-  aura::model::ModelService& service_;
-};
 
 aura::model::EndpointConfig endpoint(const std::string& base_url) {
   aura::model::EndpointConfig e;
@@ -112,7 +95,7 @@ struct Outcome {
 };
 Outcome run_monitor(aura::model::ModelService& service, const json& config, int frames, const fs::path& out,
                     const fs::path& annotations = {}, const std::string& world = "{}") {
-  ModelHost host(service, out, annotations);
+  aura::test::ModelHost host(service, kTask, out, "ep", annotations);
   host.set_world(world);
   {
     aura::plugin::MonitorInstance monitor(plugin(), "intent", config, host);
@@ -186,7 +169,7 @@ TEST_CASE("intent plugin: malformed answers are rejected with a reason and the p
   aura::test::FakeOpenAIServer server;
   aura::model::ModelService service({{"default", endpoint(server.base_url())}}, {});
   {
-    ModelHost host(service, dir.path());
+    aura::test::ModelHost host(service, kTask, dir.path(), "ep");
     aura::plugin::MonitorInstance monitor(plugin(), "intent", {{"every_n_frames", 15}}, host);
     CHECK(monitor.capabilities() == json::parse(R"({"slow": true, "streams": ["workspace"], "every_n_frames": 15,
                                                      "gate": "extensions.activity.active"})"));
@@ -296,7 +279,7 @@ TEST_CASE("intent plugin: the task's prompts/intent.md is the template; config.p
   CHECK(mine.find("Previous: (none given)") != std::string::npos);
 
   std::ofstream(dir.path() / "typo.md") << "Track {{task}}.\nSteps: {{stpes}}";
-  ModelHost host(service, dir.path() / "c");
+  aura::test::ModelHost host(service, kTask, dir.path() / "c", "ep");
   try {
     aura::plugin::MonitorInstance monitor(plugin(), "intent", {{"prompt", (dir.path() / "typo.md").string()}}, host);
     FAIL("a template with an unknown placeholder was accepted");

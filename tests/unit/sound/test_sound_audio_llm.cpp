@@ -17,6 +17,7 @@
 #include "aura/sound/audio_llm.hpp"
 #include "aura/task/loader.hpp"
 #include "fake_openai_server.hpp"
+#include "model_host.hpp"
 #include "model_test_support.hpp"
 #include "temp_dir.hpp"
 
@@ -26,22 +27,6 @@ using nlohmann::json;
 namespace {
 
 const fs::path kTask = fs::path(AURA_SOURCE_DIR) / "tasks" / "hand_layup";
-
-class ModelHost final : public aura::plugin::DefaultHostServices {
- public:
-  ModelHost(aura::model::ModelService& service, const fs::path& episode)
-      : DefaultHostServices("{}", aura::task::to_read_task_json(aura::task::load_task(kTask)).dump()), service_(service) {
-    set_run(json{{"task_dir", kTask.string()}, {"output_dir", (episode / "out").string()}, {"clock", "blocking"},
-                 {"source", {{"kind", "episode"}, {"location", episode.string()}, {"annotations", nullptr}}}}
-                .dump());
-  }
-  aura_status model_chat(const std::string& instance, std::string_view request, std::string& response) override {
-    return service_.model_chat(instance, request, response);
-  }
-
- private:
-  aura::model::ModelService& service_;
-};
 
 // Loaded once and never unloaded: PocketSphinx's grammar parser leaks (tests/support/lsan.supp
 // names libsphinxbase), and LeakSanitizer can match that only while the module is mapped.
@@ -112,7 +97,7 @@ TEST_CASE("audio_llm recognizer: the speech goes to the audio model streamed, th
   std::vector<json> recorded;
   {
     aura::model::ModelService service({{"audio", endpoint(server.base_url())}}, {aura::model::CacheMode::record, cache, {}});
-    ModelHost host(service, dir.path());
+    aura::test::ModelHost host(service, kTask, dir.path() / "out", dir.path().string());
     recorded = utterances(hear(host, kConfig));
     REQUIRE(recorded.size() == 1);
     CHECK(recorded[0]["type"] == "utterance");
@@ -148,7 +133,7 @@ TEST_CASE("audio_llm recognizer: the speech goes to the audio model streamed, th
 
   SECTION("a replayed run gives the same event without the server") {
     aura::model::ModelService replay({{"audio", endpoint(closed_url())}}, {aura::model::CacheMode::replay, cache, {}});
-    ModelHost host(replay, dir.path());
+    aura::test::ModelHost host(replay, kTask, dir.path() / "out", dir.path().string());
     const auto replayed = utterances(hear(host, kConfig));
     CHECK(replayed == recorded);
     REQUIRE(replay.accounting().records().size() == 1);
@@ -156,7 +141,7 @@ TEST_CASE("audio_llm recognizer: the speech goes to the audio model streamed, th
   }
   SECTION("a model error and a missing endpoint are logged with the endpoint name; the monitor goes on") {
     aura::model::ModelService service({{"audio", endpoint(closed_url())}}, {});
-    ModelHost host(service, dir.path());
+    aura::test::ModelHost host(service, kTask, dir.path() / "out", dir.path().string());
     CHECK(utterances(hear(host, kConfig)).empty());
     json other = kConfig;
     other["recognizer"]["audio_llm"]["endpoint"] = "nowhere";
