@@ -11,6 +11,8 @@ seconds="${1:-30}"
 export CCACHE_BASEDIR="$PWD"
 # Precompiled headers (cmake/AuraPrecompiledHeaders.cmake) are cacheable only with these.
 export CCACHE_SLOPPINESS="${CCACHE_SLOPPINESS:-pch_defines,time_macros,include_file_mtime,include_file_ctime}"
+# See tests/support/lsan.supp for why the __tls_get_addr interceptor is off.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}intercept_tls_get_addr=0"
 cmake --preset asan >/dev/null
 cmake --build --preset asan --target aura_fuzzers
 mkdir -p build/asan/artifacts
