@@ -1,6 +1,6 @@
 // The plugin ABI's layout: C and C++ agree on every struct, and the layout is the one
-// published for ABI 1.1 on LP64 (x86_64, aarch64). A change here breaks every plugin
-// already built: plugin.h is append-only.
+// published for ABI 1.1 (1.2 changed no struct) on LP64 (x86_64, aarch64). A change here
+// breaks every plugin already built: plugin.h is append-only.
 #include <catch2/catch.hpp>
 
 #include <cstddef>
@@ -109,7 +109,7 @@ TEST_CASE("abi: the published 1.1 layout (LP64): 1.0 plus aura_host_api.read_run
       {"offsetof(aura_plugin_descriptor, skill_executor)", 80},
       {"offsetof(aura_plugin_descriptor, decision_engine)", 88},
       {"AURA_ABI_VERSION_MAJOR", 1},
-      {"AURA_ABI_VERSION_MINOR", 1},
+      {"AURA_ABI_VERSION_MINOR", 2},
   };
   const auto actual = facts_cpp();
   CHECK(actual.size() == published.size());  // every struct and field has a published value

@@ -16,7 +16,7 @@ std::runtime_error bad_capability(const std::string& instance, const std::string
 }
 
 // Capabilities a plugin declares (plugin.h): every_n_frames, every_s, slow, gate, streams,
-// latency_s, deadline_s.
+// latency_s, deadline_s, typed_input.
 void apply_capabilities(const std::string& instance, const nlohmann::json& caps, MonitorSchedule& s) {
   if (!caps.is_object()) throw bad_capability(instance, "expected a JSON object");
   for (const auto& [key, value] : caps.items()) {
@@ -38,6 +38,9 @@ void apply_capabilities(const std::string& instance, const nlohmann::json& caps,
       if (!value.is_number() || value.get<double>() < 0)
         throw bad_capability(instance, key + " must be a number >= 0");
       (key == "latency_s" ? s.latency_s : s.deadline_s) = value.get<double>();
+    } else if (key == "typed_input") {
+      if (!value.is_boolean()) throw bad_capability(instance, "typed_input must be a boolean");
+      s.typed_input = value.get<bool>();
     } else if (key == "streams") {
       if (!value.is_array() || value.empty())
         throw bad_capability(instance, "streams must be a non-empty array of strings");
@@ -49,7 +52,7 @@ void apply_capabilities(const std::string& instance, const nlohmann::json& caps,
     } else if (key.rfind("x-", 0) != 0) {
       throw bad_capability(instance, "unknown field \"" + key +
                                          "\" (allowed: every_n_frames, every_s, slow, gate, "
-                                         "latency_s, deadline_s, streams)");
+                                         "latency_s, deadline_s, streams, typed_input)");
     }
   }
 }

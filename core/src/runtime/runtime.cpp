@@ -426,18 +426,19 @@ struct Runtime::State {
     return {true, "ok", "the robot was idle"};
   }
 
-  // Typed text takes the path of speech when a sound monitor is on: it interprets the text
-  // and writes the utterance (mapped) itself. Without one, the text is a raw utterance event.
+  // Typed text takes the path of speech when a monitor that interprets it is on (capability
+  // "typed_input", the sound monitor): it maps the text and writes the utterance itself.
+  // Without one, the text is a raw utterance event.
   CommandResult command(const Utterance& c, double t) {
     for (auto& runner : runners) {
-      if (runner->instance().plugin().name != "sound" || !runner->enabled()) continue;
+      if (!runner->schedule().typed_input || !runner->enabled()) continue;
       runner->deliver_event({{"type", "typed_utterance"}, {"text", c.text}, {"channel", c.source}});
-      return {true, "ok", "utterance passed to the sound monitor '" + runner->name() + "'"};
+      return {true, "ok", "utterance passed to the monitor '" + runner->name() + "'"};
     }
     const nlohmann::json event = {{"type", "utterance"}, {"text", c.text}, {"channel", c.source}};
     for (auto& runner : runners) runner->deliver_event(event);
     services.submit_from(kEventSource, t, {{"events", nlohmann::json::array({event})}});
-    return {true, "ok", "utterance queued as a raw event (no sound monitor)"};
+    return {true, "ok", "utterance queued as a raw event (no monitor takes typed input)"};
   }
 
   CommandResult command(const SetMonitorEnabled& c, double) {

@@ -39,9 +39,10 @@ extern "C" {
 
 /* ---------------------------------------------------------------- versions ---------- */
 
-/* History: 1.0 the first contract; 1.1 appends aura_host_api.read_run. */
+/* History: 1.0 the first contract; 1.1 appends aura_host_api.read_run; 1.2 appends the
+ * monitor capability "typed_input". */
 #define AURA_ABI_VERSION_MAJOR 1
-#define AURA_ABI_VERSION_MINOR 1
+#define AURA_ABI_VERSION_MINOR 2
 
 /* The one symbol a plugin exports. */
 #define AURA_PLUGIN_ENTRY_NAME "aura_plugin_entry"
@@ -218,8 +219,11 @@ typedef struct aura_monitor_api {
 
   /* Optional (NULL = every frame, fast, no gate). The monitor's scheduling needs as JSON:
    *   {"every_n_frames": 1} or {"every_s": 2.0}, "slow": true|false,
-   *   "gate": "activity.active", "streams": ["workspace"]
-   * The task profile may override each. OWNERSHIP: the plugin's, valid until the next
+   *   "gate": "activity.active", "streams": ["workspace"],
+   *   "typed_input": true (1.2: typed text -- REST, stdin -- goes to this monitor as an
+   *   on_event {"type": "typed_utterance", "text", "channel"} instead of a raw utterance
+   *   event; the first enabled monitor declaring it gets it)
+   * The task profile may override each scheduling key. OWNERSHIP: the plugin's, valid until the next
    * call into the instance. THREAD: serialized per instance. */
   aura_string_view (*capabilities)(aura_instance *self);
 } aura_monitor_api;

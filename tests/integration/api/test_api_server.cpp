@@ -354,7 +354,7 @@ TEST_CASE("utterances reach the world model; monitors toggle") {
   CHECK(same[0]["channel"] == "api");
 #ifdef AURA_SOUND_PLUGIN
   // Interpreted like speech by the sound monitor: mapped, with confidence 1.
-  CHECK(posted.body_json()["message"] == "utterance passed to the sound monitor 'sound'");
+  CHECK(posted.body_json()["message"] == "utterance passed to the monitor 'sound'");
   CHECK(same[0]["source"] == "sound");  // the world model's own: the evidence's source
   CHECK(same[0]["skill"] == "move_roller_to_workplace");
   CHECK(same[0]["item"] == "roller");
@@ -367,7 +367,7 @@ TEST_CASE("utterances reach the world model; monitors toggle") {
   CHECK(moved["monitors"]["sound"]["result"]["events"][0]["type"] == "context_statement");
   CHECK(moved["monitors"]["sound"]["result"]["events"][0]["channel"] == "dashboard");
 #else
-  CHECK(posted.body_json()["message"] == "utterance queued as a raw event (no sound monitor)");
+  CHECK(posted.body_json()["message"] == "utterance queued as a raw event (no monitor takes typed input)");
   CHECK(same[0]["source"] == "events");
   CHECK(!same[0].contains("skill"));
 #endif

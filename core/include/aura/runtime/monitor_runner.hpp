@@ -38,6 +38,7 @@ struct MonitorSchedule {
   std::optional<double> latency_s;       // offline latency mode
   std::optional<double> deadline_s;      // a call longer than this is stale
   std::vector<std::string> streams{"workspace"};
+  bool typed_input = false;              // interprets typed text (capability "typed_input")
   bool fatal_when_degraded = false;
   int priority = 0;
 };

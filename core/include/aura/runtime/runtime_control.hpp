@@ -33,8 +33,8 @@ struct ExecuteSkill {
 };
 struct StopRobot {};
 // Typed text (POST /api/utterance: source "api" unless the client names one; aura-host
-// --stdin: "stdin"), the event's "channel". With a sound monitor on, it is interpreted like
-// speech; see runtime.cpp.
+// --stdin: "stdin"), the event's "channel". With a monitor declaring "typed_input" on (the
+// sound monitor), it is interpreted like speech; see runtime.cpp.
 struct Utterance {
   std::string text;
   std::string source = "typed";

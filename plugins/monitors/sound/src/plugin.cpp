@@ -114,6 +114,10 @@ class SoundPlugin final : public sdk::Monitor {
 
   void on_frame(const sdk::Frame&) override { flush(); }
 
+  // Typed text (REST, stdin) comes here as typed_utterance events and is interpreted like
+  // recognised speech.
+  std::string capabilities() const override { return R"({"typed_input": true})"; }
+
   void on_event(std::string_view event_json) override {
     std::vector<Diagnostic> ignored;
     const auto event = json::parse_text(event_json, "event", ignored);
