@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -145,7 +146,8 @@ struct Runtime::State {
 
   std::vector<DeferredEvidence> deferred;
   std::map<std::string, std::uint64_t> decisions_by_type;
-  std::map<std::string, nlohmann::json> skill_status;  // skill -> {status, runs, last_start, last_end}
+  // skill -> {status, runs, last_start, last_end[, instances]}; see skill_patch().
+  std::map<std::string, nlohmann::json> skill_status;
   std::uint64_t decision_ticks = 0;
   double last_decide_t = -1e300;
   double last_snapshot_t = -1e300;
@@ -300,15 +302,36 @@ struct Runtime::State {
     outputs.evidence({{"t", t}, {"source", kRuntimeSource}, {"sequence", 0}, {"patch", evidence.patch}});
   }
 
-  nlohmann::json skill_patch(const std::string& skill, const std::string& status, double t) {
+  // extensions.skills.<id>: the skill's last status, its runs and failures, and when the
+  // last run started and ended. A run with arguments (a template the engine bound) is also counted under
+  // "instances", one entry per argument set {parameters, status, runs, failures, last_start,
+  // last_end} (failures: runs that ended failed or cancelled), so an engine can stop
+  // retrying one failing move without blocking the template's other moves.
+  nlohmann::json skill_patch(const std::string& skill, const nlohmann::json& parameters, const std::string& status,
+                             double t) {
     nlohmann::json& entry = skill_status[skill];
     if (entry.is_null()) entry = {{"runs", 0}};
-    entry["status"] = status;
-    if (status == "running") {
-      entry["runs"] = entry["runs"].get<int>() + 1;
-      entry["last_start"] = t;
-    } else {
-      entry["last_end"] = t;
+    const auto update = [&](nlohmann::json& e) {
+      e["status"] = status;
+      if (status == "running") {
+        e["runs"] = e.value("runs", 0) + 1;
+        e["last_start"] = t;
+      } else {
+        e["last_end"] = t;
+        if (status == "failed" || status == "cancelled") e["failures"] = e.value("failures", 0) + 1;
+      }
+    };
+    update(entry);
+    if (parameters.is_object() && !parameters.empty()) {
+      nlohmann::json& instances = entry["instances"];
+      if (!instances.is_array()) instances = nlohmann::json::array();
+      auto it = std::find_if(instances.begin(), instances.end(),
+                             [&](const nlohmann::json& i) { return i["parameters"] == parameters; });
+      if (it == instances.end()) {
+        instances.push_back({{"parameters", parameters}, {"runs", 0}, {"failures", 0}});
+        it = std::prev(instances.end());
+      }
+      update(*it);
     }
     return {{"extensions", {{"skills", {{skill, entry}}}}}};
   }
@@ -326,7 +349,7 @@ struct Runtime::State {
         outputs.evidence({{"t", t}, {"source", effects.source}, {"sequence", 0}, {"patch", effects.patch}});
       }
     }
-    nlohmann::json patch = skill_patch(run.skill, status, t);
+    nlohmann::json patch = skill_patch(run.skill, run.parameters, status, t);
     patch["robot"] = {{"status", "idle"}};
     patch["events"] = nlohmann::json::array(
         {{{"type", "skill_" + status}, {"skill", run.skill}, {"message", run.message}}});
@@ -365,7 +388,7 @@ struct Runtime::State {
       }
       try {
         dispatcher->start(skill, row.value("parameters", nlohmann::json::object()), t);
-        nlohmann::json patch = skill_patch(skill, "running", t);
+        nlohmann::json patch = skill_patch(skill, row.value("parameters", nlohmann::json::object()), "running", t);
         patch["robot"] = {{"status", "busy"}};
         patch["events"] = nlohmann::json::array({{{"type", "skill_started"}, {"skill", skill}}});
         apply_runtime(std::move(patch), t);

@@ -115,6 +115,51 @@ void BM_plugin_path(benchmark::State& state) {
 }
 BENCHMARK(BM_plugin_path)->Unit(benchmark::kMicrosecond);
 
+std::shared_ptr<const aura::task::Task> cuboid_sorting() {
+  static const auto task = std::make_shared<const aura::task::Task>(
+      aura::task::load_task(std::filesystem::path(AURA_SOURCE_DIR) / "tasks/cuboid_sorting"));
+  return task;
+}
+
+// One goal-driven model call on cuboid sorting (a template over 5 cuboids x 5 regions):
+// the candidate gates over every argument set, the request with its strict schema, a canned
+// WAIT parsed back. range(0) argument sets have failed before (extensions.skills.*.instances),
+// so the cost of the per-argument bookkeeping shows against 0.
+void BM_goal_call(benchmark::State& state) {
+  const auto task = cuboid_sorting();
+  json config = task->profile_json.at("workflow_config").at("decision_engine").at("config");
+  config["mode"] = "hybrid";
+  const std::string wait = json{{"choices", {{{"message", {{"role", "assistant"}, {"content",
+      json{{"decision", "WAIT"}, {"action", nullptr}, {"message", ""}, {"confidence", 0.5}, {"reason", "bench"}}.dump()}}}}}}}
+                               .dump();
+  aura::hybrid_bt::Engine engine(aura::hybrid_bt::compile_tree(task, aura::hybrid_bt::parse_engine_config(config, "bench")),
+                                 [&wait](const std::string&) { return wait; });
+  json instances = json::array();
+  const char* cuboids[] = {"red_cuboid_1", "red_cuboid_2", "blue_cuboid_1", "blue_cuboid_2", "green_cuboid_1"};
+  for (int i = 0; i < state.range(0); ++i)
+    instances.push_back({{"parameters", {{"item", cuboids[i % 5]}, {"destination", i < 5 ? "table" : "basket"}}},
+                         {"status", "failed"}, {"runs", 1}, {"failures", 1}});
+  aura::world::WorldModel model(aura::world::world_spec_from_task(*task));
+  aura::world::Evidence evidence;
+  evidence.source = "bench";
+  evidence.t = 5.0;
+  evidence.patch = {{"steps", {{"start", "completed"}, {"observe_scene", "completed"}}},
+                    {"extensions", {{"skills", {{"pick_and_place_item", {{"status", "failed"}, {"runs", state.range(0)},
+                                                                         {"instances", instances}}}}}}}};
+  model.submit(std::move(evidence));
+  model.commit_cycle(1, 5.0);
+  const json snapshot = model.snapshot()->json();
+  std::uint64_t calls = 0;
+  for (auto _ : state) {
+    engine.reset();  // forget the last goal-driven call, so every decide asks
+    auto decision = engine.decide(snapshot);
+    benchmark::DoNotOptimize(decision);
+  }
+  calls = engine.model_calls();
+  state.counters["model_calls_per_decide"] = static_cast<double>(calls) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_goal_call)->Arg(0)->Arg(10)->Unit(benchmark::kMicrosecond);
+
 void BM_compile_tree(benchmark::State& state) {
   aura::hybrid_bt::EngineConfig config;
   for (auto _ : state) {

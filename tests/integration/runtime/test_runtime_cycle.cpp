@@ -230,7 +230,7 @@ TEST_CASE("commands from another thread reach the cycle: trigger, busy, stop, di
   const CommandResult unknown = control.submit(aura::runtime::ExecuteSkill{"juggle", json::object()}).get();
   CHECK_FALSE(unknown.ok);
   CHECK(unknown.code == "unknown_skill");
-  const CommandResult started = control.submit(aura::runtime::ExecuteSkill{"wave", json::object()}).get();
+  const CommandResult started = control.submit(aura::runtime::ExecuteSkill{"wave", {{"hand", "left"}}}).get();
   CHECK(started.ok);
   const CommandResult busy = control.submit(aura::runtime::ExecuteSkill{"wave", json::object()}).get();
   CHECK(busy.code == "robot_busy");
@@ -256,4 +256,20 @@ TEST_CASE("commands from another thread reach the cycle: trigger, busy, stop, di
   CHECK(manual);
   const json summary = json::parse(slurp(dir.path() / "out" / "summary.json"));
   CHECK(summary["skills"][0]["state"] == "cancelled");
+
+  // The world's record of the run, per skill and per argument set (what engines gate on).
+  const auto snapshots = jsonl(dir.path() / "out" / "snapshots.jsonl");
+  REQUIRE_FALSE(snapshots.empty());
+  const json wave = snapshots.back()["extensions"]["skills"]["wave"];
+  INFO(wave.dump());
+  CHECK(wave["status"] == "cancelled");
+  CHECK(wave["runs"] == 1);
+  CHECK(wave["failures"] == 1);
+  REQUIRE(wave["instances"].size() == 1);
+  const json& instance = wave["instances"][0];
+  CHECK(instance["parameters"] == json{{"hand", "left"}});
+  CHECK(instance["status"] == "cancelled");
+  CHECK(instance["runs"] == 1);
+  CHECK(instance["failures"] == 1);
+  CHECK(instance["last_end"].get<double>() >= instance["last_start"].get<double>());
 }

@@ -64,7 +64,12 @@ TEST_CASE("the conflict request carries SOP, candidates, world and a response sc
   CHECK(user["world"]["objects"]["resin_bottle"]["location"] == "workplace");
   CHECK(user["world"]["skill_runs"]["move_resin_to_workplace"]["status"] == "succeeded");
   CHECK(request["response_format"]["type"] == "json_schema");
-  CHECK(request["response_format"]["json_schema"]["schema"] == aura::hybrid_bt::answer_schema());
+  // Strict subset: every member required; neither candidate takes parameters, so null.
+  const json& schema = request["response_format"]["json_schema"]["schema"];
+  CHECK(request["response_format"]["json_schema"]["strict"] == true);
+  CHECK(schema["required"] == json{"decision", "action", "message", "confidence", "reason", "parameters"});
+  CHECK(schema["properties"]["parameters"] == json{{"type", "null"}});
+  CHECK(schema["additionalProperties"] == false);
   CHECK(decision.type == DecisionType::execute_action);
   CHECK(decision.action == "move_hardener_to_workplace");
   CHECK(decision.confidence == Approx(0.8));

@@ -4,6 +4,7 @@
 // replies include a valid answer, malformed JSON, an answer of the wrong shape and a 500.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -147,5 +148,15 @@ TEST_CASE("the goal-driven fallback sends a template skill's arguments over HTTP
     CHECK(user["situation"]["why"] == "goal");
     CHECK(user["goal"]["achieved"] == false);
     CHECK(user["values"]["region"].size() == 5);
+    // The strict schema (the server checks the subset) confines the arguments to the scene's ids.
+    const json& parameters = request.json["response_format"]["json_schema"]["schema"]["properties"]["parameters"];
+    CHECK(parameters["required"] == json{"destination", "item"});
+    CHECK(parameters["additionalProperties"] == false);
+    const json& items = parameters["properties"]["item"]["enum"];
+    CHECK(items.size() == user["values"]["object"].size() + 1);
+    CHECK(std::find(items.begin(), items.end(), "green_cuboid_1") != items.end());
+    CHECK(std::find(items.begin(), items.end(), "purple_cuboid_9") == items.end());
+    CHECK(items.back().is_null());
+    CHECK(parameters["properties"]["destination"]["enum"].size() == 6);
   }
 }

@@ -46,7 +46,7 @@ json all_sorted() {
   return {{"objects", objects}};
 }
 
-std::string move(const json& parameters) {
+std::string move_answer(const json& parameters) {
   return engine_test::completion(json{{"decision", "EXECUTE_ACTION"}, {"action", "pick_and_place_item"}, {"message", ""},
                                       {"confidence", 0.9}, {"reason", "next cuboid"}, {"parameters", parameters}}
                                      .dump());
@@ -58,7 +58,7 @@ std::string message_of(const aura::hybrid_bt::Decision& d) { return d.message; }
 
 TEST_CASE("the model runs a template skill with the arguments it gives", "[engine][parameters]") {
   engine_test::FakeModel model;
-  model.reply = [](const json&) { return move({{"item", "blue_cuboid_1"}, {"destination", "blue_zone"}}); };
+  model.reply = [](const json&) { return move_answer({{"item", "blue_cuboid_1"}, {"destination", "blue_zone"}}); };
   Engine engine(cuboid_tree(Mode::hybrid), model.chat());
   const auto d = engine.decide(observed(5.0));
   REQUIRE(d.type == DecisionType::execute_action);
@@ -110,7 +110,7 @@ TEST_CASE("template arguments that do not fit are refused with the reason", "[en
     SECTION(c.name) {
       engine_test::FakeModel model;
       const json parameters = c.parameters;
-      model.reply = [parameters](const json&) { return move(parameters); };
+      model.reply = [parameters](const json&) { return move_answer(parameters); };
       Engine engine(cuboid_tree(Mode::hybrid), model.chat());
       const auto d = engine.decide(observed(5.0, c.world));
       INFO(message_of(d));
@@ -204,12 +204,60 @@ TEST_CASE("the goal-driven fallback asks the model only while the goal does not 
     CHECK(engine.model_calls() == 3);
   }
   SECTION("after a success the template can run again with other arguments") {
-    model.reply = [](const json&) { return move({{"item", "red_cuboid_1"}, {"destination", "red_zone"}}); };
+    model.reply = [](const json&) { return move_answer({{"item", "red_cuboid_1"}, {"destination", "red_zone"}}); };
     json ran = {{"extensions", {{"skills", {{"pick_and_place_item", {{"status", "succeeded"}, {"runs", 1}, {"last_end", 4.0}}}}}}}};
     const auto d = engine.decide(observed(5.0, {ran, {{"objects", {{"blue_cuboid_1", {{"location", "blue_zone"}}}}}}}));
     CHECK(d.type == DecisionType::execute_action);
     CHECK(d.target["item"] == "red_cuboid_1");
   }
+}
+
+namespace {
+
+// What the runtime publishes after pick_and_place_item(blue_cuboid_1 -> blue_zone) failed
+// `failures` times (runtime.cpp, skill_patch).
+json failed_move(int failures) {
+  const json arguments = {{"item", "blue_cuboid_1"}, {"destination", "blue_zone"}};
+  return {{"extensions",
+           {{"skills",
+             {{"pick_and_place_item",
+               {{"status", "failed"}, {"runs", failures}, {"failures", failures}, {"last_end", 4.0},
+                {"instances",
+                 {{{"parameters", arguments}, {"status", "failed"}, {"runs", failures}, {"failures", failures}}}}}}}}}}};
+}
+
+}  // namespace
+
+TEST_CASE("a move that failed max_attempts runs is not retried; the template's other moves are", "[engine][parameters]") {
+  engine_test::FakeModel model;
+  json answer = {{"item", "blue_cuboid_1"}, {"destination", "blue_zone"}};
+  model.reply = [&answer](const json&) { return move_answer(answer); };
+  Engine engine(cuboid_tree(Mode::hybrid), model.chat());
+
+  const auto refused = engine.decide(observed(5.0, {failed_move(1)}));
+  INFO(message_of(refused));
+  CHECK(refused.type == DecisionType::wait);
+  CHECK(refused.message.find("pick_and_place_item(destination=blue_zone, item=blue_cuboid_1) ✗ failed 1 of max_attempts 1 "
+                             "runs with these arguments") != std::string::npos);
+  REQUIRE(model.requests.size() == 1);
+  const json user = json::parse(model.requests[0]["messages"][1]["content"].get<std::string>());
+  REQUIRE(user["candidates"].size() == 1);
+  CHECK(user["candidates"][0]["failed_arguments"] == json::array({{{"destination", "blue_zone"}, {"item", "blue_cuboid_1"}}}));
+
+  answer = {{"item", "red_cuboid_1"}, {"destination", "red_zone"}};
+  const auto other = engine.decide(observed(11.0, {failed_move(1)}));  // after goal_retry_s
+  CHECK(other.type == DecisionType::execute_action);
+  CHECK(other.target == answer);
+
+  // Failed before, but with max_attempts 2 it has one more run.
+  auto config = engine_test::cuboid_sorting()->profile_json.at("workflow_config").at("decision_engine").at("config");
+  config["max_attempts"] = 2;
+  Engine patient(aura::hybrid_bt::compile_tree(engine_test::cuboid_sorting(),
+                                               aura::hybrid_bt::parse_engine_config(config, "test config")),
+                 model.chat());
+  answer = {{"item", "blue_cuboid_1"}, {"destination", "blue_zone"}};
+  CHECK(patient.decide(observed(5.0, {failed_move(1)})).type == DecisionType::execute_action);
+  CHECK(patient.decide(observed(20.0, {failed_move(2)})).type == DecisionType::wait);
 }
 
 TEST_CASE("bt-only mode never calls a model for the goal", "[engine][parameters][goal]") {

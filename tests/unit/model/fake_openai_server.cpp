@@ -53,6 +53,41 @@ std::optional<std::vector<unsigned char>> decode_base64(const std::string& text)
   return out;
 }
 
+// OpenAI's structured-output rules for "strict": true, which its API enforces by refusing the
+// request: the root is an object schema; every object schema sets additionalProperties to
+// false and lists every key of its properties in required. Recurses into properties, items,
+// anyOf and $defs. `at` is the JSON pointer of `schema` inside the response_format schema.
+void check_strict_schema(const nlohmann::json& schema, const std::string& at, std::vector<std::string>& errors) {
+  if (!schema.is_object()) return;
+  bool object = false;
+  if (const auto type = schema.find("type"); type != schema.end()) {
+    object = type->is_string() ? *type == "object"
+                               : type->is_array() && std::find(type->begin(), type->end(), "object") != type->end();
+  }
+  if (at.empty() && !object) errors.push_back("strict schema: the root must be of type object");
+  if (object) {
+    const std::string where = at.empty() ? "/" : at;
+    if (!schema.contains("additionalProperties") || schema["additionalProperties"] != false)
+      errors.push_back("strict schema " + where + ": additionalProperties must be false");
+    const auto properties = schema.find("properties");
+    const auto required = schema.find("required");
+    if (properties != schema.end() && properties->is_object()) {
+      for (const auto& [key, sub] : properties->items()) {
+        const bool listed = required != schema.end() && required->is_array() &&
+                            std::find(required->begin(), required->end(), key) != required->end();
+        if (!listed) errors.push_back("strict schema " + where + ": required must list every property, missing '" + key + "'");
+      }
+    }
+  }
+  if (const auto properties = schema.find("properties"); properties != schema.end() && properties->is_object())
+    for (const auto& [key, sub] : properties->items()) check_strict_schema(sub, at + "/properties/" + key, errors);
+  if (const auto items = schema.find("items"); items != schema.end()) check_strict_schema(*items, at + "/items", errors);
+  if (const auto any = schema.find("anyOf"); any != schema.end() && any->is_array())
+    for (std::size_t i = 0; i < any->size(); ++i) check_strict_schema((*any)[i], at + "/anyOf/" + std::to_string(i), errors);
+  if (const auto defs = schema.find("$defs"); defs != schema.end() && defs->is_object())
+    for (const auto& [key, sub] : defs->items()) check_strict_schema(sub, at + "/$defs/" + key, errors);
+}
+
 std::uint64_t fnv1a(const std::string& text) {
   std::uint64_t hash = 1469598103934665603ull;
   for (unsigned char c : text) hash = (hash ^ c) * 1099511628211ull;
@@ -163,6 +198,8 @@ void check_shape(ReceivedRequest& request, const FakeOpenAIServer::Options& opti
         !format["json_schema"]["schema"].is_object() ||
         (format["json_schema"].contains("strict") && !format["json_schema"]["strict"].is_boolean())) {
       errors.push_back("response_format is not the nested json_schema form");
+    } else if (format["json_schema"].value("strict", false)) {
+      check_strict_schema(format["json_schema"]["schema"], "", errors);
     }
   }
 }

@@ -6,8 +6,10 @@
 // type, "Authorization: Bearer <expected key>" exactly when a key is expected, a JSON body
 // with a "model" string and non-empty "messages", content parts of type text or image_url,
 // image data URLs that decode (base64, then JPEG) to a real image, and a response_format in
-// the nested {"type": "json_schema", "json_schema": {"name", "schema", "strict"}} form. A
-// request with shape errors is answered 400 with the errors in the message.
+// the nested {"type": "json_schema", "json_schema": {"name", "schema", "strict"}} form; with
+// "strict": true its schema must keep OpenAI's strict subset (an object root; on every
+// object schema additionalProperties false and every property required). A request with
+// shape errors is answered 400 with the errors in the message.
 //
 // Replies follow a script (a queue; once empty, every request gets the canned answer): a
 // canned chat completion whose content is a JSON object derived from the request (or, with

@@ -59,7 +59,8 @@ TEST_CASE("the request reaches the server in the OpenAI shape, with the bearer k
                   .user("Two frames:")
                   .image(frame, {320, 80})
                   .image(frame, {160, 80})
-                  .json_schema("state", json{{"type", "object"}})
+                  .json_schema("state", json{{"type", "object"}, {"properties", json::object()},
+                                             {"required", json::array()}, {"additionalProperties", false}})
                   .body();
   body["model"] = "test-vlm";
   const auto result = client.complete(body.dump());
@@ -104,6 +105,29 @@ TEST_CASE("the server's shape check catches a malformed request", "[model][clien
   CHECK_THAT(error.what(), Catch::Contains("response_format is not the nested json_schema form"));
   CHECK_THAT(error.what(), Catch::Contains("not retried"));
   CHECK(server.request_count() == 1);
+}
+
+TEST_CASE("the server refuses a strict schema outside OpenAI's strict subset, as OpenAI does", "[model][client]") {
+  FakeOpenAIServer server;
+  ChatClient client(aura::test::local_endpoint(server.base_url()));
+  // An optional property and a free-form object: fine for a lenient server, not for strict.
+  const json schema = {{"type", "object"},
+                       {"required", {"decision"}},
+                       {"additionalProperties", false},
+                       {"properties",
+                        {{"decision", {{"type", "string"}}},
+                         {"parameters", {{"type", {"object", "null"}}, {"additionalProperties", {{"type", "string"}}}}}}}};
+  auto body_with = [&](bool strict) {
+    json body = ChatRequest().user("x").json_schema("answer", schema, strict).body();
+    body["model"] = "m";
+    return body.dump();
+  };
+  const ModelError error = error_of(client, body_with(true));
+  CHECK(error.http_status() == 400);
+  CHECK_THAT(error.what(), Catch::Contains("strict schema /: required must list every property, missing 'parameters'"));
+  CHECK_THAT(error.what(), Catch::Contains("strict schema /properties/parameters: additionalProperties must be false"));
+  CHECK_NOTHROW(client.complete(body_with(false)));
+  CHECK(server.request_count() == 2);
 }
 
 TEST_CASE("HTTPS: the server certificate is verified, against ca_file when given", "[model][client]") {

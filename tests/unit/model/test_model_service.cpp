@@ -38,7 +38,10 @@ json image_request(int shade) {
       .system("You track the hand layup SOP.")
       .user("Current frame:")
       .image(frame, {320, 80})
-      .json_schema("intent", json{{"type", "object"}, {"properties", {{"next", {{"type", "string"}}}}}})
+      .json_schema("intent", json{{"type", "object"},
+                                  {"properties", {{"next", {{"type", "string"}}}}},
+                                  {"required", {"next"}},
+                                  {"additionalProperties", false}})
       .body();
 }
 

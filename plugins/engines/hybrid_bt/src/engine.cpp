@@ -260,7 +260,8 @@ class Tick {
   // ---- the gates every skill passes -------------------------------------------------------
   // Appends " ✓ facts" or " ✗ reason" to `line`. A template (or its instance bound to the
   // model's arguments) runs many times, once per set of arguments: for it, no repetition is
-  // "not running" plus the instance's preconditions, which its effects undo.
+  // "not running", the instance's preconditions, which its effects undo, and fewer than
+  // max_attempts failed runs with those same arguments.
   bool check_gates(const SkillLeaf& leaf, bool check_robot, bool asked, std::string& line) {
     const task::Skill& skill = *leaf.skill;
     const SkillRun run = view_.skill_run(skill.id);
@@ -272,6 +273,14 @@ class Tick {
       line += std::string(kFail) + "already ran (" + std::string(run.status) + ", " + std::to_string(run.runs) + " run" +
               (run.runs == 1 ? "" : "s") + ")";
       return false;
+    }
+    if (is_template(skill) && !skill.parameters.empty()) {
+      if (const std::int64_t failures = view_.argument_failures(skill.id, bound_arguments(skill));
+          failures >= tree_.config.max_attempts) {
+        put(line, kFail, "failed ", std::to_string(failures), " of max_attempts ", std::to_string(tree_.config.max_attempts),
+            " runs with these arguments");
+        return false;
+      }
     }
     std::string facts;
     if (!skill.trigger_after_steps.empty()) {
@@ -298,11 +307,14 @@ class Tick {
       facts += "robot idle";
     }
     if (!leaf.instances.empty()) {
-      std::size_t hold = 0;
-      for (const auto& instance : leaf.instances)
-        if (instance.preconditions.evaluate(view_).holds) ++hold;
+      std::size_t hold = 0, exhausted = 0;
+      for (const auto& instance : leaf.instances) {
+        if (exhausted_arguments(instance)) ++exhausted;
+        else if (instance.preconditions.evaluate(view_).holds) ++hold;
+      }
       if (hold == 0) {
         put(line, kFail, "preconditions: no arguments (of ", std::to_string(leaf.instances.size()), ") meet them");
+        if (exhausted) put(line, " (", std::to_string(exhausted), " failed max_attempts times)");
         return false;
       }
       if (!facts.empty()) facts += "; ";
@@ -623,6 +635,11 @@ class Tick {
     put(line, kPass, head, "model → ", to_string(answer.type), " (", number(answer.confidence), "): ", answer.reason);
     out_.trace.push_back(std::move(line));
     decide(answer.type, std::string(label), answer.message, answer.confidence);
+  }
+
+  // A bound template whose arguments have failed max_attempts runs: it is not tried again.
+  bool exhausted_arguments(const task::Skill& instance) const {
+    return view_.argument_failures(instance.id, bound_arguments(instance)) >= tree_.config.max_attempts;
   }
 
   // `skill` bound to the model's arguments: every declared parameter given, each naming an

@@ -1,5 +1,8 @@
 #include "aura/hybrid_bt/model_prompt.hpp"
 
+#include <map>
+#include <set>
+
 #include "aura/json/schema.hpp"
 
 namespace aura::hybrid_bt {
@@ -28,7 +31,7 @@ const nlohmann::json& answer_schema() {
       "reason": {"type": "string"},
       "parameters": {
         "type": ["object", "null"],
-        "additionalProperties": {"type": ["string", "number", "boolean"]}
+        "additionalProperties": {"type": ["string", "number", "boolean", "null"]}
       }
     },
     "additionalProperties": false
@@ -48,7 +51,8 @@ const char* kAnswerFormat =
     "\"SPEAK\", \"action\": a candidate skill id for EXECUTE_ACTION, otherwise null, \"message\": what to say to "
     "the human (required for ASK_HUMAN and SPEAK, else \"\"), \"confidence\": 0..1, \"reason\": one sentence, "
     "\"parameters\": for a candidate with parameter_kinds, an object giving every parameter a value from "
-    "\"values\" of its kind (its preconditions, with the values put in, must hold now), otherwise omit it or null}. "
+    "\"values\" of its kind (its preconditions, with the values put in, must hold now; never a set listed in its "
+    "\"failed_arguments\"), otherwise omit it or null}. "
     "Only the listed candidate skills can be executed now.";
 
 std::string system_prompt(const CompiledTree& tree) {
@@ -121,6 +125,60 @@ std::vector<std::string> kind_values(const task::Task& task, task::ParameterKind
 
 }  // namespace
 
+nlohmann::json request_answer_schema(const CompiledTree& tree, const std::vector<std::size_t>& candidates) {
+  const auto& task = *tree.task;
+  // Per parameter name over the candidates: the JSON types it may take, and the ids when
+  // every kind it has is an id kind (object / region / location).
+  struct Allowed {
+    std::set<std::string> types;
+    std::set<std::string> ids;
+    bool free = false;
+  };
+  std::map<std::string, Allowed> allowed;
+  for (std::size_t index : candidates) {
+    const auto& skill = *tree.skills.at(index).skill;
+    for (const auto& [name, kind] : skill.parameter_kinds) {
+      Allowed& a = allowed[name];
+      const auto ids = kind_values(task, kind);
+      if (!ids.empty()) {
+        a.ids.insert(ids.begin(), ids.end());
+        a.types.insert("string");
+      } else {
+        a.free = true;
+        a.types.insert(kind == task::ParameterKind::string    ? "string"
+                       : kind == task::ParameterKind::boolean ? "boolean"
+                       : kind == task::ParameterKind::integer ? "integer"
+                                                              : "number");
+      }
+    }
+  }
+  nlohmann::json schema = answer_schema();
+  schema["required"].push_back("parameters");
+  if (allowed.empty()) {
+    schema["properties"]["parameters"] = {{"type", "null"}};
+    return schema;
+  }
+  nlohmann::json properties = nlohmann::json::object();
+  nlohmann::json required = nlohmann::json::array();
+  for (const auto& [name, a] : allowed) {
+    if (a.free) {
+      nlohmann::json types = a.types;
+      types.push_back("null");
+      properties[name] = {{"type", std::move(types)}};
+    } else {
+      nlohmann::json ids = a.ids;
+      ids.push_back(nullptr);
+      properties[name] = {{"enum", std::move(ids)}};
+    }
+    required.push_back(name);
+  }
+  schema["properties"]["parameters"] = {{"type", {"object", "null"}},
+                                        {"properties", std::move(properties)},
+                                        {"required", std::move(required)},
+                                        {"additionalProperties", false}};
+  return schema;
+}
+
 nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView& view, const ModelSituation& situation) {
   const auto& task = *tree.task;
   nlohmann::json candidates = nlohmann::json::array();
@@ -137,6 +195,13 @@ nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView&
       }
       entry["parameter_kinds"] = std::move(kinds);
       if (auto pre = skill.definition.find("preconditions"); pre != skill.definition.end()) entry["preconditions"] = *pre;
+      // Argument sets that failed max_attempts runs: the engine refuses them now.
+      nlohmann::json failed = nlohmann::json::array();
+      for (const auto& instance : tree.skills.at(index).instances) {
+        nlohmann::json arguments = bound_arguments(instance);
+        if (view.argument_failures(skill.id, arguments) >= tree.config.max_attempts) failed.push_back(std::move(arguments));
+      }
+      if (!failed.empty()) entry["failed_arguments"] = std::move(failed);
     }
     candidates.push_back(std::move(entry));
   }
@@ -156,7 +221,9 @@ nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView&
       {{"role", "user"}, {"content", user.dump()}},
   });
   request["response_format"] = {{"type", "json_schema"},
-                                {"json_schema", {{"name", "aura_decision"}, {"strict", true}, {"schema", answer_schema()}}}};
+                                {"json_schema", {{"name", "aura_decision"},
+                                                 {"strict", true},
+                                                 {"schema", request_answer_schema(tree, situation.candidates)}}}};
   if (!tree.config.model_endpoint.empty()) request["x-aura-endpoint"] = tree.config.model_endpoint;
   return request;
 }
@@ -227,7 +294,11 @@ ParsedAnswer parse_model_answer(std::string_view body) {
   out.message = answer["message"].get<std::string>();
   out.confidence = answer["confidence"].get<double>();
   out.reason = answer["reason"].get<std::string>();
-  if (auto it = answer.find("parameters"); it != answer.end() && it->is_object()) out.parameters = *it;
+  if (auto it = answer.find("parameters"); it != answer.end() && it->is_object()) {
+    for (const auto& [name, value] : it->items()) {
+      if (!value.is_null()) out.parameters[name] = value;  // null: not a parameter of the chosen skill
+    }
+  }
   if (out.type != DecisionType::execute_action && !out.parameters.empty())
     return failure(std::string("answer /parameters: found arguments with ") + to_string(out.type) + ", expected them only with EXECUTE_ACTION");
   if (out.type == DecisionType::execute_action && out.action.empty())

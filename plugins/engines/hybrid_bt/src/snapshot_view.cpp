@@ -77,6 +77,18 @@ SkillRun SnapshotView::skill_run(std::string_view skill) const {
   return run;
 }
 
+std::int64_t SnapshotView::argument_failures(std::string_view skill, const nlohmann::json& parameters) const {
+  const auto* instances = object_member(object_member(skills_, skill), "instances");
+  if (!instances || !instances->is_array()) return 0;
+  for (const auto& instance : *instances) {
+    const auto* arguments = object_member(&instance, "parameters");
+    if (!arguments || *arguments != parameters) continue;
+    const auto* failures = object_member(&instance, "failures");
+    return failures && failures->is_number_integer() ? failures->get<std::int64_t>() : 0;
+  }
+  return 0;
+}
+
 std::optional<double> SnapshotView::last_skill_end() const {
   std::optional<double> out;
   if (!skills_ || !skills_->is_object()) return out;

@@ -147,6 +147,12 @@ std::vector<std::string> touched_objects(const task::Task& task, const task::Ski
   return {out.begin(), out.end()};
 }
 
+nlohmann::json bound_arguments(const task::Skill& skill) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, value] : skill.parameters) out[name] = task::to_json(value);
+  return out;
+}
+
 bool is_template(const task::Skill& skill) { return !skill.parameter_kinds.empty() && !skill.instance_of; }
 
 CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineConfig& config) {

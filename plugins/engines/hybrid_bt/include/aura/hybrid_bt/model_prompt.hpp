@@ -4,7 +4,7 @@
 // The request is an OpenAI-style chat body: a system message with the SOP, the decision
 // principles and the answer format; a user message with the situation (why the model is
 // asked), the candidate skills and a compact view of the snapshot; and a structured-output
-// response_format whose schema is answer_schema(). The model service adds the model name.
+// response_format whose schema is request_answer_schema(). The model service adds the model name.
 // When the profile declares a goal, the request says what it is and whether it holds now; a
 // template skill among the candidates (one with parameter_kinds) is listed with its kinds,
 // its precondition template and the values each kind may take (scene object / region ids),
@@ -38,10 +38,18 @@ struct ModelSituation {
   bool asked_by_human = false;          // a gesture or utterance led here
 };
 
-// {"decision": WAIT|EXECUTE_ACTION|ASK_HUMAN|SPEAK, "action": string|null,
-//  "message": string, "confidence": 0..1, "reason": string,
-//  "parameters" (optional): {name: string|number|boolean} or null -- a template's arguments}
+// What an answer must satisfy: {"decision": WAIT|EXECUTE_ACTION|ASK_HUMAN|SPEAK,
+//  "action": string|null, "message": string, "confidence": 0..1, "reason": string,
+//  "parameters" (optional): {name: string|number|boolean|null} or null -- a template's
+//  arguments; a null value (a parameter of another candidate) is dropped}
 const nlohmann::json& answer_schema();
+
+// The schema sent as response_format: answer_schema() narrowed to the candidates, in
+// OpenAI's strict subset (every property required, additionalProperties false on every
+// object). "parameters" lists every parameter of the candidate templates, each nullable
+// and, for object / region / location kinds, one of the scene's ids; {"type": "null"}
+// when no candidate takes parameters.
+nlohmann::json request_answer_schema(const CompiledTree& tree, const std::vector<std::size_t>& candidates);
 
 nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView& view, const ModelSituation& situation);
 

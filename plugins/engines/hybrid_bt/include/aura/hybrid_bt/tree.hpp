@@ -79,6 +79,9 @@ struct CompiledTree {
 // with arguments it chooses (the engine instantiates and checks them).
 bool is_template(const task::Skill& skill);
 
+// A skill's bound arguments as the runtime records them: {name: value}, {} when none.
+nlohmann::json bound_arguments(const task::Skill& skill);
+
 // The scene objects a skill touches: those its parameters name and those its effects write.
 std::vector<std::string> touched_objects(const task::Task& task, const task::Skill& skill);
 
