@@ -27,6 +27,7 @@ constexpr Colour kPalette[] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {
 constexpr Colour kInk{32, 32, 32};
 constexpr Colour kGrid{210, 210, 210};
 constexpr Colour kRowBackground{245, 245, 245};
+constexpr Colour kBarText{255, 255, 255};
 
 struct Rect {
   double x, y, w, h;
@@ -42,6 +43,7 @@ struct Text {
   std::string text;
   double size;
   Anchor anchor;
+  Colour fill = kInk;
 };
 
 struct Figure {
@@ -60,6 +62,18 @@ double tick_step(double duration) {
   for (const double factor : {1.0, 2.0, 5.0, 10.0})
     if (factor * magnitude >= raw) return factor * magnitude;
   return 10.0 * magnitude;
+}
+
+// A bar's in-bar label: the values of its arguments in key order ("red_zone red_cuboid_1"),
+// "" for an event without parameters.
+std::string argument_label(const Event& e) {
+  if (!has_parameters(e)) return {};
+  std::string out;
+  for (const auto& [name, value] : e.parameters.items()) {
+    if (!out.empty()) out += ' ';
+    out += value.is_string() ? value.get<std::string>() : value.dump();
+  }
+  return out;
 }
 
 std::string tick_label(double t) {
@@ -91,6 +105,11 @@ Figure layout(const std::vector<TimelineRow>& rows, const std::string& title) {
       const double x0 = x_of(e.start);
       const double x1 = x_of(e.end);
       if (x1 > x0) figure.rects.push_back({x0, y + 2.0, std::max(x1 - x0, 0.5), row_height - 4.0, colour_of[e.skill]});
+      // Moves of one template share a colour; their arguments tell them apart, where they fit.
+      constexpr double label_size = 10.0;
+      const std::string label = argument_label(e);
+      if (!label.empty() && 0.6 * label_size * static_cast<double>(label.size()) + 6.0 <= x1 - x0)
+        figure.texts.push_back({x0 + 3.0, y + row_height * 0.68, label, label_size, Anchor::start, kBarText});
     }
     y += row_height + row_gap;
   }
@@ -157,7 +176,7 @@ std::string svg_of(const Figure& figure) {
   for (const auto& t : figure.texts) {
     const char* anchor = t.anchor == Anchor::start ? "start" : t.anchor == Anchor::middle ? "middle" : "end";
     out += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"{:.0f}\" text-anchor=\"{}\" fill=\"{}\">{}</text>\n",
-                       t.x, t.y, t.size, anchor, kInk.hex(), escape_xml(t.text));
+                       t.x, t.y, t.size, anchor, t.fill.hex(), escape_xml(t.text));
   }
   out += "</svg>\n";
   return out;
@@ -183,7 +202,7 @@ cv::Mat raster_of(const Figure& figure) {
     if (t.anchor == Anchor::middle) x -= size.width / 2.0;
     if (t.anchor == Anchor::end) x -= size.width;
     cv::putText(image, t.text, cv::Point(static_cast<int>(x), static_cast<int>(t.y)), cv::FONT_HERSHEY_SIMPLEX,
-                scale, bgr(kInk), 1, cv::LINE_AA);
+                scale, bgr(t.fill), 1, cv::LINE_AA);
   }
   return image;
 }

@@ -56,6 +56,19 @@ TEST_CASE("Plot: one bar per interval, coloured by skill, deterministic") {
   for (const char* tick : {">0<", ">50<", ">100<"}) CHECK(svg.find(tick) != std::string::npos);
 }
 
+TEST_CASE("Plot: moves of one template are told apart by their arguments where the bar is wide enough") {
+  Event wide{"pick_and_place_item", 10.0, 40.0};
+  wide.parameters = {{"item", "red_cuboid_1"}, {"destination", "red_zone"}};
+  Event narrow{"pick_and_place_item", 50.0, 51.0};
+  narrow.parameters = {{"item", "blue_cuboid_1"}, {"destination", "blue_zone"}};
+  const std::string svg = render_timeline_svg({{"run", Track{100.0, {wide, narrow}}}}, "moves");
+  // Values in key order, white on the bar, starting 3 px into it (190 + 790 * 0.1 + 3).
+  CHECK(svg.find("<text x=\"272.00\" y=\"60.32\" font-size=\"10\" text-anchor=\"start\" fill=\"#ffffff\">"
+                 "red_zone red_cuboid_1</text>") != std::string::npos);
+  CHECK(svg.find("blue_cuboid_1") == std::string::npos);  // 7.9 px wide: no room
+  CHECK(count(svg, "pick_and_place_item") == 1);           // the legend names the skill once
+}
+
 TEST_CASE("Plot: PNG output is a decodable image; unknown extensions are refused") {
   const fs::path dir = fresh_dir("plot");
   const std::vector<TimelineRow> rows = {{"GT", Track{10.0, {{"a", 1.0, 4.0}}}}};

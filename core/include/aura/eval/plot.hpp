@@ -1,5 +1,6 @@
 // aura/eval/plot.hpp -- timeline figures (paper Figures 15, 18, 20): one row per track,
-// each interval a bar coloured by skill, with a time axis and a legend.
+// each interval a bar coloured by skill, with a time axis and a legend. A bar whose event has
+// parameters (a template's moves) carries their values as a label where it fits.
 //
 // The figure is laid out once as plain shapes; write_svg emits them as SVG text (our own
 // writer), write_png rasterises the same shapes with OpenCV. Colours are assigned to skills
