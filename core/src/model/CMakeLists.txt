@@ -1,5 +1,6 @@
 # aura_model: the OpenAI-compatible chat client (libcurl), request building (images as
-# JPEG data URLs, structured output), accounting and the record/replay cache.
+# JPEG data URLs, structured output), accounting, the record/replay cache, and the JSON POST
+# client of the non-chat model services (segmentation, pose).
 add_library(aura_model STATIC
   accounting.cpp
   chat_client.cpp
@@ -9,6 +10,7 @@ add_library(aura_model STATIC
   codec.cpp
   endpoint_config.cpp
   errors.cpp
+  json_post.cpp
   model_service.cpp
   response_cache.cpp)
 target_include_directories(aura_model PUBLIC ${PROJECT_SOURCE_DIR}/core/include)

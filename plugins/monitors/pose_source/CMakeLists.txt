@@ -4,5 +4,5 @@
 add_library(aura_pose_core STATIC src/pose_message.cpp src/http_pose_client.cpp)
 target_include_directories(aura_pose_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(aura_pose_core PUBLIC aura_json nlohmann_json::nlohmann_json
-  PRIVATE aura_opencv CURL::libcurl)
+  PRIVATE aura_opencv aura_model)
 set_target_properties(aura_pose_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

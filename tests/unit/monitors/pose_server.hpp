@@ -1,21 +1,18 @@
-// A pose service for tests: a real HTTP server (Boost.Beast) on 127.0.0.1 and an ephemeral
-// port. It base64-decodes and JPEG-decodes the frame it receives and answers from its
+// A pose service for tests: a real HTTP server (json_post_server.hpp) on 127.0.0.1 and an
+// ephemeral port. It base64-decodes and JPEG-decodes the frame it receives and answers from its
 // pixels: a bright frame shows an open palm (hands) and a body whose keypoints sit at the
 // frame's brightest column; a dark frame shows nobody. Or it fails, per the mode.
 #pragma once
 
-#include <atomic>
+#include <algorithm>
 #include <string>
-#include <thread>
 
-#include <boost/asio.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "hand_model.hpp"
+#include "json_post_server.hpp"
 
 namespace aura::test {
 
@@ -23,27 +20,11 @@ enum class PoseServerMode { ok, http_500, not_json };
 
 class PoseServer {
  public:
-  explicit PoseServer(PoseServerMode mode = PoseServerMode::ok) : mode_(mode), acceptor_(io_) {
-    namespace ip = boost::asio::ip;
-    const ip::tcp::endpoint endpoint(ip::make_address("127.0.0.1"), 0);
-    acceptor_.open(endpoint.protocol());
-    acceptor_.bind(endpoint);
-    acceptor_.listen();
-    port_ = acceptor_.local_endpoint().port();
-    thread_ = std::thread([this] { serve(); });
-  }
-  ~PoseServer() {
-    stopping_ = true;
-    boost::system::error_code ec;
-    boost::asio::ip::tcp::socket poke(io_);
-    poke.connect({boost::asio::ip::make_address("127.0.0.1"), port_}, ec);
-    thread_.join();
-  }
-  PoseServer(const PoseServer&) = delete;
-  PoseServer& operator=(const PoseServer&) = delete;
+  explicit PoseServer(PoseServerMode mode = PoseServerMode::ok)
+      : mode_(mode), server_([this](const std::string& body) { return respond(body); }) {}
 
-  std::string url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/pose"; }
-  int requests() const { return requests_; }
+  std::string url() const { return server_.url("/pose"); }
+  int requests() const { return server_.requests(); }
 
  private:
   static std::string base64_decode(const std::string& in) {
@@ -92,45 +73,14 @@ class PoseServer {
     return out.dump();
   }
 
-  void serve() {
-    namespace http = boost::beast::http;
-    while (!stopping_) {
-      boost::asio::ip::tcp::socket socket(io_);
-      boost::system::error_code ec;
-      acceptor_.accept(socket, ec);
-      if (ec || stopping_) continue;
-      boost::beast::flat_buffer buffer;
-      http::request<http::string_body> request;
-      http::read(socket, buffer, request, ec);
-      if (ec) continue;
-      ++requests_;
-      http::response<http::string_body> response{http::status::ok, request.version()};
-      response.set(http::field::content_type, "application/json");
-      try {
-        response.body() = answer(request.body());
-      } catch (const std::exception& e) {
-        response.result(http::status::bad_request);
-        response.body() = std::string("{\"error\": \"") + e.what() + "\"}";
-      }
-      if (mode_ == PoseServerMode::http_500) {
-        response.result(http::status::internal_server_error);
-        response.body() = R"({"error": "model not loaded"})";
-      } else if (mode_ == PoseServerMode::not_json) {
-        response.body() = "<html>oops</html>";
-      }
-      response.prepare_payload();
-      http::write(socket, response, ec);
-      socket.shutdown(boost::asio::ip::tcp::socket::shutdown_both, ec);
-    }
+  JsonPostServer::Answer respond(const std::string& body) {
+    if (mode_ == PoseServerMode::http_500) return {500, R"({"error": "model not loaded"})", {}};
+    if (mode_ == PoseServerMode::not_json) return {200, "<html>oops</html>", {}};
+    return {200, answer(body), {}};
   }
 
   PoseServerMode mode_;
-  boost::asio::io_context io_;
-  boost::asio::ip::tcp::acceptor acceptor_;
-  unsigned short port_ = 0;
-  std::atomic<bool> stopping_{false};
-  std::atomic<int> requests_{0};
-  std::thread thread_;
+  JsonPostServer server_;  // last: its thread may call respond() once it exists
 };
 
 }  // namespace aura::test

@@ -18,14 +18,6 @@ aura::pose::ImageView view(const cv::Mat& m) {
 
 }  // namespace
 
-TEST_CASE("base64 matches RFC 4648 test vectors") {
-  CHECK(aura::pose::base64_encode("") == "");
-  CHECK(aura::pose::base64_encode("f") == "Zg==");
-  CHECK(aura::pose::base64_encode("fo") == "Zm8=");
-  CHECK(aura::pose::base64_encode("foo") == "Zm9v");
-  CHECK(aura::pose::base64_encode("foobar") == "Zm9vYmFy");
-}
-
 TEST_CASE("the HTTP pose client sends the frame and reads hands and bodies") {
   aura::test::PoseServer server;
   aura::pose::HttpPoseClient client({server.url(), 5.0, 85});

@@ -1,24 +1,20 @@
-// A segmentation service for tests: a real HTTP server (Boost.Beast) on 127.0.0.1 and an
-// ephemeral port, speaking the wire format of aura/perception/wire.hpp. It decodes the
+// A segmentation service for tests: a real HTTP server (json_post_server.hpp) on 127.0.0.1
+// and an ephemeral port, speaking the wire format of aura/perception/wire.hpp. It decodes the
 // JPEG it receives and segments it by the HSV ranges of the synthetic palette, so what it
 // answers depends on the pixels sent; the mask encoding (or a failure) is chosen per test.
 #pragma once
 
-#include <atomic>
 #include <chrono>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include <boost/asio.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "aura/perception/wire.hpp"
+#include "json_post_server.hpp"
 #include "synthetic_scene.hpp"
 
 namespace aura::perception::test {
@@ -27,66 +23,21 @@ enum class ServerMode { rle_string, rle_array, png_full, png_box, http_500, not_
 
 class SegmentationServer {
  public:
-  explicit SegmentationServer(ServerMode mode) : mode_(mode), acceptor_(io_) {
-    namespace ip = boost::asio::ip;
-    const ip::tcp::endpoint endpoint(ip::make_address("127.0.0.1"), 0);
-    acceptor_.open(endpoint.protocol());
-    acceptor_.bind(endpoint);
-    acceptor_.listen();
-    port_ = acceptor_.local_endpoint().port();
-    thread_ = std::thread([this] { serve(); });
-  }
-  ~SegmentationServer() {
-    stopping_ = true;
-    boost::system::error_code ec;
-    boost::asio::ip::tcp::socket poke(io_);
-    poke.connect({boost::asio::ip::make_address("127.0.0.1"), port_}, ec);  // unblocks accept
-    thread_.join();
-  }
-  SegmentationServer(const SegmentationServer&) = delete;
-  SegmentationServer& operator=(const SegmentationServer&) = delete;
+  explicit SegmentationServer(ServerMode mode)
+      : mode_(mode), server_([this](const std::string& body) { return respond(body); }) {}
 
-  std::string url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/segment"; }
-  int requests() const { return requests_; }
+  std::string url() const { return server_.url("/segment"); }
+  int requests() const { return server_.requests(); }
   std::vector<std::string> last_prompts() const {
     std::lock_guard lock(mutex_);
     return last_prompts_;
   }
 
  private:
-
-  void serve() {
-    namespace http = boost::beast::http;
-    while (!stopping_) {
-      boost::asio::ip::tcp::socket socket(io_);
-      boost::system::error_code ec;
-      acceptor_.accept(socket, ec);
-      if (ec || stopping_) continue;
-      boost::beast::flat_buffer buffer;
-      http::request<http::string_body> request;
-      http::read(socket, buffer, request, ec);
-      if (ec) continue;
-      ++requests_;
-      http::response<http::string_body> response{http::status::ok, request.version()};
-      response.set(http::field::content_type, "application/json");
-      try {
-        response.body() = answer(request.body());
-      } catch (const std::exception& e) {
-        response.result(http::status::bad_request);
-        response.body() = std::string("{\"error\": \"") + e.what() + "\"}";
-      }
-      if (mode_ == ServerMode::http_500) {
-        response.result(http::status::internal_server_error);
-        response.body() = R"({"error": "model not loaded"})";
-      } else if (mode_ == ServerMode::not_json) {
-        response.body() = "<html>oops</html>";
-      } else if (mode_ == ServerMode::slow) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(600));
-      }
-      response.prepare_payload();
-      http::write(socket, response, ec);
-      socket.shutdown(boost::asio::ip::tcp::socket::shutdown_both, ec);
-    }
+  aura::test::JsonPostServer::Answer respond(const std::string& body) {
+    if (mode_ == ServerMode::http_500) return {500, R"({"error": "model not loaded"})", {}};
+    if (mode_ == ServerMode::not_json) return {200, "<html>oops</html>", {}};
+    return {200, answer(body), std::chrono::milliseconds(mode_ == ServerMode::slow ? 600 : 0)};
   }
 
   std::string answer(const std::string& body) {
@@ -141,14 +92,9 @@ class SegmentationServer {
   }
 
   ServerMode mode_;
-  boost::asio::io_context io_;
-  boost::asio::ip::tcp::acceptor acceptor_;
-  unsigned short port_ = 0;
-  std::atomic<bool> stopping_{false};
-  std::atomic<int> requests_{0};
   mutable std::mutex mutex_;
   std::vector<std::string> last_prompts_;
-  std::thread thread_;
+  aura::test::JsonPostServer server_;  // last: its thread may call respond() once it exists
 };
 
 }  // namespace aura::perception::test

@@ -1,80 +1,30 @@
 #include "aura/perception/wire.hpp"
 
-#include <array>
 #include <cmath>
 #include <limits>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "aura/model/codec.hpp"
+
 namespace aura::perception {
 namespace {
 
-constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 constexpr std::int64_t kMaxMaskPixels = std::int64_t{16384} * 16384;
-
-std::array<int, 256> decoding_table() {
-  std::array<int, 256> table{};
-  table.fill(-1);
-  for (int i = 0; i < 64; ++i) table[static_cast<unsigned char>(kAlphabet[i])] = i;
-  return table;
-}
 
 std::string type_of(const nlohmann::json& j) { return j.type_name(); }
 
 }  // namespace
 
-std::string base64_encode(std::string_view bytes) {
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  std::size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const std::uint32_t v = (std::uint32_t(std::uint8_t(bytes[i])) << 16) |
-                            (std::uint32_t(std::uint8_t(bytes[i + 1])) << 8) | std::uint8_t(bytes[i + 2]);
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += kAlphabet[(v >> 6) & 63];
-    out += kAlphabet[v & 63];
-  }
-  const std::size_t rest = bytes.size() - i;
-  if (rest > 0) {
-    std::uint32_t v = std::uint32_t(std::uint8_t(bytes[i])) << 16;
-    if (rest == 2) v |= std::uint32_t(std::uint8_t(bytes[i + 1])) << 8;
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += rest == 2 ? kAlphabet[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
-}
+std::string base64_encode(std::string_view bytes) { return model::base64_encode(bytes); }
 
 std::string base64_decode(std::string_view text) {
-  static const std::array<int, 256> table = decoding_table();
-  if (text.size() % 4 != 0)
-    throw ResponseError("", "base64 length " + std::to_string(text.size()) + " is not a multiple of 4");
-  std::string out;
-  out.reserve(text.size() / 4 * 3);
-  for (std::size_t i = 0; i < text.size(); i += 4) {
-    int v[4];
-    int padding = 0;
-    for (int k = 0; k < 4; ++k) {
-      const char c = text[i + k];
-      if (c == '=' && i + 4 == text.size() && k >= 2) {
-        v[k] = 0;
-        ++padding;
-        continue;
-      }
-      if (padding > 0 || table[static_cast<unsigned char>(c)] < 0)
-        throw ResponseError("", "base64 character at offset " + std::to_string(i + k) + " is not in the standard alphabet");
-      v[k] = table[static_cast<unsigned char>(c)];
-    }
-    const std::uint32_t bits = (std::uint32_t(v[0]) << 18) | (std::uint32_t(v[1]) << 12) |
-                               (std::uint32_t(v[2]) << 6) | std::uint32_t(v[3]);
-    out += char((bits >> 16) & 0xff);
-    if (padding < 2) out += char((bits >> 8) & 0xff);
-    if (padding < 1) out += char(bits & 0xff);
-  }
-  return out;
+  const auto bytes = model::base64_decode(text);
+  if (!bytes)
+    throw ResponseError("", "found " + std::to_string(text.size()) +
+                                " characters that are not padded standard base64 (RFC 4648, no whitespace)");
+  return std::string(bytes->begin(), bytes->end());
 }
 
 Rle rle_encode(const cv::Mat& mask) {

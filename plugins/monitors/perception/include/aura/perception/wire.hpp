@@ -34,8 +34,9 @@ class ResponseError : public std::runtime_error {
   std::string pointer_;
 };
 
+// Standard padded base64 (aura/model/codec.hpp) for the wire's byte strings. Decoding throws
+// ResponseError (pointer "") on anything else.
 std::string base64_encode(std::string_view bytes);
-// Throws ResponseError (pointer "") on a character outside the standard alphabet or bad padding.
 std::string base64_decode(std::string_view text);
 
 // Run-length encoding of a binary mask in COCO's convention.

@@ -50,6 +50,4 @@ class HttpPoseClient {
   std::unique_ptr<Impl> impl_;
 };
 
-std::string base64_encode(const std::string& bytes);
-
 }  // namespace aura::pose
