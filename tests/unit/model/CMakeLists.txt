@@ -9,4 +9,5 @@ aura_add_test(test_model
     test_chat_client.cpp
     test_chat_stream.cpp
     test_model_service.cpp
+    test_json_post.cpp
   LIBRARIES aura_test_openai_server)
