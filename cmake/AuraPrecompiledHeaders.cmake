@@ -40,6 +40,12 @@ function(aura_precompile_headers)
     list(LENGTH sources count)
     if(count GREATER_EQUAL 2)
       target_precompile_headers(${target} PRIVATE "$<$<COMPILE_LANGUAGE:CXX>:<nlohmann/json.hpp>>")
+      if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+        # Without it clang stamps the .pch with the mtimes of its inputs (cmake_pch.hxx is
+        # written anew in every build tree), so no two PCHs are alike and ccache, which
+        # hashes the PCH into every translation unit that uses it, never hits.
+        target_compile_options(${target} PRIVATE "$<$<COMPILE_LANGUAGE:CXX>:SHELL:-Xclang -fno-pch-timestamp>")
+      endif()
     endif()
   endforeach()
 endfunction()
