@@ -43,7 +43,9 @@ function(aura_precompile_headers)
       if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
         # Without it clang stamps the .pch with the mtimes of its inputs (cmake_pch.hxx is
         # written anew in every build tree), so no two PCHs are alike and ccache, which
-        # hashes the PCH into every translation unit that uses it, never hits.
+        # hashes the PCH into every translation unit that uses it, never hits. (A checkout
+        # at another path still misses: CMake names the PCH by absolute path behind -Xclang,
+        # which ccache's base_dir does not rewrite; CI's fresh clones at one path do hit.)
         target_compile_options(${target} PRIVATE "$<$<COMPILE_LANGUAGE:CXX>:SHELL:-Xclang -fno-pch-timestamp>")
       endif()
     endif()
