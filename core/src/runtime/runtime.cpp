@@ -303,10 +303,10 @@ struct Runtime::State {
   }
 
   // extensions.skills.<id>: the skill's last status, its runs and failures, and when the
-  // last run started and ended. A run with arguments (a template the engine bound) is also counted under
-  // "instances", one entry per argument set {parameters, status, runs, failures, last_start,
-  // last_end} (failures: runs that ended failed or cancelled), so an engine can stop
-  // retrying one failing move without blocking the template's other moves.
+  // last run started and ended. A run with arguments (a template the engine bound) is also
+  // counted under "instances", one entry per argument set {parameters, status, runs,
+  // failures, last_start, last_end} (failures: runs that ended failed or cancelled), so an
+  // engine can stop retrying one failing move without blocking the template's other moves.
   nlohmann::json skill_patch(const std::string& skill, const nlohmann::json& parameters, const std::string& status,
                              double t) {
     nlohmann::json& entry = skill_status[skill];
@@ -387,8 +387,9 @@ struct Runtime::State {
         return;
       }
       try {
-        dispatcher->start(skill, row.value("parameters", nlohmann::json::object()), t);
-        nlohmann::json patch = skill_patch(skill, row.value("parameters", nlohmann::json::object()), "running", t);
+        const nlohmann::json parameters = row.value("parameters", nlohmann::json::object());
+        dispatcher->start(skill, parameters, t);
+        nlohmann::json patch = skill_patch(skill, parameters, "running", t);
         patch["robot"] = {{"status", "busy"}};
         patch["events"] = nlohmann::json::array({{{"type", "skill_started"}, {"skill", skill}}});
         apply_runtime(std::move(patch), t);

@@ -275,7 +275,7 @@ class Tick {
       return false;
     }
     if (is_template(skill) && !skill.parameters.empty()) {
-      if (const std::int64_t failures = view_.argument_failures(skill.id, bound_arguments(skill));
+      if (const std::int64_t failures = view_.argument_failures(skill.id, skill.parameters);
           failures >= tree_.config.max_attempts) {
         put(line, kFail, "failed ", std::to_string(failures), " of max_attempts ", std::to_string(tree_.config.max_attempts),
             " runs with these arguments");
@@ -607,12 +607,10 @@ class Tick {
         std::string why;
         instance = instantiate(*leaf->skill, answer.parameters, why);
         if (!instance) return refuse(label, head, answer.action + " with parameters " + answer.parameters.dump() + ": " + why);
-        nlohmann::json arguments = nlohmann::json::object();
-        for (const auto& [name, value] : instance->parameters) arguments[name] = task::to_json(value);
         bound.skill = &*instance;
         bound.label = leaf->label;
         bound.touched_objects = touched_objects(*tree_.task, *instance);
-        bound.target = std::move(arguments);
+        bound.target = bound_arguments(*instance);
         call = describe_call(*instance);
         leaf = &bound;
       }
@@ -639,7 +637,7 @@ class Tick {
 
   // A bound template whose arguments have failed max_attempts runs: it is not tried again.
   bool exhausted_arguments(const task::Skill& instance) const {
-    return view_.argument_failures(instance.id, bound_arguments(instance)) >= tree_.config.max_attempts;
+    return view_.argument_failures(instance.id, instance.parameters) >= tree_.config.max_attempts;
   }
 
   // `skill` bound to the model's arguments: every declared parameter given, each naming an

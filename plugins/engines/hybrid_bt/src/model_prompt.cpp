@@ -197,10 +197,9 @@ nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView&
       if (auto pre = skill.definition.find("preconditions"); pre != skill.definition.end()) entry["preconditions"] = *pre;
       // Argument sets that failed max_attempts runs: the engine refuses them now.
       nlohmann::json failed = nlohmann::json::array();
-      for (const auto& instance : tree.skills.at(index).instances) {
-        nlohmann::json arguments = bound_arguments(instance);
-        if (view.argument_failures(skill.id, arguments) >= tree.config.max_attempts) failed.push_back(std::move(arguments));
-      }
+      for (const auto& instance : tree.skills.at(index).instances)
+        if (view.argument_failures(skill.id, instance.parameters) >= tree.config.max_attempts)
+          failed.push_back(bound_arguments(instance));
       if (!failed.empty()) entry["failed_arguments"] = std::move(failed);
     }
     candidates.push_back(std::move(entry));

@@ -77,9 +77,12 @@ SkillRun SnapshotView::skill_run(std::string_view skill) const {
   return run;
 }
 
-std::int64_t SnapshotView::argument_failures(std::string_view skill, const nlohmann::json& parameters) const {
+std::int64_t SnapshotView::argument_failures(std::string_view skill,
+                                             const std::map<std::string, task::Value>& arguments) const {
   const auto* instances = object_member(object_member(skills_, skill), "instances");
-  if (!instances || !instances->is_array()) return 0;
+  if (!instances || !instances->is_array() || instances->empty()) return 0;
+  nlohmann::json parameters = nlohmann::json::object();
+  for (const auto& [name, value] : arguments) parameters[name] = task::to_json(value);
   for (const auto& instance : *instances) {
     const auto* arguments = object_member(&instance, "parameters");
     if (!arguments || *arguments != parameters) continue;

@@ -41,13 +41,6 @@ std::vector<std::string> split_keywords(std::string_view match) {
   return out;
 }
 
-nlohmann::json parameters_json(const std::map<std::string, task::Value>& parameters) {
-  if (parameters.empty()) return nullptr;
-  nlohmann::json out = nlohmann::json::object();
-  for (const auto& [name, value] : parameters) out[name] = task::to_json(value);
-  return out;
-}
-
 // Every binding of a template's object / region / location parameters, instantiated; empty
 // when a parameter has another kind or there are more than kMaxInstances bindings.
 std::vector<task::Skill> enumerate_instances(const task::Task& task, const task::Skill& skill) {
@@ -177,7 +170,7 @@ CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineCo
     leaf.skill = &skill;
     leaf.label = "auto:" + skill.id;
     leaf.touched_objects = touched_objects(*task, skill);
-    leaf.target = parameters_json(skill.parameters);
+    leaf.target = skill.parameters.empty() ? nlohmann::json() : bound_arguments(skill);
     if (is_template(skill)) leaf.instances = enumerate_instances(*task, skill);
     leaf.serves_goal = writes_goal(skill);
     for (const auto& instance : leaf.instances) leaf.serves_goal = leaf.serves_goal || writes_goal(instance);

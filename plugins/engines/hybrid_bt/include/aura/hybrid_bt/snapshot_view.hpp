@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -41,9 +42,11 @@ class SnapshotView final : public task::FieldResolver {
   // An object's attribute as a string ("" when absent or not a string).
   std::string_view object_string(std::string_view object, std::string_view attribute) const;
   SkillRun skill_run(std::string_view skill) const;
-  // Failed or cancelled runs of `skill` with exactly these arguments (a JSON object), from
-  // extensions.skills.<id>.instances; 0 when none is recorded.
-  std::int64_t argument_failures(std::string_view skill, const nlohmann::json& parameters) const;
+  // Failed or cancelled runs of `skill` with exactly these arguments, from
+  // extensions.skills.<id>.instances; 0 when none is recorded. The arguments are converted
+  // to JSON only when the skill has such records (the per-decision gates call this for
+  // every argument set of a template).
+  std::int64_t argument_failures(std::string_view skill, const std::map<std::string, task::Value>& arguments) const;
   // The latest extensions.skills.<id>.last_end (a run's end time); nullopt when none ended.
   std::optional<double> last_skill_end() const;
   const nlohmann::json& events() const;               // always an array
