@@ -1,10 +1,10 @@
 #include "aura/action/named_positions.hpp"
 #include "aura/json/parse.hpp"
+#include "aura/json/text_file.hpp"
 
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -110,13 +110,7 @@ std::string escape_pointer(const std::string& key) {
   return r;
 }
 
-std::string read_file(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw DiagnosticError({Diagnostic{file.string(), "", 0, 0, "cannot open the file"}});
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read_file(const std::filesystem::path& file) { return aura::json::read_text_file_or_throw(file); }
 
 nlohmann::ordered_json parse_json_text(const std::string& text, const std::string& file) {
   return aura::json::parse_text_or_throw<nlohmann::ordered_json>(text, file);

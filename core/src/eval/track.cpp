@@ -1,10 +1,9 @@
 #include "aura/eval/track.hpp"
 #include "aura/json/parse.hpp"
+#include "aura/json/text_file.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <spdlog/fmt/fmt.h>
 
@@ -25,13 +24,7 @@ std::string action_label(const Event& event) {
   return has_parameters(event) ? event.skill + " " + event.parameters.dump() : event.skill;
 }
 
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw DiagnosticError({Diagnostic{path, "", 0, 0, "cannot open file for reading"}});
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
+std::string read_text_file(const std::string& path) { return aura::json::read_text_file_or_throw(path, kMaxLogBytes); }
 
 nlohmann::json parse_json_text(const std::string& text, const std::string& file) {
   return aura::json::parse_text_or_throw(text, file);

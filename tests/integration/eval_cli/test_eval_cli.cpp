@@ -124,7 +124,7 @@ TEST_CASE("aura-eval score: bad input names the file, the event and the field") 
 
   const Run missing = aura_eval("score --gt gt.json --pred nowhere.json");
   CHECK(missing.status == 2);
-  CHECK(missing.err.find("nowhere.json: cannot open file for reading") != std::string::npos);
+  CHECK(missing.err.find("nowhere.json: no such file, expected a regular file") != std::string::npos);
   write("pred.json", kGt);
   const Run alpha = aura_eval("score --gt gt.json --pred pred.json --alpha 0");
   CHECK(alpha.status == 1);

@@ -14,6 +14,7 @@
 // actions, so a run with the wrong arguments is a different action (docs/evaluation.md).
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -75,7 +76,10 @@ Annotations parse_annotations(const nlohmann::json& document, const std::string&
 
 // Parse JSON text, reporting syntax errors with line:column. Throws DiagnosticError.
 nlohmann::json parse_json_text(const std::string& text, const std::string& file);
-// Read a whole file; an unreadable file is a DiagnosticError naming it.
+// A run's logs (decisions.jsonl, intent.jsonl) may be long: an hour at 10 Hz is ~70 MB.
+inline constexpr std::size_t kMaxLogBytes = std::size_t{1} << 30;  // 1 GiB
+// Read a whole regular file of at most kMaxLogBytes (aura/json/text_file.hpp); anything
+// else is a DiagnosticError naming it and saying what it is.
 std::string read_text_file(const std::string& path);
 
 Track load_track(const std::string& path);
