@@ -1,11 +1,28 @@
 #include "aura/runtime/run_outputs.hpp"
 
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
 #include <stdexcept>
 #include <system_error>
+#include <unistd.h>
+
+#include <spdlog/spdlog.h>
 
 namespace aura::runtime {
 
-RunOutputs::RunOutputs(std::optional<std::filesystem::path> dir) : dir_(std::move(dir)) {
+namespace {
+
+int open_for_write(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(path.string() + ": cannot write: " + std::strerror(errno));
+  return fd;
+}
+
+}  // namespace
+
+RunOutputs::RunOutputs(std::optional<std::filesystem::path> dir, std::chrono::milliseconds sync_period)
+    : dir_(std::move(dir)), sync_period_(sync_period), last_sync_(std::chrono::steady_clock::now()) {
   if (!dir_) return;
   std::error_code ec;
   std::filesystem::create_directories(*dir_, ec);
@@ -15,34 +32,62 @@ RunOutputs::RunOutputs(std::optional<std::filesystem::path> dir) : dir_(std::mov
   snapshots_ = open("snapshots.jsonl");
 }
 
-std::ofstream RunOutputs::open(const std::string& file) {
-  std::ofstream out(*dir_ / file, std::ios::out | std::ios::trunc);
-  if (!out) throw std::runtime_error((*dir_ / file).string() + ": cannot write");
-  return out;
+RunOutputs::~RunOutputs() {
+  for (File* file : {&decisions_, &evidence_, &snapshots_})
+    if (file->fd >= 0) ::close(file->fd);
 }
 
-void RunOutputs::line(std::ofstream& out, const nlohmann::json& row) {
-  if (!dir_) return;
-  out << row.dump() << '\n';
+RunOutputs::File RunOutputs::open(const std::string& name) {
+  File file;
+  file.path = *dir_ / name;
+  file.fd = open_for_write(file.path);
+  return file;
+}
+
+void RunOutputs::write_all(File& file, const std::string& data) {
+  std::size_t done = 0;
+  while (done < data.size()) {
+    const ssize_t n = ::write(file.fd, data.data() + done, data.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (!file.failed) spdlog::error("{}: cannot write: {}; later lines are lost", file.path.string(), std::strerror(errno));
+      file.failed = true;
+      return;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+void RunOutputs::line(File& file, const nlohmann::json& row) {
+  if (!dir_ || file.failed) return;
+  std::string text = row.dump();
+  text += '\n';
+  write_all(file, text);
+  sync_if_due();
+}
+
+void RunOutputs::sync_if_due() {
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_sync_ < sync_period_) return;
+  flush();
 }
 
 void RunOutputs::write_json(const std::string& file, const nlohmann::json& value) {
   if (!dir_) return;
   const auto path = *dir_ / file;
-  const auto temp = *dir_ / (file + ".tmp");
-  {
-    std::ofstream out(temp, std::ios::out | std::ios::trunc);
-    if (!out) throw std::runtime_error(temp.string() + ": cannot write");
-    out << value.dump(2) << '\n';
-  }
-  std::filesystem::rename(temp, path);
+  File temp{*dir_ / (file + ".tmp"), open_for_write(*dir_ / (file + ".tmp")), false};
+  write_all(temp, value.dump(2) + '\n');
+  ::fdatasync(temp.fd);
+  ::close(temp.fd);
+  if (temp.failed) throw std::runtime_error(temp.path.string() + ": cannot write");
+  std::filesystem::rename(temp.path, path);
 }
 
 void RunOutputs::flush() {
   if (!dir_) return;
-  decisions_.flush();
-  evidence_.flush();
-  snapshots_.flush();
+  for (File* file : {&decisions_, &evidence_, &snapshots_})
+    if (file->fd >= 0) ::fdatasync(file->fd);
+  last_sync_ = std::chrono::steady_clock::now();
 }
 
 }  // namespace aura::runtime

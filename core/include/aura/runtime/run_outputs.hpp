@@ -7,13 +7,20 @@
 //   snapshots.jsonl      world snapshots at the configured rate
 //   predicted_track.json the robot's skill runs as a track (DESIGN §9)
 //   summary.json         cycles, monitor health and latency percentiles, decisions by type
-// Lines are flushed as they are written, so an interrupted run keeps what it did.
+// Durability: every JSONL line goes to the kernel whole, in one write(2) of the line and its
+// newline, as it is produced, so a crash, abort or SIGKILL of the process loses nothing
+// written and never leaves half a line. The files are fdatasync'ed at most every
+// `sync_period` (and at the end), so a power loss loses at most that much. JSON files are
+// written to FILE.tmp, synced and renamed over FILE: a reader sees the old or the new one.
+// A write that fails (disk full) is logged once per file and the run goes on: a robot's
+// supervisor does not stop for its log.
 // THREAD: cycle thread only.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <optional>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -23,22 +30,36 @@ class RunOutputs {
  public:
   // No directory: every write is a no-op. Throws std::runtime_error when it cannot create
   // the directory or a file.
-  explicit RunOutputs(std::optional<std::filesystem::path> dir);
+  explicit RunOutputs(std::optional<std::filesystem::path> dir,
+                      std::chrono::milliseconds sync_period = std::chrono::seconds(1));
+  ~RunOutputs();
+  RunOutputs(const RunOutputs&) = delete;
+  RunOutputs& operator=(const RunOutputs&) = delete;
 
   void decision(const nlohmann::json& row) { line(decisions_, row); }
   void evidence(const nlohmann::json& row) { line(evidence_, row); }
   void snapshot(const nlohmann::json& row) { line(snapshots_, row); }
   void write_json(const std::string& file, const nlohmann::json& value);
-  void flush();
+  void flush();  // fdatasync every JSONL file now
 
   const std::optional<std::filesystem::path>& dir() const { return dir_; }
 
  private:
-  void line(std::ofstream& out, const nlohmann::json& row);
-  std::ofstream open(const std::string& file);
+  struct File {
+    std::filesystem::path path;
+    int fd = -1;
+    bool failed = false;  // a write failed and was logged
+  };
+
+  void line(File& file, const nlohmann::json& row);
+  void write_all(File& file, const std::string& data);
+  void sync_if_due();
+  File open(const std::string& name);
 
   std::optional<std::filesystem::path> dir_;
-  std::ofstream decisions_, evidence_, snapshots_;
+  std::chrono::milliseconds sync_period_;
+  std::chrono::steady_clock::time_point last_sync_;
+  File decisions_, evidence_, snapshots_;
 };
 
 }  // namespace aura::runtime
