@@ -4,14 +4,14 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include <fcntl.h>
 #include <unistd.h>
 
 #include "aura/model/codec.hpp"
 #include "aura/model/errors.hpp"
+#include "aura/json/parse.hpp"
+#include "aura/json/text_file.hpp"
 
 namespace aura::model {
 
@@ -120,20 +120,19 @@ std::filesystem::path ResponseCache::file_for(const std::string& key) const { re
 
 std::optional<CacheEntry> ResponseCache::load(const std::string& key) const {
   const std::filesystem::path path = file_for(key);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) return std::nullopt;
-    throw ModelError(ErrorKind::cache_io, "cannot read the model cache file " + path.string());
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  const nlohmann::json file = nlohmann::json::parse(text.str(), nullptr, false);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return std::nullopt;
+  std::vector<Diagnostic> problems;
+  const std::optional<std::string> text = aura::json::read_text_file(path, problems);
+  if (!text) throw ModelError(ErrorKind::cache_io, "cannot read the model cache file " + problems.front().to_string());
   const auto bad = [&](const std::string& what) {
     return ModelError(ErrorKind::cache_io, "model cache file " + path.string() + ": " + what +
                                                " (delete the file to record it again)");
   };
-  if (file.is_discarded() || !file.is_object()) throw bad("not a JSON object");
+  const std::optional<nlohmann::json> parsed = aura::json::parse_text(*text, path.string(), problems);
+  if (!parsed) throw bad(problems.front().message);
+  const nlohmann::json& file = *parsed;
+  if (!file.is_object()) throw bad("not a JSON object");
   if (file.value("format", std::string()) != kFormat) throw bad(std::string("/format: expected \"") + kFormat + "\"");
   if (file.value("key", std::string()) != key) throw bad("/key: does not match the file name");
   if (!file.contains("response") || !file["response"].is_object()) throw bad("/response: expected an object");

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <sys/stat.h>
+
 #include <filesystem>
 
 #include <fstream>
@@ -226,6 +228,23 @@ TEST_CASE("a corrupt cache file is an error naming the file", "[model][service]"
   const ModelError error = error_of(service, request);
   CHECK(error.kind() == ErrorKind::cache_io);
   CHECK_THAT(error.what(), Catch::Contains(key + ".json") && Catch::Contains("/key: does not match"));
+}
+
+TEST_CASE("a cache file with a duplicate key, or not a regular file, is refused by name", "[model][service]") {
+  aura::test::ScratchDir scratch;
+  ModelService service(endpoints_for("http://127.0.0.1:9/v1"), ModelServiceOptions{CacheMode::replay, scratch.path(), {}});
+  const json request = image_request(3);
+  const std::string key = aura::model::request_key(service.prepare(request, service.endpoints().at("default")));
+  const auto file = scratch.path() / (key + ".json");
+  std::ofstream(file) << "{\"format\": \"aura-model-cache/1\", \"key\": \"" << key
+                      << "\", \"response\": {}, \"response\": {}}";
+  ModelError error = error_of(service, request);
+  CHECK(error.kind() == ErrorKind::cache_io);
+  CHECK_THAT(error.what(), Catch::Contains(key + ".json") && Catch::Contains("duplicate key \"response\""));
+  std::filesystem::remove(file);
+  REQUIRE(::mkfifo(file.c_str(), 0600) == 0);
+  error = error_of(service, request);  // returns at once: a FIFO is never opened for reading
+  CHECK_THAT(error.what(), Catch::Contains("a FIFO, expected a regular file"));
 }
 
 TEST_CASE("a cache mode without a directory is refused", "[model][service]") {
