@@ -130,6 +130,8 @@ std::optional<nlohmann::json> plain_scalar(const std::string& text) {
 }
 
 constexpr int kMaxYamlDepth = 64;
+// Values of one YAML document after aliases are expanded (a profile has a few hundred).
+constexpr std::size_t kMaxYamlValues = 100000;
 
 // Strict UTF-8 (no overlongs, no surrogates): JSON text must be UTF-8, and YAML input is
 // not checked by yaml-cpp.
@@ -153,8 +155,16 @@ bool is_utf8(std::string_view text) {
   return true;
 }
 
+// `budget`: values still allowed. An alias is expanded wherever it is used, so a few lines
+// of nested aliases ("a billion laughs") would otherwise expand to gigabytes.
 nlohmann::json convert(const YAML::Node& node, const std::string& pointer, Document& document,
-                       std::vector<Diagnostic>& out, int depth) {
+                       std::vector<Diagnostic>& out, int depth, std::size_t& budget) {
+  if (budget == 0) return nullptr;
+  if (--budget == 0) {
+    out.push_back(document.at(pointer, "found more than " + std::to_string(kMaxYamlValues) +
+                                           " values (aliases count each time they are used), expected a smaller document"));
+    return nullptr;
+  }
   const YAML::Mark mark = node.Mark();
   if (mark.line >= 0) document.positions.emplace(pointer, std::make_pair(mark.line + 1, mark.column + 1));
   if (depth > kMaxYamlDepth) {
@@ -177,7 +187,7 @@ nlohmann::json convert(const YAML::Node& node, const std::string& pointer, Docum
     case YAML::NodeType::Sequence: {
       nlohmann::json array = nlohmann::json::array();
       std::size_t index = 0;
-      for (const auto& item : node) array.push_back(convert(item, child(pointer, index++), document, out, depth + 1));
+      for (const auto& item : node) array.push_back(convert(item, child(pointer, index++), document, out, depth + 1, budget));
       return array;
     }
     case YAML::NodeType::Map: {
@@ -203,7 +213,7 @@ nlohmann::json convert(const YAML::Node& node, const std::string& pointer, Docum
                                    "found the field \"" + key + "\" a second time, expected each field once"});
           continue;
         }
-        object[key] = convert(entry.second, at, document, out, depth + 1);
+        object[key] = convert(entry.second, at, document, out, depth + 1, budget);
         const YAML::Mark key_mark = entry.first.Mark();
         if (key_mark.line >= 0) document.positions[at] = {key_mark.line + 1, key_mark.column + 1};
       }
@@ -220,6 +230,11 @@ std::optional<Document> parse_yaml_document(std::string_view text, const std::st
   Document document;
   document.file = file;
   document.yaml = true;
+  if (text.size() > aura::json::ParseLimits{}.max_bytes) {
+    out.push_back(Diagnostic{file, "", 0, 0, "the text is " + std::to_string(text.size()) + " bytes, more than the limit of " +
+                                                 std::to_string(aura::json::ParseLimits{}.max_bytes) + " bytes"});
+    return std::nullopt;
+  }
   // yaml-cpp recurses per flow level; refuse absurd nesting before it does.
   int depth = 0, line = 1, column = 0;
   for (char c : text) {
@@ -244,7 +259,8 @@ std::optional<Document> parse_yaml_document(std::string_view text, const std::st
     return std::nullopt;
   }
   const std::size_t before = out.size();
-  document.json = convert(root, "", document, out, 0);
+  std::size_t budget = kMaxYamlValues + 1;
+  document.json = convert(root, "", document, out, 0, budget);
   if (out.size() != before) return std::nullopt;
   return document;
 }

@@ -39,3 +39,44 @@ TEST_CASE("YAML scalars: quoted strings stay strings, plain ones are typed", "[t
   CHECK(task.profile.workflow.loop.rate_hz == 2.5);
   CHECK(task.profile.workflow.loop.max_cycles == 10);
 }
+
+TEST_CASE("a YAML alias bomb is refused by its expanded size, not expanded", "[task][yaml]") {
+  const std::filesystem::path tea = std::filesystem::path(AURA_SOURCE_DIR) / "tasks/tea_preparation";
+  TaskCopy copy(tea, "yaml_alias_bomb");
+  // Nine levels of ten aliases each: 10^9 values once expanded, in 12 lines.
+  std::string text = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i <= 9; ++i) {
+    const std::string level = std::to_string(i);
+    std::string prev = "*a";
+    prev += std::to_string(i - 1);
+    text.append("a").append(level).append(": &a").append(level).append(" [").append(prev);
+    for (int k = 1; k < 10; ++k) text.append(", ").append(prev);
+    text += "]\n";
+  }
+  copy.write("task_profile.yaml", text);
+  try {
+    aura::task::load_task(copy.dir());
+    FAIL("the bomb loaded");
+  } catch (const aura::DiagnosticError& e) {
+    REQUIRE(e.diagnostics().size() == 1);
+    CHECK_THAT(e.diagnostics()[0].message,
+               Catch::Contains("found more than 100000 values (aliases count each time they are used)"));
+    CHECK_THAT(e.diagnostics()[0].file, Catch::EndsWith("task_profile.yaml"));
+  }
+}
+
+TEST_CASE("a YAML text over the size limit is refused before it is parsed", "[task][yaml]") {
+  const std::filesystem::path tea = std::filesystem::path(AURA_SOURCE_DIR) / "tasks/tea_preparation";
+  TaskCopy copy(tea, "yaml_too_big");
+  std::string text = "name: tea\ndescription: \"";
+  text.append(17u << 20, 'x');
+  text += "\"\n";
+  copy.write("task_profile.yaml", text);
+  try {
+    aura::task::load_task(copy.dir());
+    FAIL("the file loaded");
+  } catch (const aura::DiagnosticError& e) {
+    REQUIRE(e.diagnostics().size() >= 1);
+    CHECK_THAT(e.diagnostics()[0].message, Catch::Contains("more than the limit of 16777216 bytes"));
+  }
+}
