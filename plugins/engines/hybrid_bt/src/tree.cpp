@@ -119,11 +119,22 @@ const SkillLeaf* CompiledTree::find_skill(std::string_view id) const {
 }
 
 std::size_t CompiledTree::node_count() const {
-  // root + safety branch and its leaves; then either the model node (llm-only) or the
-  // reactive, dispatch, fallback and idle branches.
-  std::size_t count = 2 + safety.size();
-  if (config.mode == Mode::llm_only) return count + 1;
-  return count + 1 + reactive.size() + 1 + dispatch.size() + 1 + 1;
+  // A tick that reaches the last branch has visited every node.
+  return nodes_visited({config.mode == Mode::llm_only ? Branch::model : Branch::idle, 0, true});
+}
+
+std::size_t CompiledTree::nodes_visited(const TickPath& path) const {
+  std::size_t count = 2;  // the root selector and the safety branch
+  if (path.decided == Branch::safety) return count + path.leaf + 1;
+  count += safety.size();
+  if (config.mode == Mode::llm_only) return count + 1;  // the model leaf
+  count += 1;  // the reactive branch
+  if (path.decided == Branch::reactive) return count + path.leaf + 1;
+  count += reactive.size() + 1 + (path.dispatch_leaves ? dispatch.size() : 0);
+  if (path.decided == Branch::dispatch) return count;
+  count += 1;  // the fallback leaf
+  if (path.decided == Branch::fallback) return count;
+  return count + 1;  // the idle leaf
 }
 
 std::vector<std::string> touched_objects(const task::Task& task, const task::Skill& skill) {

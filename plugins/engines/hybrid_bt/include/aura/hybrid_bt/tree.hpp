@@ -10,6 +10,8 @@
 // In llm-only mode the tree is safety, then the model for every other decision.
 // The tree is a value that shares the task (std::shared_ptr<const Task>); its leaves
 // point into that task. tree_to_text() / tree_to_dot() print it (aura-host --tree).
+// How many nodes a tick visited follows from this structure and where the tick stopped
+// (TickPath): a branch's leaves are ticked in order until one decides.
 #pragma once
 
 #include <cstddef>
@@ -57,6 +59,18 @@ struct ReactiveLeaf {
   nlohmann::json target;              // EXECUTE_ACTION: skill parameters overridden by the rule's
 };
 
+// The branches of the root selector, in priority order (model: llm-only's one leaf).
+enum class Branch { safety, model, reactive, dispatch, fallback, idle };
+
+// Where one tick stopped: the branch that decided and, for safety and reactive, the index
+// of the deciding leaf. dispatch_leaves is false when the dispatch branch's robot-idle
+// check failed, so none of its leaves was ticked.
+struct TickPath {
+  Branch decided = Branch::idle;
+  std::size_t leaf = 0;
+  bool dispatch_leaves = true;
+};
+
 struct CompiledTree {
   std::shared_ptr<const task::Task> task;
   EngineConfig config;
@@ -73,6 +87,9 @@ struct CompiledTree {
 
   const SkillLeaf* find_skill(std::string_view id) const;
   std::size_t node_count() const;  // every node of the printed tree
+  // The nodes a tick that stopped at `path` ticked: the root, every branch it entered and
+  // the leaves each of them reached.
+  std::size_t nodes_visited(const TickPath& path) const;
 };
 
 // A template skill: it declares parameter_kinds and is no instance; the model may run it

@@ -1,0 +1,152 @@
+// aura/hybrid_bt/gates.hpp -- the checks the tree's leaves make, as values.
+//
+// A check reads a few facts of the snapshot and says whether it passed; it returns them as
+// a value (which field, its value, pass or fail, why) and renders nothing. The engine acts
+// on these values, and trace_writer.hpp alone turns them into the ✓/✗ trace lines, as
+// BehaviorTree.CPP keeps its loggers apart from its nodes. The gates every skill passes
+// (docs/decision-engine.md, "The gates") are GateResult; the reactive triggers, the
+// low-confidence and goal checks of the fallback and the idle leaf have their own values.
+// A value borrows: it points into the tree, the skill checked and the snapshot, which must
+// outlive it. THREAD: a Gates object serves one tick on one thread.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "aura/hybrid_bt/snapshot_view.hpp"
+#include "aura/hybrid_bt/tree.hpp"
+#include "aura/task/expression.hpp"
+
+namespace aura::hybrid_bt {
+
+// Human priority: why the human counts as actively working with a skill.
+struct HumanActivity {
+  bool active = false;
+  std::string_view object;     // a touched object a human holds ("" when active_work decided)
+  std::string_view attribute;  // "location" or "held_by"
+  std::string_view holder;     // the human agent it names
+  const task::Evaluation* active_work = nullptr;  // the config's condition, when it holds
+};
+
+// The gates in the order they are checked; none = every gate passed.
+enum class Gate : std::uint8_t {
+  none,
+  running,            // no repetition: the skill is running
+  already_ran,        // no repetition: succeeded, or max_attempts runs used (not templates)
+  argument_failures,  // a bound template failed max_attempts runs with these arguments
+  trigger,            // DAG dependencies: a trigger_after_steps step is not completed
+  robot,              // the robot is not idle
+  instances,          // a template: no argument set meets the preconditions
+  preconditions,      // the skill's preconditions do not hold
+  human,              // human priority: the human is actively working
+};
+
+struct GateResult {
+  const SkillLeaf* leaf = nullptr;
+  Gate failed = Gate::none;          // the first gate that failed
+  bool robot_checked = false;        // the robot-idle gate was part of the check
+  SkillRun run;                      // the skill's runs (no repetition)
+  std::int64_t argument_failures = 0;
+  std::string_view step;             // trigger: the first step not completed
+  std::string_view step_status;      // its status; "" = unknown
+  std::string_view robot;            // robot.status; "" = unknown
+  std::size_t instances_meeting = 0;    // argument sets whose preconditions hold
+  std::size_t instances_exhausted = 0;  // argument sets that failed max_attempts runs
+  task::Evaluation preconditions;    // read when the skill has preconditions
+  HumanActivity human;
+  bool passed() const { return failed == Gate::none; }
+};
+
+// A timer rule: due, or when it will be (every_s: next_at; after_s: due_at, fired_once).
+struct TimerCheck {
+  enum class State : std::uint8_t { due, next_at, fired_once, due_at };
+  State state = State::due;
+  double t = 0.0;   // the snapshot's clock
+  double at = 0.0;  // next_at / due_at: when it is due; fired_once: when it fired
+};
+
+// One reactive leaf: its trigger, then its condition, then (EXECUTE_ACTION) its skill's gates.
+struct ReactiveCheck {
+  const ReactiveLeaf* leaf = nullptr;
+  bool fired = false;
+  TimerCheck timer;                  // timer rules
+  std::optional<std::size_t> event;  // other rules: the first cycle event that matched
+  std::string_view utterance;        // utterance rules: that event's text
+  bool condition_checked = false;    // the rule has a condition and the trigger fired
+  task::Evaluation condition;
+  bool gates_checked = false;        // EXECUTE_ACTION and the condition held
+  GateResult gates;
+  // The matched event is the rule's once trigger and condition hold, even when the skill's
+  // gates then fail: the fallback does not see it as unhandled.
+  bool consumed() const { return event && (!condition_checked || condition.holds); }
+};
+
+// The fallback's low-intent-confidence check (off: no field, or turned off in the config).
+struct ConfidenceCheck {
+  enum class State : std::uint8_t { off, not_reported, unknown, not_numeric, high, low };
+  State state = State::off;
+  double confidence = 0.0;
+  double threshold = 0.0;
+};
+
+// The goal-driven fallback (hybrid): why the model is asked now, or why not.
+struct GoalCheck {
+  enum class State : std::uint8_t { no_goal, holds, waits_for_step, robot_busy, run_just_ended, asked_recently, no_candidate, pending };
+  State state = State::no_goal;
+  std::string_view step;         // waits_for_step: the goal_after_steps step
+  std::string_view step_status;  // its status; "" = unknown
+  std::string_view robot;        // robot_busy: robot.status; "" = unknown
+  double ended = 0.0;            // run_just_ended: when the run ended
+  double asked = 0.0;            // asked_recently: the last goal-driven call
+  double next = 0.0;             // asked_recently: the next one
+  task::Evaluation achieved;     // the goal's facts
+  std::vector<std::size_t> candidates;  // pending: the skills serving the goal that pass the gates
+  bool ask() const { return state == State::pending; }
+};
+
+// The idle leaf: a terminal step completed (or complete == true), and a skill still running.
+struct IdleCheck {
+  std::string_view done_step;         // the first completed terminal step
+  bool complete_flag = false;         // no such step, but the snapshot's complete is true
+  const task::Skill* running = nullptr;  // the first catalog skill still running
+  bool done() const { return !done_step.empty() || complete_flag; }
+};
+
+class Gates {
+ public:
+  Gates(const CompiledTree& tree, const SnapshotView& view) : tree_(tree), view_(view) {}
+
+  // Every gate of `leaf` in order, stopping at the first that fails. A template (or its
+  // instance) runs once per argument set: for it, no repetition is "not running" and fewer
+  // than max_attempts failed runs with those arguments. check_robot: the dispatch branch
+  // checks the robot once for all its leaves. asked: a gesture or utterance asked, so human
+  // priority is not checked.
+  GateResult skill(const SkillLeaf& leaf, bool check_robot, bool asked);
+  // Every catalog skill that passes the gates now (robot included), as indices.
+  std::vector<std::size_t> feasible(bool asked);
+  ReactiveCheck reactive(const ReactiveLeaf& leaf, const std::map<std::string, double>& timers);
+  ConfidenceCheck confidence() const;
+  // goal_asked_t: the time of the last goal-driven model call, if any.
+  GoalCheck goal(std::optional<double> goal_asked_t);
+  IdleCheck idle() const;
+
+ private:
+  HumanActivity human_activity(const SkillLeaf& leaf);
+  bool exhausted(const task::Skill& instance) const;
+  TimerCheck timer(const task::ReactiveRule& rule, const std::map<std::string, double>& timers) const;
+  std::optional<std::size_t> matching_event(const ReactiveLeaf& leaf) const;
+
+  const CompiledTree& tree_;
+  const SnapshotView& view_;
+  std::optional<task::Evaluation> active_work_;  // evaluated once per tick, when first needed
+};
+
+// A string member of a cycle event ("" when absent or not a string).
+std::string_view event_string(const nlohmann::json& event, std::string_view key);
+
+}  // namespace aura::hybrid_bt
