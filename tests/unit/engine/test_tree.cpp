@@ -84,6 +84,20 @@ TEST_CASE("compile_task_tree takes the mode from workflow_config", "[engine][tre
   CHECK(tree.node_count() == 2 + 2 + 1 + 4 + 1 + 4 + 1 + 1);
 }
 
+TEST_CASE("the nodes a tick visits follow from the tree and where it stopped", "[engine][tree]") {
+  using aura::hybrid_bt::Branch;
+  const auto tree = engine_test::tree(Mode::hybrid);  // 2 safety, 4 reactive, 4 dispatch leaves
+  CHECK(tree.nodes_visited({Branch::safety, 0, true}) == 3);  // root, safety, its first leaf
+  CHECK(tree.nodes_visited({Branch::reactive, 1, true}) == 2 + 2 + 1 + 2);
+  CHECK(tree.nodes_visited({Branch::dispatch, 0, true}) == 2 + 2 + 1 + 4 + 1 + 4);
+  CHECK(tree.nodes_visited({Branch::fallback, 0, true}) == tree.node_count() - 1);
+  CHECK(tree.nodes_visited({Branch::idle, 0, true}) == tree.node_count());
+  CHECK(tree.nodes_visited({Branch::idle, 0, false}) == tree.node_count() - 4);  // robot busy: no dispatch leaf
+  const auto llm = engine_test::tree(Mode::llm_only);
+  CHECK(llm.nodes_visited({Branch::safety, 1, true}) == 4);
+  CHECK(llm.nodes_visited({Branch::model, 0, true}) == llm.node_count());
+}
+
 TEST_CASE("config errors name the pointer and what was expected", "[engine][config]") {
   using aura::hybrid_bt::parse_engine_config;
   CHECK(parse_engine_config(json::object(), "c").mode == Mode::hybrid);

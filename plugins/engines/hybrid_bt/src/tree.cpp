@@ -159,15 +159,12 @@ nlohmann::json bound_arguments(const task::Skill& skill) {
 
 bool is_template(const task::Skill& skill) { return !skill.parameter_kinds.empty() && !skill.instance_of; }
 
-CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineConfig& config) {
-  if (!task) throw std::invalid_argument("compile_tree: no task");
-  CompiledTree tree;
-  tree.task = task;
-  tree.config = config;
-  std::vector<Diagnostic> problems;
+namespace {
 
-  for (const auto& rule : task->profile.safety_rules) tree.safety.push_back({&rule, "safety:" + rule.id, safety_decision(rule.decision)});
-
+// The catalog's leaves (with their instances and whether they serve the goal) and the
+// dispatch leaves among them.
+void add_skill_leaves(CompiledTree& tree) {
+  const task::Task* task = tree.task.get();
   std::set<std::string> goal_fields;
   if (task->profile.goal)
     for (auto& field : task->profile.goal->achieved.fields()) goal_fields.insert(std::move(field));
@@ -189,7 +186,11 @@ CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineCo
   }
   for (std::size_t i = 0; i < tree.skills.size(); ++i)
     if (tree.skills[i].skill->auto_dispatch()) tree.dispatch.push_back(i);
+}
 
+// One leaf per reactive rule; a rule running an unknown skill is a problem.
+void add_reactive_leaves(CompiledTree& tree, std::vector<Diagnostic>& problems) {
+  const task::Task* task = tree.task.get();
   for (std::size_t r = 0; r < task->profile.reactive_rules.size(); ++r) {
     const auto& rule = task->profile.reactive_rules[r];
     ReactiveLeaf leaf;
@@ -222,11 +223,12 @@ CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineCo
     }
     tree.reactive.push_back(std::move(leaf));
   }
+}
 
-  for (const auto& agent : task->scene.agents)
-    if (agent.kind == task::AgentKind::human) tree.human_agents.push_back(agent.id);
-  tree.terminal_steps = task->dag.terminal;
-
+// The config's expressions and steps, bound against the task.
+void bind_config(CompiledTree& tree, std::vector<Diagnostic>& problems) {
+  const task::Task* task = tree.task.get();
+  const EngineConfig& config = tree.config;
   if (!config.active_work_condition.empty()) {
     try {
       task::Expression expression = task::Expression::parse(config.active_work_condition);
@@ -246,6 +248,26 @@ CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineCo
     for (const auto& node : task->dag.nodes) known = known || node.id == step;
     if (!known) problems.push_back(config_problem("/goal_after_steps/" + std::to_string(i), "found \"" + step + "\", expected a node of the task DAG"));
   }
+}
+
+}  // namespace
+
+CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineConfig& config) {
+  if (!task) throw std::invalid_argument("compile_tree: no task");
+  CompiledTree tree;
+  tree.task = task;
+  tree.config = config;
+  std::vector<Diagnostic> problems;
+
+  for (const auto& rule : task->profile.safety_rules) tree.safety.push_back({&rule, "safety:" + rule.id, safety_decision(rule.decision)});
+
+  add_skill_leaves(tree);
+  add_reactive_leaves(tree, problems);
+  for (const auto& agent : task->scene.agents)
+    if (agent.kind == task::AgentKind::human) tree.human_agents.push_back(agent.id);
+  tree.terminal_steps = task->dag.terminal;
+
+  bind_config(tree, problems);
   tree.intent_confidence_field = resolve_confidence_field(*task, config, problems);
   tree.confidence_threshold = task->profile.intent.confidence_threshold;
 

@@ -6,6 +6,11 @@
 // visited, naming the facts it read, e.g.
 //   auto:move_resin_to_workplace ✓ trigger place_cup_on_scale done; resin_added == false
 // Its JSON form is the decision of plugin.h (see docs/decision-engine.md, "Decisions").
+//
+// This header is the engine's one decision vocabulary: the tree's leaves, the tick (which
+// fills a Decision in one place, Tick::decide), the trace writer, the model answer and the
+// plugin all use DecisionType and Decision from here. When the core owns a typed decision,
+// the engine switches to it here alone.
 #pragma once
 
 #include <cstddef>
