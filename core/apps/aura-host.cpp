@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
   std::optional<double> speed;
   std::string log_level = "info";
   std::string http, http_token_env;
+  std::vector<std::string> http_allow_hosts;
   bool http_linger = false;
   app.add_option("--task", task_dir, "task directory (holding task_profile.json)")->check(CLI::ExistingDirectory);
   app.add_option("--profile", o.profile, "use profiles/NAME.json of the task instead of task_profile.json");
@@ -135,6 +136,10 @@ int main(int argc, char** argv) {
   app.add_option("--http-token-env", http_token_env,
                  "read the API's bearer token from this environment variable instead of generating one")
       ->needs("--http");
+  app.add_option("--http-allow-host", http_allow_hosts,
+                 "a host name the API also answers to in the Host header, e.g. cell.local (repeatable)")
+      ->needs("--http")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_flag("--http-linger", http_linger, "keep serving the API after the run has ended, until Ctrl-C")
       ->needs("--http");
   app.add_flag("--stdin", o.stdin_utterances,
@@ -193,6 +198,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     options.linger = http_linger;
+    options.server.allowed_hosts = http_allow_hosts;
     o.observer = aura::api::http_observer(std::move(options), std::cout);
   }
   return aura::runtime::run_task(o, std::cout, std::cerr);

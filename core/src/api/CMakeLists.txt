@@ -13,6 +13,7 @@ add_custom_command(
 
 add_library(aura_api STATIC
   api.cpp
+  auth.cpp
   host_http.cpp
   server.cpp
   ${assets_cpp})

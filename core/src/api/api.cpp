@@ -8,7 +8,9 @@
 #include <spdlog/spdlog.h>
 
 #include "aura/api/assets.hpp"
+#include "aura/api/server.hpp"
 #include "aura/json/parse.hpp"
+#include "http_text.hpp"
 
 namespace aura::api {
 
@@ -72,20 +74,15 @@ std::optional<std::string_view> query_value(std::string_view query, std::string_
   return std::nullopt;
 }
 
-// Constant-time comparison (for equal lengths; the length is no secret), so the token
-// cannot be found a byte at a time by timing.
-bool same_secret(std::string_view given, std::string_view secret) {
-  if (given.size() != secret.size()) return false;
-  unsigned char diff = 0;
-  for (std::size_t i = 0; i < given.size(); ++i) diff |= static_cast<unsigned char>(given[i] ^ secret[i]);
-  return diff == 0;
-}
+// Reads that need no token: the liveness probe and the dashboard's own files (no run data).
+bool open_read(std::string_view path) { return path == "/api/health" || path.rfind("/api/", 0) != 0; }
 
 // The request body as a JSON object; an empty body is {}. Errors become 400 / 415 replies.
 std::variant<json, Reply> body_object(const Request& request) {
   if (request.body.empty()) return json::object();
-  const std::string_view type = request.content_type.substr(0, request.content_type.find(';'));
-  if (type != "application/json")
+  // media types are case-insensitive (RFC 9110, 8.3.1)
+  const std::string_view type = trim(request.content_type.substr(0, request.content_type.find(';')));
+  if (!iequals(type, "application/json"))
     return error_reply(415, "unsupported_media_type",
                        "the body must be JSON: found Content-Type \"" + std::string(request.content_type) +
                            "\", expected application/json");
@@ -139,7 +136,7 @@ bool is_read_endpoint(std::string_view path) {
          (path.rfind("/api/", 0) != 0 && find_asset(path == "/" ? "/index.html" : path));
 }
 
-enum class PostKind { none, execute, stop, recover, utterance, monitor };
+enum class PostKind { none, execute, stop, recover, utterance, monitor, session };
 
 // Which action a POST path names; `parts` are its decoded segments.
 PostKind post_kind(const std::vector<std::string>& parts) {
@@ -148,6 +145,7 @@ PostKind post_kind(const std::vector<std::string>& parts) {
   if (parts.size() == 3 && parts[1] == "robot" && parts[2] == "stop") return PostKind::stop;
   if (parts.size() == 3 && parts[1] == "robot" && parts[2] == "recover") return PostKind::recover;
   if (parts.size() == 2 && parts[1] == "utterance") return PostKind::utterance;
+  if (parts.size() == 2 && parts[1] == "session") return PostKind::session;
   if (parts.size() == 4 && parts[1] == "monitors" && (parts[3] == "enable" || parts[3] == "disable"))
     return PostKind::monitor;
   return PostKind::none;
@@ -178,7 +176,10 @@ Reply command_reply(const runtime::CommandResult& result) {
 }
 
 Api::Api(RunSources sources, std::string token)
-    : sources_(std::move(sources)), token_(std::move(token)), started_(std::chrono::steady_clock::now()) {
+    : sources_(std::move(sources)),
+      token_(std::move(token)),
+      read_secret_(generate_token()),
+      started_(std::chrono::steady_clock::now()) {
   if (token_.empty()) throw std::invalid_argument("api: the bearer token must not be empty");
   task_dag_ = sources_.task.dag_json;
   task_skills_ = member(sources_.task.skills_json, "skills");
@@ -213,18 +214,15 @@ void Api::mark_ended(std::string stopped_by, std::string error, std::optional<nl
   ended_.store(true);
 }
 
-bool Api::authorized(std::string_view authorization) const {
-  constexpr std::string_view kScheme = "Bearer ";
-  if (authorization.size() <= kScheme.size() || authorization.substr(0, kScheme.size()) != kScheme) return false;
-  return same_secret(authorization.substr(kScheme.size()), token_);
-}
-
 std::variant<Reply, PendingCommand> Api::handle(const Request& request) {
   const std::string_view target = request.target;
   const std::size_t q = target.find('?');
   const std::string_view path = target.substr(0, q);
   const std::string_view query = q == std::string_view::npos ? std::string_view() : target.substr(q + 1);
-  if (request.method == "GET") return get(path, query);
+  if (request.method == "GET") {
+    if (!open_read(path) && !read_authorized(request)) return unauthorized_reply(request.authorization);
+    return get(path, query);
+  }
   if (request.method == "POST") return post(path, request);
   Reply r = error_reply(405, "method_not_allowed",
                         "method " + std::string(request.method) + " is not allowed; the API takes GET and POST");
@@ -262,18 +260,14 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
     if (is_read_endpoint(path)) return wrong_method(path, "GET");
     return error_reply(404, "not_found", "no endpoint " + std::string(path) + " (see docs/api.md)");
   }
-  if (!authorized(request.authorization)) {
-    Reply r = error_reply(401, "unauthorized",
-                          request.authorization.empty()
-                              ? "this endpoint needs the header \"Authorization: Bearer <token>\" (the token aura-host "
-                                "printed at start, or the value of --http-token-env)"
-                              : "the bearer token is wrong");
-    r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"aura\"");
-    return r;
-  }
+  if (!authorized(request.authorization)) return unauthorized_reply(request.authorization);
   auto parsed = body_object(request);
   if (auto* failure = std::get_if<Reply>(&parsed)) return std::move(*failure);
   const json& body = std::get<json>(parsed);
+  if (kind == PostKind::session) {
+    if (auto bad = only_keys(body, {})) return *bad;
+    return open_session();
+  }
   if (ended()) return error_reply(409, "run_ended", "the run has ended; the API only reads now");
 
   runtime::Command command;
@@ -317,7 +311,8 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
       if (auto bad = only_keys(body, {})) return *bad;
       command = runtime::SetMonitorEnabled{parts[2], parts[3] == "enable"};
       break;
-    case PostKind::none: break;
+    case PostKind::none:
+    case PostKind::session: break;
   }
   return PendingCommand{sources_.control.submit(std::move(command))};
 }

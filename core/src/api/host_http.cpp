@@ -30,7 +30,7 @@ class HttpObserver : public runtime::RunObserver {
                    options.server.address);
     out << "  api:       " << server_.url() << " (dashboard; GET /api/health)\n";
     if (options.token_env.empty()) {
-      out << "  api token: " << api_.token() << "  (POST requests need \"Authorization: Bearer <token>\"; "
+      out << "  api token: " << api_.token() << "  (requests need \"Authorization: Bearer <token>\"; "
           << "dashboard: " << server_.url() << "#token=" << api_.token() << ")\n";
     } else {
       out << "  api token: from $" << options.token_env << "\n";

@@ -1,15 +1,20 @@
 #include "aura/api/server.hpp"
 
+#include <algorithm>
 #include <array>
-#include <atomic>
 #include <charconv>
+#include <deque>
+#include <map>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/post.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
@@ -35,40 +40,120 @@ constexpr std::size_t kMaxDrainBytes = 1 << 20;
 
 std::string_view view(beast::string_view s) { return {s.data(), s.size()}; }
 
+std::string lowercase(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+  return out;
+}
+
+class Session;
+
+struct Client {
+  std::size_t connections = 0, streams = 0;
+};
+
 struct Shared {
   Shared(Api& a, ServerOptions o) : api(a), options(std::move(o)) {}
   Api& api;
   ServerOptions options;
-  std::atomic<std::size_t> connections{0};
+  std::vector<std::string> hosts;  // accepted Host values, lower case (set once, after bind)
+  std::string port_suffix;         // ":PORT"
+  bool any_ip_host = false;        // bound to 0.0.0.0 or ::, so any IP literal with the port
+  std::mutex mutex;                // guards the members below
+  std::size_t connections = 0, streams = 0;
+  std::map<std::string, Client> clients;  // by source address
+  std::deque<std::weak_ptr<Session>> overflow;  // over-limit connections, oldest first
+
+  // DNS rebinding: a page of another origin that resolves its own name to this address
+  // still sends its own name as Host. An IP literal is no such name.
+  bool host_allowed(std::string_view host) const {
+    const std::string h = lowercase(host);
+    if (std::find(hosts.begin(), hosts.end(), h) != hosts.end()) return true;
+    if (!any_ip_host || h.size() <= port_suffix.size() || h.substr(h.size() - port_suffix.size()) != port_suffix)
+      return false;
+    std::string name = h.substr(0, h.size() - port_suffix.size());
+    if (name.size() > 2 && name.front() == '[' && name.back() == ']') name = name.substr(1, name.size() - 2);
+    boost::system::error_code bad;
+    net::ip::make_address(name, bad);
+    return !bad;
+  }
 };
+
+Reply full_reply(const ServerOptions& o) {
+  return error_reply(503, "too_many_connections",
+                     "the server has " + std::to_string(o.max_connections) + " connections open (at most " +
+                         std::to_string(o.max_connections_per_client) +
+                         " per client); only an authenticated POST is served now; try again later");
+}
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
   Session(tcp::socket socket, std::shared_ptr<Shared> shared)
       : stream_(std::move(socket)), shared_(std::move(shared)), timer_(stream_.get_executor()) {
+    beast::error_code ec;
+    const auto remote = stream_.socket().remote_endpoint(ec);
+    client_ = ec ? std::string("?") : remote.address().to_string();
+    std::lock_guard lock(shared_->mutex);
     ++shared_->connections;
+    ++shared_->clients[client_].connections;
   }
-  ~Session() { --shared_->connections; }
+  ~Session() {
+    std::lock_guard lock(shared_->mutex);
+    --shared_->connections;
+    auto it = shared_->clients.find(client_);
+    --it->second.connections;
+    if (streaming_) {
+      --shared_->streams;
+      --it->second.streams;
+    }
+    if (it->second.connections == 0) shared_->clients.erase(it);
+  }
 
   void start() {
     net::dispatch(stream_.get_executor(), [self = shared_from_this()] {
-      if (self->shared_->connections > self->shared_->options.max_connections) {
-        self->send(error_reply(503, "too_many_connections",
-                               "the server has " + std::to_string(self->shared_->options.max_connections) +
-                                   " connections open; try again later"),
-                   11, false);
-        return;
-      }
+      self->overflow_ = self->enter_overflow();
       self->read();
     });
   }
 
+  // Closes the connection (an over-limit one evicted by a newer one); on its strand.
+  void evict() {
+    net::post(stream_.get_executor(), [self = shared_from_this()] { self->stream_.close(); });
+  }
+
  private:
+  // Over a limit? Then this connection takes an overflow slot, closing the oldest one
+  // when they are all taken.
+  bool enter_overflow() {
+    std::shared_ptr<Session> evicted;
+    {
+      std::lock_guard lock(shared_->mutex);
+      const auto& o = shared_->options;
+      if (shared_->connections <= o.max_connections &&
+          shared_->clients[client_].connections <= o.max_connections_per_client)
+        return false;
+      auto& queue = shared_->overflow;
+      std::erase_if(queue, [](const std::weak_ptr<Session>& s) { return s.expired(); });
+      queue.push_back(weak_from_this());
+      if (queue.size() > std::max<std::size_t>(o.overflow_slots, 1)) {
+        evicted = queue.front().lock();
+        queue.pop_front();
+      }
+    }
+    if (evicted) evicted->evict();
+    return true;
+  }
+
+  void leave_overflow() {
+    std::lock_guard lock(shared_->mutex);
+    std::erase_if(shared_->overflow, [this](const std::weak_ptr<Session>& s) { return s.expired() || s.lock().get() == this; });
+  }
+
   void read() {
     parser_.emplace();
     parser_->header_limit(static_cast<std::uint32_t>(shared_->options.max_header_bytes));
     parser_->body_limit(shared_->options.max_body_bytes);
-    stream_.expires_after(shared_->options.idle_timeout);
+    stream_.expires_after(overflow_ ? shared_->options.overflow_timeout : shared_->options.idle_timeout);
     http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
   }
 
@@ -92,14 +177,17 @@ class Session : public std::enable_shared_from_this<Session> {
       return send(error_reply(400, "bad_request", "the request is not valid HTTP/1.1: " + ec.message()), 11, false);
     }
     if (ec) return;  // reset by the peer and the like: nothing to answer
+    if (overflow_) leave_overflow();  // read in time: no longer evictable
     const auto& req = parser_->get();
     version_ = req.version();
-    keep_alive_ = req.keep_alive();
+    keep_alive_ = req.keep_alive() && !overflow_;  // an over-limit connection serves one request
+    if (auto refusal = check_host(req)) return send(std::move(*refusal), version_, false);
     const Request request{view(req.method_string()), view(req.target()), view(req[http::field::authorization]),
-                          view(req[http::field::content_type]), view(req.body())};
-    if (req.method() == http::verb::get && request.target.substr(0, request.target.find('?')) == "/api/events") {
-      return start_stream();
-    }
+                          view(req[http::field::content_type]), view(req.body()), view(req[http::field::cookie])};
+    if (overflow_ && !(req.method() == http::verb::post && shared_->api.authorized(request.authorization)))
+      return send(full_reply(shared_->options), version_, false);
+    if (req.method() == http::verb::get && request.target.substr(0, request.target.find('?')) == "/api/events")
+      return start_stream(request);
     std::variant<Reply, PendingCommand> outcome;
     try {
       outcome = shared_->api.handle(request);
@@ -111,6 +199,25 @@ class Session : public std::enable_shared_from_this<Session> {
     pending_ = std::move(std::get<PendingCommand>(outcome).result);
     deadline_ = std::chrono::steady_clock::now() + shared_->options.command_timeout;
     await_command();
+  }
+
+  // RFC 9112, 3.2: exactly one Host (400 otherwise); and it must name this server (421).
+  std::optional<Reply> check_host(const http::request<http::string_body>& req) const {
+    if (req.count(http::field::host) != 1)
+      return error_reply(400, "bad_host", req.count(http::field::host) == 0
+                                              ? "the request has no Host header (HTTP/1.1 requires one)"
+                                              : "the request has more than one Host header");
+    const std::string_view host = view(req[http::field::host]);
+    if (shared_->host_allowed(host)) return std::nullopt;
+    return error_reply(421, "wrong_host",
+                       "Host \"" + std::string(host) + "\" is not this server; expected one of " + host_list() +
+                           " (more names: ServerOptions::allowed_hosts, aura-host --http-allow-host)");
+  }
+
+  std::string host_list() const {
+    std::string out;
+    for (const auto& h : shared_->hosts) out += (out.empty() ? "" : ", ") + h;
+    return out;
   }
 
   // The cycle takes commands at the start of each cycle; poll the future on a timer so
@@ -141,6 +248,8 @@ class Session : public std::enable_shared_from_this<Session> {
     res->set(http::field::server, "aura-host");
     res->set(http::field::content_type, reply.content_type);
     res->set("X-Content-Type-Options", "nosniff");
+    res->set("Content-Security-Policy", "frame-ancestors 'none'");  // no page may frame the dashboard
+    res->set("X-Frame-Options", "DENY");
     for (const auto& [name, value] : reply.headers) res->set(name, value);
     res->keep_alive(keep_alive);
     res->body() = std::move(reply.body);
@@ -174,9 +283,26 @@ class Session : public std::enable_shared_from_this<Session> {
 
   // ---- GET /api/events: Server-Sent Events -------------------------------------------
 
-  void start_stream() {
+  void start_stream(const Request& request) {
+    if (!shared_->api.read_authorized(request)) return send(unauthorized_reply(request.authorization), version_, false);
+    {
+      std::lock_guard lock(shared_->mutex);
+      const auto& o = shared_->options;
+      Client& client = shared_->clients[client_];
+      if (shared_->streams >= o.max_streams || client.streams >= o.max_streams_per_client) {
+        return send(error_reply(503, "too_many_streams",
+                                "there are " + std::to_string(shared_->streams) + " event streams open (at most " +
+                                    std::to_string(o.max_streams) + ", " + std::to_string(o.max_streams_per_client) +
+                                    " per client); close one or try again later"),
+                    version_, false);
+      }
+      ++shared_->streams;
+      ++client.streams;
+      streaming_ = true;
+    }
     std::string head = "HTTP/1.1 200 OK\r\nServer: aura-host\r\nContent-Type: text/event-stream\r\n"
-                       "Cache-Control: no-cache\r\nConnection: close\r\nX-Content-Type-Options: nosniff\r\n\r\n"
+                       "Cache-Control: no-cache\r\nConnection: close\r\nX-Content-Type-Options: nosniff\r\n"
+                       "Content-Security-Policy: frame-ancestors 'none'\r\nX-Frame-Options: DENY\r\n\r\n"
                        "retry: 1000\n\n";
     write_stream(std::move(head));
   }
@@ -226,6 +352,9 @@ class Session : public std::enable_shared_from_this<Session> {
   std::string last_update_;
   std::array<char, 4096> discard_{};
   std::size_t drained_ = 0;
+  std::string client_;      // the source address
+  bool overflow_ = false;   // accepted over a limit: one request, an authenticated POST
+  bool streaming_ = false;  // counted as an event stream
 };
 
 }  // namespace
@@ -269,13 +398,24 @@ std::string generate_token() {
   return out;
 }
 
+AcceptBackoff::Step AcceptBackoff::failed() {
+  next_ = failures_ == 0 ? first_ : std::min(max_, next_ * 2);
+  return {next_, failures_++ == 0};
+}
+
+std::uint64_t AcceptBackoff::succeeded() { return std::exchange(failures_, 0); }
+
 struct Server::Impl {
   std::shared_ptr<Shared> shared;
   net::io_context ioc;
   tcp::acceptor acceptor{ioc};
+  net::steady_timer retry{ioc};  // the next accept after a failed one
+  AcceptBackoff backoff;
   std::vector<std::thread> threads;
 
-  Impl(Api& api, ServerOptions options) : shared(std::make_shared<Shared>(api, std::move(options))) {
+  Impl(Api& api, ServerOptions options)
+      : shared(std::make_shared<Shared>(api, std::move(options))),
+        backoff(shared->options.accept_backoff_first, shared->options.accept_backoff_max) {
     const auto& o = shared->options;
     boost::system::error_code ec;
     const auto address = net::ip::make_address(o.address, ec);
@@ -287,6 +427,7 @@ struct Server::Impl {
     if (!ec) acceptor.listen(net::socket_base::max_listen_connections, ec);
     if (ec)
       throw std::runtime_error("api: cannot listen on " + o.address + ":" + std::to_string(o.port) + ": " + ec.message());
+    set_hosts(address);
     accept();
     for (unsigned i = 0; i < std::max(1u, o.threads); ++i) threads.emplace_back([this] { ioc.run(); });
   }
@@ -296,11 +437,38 @@ struct Server::Impl {
     for (auto& t : threads) t.join();
   }
 
+  // The Host values this server answers to (Shared::host_allowed).
+  void set_hosts(const net::ip::address& bound) {
+    const std::string port = std::to_string(acceptor.local_endpoint().port());
+    shared->port_suffix = ":" + port;
+    shared->any_ip_host = bound.is_unspecified();
+    std::vector<std::string> names = {"localhost", "127.0.0.1", "[::1]",
+                                      bound.is_v6() ? "[" + bound.to_string() + "]" : bound.to_string()};
+    for (const auto& name : shared->options.allowed_hosts) names.push_back(lowercase(name));
+    for (const auto& name : names) {
+      shared->hosts.push_back(name + shared->port_suffix);
+      if (port == "80") shared->hosts.push_back(name);
+    }
+  }
+
   void accept() {
     acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
       if (ec == net::error::operation_aborted) return;
-      if (ec) spdlog::warn("api: accept failed: {}", ec.message());
-      else std::make_shared<Session>(std::move(socket), shared)->start();
+      if (ec) {  // e.g. EMFILE: retrying at once would spin and log without end
+        const auto step = backoff.failed();
+        if (step.log)
+          spdlog::warn("api: accept failed: {}; retrying after {} ms, then less often (up to {} ms); logged once until "
+                       "it succeeds again",
+                       ec.message(), step.delay.count(), shared->options.accept_backoff_max.count());
+        retry.expires_after(step.delay);
+        retry.async_wait([this](beast::error_code wait_ec) {
+          if (!wait_ec) accept();
+        });
+        return;
+      }
+      if (const auto failures = backoff.succeeded())
+        spdlog::info("api: accepting connections again after {} failed accepts", failures);
+      std::make_shared<Session>(std::move(socket), shared)->start();
       accept();
     });
   }

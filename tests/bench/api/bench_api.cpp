@@ -30,6 +30,7 @@ namespace net = boost::asio;
 
 constexpr int kFps = 30;
 constexpr int kSeconds = 3;
+constexpr const char* kToken = "bench-token-0123456789";
 
 // Sends GET /api/state until `stop`; returns the number of 200 answers.
 std::uint64_t client(std::uint16_t port, const std::atomic<bool>& stop) {
@@ -38,7 +39,8 @@ std::uint64_t client(std::uint16_t port, const std::atomic<bool>& stop) {
   stream.connect(net::ip::tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
   beast::flat_buffer buffer;
   http::request<http::empty_body> req(http::verb::get, "/api/state", 11);
-  req.set(http::field::host, "127.0.0.1");
+  req.set(http::field::host, "127.0.0.1:" + std::to_string(port));  // the server checks Host
+  req.set(http::field::authorization, std::string("Bearer ") + kToken);  // and reads need the token
   std::uint64_t ok = 0;
   while (!stop.load(std::memory_order_relaxed)) {
     http::write(stream, req);
@@ -63,7 +65,7 @@ void BM_LiveRunWithStateClients(benchmark::State& state) {
     options.print_decisions = false;
     options.progress = false;
     aura::runtime::Runtime runtime(task, options, registry);
-    aura::api::Api api({runtime.control(), runtime.world(), task, runtime.source_info()}, "bench-token-0123456789");
+    aura::api::Api api({runtime.control(), runtime.world(), task, runtime.source_info()}, kToken);
     aura::api::ServerOptions server_options;
     server_options.port = 0;
     aura::api::Server server(api, server_options);

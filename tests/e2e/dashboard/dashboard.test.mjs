@@ -1,6 +1,8 @@
 // End to end: aura-host serves --http and Debian's headless Chromium, driven by
 // playwright-core, uses the dashboard the host serves. Two runs of tasks/hand_layup:
 // A. live on a generated pattern (nothing happens by itself, so every change is ours):
+//   0. the page cannot be framed (CSP, X-Frame-Options), keeps the token in sessionStorage
+//      (not localStorage) and reads through the HttpOnly read-session cookie;
 //   1. the DAG shows every step with its state, and advances when a skill's effects
 //      complete a step (return_resin_to_storage completes "return_resin_bottle");
 //   2. a decision appears in the log with its trace (an utterance fires a reactive rule);
@@ -145,6 +147,20 @@ async function scenario(name, extra, checks) {
 }
 
 await scenario("pattern", patternArgs, async (page) => {
+  await step("the dashboard cannot be framed; the token stays in this tab; reads go by an HttpOnly cookie", async () => {
+    const seen = await page.evaluate(async () => {
+      const page = await fetch("/", { cache: "no-store" });
+      const state = await fetch("/api/state", { cache: "no-store" });  // no header: the read-session cookie
+      return { csp: page.headers.get("content-security-policy"), xfo: page.headers.get("x-frame-options"),
+               session: sessionStorage.getItem("aura-token"), local: localStorage.getItem("aura-token"),
+               cookie: document.cookie, state: state.status };
+    });
+    if (seen.csp !== "frame-ancestors 'none'" || seen.xfo !== "DENY") throw new Error(`framing headers ${seen.csp} / ${seen.xfo}`);
+    if (seen.session !== token || seen.local !== null) throw new Error(`token in sessionStorage ${seen.session}, localStorage ${seen.local}`);
+    if (seen.cookie.includes("aura_read")) throw new Error("the read-session cookie is visible to script");
+    if (seen.state !== 200) throw new Error(`GET /api/state with the cookie: HTTP ${seen.state}`);
+  });
+
   await step("the DAG shows every step with its state", async () => {
     await page.waitForSelector('#dag .node[data-step="return_resin_bottle"]');
     const states = await page.$$eval("#dag .node", (nodes) => nodes.map((n) => n.dataset.status));

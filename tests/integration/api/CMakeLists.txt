@@ -11,6 +11,12 @@ if(TARGET test_api_server)
   endif()
 endif()
 
+# The API's hardening: Host check, reads behind the token, framing, limits, accept back-off.
+aura_add_test(test_api_limits SOURCES test_api_limits.cpp LIBRARIES aura_api)
+if(TARGET test_api_limits)
+  set_tests_properties(test_api_limits PROPERTIES TIMEOUT 60)
+endif()
+
 # aura-host's --http flags refuse bad values before anything starts.
 if(TARGET aura-host)
   set(task ${PROJECT_SOURCE_DIR}/tasks/hand_layup)
@@ -35,5 +41,5 @@ if(TARGET aura-host)
            COMMAND aura-host --task ${task} --source pattern:64x48@10:1 --http 127.0.0.1:0
                    --set workflow_config.monitors.perception.enabled=false)
   set_tests_properties(aura_host_http_prints_token PROPERTIES
-    PASS_REGULAR_EXPRESSION "api token: [0-9a-f]+  \\(POST requests need")
+    PASS_REGULAR_EXPRESSION "api token: [0-9a-f]+  \\(requests need \"Authorization: Bearer")
 endif()

@@ -85,6 +85,10 @@ Fixture& fixture() {
   return f;
 }
 
+// The Host a client of `port` on loopback sends (the server refuses any other).
+std::string host_of(std::uint16_t port) { return "127.0.0.1:" + std::to_string(port); }
+std::string host_line() { return "Host: " + host_of(fixture().server->port()) + "\r\n"; }
+
 struct Response {
   unsigned status = 0;
   std::string content_type;
@@ -100,7 +104,7 @@ Response request(http::verb method, const std::string& target, const std::string
   beast::tcp_stream stream(ioc);
   stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), fixture().server->port()));
   http::request<http::string_body> req(method, target, 11);
-  req.set(http::field::host, "127.0.0.1");
+  req.set(http::field::host, host_of(fixture().server->port()));
   if (!authorization.empty()) req.set(http::field::authorization, authorization);
   if (!body.empty()) {
     req.set(http::field::content_type, content_type);
@@ -117,7 +121,7 @@ Response request(http::verb method, const std::string& target, const std::string
   return out;
 }
 
-Response get(const std::string& target) { return request(http::verb::get, target); }
+Response get(const std::string& target) { return request(http::verb::get, target, "", std::string("Bearer ") + kToken); }
 Response post(const std::string& target, const std::string& body = "", const std::string& token = kToken) {
   return request(http::verb::post, target, body, token.empty() ? "" : "Bearer " + token);
 }
@@ -243,7 +247,10 @@ TEST_CASE("mutations need the bearer token") {
 
   // a prefix of the token is not the token
   CHECK(post("/api/robot/stop", "", std::string(kToken).substr(0, 10)).status == 401);
-  // reads need none
+  // reads need it too (docs/api.md, "Security model")
+  const auto anonymous_read = request(http::verb::get, "/api/robot");
+  CHECK(anonymous_read.status == 401);
+  CHECK(anonymous_read.code() == "unauthorized");
   CHECK(get("/api/robot").status == 200);
 }
 
@@ -301,7 +308,7 @@ TEST_CASE("oversized requests are refused before they are read") {
   const auto long_text = post("/api/utterance", "{\"text\": \"" + std::string(2500, 'a') + "\"}");
   CHECK(long_text.status == 413);
 
-  const std::string huge_header = raw_exchange("GET /api/health HTTP/1.1\r\nHost: x\r\nX-Big: " +
+  const std::string huge_header = raw_exchange("GET /api/health HTTP/1.1\r\n" + host_line() + "X-Big: " +
                                                std::string(6000, 'b') + "\r\n\r\n");
   CHECK(huge_header.rfind("HTTP/1.1 431", 0) == 0);
   CHECK(huge_header.find("\"headers_too_large\"") != std::string::npos);
@@ -386,7 +393,7 @@ TEST_CASE("the event stream pushes updates as the cycle moves") {
   net::io_context ioc;
   tcp::socket socket(ioc);
   socket.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), fixture().server->port()));
-  net::write(socket, net::buffer(std::string("GET /api/events HTTP/1.1\r\nHost: x\r\n\r\n")));
+  net::write(socket, net::buffer("GET /api/events HTTP/1.1\r\n" + host_line() + "Authorization: Bearer " + kToken + "\r\n\r\n"));
   std::string text;
   std::vector<json> updates;
   char chunk[4096];
@@ -415,7 +422,8 @@ TEST_CASE("keep-alive: several requests on one connection") {
   beast::flat_buffer buffer;
   for (int i = 0; i < 3; ++i) {
     http::request<http::empty_body> req(http::verb::get, "/api/health", 11);
-    req.set(http::field::host, "x");
+    req.set(http::field::host, host_of(fixture().server->port()));
+    req.set(http::field::authorization, std::string("Bearer ") + kToken);
     http::write(stream, req);
     http::response<http::string_body> res;
     http::read(stream, buffer, res);
@@ -439,7 +447,7 @@ TEST_CASE("a cycle that does not take a command gets 504, a stop still answers; 
   beast::tcp_stream first(ioc);
   first.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server.port()));
   http::request<http::empty_body> req(http::verb::post, "/api/skills/move_roller_to_workplace/execute", 11);
-  req.set(http::field::host, "x");
+  req.set(http::field::host, host_of(server.port()));
   req.set(http::field::authorization, std::string("Bearer ") + kToken);
   http::write(first, req);
   beast::flat_buffer buffer;
@@ -459,7 +467,7 @@ TEST_CASE("a cycle that does not take a command gets 504, a stop still answers; 
     return aura::runtime::CommandResult{true, "ok", "stopped 'wave' (" + origin + ")"};
   });
   http::request<http::empty_body> stop(http::verb::post, "/api/robot/stop", 11);
-  stop.set(http::field::host, "x");
+  stop.set(http::field::host, host_of(server.port()));
   stop.set(http::field::authorization, std::string("Bearer ") + kToken);
   http::write(first, stop);
   http::response<http::string_body> stopped;
@@ -474,7 +482,7 @@ TEST_CASE("a cycle that does not take a command gets 504, a stop still answers; 
   // `first` is still open (keep-alive): a second connection is one too many.
   tcp::socket second(ioc);
   second.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server.port()));
-  net::write(second, net::buffer(std::string("GET /api/health HTTP/1.1\r\nHost: x\r\n\r\n")));
+  net::write(second, net::buffer("GET /api/health HTTP/1.1\r\nHost: " + host_of(server.port()) + "\r\n\r\n"));
   std::string answer;
   beast::error_code ec;
   char chunk[4096];

@@ -60,16 +60,24 @@ struct Request {
   std::string_view authorization;  // the Authorization header ("" when absent)
   std::string_view content_type;   // the Content-Type header ("" when absent)
   std::string_view body;
+  std::string_view cookie;  // the Cookie header ("" when absent): the dashboard's read session
 };
+
+// The cookie that authorizes reads for a browser (set by POST /api/session).
+inline constexpr std::string_view kReadCookie = "aura_read";
 
 // The JSON error body and reply.
 Reply error_reply(unsigned status, std::string_view code, std::string_view message);
+// 401 with WWW-Authenticate; the message says whether the header was missing or wrong.
+Reply unauthorized_reply(std::string_view authorization);
 // A queued command's outcome: 200 when ok, else 404 / 409 / 422 / 500 by its code.
 Reply command_reply(const runtime::CommandResult& result);
 
 class Api {
  public:
-  // `token`: the bearer token mutating requests must carry (non-empty).
+  // `token`: the bearer token every request but GET /api/health and the dashboard's static
+  // files must carry (non-empty). Reads also take the read-session cookie (kReadCookie),
+  // a separate random secret that authorizes reads only.
   Api(RunSources sources, std::string token);
 
   std::variant<Reply, PendingCommand> handle(const Request& request);
@@ -87,10 +95,15 @@ class Api {
 
   const std::string& token() const { return token_; }
 
+  // "Bearer <token>" (the scheme in any case, RFC 7235) with the right token.
+  bool authorized(std::string_view authorization) const;
+  // May this request read? The bearer token, or the read-session cookie.
+  bool read_authorized(const Request& request) const;
+
  private:
   Reply get(std::string_view path, std::string_view query) const;
   std::variant<Reply, PendingCommand> post(std::string_view path, const Request& request);
-  bool authorized(std::string_view authorization) const;
+  Reply open_session() const;
 
   Reply health() const;
   Reply state() const;
@@ -108,6 +121,7 @@ class Api {
 
   RunSources sources_;
   std::string token_;
+  std::string read_secret_;  // the read-session cookie's value
   std::chrono::steady_clock::time_point started_;
   nlohmann::json task_dag_;      // the task's DAG file, as loaded
   nlohmann::json task_skills_;   // robot_skills.json "skills"

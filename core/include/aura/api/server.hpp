@@ -7,6 +7,13 @@
 // command is awaited on a timer, never by blocking an I/O thread. GET /api/events is a
 // Server-Sent Events stream of Api::stream_update() (event "update", at most every
 // stream_period, only when it changed; a comment line as keep-alive).
+//
+// Hardening (docs/api.md, "Security model"): the Host header must name this server (DNS
+// rebinding); connections are limited in total and per client address, event streams in
+// total and per client; a connection over a limit still gets one request read within
+// overflow_timeout, and an authenticated POST (a stop above all) is served on it, anything
+// else gets 503, so a client that fills the server cannot lock the operator out. Accept
+// failures (descriptors exhausted) back off (AcceptBackoff) and are logged once.
 #pragma once
 
 #include <chrono>
@@ -15,6 +22,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "aura/api/api.hpp"
 
@@ -28,8 +36,39 @@ struct ServerOptions {
   std::chrono::milliseconds idle_timeout{30000};
   std::chrono::milliseconds command_timeout{5000};  // the cycle must take a command by then
   std::chrono::milliseconds stream_period{200};
-  std::size_t max_connections = 64;  // beyond this a new connection gets 503 and is closed
+  std::size_t max_connections = 64;             // beyond this a connection is over the limit
+  std::size_t max_connections_per_client = 32;  // per source address, likewise
+  std::size_t max_streams = 16;                 // GET /api/events streams open at once (503 beyond)
+  std::size_t max_streams_per_client = 8;       // per source address
+  // Connections over a limit being read for an authenticated POST; one more closes the
+  // oldest of them. Each must send its request within overflow_timeout.
+  std::size_t overflow_slots = 16;
+  std::chrono::milliseconds overflow_timeout{2000};
+  // Host names accepted beside the bound address, localhost, 127.0.0.1 and [::1] (each
+  // with the port; without it too on port 80), e.g. "robot-cell.local". Case-insensitive.
+  std::vector<std::string> allowed_hosts;
+  std::chrono::milliseconds accept_backoff_first{50};  // after a failed accept (EMFILE, ...)
+  std::chrono::milliseconds accept_backoff_max{1000};
   unsigned threads = 1;
+};
+
+// The acceptor's policy after a failed accept (descriptors exhausted: EMFILE, ENFILE): wait
+// `first`, doubling up to `max`, and log only the first failure of an episode.
+// THREAD: not thread-safe; the server uses it from its accept chain only.
+class AcceptBackoff {
+ public:
+  AcceptBackoff(std::chrono::milliseconds first, std::chrono::milliseconds max) : first_(first), max_(max) {}
+  struct Step {
+    std::chrono::milliseconds delay;  // before the next accept
+    bool log;                         // the first failure of this episode
+  };
+  Step failed();
+  // An accept succeeded: how many failures the episode it ends had (0: there was none).
+  std::uint64_t succeeded();
+
+ private:
+  std::chrono::milliseconds first_, max_, next_{0};
+  std::uint64_t failures_ = 0;
 };
 
 // "HOST:PORT", ":PORT" or "PORT" (then 127.0.0.1). Throws std::invalid_argument saying

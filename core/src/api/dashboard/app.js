@@ -7,15 +7,36 @@ const SVG = "http://www.w3.org/2000/svg";
 const state = { dag: null, steps: {}, cursor: 0, frame: null, frameLoading: false, last: {}, skills: [] };
 
 // ---- the token: from #token=... (kept out of server logs), else the one typed earlier ----
+// Kept in sessionStorage (this tab only, gone when it closes), not localStorage. Reads go
+// by the HttpOnly read-session cookie POST /api/session sets (the event stream and the
+// frame <img> cannot send a header); mutations send the token itself.
 (function initToken() {
   const match = location.hash.match(/token=([^&]+)/);
   if (match) {
-    localStorage.setItem("aura-token", decodeURIComponent(match[1]));
+    sessionStorage.setItem("aura-token", decodeURIComponent(match[1]));
     history.replaceState(null, "", location.pathname + location.search);
   }
-  $("#token").value = localStorage.getItem("aura-token") || "";
-  $("#token").addEventListener("change", (e) => localStorage.setItem("aura-token", e.target.value.trim()));
+  $("#token").value = sessionStorage.getItem("aura-token") || "";
+  $("#token").addEventListener("change", (e) => {
+    sessionStorage.setItem("aura-token", e.target.value.trim());
+    openSession();
+  });
 })();
+
+function authHeaders() {
+  const token = $("#token").value.trim();
+  return token ? { Authorization: "Bearer " + token } : {};
+}
+
+// The read-session cookie; false when the token is missing or wrong.
+async function openSession() {
+  try {
+    const r = await fetch("/api/session", { method: "POST", headers: authHeaders() });
+    return r.ok;
+  } catch (e) {
+    return false;
+  }
+}
 
 function say(text, isError) {
   const m = $("#message");
@@ -24,13 +45,13 @@ function say(text, isError) {
 }
 
 async function getJson(path) {
-  const r = await fetch(path, { cache: "no-store" });
+  const r = await fetch(path, { cache: "no-store", headers: authHeaders() });
   if (!r.ok) throw new Error(path + ": HTTP " + r.status);
   return r.json();
 }
 
 async function act(path, body) {
-  const headers = { Authorization: "Bearer " + $("#token").value.trim() };
+  const headers = authHeaders();
   const init = { method: "POST", headers };
   if (body !== undefined) {
     headers["Content-Type"] = "application/json";
@@ -364,6 +385,7 @@ async function start() {
     const text = $("#utterance").value.trim();
     if (text) act("/api/utterance", { text }).then(() => { $("#utterance").value = ""; });
   });
+  if (!(await openSession())) say("unauthorized: paste the token aura-host printed into the token field", true);
   try {
     const health = await getJson("/api/health");
     $("#task-name").textContent = health.task;
