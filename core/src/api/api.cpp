@@ -107,6 +107,20 @@ std::optional<Reply> only_keys(const json& body, std::initializer_list<std::stri
   return std::nullopt;
 }
 
+// A parameter the skill does not declare in parameter_kinds (what a caller may set) is
+// refused, naming the ones it takes.
+std::optional<Reply> unknown_parameter(const task::Skill& skill, const json& parameters) {
+  for (const auto& [key, value] : parameters.items()) {
+    if (skill.parameter_kinds.contains(key)) continue;
+    std::string takes;
+    for (const auto& [name, kind] : skill.parameter_kinds)
+      takes += (takes.empty() ? "" : ", ") + name + " (" + task::to_string(kind) + ")";
+    return error_reply(400, "malformed_body", "unknown parameter \"" + key + "\" for skill '" + skill.id +
+                                                  "'; it takes " + (takes.empty() ? "none" : takes));
+  }
+  return std::nullopt;
+}
+
 const json& member(const json& object, const char* key) {
   static const json kNull;
   if (!object.is_object()) return kNull;
@@ -280,6 +294,7 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
       if (!parameters.is_object())
         return error_reply(400, "malformed_body",
                            std::string("\"parameters\" must be a JSON object, found ") + parameters.type_name());
+      if (auto bad = unknown_parameter(*sources_.task.find_skill(id), parameters)) return *bad;
       command = runtime::ExecuteSkill{id, parameters};
       break;
     }

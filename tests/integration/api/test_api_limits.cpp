@@ -215,6 +215,21 @@ TEST_CASE("media types and the Bearer scheme are case-insensitive") {
   CHECK(status_is(session("Authorization: " + kBearer + "\r\nContent-Type: text/json\r\n", "{}"), 415));
 }
 
+TEST_CASE("a manual trigger refuses parameters the skill does not take") {
+  aura::api::Server server(setup().api, options());
+  const std::uint16_t port = server.port();
+  const auto execute = [&](const std::string& skill, const std::string& body) {
+    return talk(port, post(port, "/api/skills/" + skill + "/execute",
+                           "Authorization: " + kBearer + "\r\nContent-Type: application/json\r\n", body));
+  };
+  const std::string unknown = execute("wait", R"({"parameters": {"seconds": 1, "volume": 3}})");
+  CHECK(status_is(unknown, 400));
+  CHECK(unknown.find("unknown parameter \\\"volume\\\" for skill 'wait'; it takes seconds (number)") != std::string::npos);
+  CHECK(execute("clean_table", R"({"parameters": {"seconds": 1}})").find("it takes none") != std::string::npos);
+  // a declared one passes the API's checks and is queued (no cycle takes it here: 504)
+  CHECK(status_is(execute("wait", R"({"parameters": {"seconds": 1}})"), 504));
+}
+
 TEST_CASE("a server filled by one client still takes an authenticated stop") {
   aura::api::ServerOptions o = options();
   o.max_connections = 8;
