@@ -146,7 +146,12 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void leave_overflow() {
     std::lock_guard lock(shared_->mutex);
-    std::erase_if(shared_->overflow, [this](const std::weak_ptr<Session>& s) { return s.expired() || s.lock().get() == this; });
+    // owner_before, not lock(): a locked copy could be another session's last owner and
+    // destroy it here, under the mutex its destructor takes
+    const std::weak_ptr<Session> self = weak_from_this();
+    std::erase_if(shared_->overflow, [&self](const std::weak_ptr<Session>& s) {
+      return s.expired() || (!s.owner_before(self) && !self.owner_before(s));
+    });
   }
 
   void read() {
