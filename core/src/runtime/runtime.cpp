@@ -614,7 +614,8 @@ struct Runtime::State {
                           {"trace", nlohmann::json::array({"manual: operator request; safety rules clear; robot idle"})}};
     record(row);
     act(row, t);
-    if (!dispatcher->busy()) return {false, "rejected", "the executor refused the skill (see the log)"};
+    if (!dispatcher->busy())
+      return {false, "rejected", dispatcher->last_refusal().empty() ? "the skill did not start (see the log)" : dispatcher->last_refusal()};
     return {true, "ok", "started '" + c.skill + "'"};
   }
 

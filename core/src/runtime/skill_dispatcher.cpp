@@ -70,6 +70,16 @@ SkillDispatcher::SkillDispatcher(const task::Task& task,
 }
 
 const SkillRun& SkillDispatcher::start(const std::string& skill_id, const nlohmann::json& parameters, double t) {
+  last_refusal_.clear();
+  try {
+    return start_run(skill_id, parameters, t);
+  } catch (const std::exception& e) {
+    last_refusal_ = e.what();
+    throw;
+  }
+}
+
+const SkillRun& SkillDispatcher::start_run(const std::string& skill_id, const nlohmann::json& parameters, double t) {
   if (current_) {
     throw std::runtime_error("cannot start '" + skill_id + "': the robot is running '" +
                              current_->skill + "'");

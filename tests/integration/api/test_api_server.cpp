@@ -345,6 +345,12 @@ TEST_CASE("a manual trigger reaches the robot and a stop halts it") {
 
   CHECK(post("/api/robot/stop").body_json()["message"] == "the robot was idle");
 
+  // the executor's refusal comes back with its reason, not "see the log"
+  const auto refused = post("/api/skills/move_to_position/execute", R"({"parameters": {"position": "nowhere"}})");
+  CHECK(refused.status == 422);
+  CHECK(refused.code() == "rejected");
+  CHECK(refused.body_json()["error"]["message"].get<std::string>().find("nowhere") != std::string::npos);
+
   // Recovery: behind the token; the twin has no protective stop, so there is nothing to clear.
   CHECK(post("/api/robot/recover", "", "").status == 401);
   CHECK(post("/api/robot/recover", "{\"force\": true}").code() == "malformed_body");

@@ -52,6 +52,8 @@ class SkillDispatcher {
   // Starts `skill`; `parameters` override the skill's bound ones. Throws
   // std::runtime_error when busy, unknown, or the executor refuses (its reason included).
   const SkillRun& start(const std::string& skill, const nlohmann::json& parameters, double t);
+  // Why the last start() threw; "" when it did not (a manual trigger's answer says it).
+  const std::string& last_refusal() const { return last_refusal_; }
 
   // Polls the running run; returns it once when it has finished.
   std::optional<SkillRun> poll(double t);
@@ -62,11 +64,14 @@ class SkillDispatcher {
   const std::vector<SkillRun>& finished() const { return finished_; }
 
  private:
+  const SkillRun& start_run(const std::string& skill, const nlohmann::json& parameters, double t);
+
   const task::Task& task_;
   EmergencyStop& stop_;
   std::map<std::string, plugin::SkillExecutorInstance*> executors_;
   std::optional<SkillRun> current_;
   std::vector<SkillRun> finished_;
+  std::string last_refusal_;
 };
 
 }  // namespace aura::runtime
