@@ -12,5 +12,5 @@ add_library(aura_eval STATIC
   report.cpp
   track.cpp)
 target_include_directories(aura_eval PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
-target_link_libraries(aura_eval PUBLIC aura_json nlohmann_json::nlohmann_json spdlog::spdlog PRIVATE aura_opencv)
+target_link_libraries(aura_eval PUBLIC aura_json aura_decision nlohmann_json::nlohmann_json spdlog::spdlog PRIVATE aura_opencv)
 target_link_libraries(aura_core INTERFACE aura_eval)

@@ -1,10 +1,14 @@
 #include "aura/eval/decisions.hpp"
 
+#include <array>
 #include <stdexcept>
 
+#include "aura/decision/decision.hpp"
 #include "json_fields.hpp"
 
 namespace aura::eval {
+
+using decision::decision_type_from_string;
 
 std::vector<DecisionTick> parse_decision_log(const std::string& text, const std::string& file) {
   std::vector<Diagnostic> out;
@@ -24,10 +28,9 @@ std::vector<DecisionTick> parse_decision_log(const std::string& text, const std:
                          ", expected ticks in time order"});
       ok = false;
     }
-    if (ok && !kDecisionTypes.contains(tick.decision)) {
+    if (ok && !decision_type_from_string(tick.decision)) {
       out.push_back({file, "/decision", line, 0,
-                     "found " + json_kind(object["decision"]) +
-                         ", expected one of WAIT, EXECUTE_ACTION, ASK_HUMAN, SPEAK, COMPLETE_TASK, ABORT"});
+                     "found " + json_kind(object["decision"]) + ", expected one of " + decision::decision_type_names()});
       ok = false;
     }
     if (const auto it = object.find("action"); it != object.end() && !it->is_null()) {
@@ -55,13 +58,18 @@ std::vector<DecisionTick> parse_decision_log(const std::string& text, const std:
 }
 
 Track merge_ticks(const std::vector<DecisionTick>& ticks, double duration, const std::set<std::string>& counted_types) {
-  for (const auto& type : counted_types)
-    if (!kDecisionTypes.contains(type))
-      throw std::invalid_argument("unknown decision type \"" + type +
-                                  "\", expected WAIT, EXECUTE_ACTION, ASK_HUMAN, SPEAK, COMPLETE_TASK or ABORT");
+  std::array<bool, decision::kDecisionTypes.size()> counted{};
+  for (const auto& name : counted_types) {
+    const auto type = decision_type_from_string(name);
+    if (!type)
+      throw std::invalid_argument("unknown decision type \"" + name + "\", expected " +
+                                  decision::decision_type_names(" or "));
+    counted[static_cast<std::size_t>(*type)] = true;
+  }
   Track track{duration, {}};
   const auto is_intervention = [&](const DecisionTick& tick) {
-    return counted_types.contains(tick.decision) && !tick.action.empty();
+    const auto type = decision_type_from_string(tick.decision);
+    return type && counted[static_cast<std::size_t>(*type)] && !tick.action.empty();
   };
   for (std::size_t i = 0; i < ticks.size(); ++i) {
     if (ticks[i].t > duration)

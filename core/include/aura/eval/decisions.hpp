@@ -8,7 +8,8 @@
 // same action and parameters merge into one interval [t_first, t_after_last), where t_after_last is the time
 // of the next tick of any kind, or the duration after the last tick. Every other tick
 // (WAIT, ASK_HUMAN, SPEAK, COMPLETE_TASK, ABORT, or a counted type with a null action)
-// counts as WAIT: it closes the open interval and adds nothing.
+// counts as WAIT: it closes the open interval and adds nothing. The types are the core's
+// (aura/decision/decision.hpp).
 #pragma once
 
 #include <set>
@@ -19,12 +20,9 @@
 
 namespace aura::eval {
 
-inline const std::set<std::string> kDecisionTypes = {
-    "WAIT", "EXECUTE_ACTION", "ASK_HUMAN", "SPEAK", "COMPLETE_TASK", "ABORT"};
-
 struct DecisionTick {
   double t = 0.0;
-  std::string decision;
+  std::string decision;  // a DecisionType's name (to_string)
   std::string action;  // empty when null
   nlohmann::json parameters = nullptr;  // null when absent, null or {}
 };

@@ -1,0 +1,1 @@
+aura_add_test(test_decision SOURCES test_decision.cpp LIBRARIES aura_decision)
