@@ -240,6 +240,9 @@ class EpisodeSource final : public FrameSource {
     info_.fps = workspace_->fps();
     info_.duration_s = workspace_->duration_s();
     if (fs::exists(dir / "annotations.json")) info_.annotations = dir / "annotations.json";
+    // A recorded twin run: its step_state ground truth and its sensor streams are the
+    // replay and sim_poses monitors' input.
+    info_.monitor_only_events = {"step_state", "object_poses", "object_attributes"};
   }
 
   std::optional<FrameSet> next() override {

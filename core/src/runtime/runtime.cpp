@@ -260,14 +260,16 @@ struct Runtime::State {
 
   void deliver_events(const FrameSet& frames, double t) {
     if (frames.events.empty()) return;
+    // The types the source marks monitor-only reach the world model only as the evidence
+    // a monitor makes of them, never directly.
+    const std::vector<std::string>& monitor_only = source->info().monitor_only_events;
     nlohmann::json events = nlohmann::json::array();
     for (const auto& e : frames.events) {
       for (auto& runner : runners) runner->deliver_event(e);
-      // Ground truth (step_state: the twin's or a recording's step states) and simulator
-      // sensor streams (object_poses, object_attributes) reach the world model only as the
-      // evidence a monitor makes of them (replay, sim_poses), never directly.
-      const std::string type = e.value("type", std::string());
-      if (type == "step_state" || type == "object_poses" || type == "object_attributes") continue;
+      const auto type = e.find("type");
+      if (type != e.end() && type->is_string() &&
+          std::find(monitor_only.begin(), monitor_only.end(), type->get_ref<const std::string&>()) != monitor_only.end())
+        continue;
       nlohmann::json event = e;
       event.erase("t");
       events.push_back(event);

@@ -64,6 +64,9 @@ TwinSource::TwinSource(const task::Task& task, Script script, TwinOptions option
   info_.kind = "twin";
   info_.location = std::move(location);
   info_.fps = twin_.fps();
+  // Ground truth (step_state) and the simulator's sensor streams reach the world model only
+  // as the evidence the replay and sim_poses monitors make of them.
+  info_.monitor_only_events = {"step_state", "object_poses", "object_attributes"};
 }
 
 std::optional<runtime::FrameSet> TwinSource::next() {

@@ -46,6 +46,10 @@ struct SourceInfo {
   bool live = false;        // a camera: frames arrive in wall time
   std::optional<double> duration_s;     // known length (offline)
   std::optional<std::filesystem::path> annotations;  // episode annotations.json
+  // Event types that are for monitors only (ground truth, simulator sensor streams): the
+  // runtime delivers them to monitors, which turn them into evidence, and never writes them
+  // to the world model's events.
+  std::vector<std::string> monitor_only_events;
 };
 
 // What the host's robot does, as the runtime sees it after each committed cycle.
