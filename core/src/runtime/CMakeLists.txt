@@ -1,19 +1,23 @@
 # aura_runtime: the sense-decide-act cycle, its sources, clocks and outputs.
 add_library(aura_runtime STATIC
   cycle_watchdog.cpp
+  decision_pipeline.cpp
   emergency_stop.cpp
   frame_source.cpp
   host_run.cpp
   monitor_runner.cpp
+  monitor_scheduler.cpp
   operator_commands.cpp
   robot_recovery.cpp
   run_outputs.cpp
+  run_report.cpp
   runtime.cpp
   runtime_services.cpp
   safety_guard.cpp
   skill_dispatcher.cpp
+  skill_ledger.cpp
   task_check.cpp)
 target_include_directories(aura_runtime PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
-target_link_libraries(aura_runtime PUBLIC aura_plugin aura_task aura_world aura_model aura_eval aura_twin aura_json aura_opencv
+target_link_libraries(aura_runtime PUBLIC aura_decision aura_plugin aura_task aura_world aura_model aura_eval aura_twin aura_json aura_opencv
   nlohmann_json::nlohmann_json spdlog::spdlog Boost::headers Threads::Threads)
 target_link_libraries(aura_core INTERFACE aura_runtime)
