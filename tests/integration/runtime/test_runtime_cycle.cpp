@@ -4,6 +4,7 @@
 // runs write identical files.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -113,6 +114,38 @@ TEST_CASE("offline blocking: every frame reaches the fast monitor and the skill 
   REQUIRE(!snapshots.empty());
   CHECK(snapshots.back()["state"]["frames_seen"] == kFps * kSeconds);
   CHECK(snapshots.back()["state"]["waved"] == true);
+}
+
+TEST_CASE("a malformed engine answer becomes WAIT naming the field; it never reaches the robot") {
+  const auto malformed = [](const std::string& answer, const std::string& problem) {
+    aura::test::TempDir dir;
+    const fs::path task = task_copy(dir, [&](json& p) {
+      set_monitor(p, "sleepy", {{"enabled", false}});
+      p["workflow_config"]["decision_engine"]["config"] = {{"answer", answer}};
+    });
+    aura::runtime::RunOptions options;
+    options.source = video().string();
+    options.out_dir = dir.path() / "out";
+    options.max_cycles = 90;  // frame 60 completes "observe"
+    run(task, options);
+    const auto decisions = jsonl(dir.path() / "out" / "decisions.jsonl");
+    const auto refused = std::find_if(decisions.begin(), decisions.end(),
+                                      [](const json& row) { return row["confidence"] == 0.0; });
+    REQUIRE(refused != decisions.end());
+    CHECK((*refused)["decision"] == "WAIT");
+    CHECK((*refused)["action"].is_null());
+    CHECK((*refused)["trace"] == json::array({"runtime: the decision is malformed: " + problem}));
+    const json track = json::parse(slurp(dir.path() / "out" / "predicted_track.json"));
+    CHECK(track["events"].empty());
+    const json summary = json::parse(slurp(dir.path() / "out" / "summary.json"));
+    CHECK_FALSE(summary["decisions"]["by_type"].contains("EXECUTE_ACTION"));
+  };
+  malformed(R"({"type": "EXECUTE_ACTION", "action": null})",
+            "/action: found null or nothing with EXECUTE_ACTION, expected the skill id to run");
+  malformed(R"({"type": "EXECUTE_ACTION", "action": "wave", "confidence": 2})",
+            "/confidence: found 2, expected a number in [0, 1]");
+  malformed(R"({"type": "EXECUTE_ACTION", "action": "wave", "parameters": [1]})",
+            "/parameters: found an array, expected an object or null");
 }
 
 TEST_CASE("two offline runs write identical files") {

@@ -148,23 +148,30 @@ class FailingMonitor : public aura::sdk::Monitor {
   void on_frame(const aura::sdk::Frame&) override { throw std::runtime_error("camera cable unplugged"); }
 };
 
-// Asks for "wave" once the observe step is done and the robot is idle; otherwise WAIT.
+// Asks for "wave" once the observe step is done and the robot is idle (or answers the
+// config's "answer" text instead, a malformed decision for instance); otherwise WAIT.
 class TestEngine : public aura::sdk::DecisionEngine {
  public:
   static constexpr const char* kName = "rt_engine";
   static constexpr const char* kVersion = "1.0.0";
   static constexpr const char* kDescription = "a minimal engine (runtime test)";
-  static constexpr const char* kConfigSchema = R"({"type": "object"})";
-  TestEngine(aura::sdk::Host host, std::string_view) : DecisionEngine(host) {}
+  static constexpr const char* kConfigSchema = R"({"type": "object", "properties": {"answer": {"type": "string"}}})";
+  TestEngine(aura::sdk::Host host, std::string_view config)
+      : DecisionEngine(host), answer_(nlohmann::json::parse(config).value("answer", "")) {}
   std::string decide(std::string_view text) override {
     const auto world = nlohmann::json::parse(text);
     const bool observed = world["steps"].value("observe", "") == "completed";
     const bool waved = world["state"].value("waved", false);
     const bool idle = world["robot"].value("status", "") == "idle";
-    if (observed && !waved && idle)
+    if (observed && !waved && idle) {
+      if (!answer_.empty()) return answer_;
       return R"({"type": "EXECUTE_ACTION", "action": "wave", "target": null, "confidence": 1.0, "trace": ["observe done; robot idle"]})";
+    }
     return R"({"type": "WAIT", "action": null, "target": null, "confidence": 1.0, "trace": ["nothing to do"]})";
   }
+
+ private:
+  std::string answer_;
 };
 
 // Runs each skill for duration_s of host time (media time offline).
