@@ -148,6 +148,27 @@ TEST_CASE("a malformed engine answer becomes WAIT naming the field; it never rea
             "/parameters: found an array, expected an object or null");
 }
 
+TEST_CASE("the event types an episode marks monitor-only never reach the world model's events") {
+  aura::test::TempDir dir;
+  const fs::path task = task_copy(dir, [](json& p) { set_monitor(p, "sleepy", {{"enabled", false}}); });
+  const fs::path episode = dir.path() / "episode";
+  fs::create_directories(episode);
+  fs::copy_file(video(), episode / "workspace.avi");
+  std::ofstream(episode / "events.jsonl")
+      << R"({"t": 0.5, "type": "step_state", "steps": {"observe": "completed"}, "state": {}})" "\n"
+      << R"({"t": 0.5, "type": "utterance", "text": "hello"})" "\n";
+  aura::runtime::RunOptions options;
+  options.source = episode.string();
+  options.out_dir = dir.path() / "out";
+  options.max_cycles = 30;
+  run(task, options);
+  std::vector<std::string> types;
+  for (const json& row : jsonl(dir.path() / "out" / "evidence.jsonl"))
+    if (row["source"] == "events")
+      for (const json& event : row["patch"]["events"]) types.push_back(event["type"]);
+  CHECK(types == std::vector<std::string>{"utterance"});
+}
+
 TEST_CASE("two offline runs write identical files") {
   aura::test::TempDir dir;
   const fs::path task = task_copy(dir, [](json& p) { set_monitor(p, "sleepy", {{"config", {{"sleep_s", 0.0}}}}); });
