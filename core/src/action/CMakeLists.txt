@@ -10,6 +10,7 @@ add_library(aura_action STATIC
   rtde.cpp
   sim_robot.cpp
   ur_backend.cpp
+  ur_io.cpp
   urscript.cpp)
 target_include_directories(aura_action PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
 target_link_libraries(aura_action PUBLIC aura_json Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)

@@ -31,14 +31,12 @@ class Collector {
   std::vector<Diagnostic> diagnostics_;
 };
 
-std::string type_name(const nlohmann::json& v) { return v.type_name(); }
-
 // Reads an array of exactly n finite numbers; reports and returns nullopt otherwise.
 template <int N>
 std::optional<Eigen::Matrix<double, N, 1>> numbers(const nlohmann::json& v, const std::string& ptr,
                                                    Collector& out) {
   if (!v.is_array() || v.size() != static_cast<std::size_t>(N)) {
-    out.add(ptr, "found " + (v.is_array() ? "an array of " + std::to_string(v.size()) : type_name(v)) +
+    out.add(ptr, "found " + (v.is_array() ? "an array of " + std::to_string(v.size()) : describe_json(v)) +
                      ", expected an array of " + std::to_string(N) + " numbers");
     return std::nullopt;
   }
@@ -47,7 +45,7 @@ std::optional<Eigen::Matrix<double, N, 1>> numbers(const nlohmann::json& v, cons
   for (int i = 0; i < N; ++i) {
     const auto& e = v[static_cast<std::size_t>(i)];
     if (!e.is_number() || !std::isfinite(e.get<double>())) {
-      out.add(ptr + "/" + std::to_string(i), "found " + type_name(e) + ", expected a finite number");
+      out.add(ptr + "/" + std::to_string(i), "found " + describe_json(e) + ", expected a finite number");
       ok = false;
     } else {
       r[i] = e.get<double>();
@@ -60,12 +58,12 @@ std::optional<Eigen::Matrix<double, N, 1>> numbers(const nlohmann::json& v, cons
 bool is_extension(const std::string& key) { return key.rfind("x-", 0) == 0; }
 
 void check_description(const nlohmann::json& v, const std::string& ptr, Collector& out) {
-  if (!v.is_string()) out.add(ptr, "found " + type_name(v) + ", expected a string");
+  if (!v.is_string()) out.add(ptr, "found " + describe_json(v) + ", expected a string");
 }
 
 std::optional<Pose> read_pose(const nlohmann::json& v, const std::string& ptr, Collector& out) {
   if (!v.is_object()) {
-    out.add(ptr, "found " + type_name(v) + ", expected an object with position and orientation");
+    out.add(ptr, "found " + describe_json(v) + ", expected an object with position and orientation");
     return std::nullopt;
   }
   for (const auto& [key, _] : v.items())
@@ -148,7 +146,7 @@ NamedPositions NamedPositions::from_json(const nlohmann::json& document, const s
   Collector out(file);
   NamedPositions result;
   if (!document.is_object()) {
-    out.add("", "found " + type_name(document) + ", expected an object with \"positions\"");
+    out.add("", "found " + describe_json(document) + ", expected an object with \"positions\"");
     out.raise();
   }
   for (const auto& [key, value] : document.items()) {
@@ -162,14 +160,14 @@ NamedPositions NamedPositions::from_json(const nlohmann::json& document, const s
   }
   const auto& positions = document["positions"];
   if (!positions.is_object()) {
-    out.add("/positions", "found " + type_name(positions) + ", expected an object of named positions");
+    out.add("/positions", "found " + describe_json(positions) + ", expected an object of named positions");
     out.raise();
   }
   for (const auto& [name, entry] : positions.items()) {
     const std::string ptr = "/positions/" + escape_pointer(name);
     if (name.empty()) out.add(ptr, "found an empty name, expected a position name");
     if (!entry.is_object()) {
-      out.add(ptr, "found " + type_name(entry) + ", expected an object with joints and/or pose");
+      out.add(ptr, "found " + describe_json(entry) + ", expected an object with joints and/or pose");
       continue;
     }
     NamedPosition p;

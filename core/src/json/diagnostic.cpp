@@ -1,5 +1,7 @@
 #include "aura/json/diagnostic.hpp"
 
+#include <nlohmann/json.hpp>
+
 namespace aura {
 
 std::string Diagnostic::to_string() const {
@@ -14,18 +16,40 @@ std::string Diagnostic::to_string() const {
   return out;
 }
 
-namespace {
-std::string join(const std::vector<Diagnostic>& diagnostics) {
+std::string join_diagnostics(const std::vector<Diagnostic>& diagnostics, std::string_view indent) {
   std::string out;
   for (const auto& d : diagnostics) {
     if (!out.empty()) out += '\n';
+    out.append(indent);
     out += d.to_string();
   }
   return out;
 }
-}  // namespace
+
+std::string describe_json(const nlohmann::json& value, JsonWords words) {
+  using type = nlohmann::json::value_t;
+  const bool schema = words == JsonWords::schema;
+  switch (value.type()) {
+    case type::null: return "null";
+    case type::boolean: return std::string("boolean ") + (value.get<bool>() ? "true" : "false");
+    case type::number_integer:
+    case type::number_unsigned: return (schema ? "integer " : "number ") + value.dump();
+    case type::number_float: return "number " + value.dump();
+    case type::string: {
+      const auto& text = value.get_ref<const std::string&>();
+      constexpr std::size_t kMax = 60;
+      std::size_t cut = text.size() <= kMax ? text.size() : kMax;
+      while (cut < text.size() && cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+      const nlohmann::json shown = text.substr(0, cut);
+      return "string " + shown.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + (cut < text.size() ? "..." : "");
+    }
+    case type::array: return schema ? "array" : "an array";
+    case type::object: return schema ? "object" : "an object";
+    default: return "a value of unsupported type";
+  }
+}
 
 DiagnosticError::DiagnosticError(std::vector<Diagnostic> diagnostics)
-    : std::runtime_error(join(diagnostics)), diagnostics_(std::move(diagnostics)) {}
+    : std::runtime_error(join_diagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
 
 }  // namespace aura

@@ -5,6 +5,8 @@
 // instance's JSON pointer and a message of the form "found X, expected Y".
 #include "aura/json/schema.hpp"
 
+#include "aura/json/diagnostic.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -46,36 +48,6 @@ std::string child_pointer(const std::string& parent, std::size_t index) {
 }
 
 std::string json_quoted(std::string_view s) { return json(std::string(s)).dump(); }
-
-// A short rendering of a value for messages: strings and scalars in full (long strings
-// cut), containers by kind.
-std::string describe(const json& value) {
-  switch (value.type()) {
-    case json::value_t::null:
-      return "null";
-    case json::value_t::boolean:
-      return std::string("boolean ") + (value.get<bool>() ? "true" : "false");
-    case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-      return "integer " + value.dump();
-    case json::value_t::number_float:
-      return "number " + value.dump();
-    case json::value_t::string: {
-      const auto& s = value.get_ref<const std::string&>();
-      constexpr std::size_t kMax = 60;
-      if (s.size() <= kMax) return "string " + json_quoted(s);
-      std::size_t cut = kMax;
-      while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
-      return "string " + json_quoted(s.substr(0, cut)) + "...";
-    }
-    case json::value_t::object:
-      return "object";
-    case json::value_t::array:
-      return "array";
-    default:
-      return "value";
-  }
-}
 
 std::string render_literal(const json& value) {
   std::string s = value.dump();
@@ -242,18 +214,18 @@ class Compiler {
 
   static std::size_t non_negative(const json& v, const std::string& pointer) {
     if (!is_integral(v) || v.get<double>() < 0) {
-      fail(pointer, "found " + describe(v) + ", expected a non-negative integer");
+      fail(pointer, "found " + describe_json(v, JsonWords::schema) + ", expected a non-negative integer");
     }
     return v.get<std::size_t>();
   }
 
   static double number(const json& v, const std::string& pointer) {
-    if (!v.is_number()) fail(pointer, "found " + describe(v) + ", expected number");
+    if (!v.is_number()) fail(pointer, "found " + describe_json(v, JsonWords::schema) + ", expected number");
     return v.get<double>();
   }
 
   static Pattern regex(const json& v, const std::string& pointer) {
-    if (!v.is_string()) fail(pointer, "found " + describe(v) + ", expected a regular expression string");
+    if (!v.is_string()) fail(pointer, "found " + describe_json(v, JsonWords::schema) + ", expected a regular expression string");
     const auto& source = v.get_ref<const std::string&>();
     try {
       return Pattern{source, std::regex(source, std::regex::ECMAScript)};
@@ -268,13 +240,13 @@ class Compiler {
         if (v.get_ref<const std::string&>() == name) return bit;
       }
     }
-    fail(pointer, "found " + describe(v) +
+    fail(pointer, "found " + describe_json(v, JsonWords::schema) +
                       ", expected a type name (null, boolean, object, array, number, string, "
                       "integer)");
   }
 
   std::vector<const Node*> schema_list(const json& v, const std::string& pointer) {
-    if (!v.is_array() || v.empty()) fail(pointer, "found " + describe(v) + ", expected a non-empty array of schemas");
+    if (!v.is_array() || v.empty()) fail(pointer, "found " + describe_json(v, JsonWords::schema) + ", expected a non-empty array of schemas");
     std::vector<const Node*> out;
     for (std::size_t i = 0; i < v.size(); ++i) out.push_back(compile(v[i], child_pointer(pointer, i)));
     return out;
@@ -290,7 +262,7 @@ class Compiler {
       node.constant = schema.get<bool>();
       return &node;
     }
-    if (!schema.is_object()) fail(pointer, "found " + describe(schema) + ", expected a schema (object or boolean)");
+    if (!schema.is_object()) fail(pointer, "found " + describe_json(schema, JsonWords::schema) + ", expected a schema (object or boolean)");
 
     for (const auto& [key, v] : schema.items()) {
       const std::string at = child_pointer(pointer, key);
@@ -302,23 +274,23 @@ class Compiler {
           node.types = type_bit(v, at);
         }
       } else if (key == "enum") {
-        if (!v.is_array() || v.empty()) fail(at, "found " + describe(v) + ", expected a non-empty array");
+        if (!v.is_array() || v.empty()) fail(at, "found " + describe_json(v, JsonWords::schema) + ", expected a non-empty array");
         node.enum_values = v.get<std::vector<json>>();
       } else if (key == "const") {
         node.const_value = v;
       } else if (key == "properties") {
-        if (!v.is_object()) fail(at, "found " + describe(v) + ", expected object");
+        if (!v.is_object()) fail(at, "found " + describe_json(v, JsonWords::schema) + ", expected object");
         for (const auto& [name, sub] : v.items()) node.properties[name] = compile(sub, child_pointer(at, name));
       } else if (key == "required") {
-        if (!v.is_array()) fail(at, "found " + describe(v) + ", expected array of strings");
+        if (!v.is_array()) fail(at, "found " + describe_json(v, JsonWords::schema) + ", expected array of strings");
         for (std::size_t i = 0; i < v.size(); ++i) {
-          if (!v[i].is_string()) fail(child_pointer(at, i), "found " + describe(v[i]) + ", expected string");
+          if (!v[i].is_string()) fail(child_pointer(at, i), "found " + describe_json(v[i], JsonWords::schema) + ", expected string");
           node.required.push_back(v[i].get<std::string>());
         }
       } else if (key == "additionalProperties") {
         node.additional = compile(v, at);
       } else if (key == "patternProperties") {
-        if (!v.is_object()) fail(at, "found " + describe(v) + ", expected object");
+        if (!v.is_object()) fail(at, "found " + describe_json(v, JsonWords::schema) + ", expected object");
         for (const auto& [source, sub] : v.items()) {
           const std::string sub_at = child_pointer(at, source);
           node.pattern_properties.emplace_back(regex(json(source), sub_at), compile(sub, sub_at));
@@ -334,7 +306,7 @@ class Compiler {
       } else if (key == "maxItems") {
         node.max_items = non_negative(v, at);
       } else if (key == "uniqueItems") {
-        if (!v.is_boolean()) fail(at, "found " + describe(v) + ", expected boolean");
+        if (!v.is_boolean()) fail(at, "found " + describe_json(v, JsonWords::schema) + ", expected boolean");
         node.unique_items = v.get<bool>();
       } else if (key == "minimum") {
         node.minimum = number(v, at);
@@ -365,11 +337,11 @@ class Compiler {
       } else if (key == "else") {
         node.else_schema = compile(v, at);
       } else if (key == "$ref") {
-        if (!v.is_string()) fail(at, "found " + describe(v) + ", expected string");
+        if (!v.is_string()) fail(at, "found " + describe_json(v, JsonWords::schema) + ", expected string");
         node.ref = v.get<std::string>();
         pending_refs_.push_back(&node);
       } else if (key == "$defs" || key == "definitions") {
-        if (!v.is_object()) fail(at, "found " + describe(v) + ", expected object");
+        if (!v.is_object()) fail(at, "found " + describe_json(v, JsonWords::schema) + ", expected object");
         for (const auto& [name, sub] : v.items()) compile(sub, child_pointer(at, name));
       } else if (key == "default" || key == "description" || key == "title" || key == "$schema" ||
                  key == "$id" || key == "examples" || key == "$comment") {
@@ -399,23 +371,23 @@ class Validator {
       return;
     }
     if (node.constant) {
-      if (!*node.constant) add(pointer, "found " + describe(value) + ", expected nothing here (schema is false)");
+      if (!*node.constant) add(pointer, "found " + describe_json(value, JsonWords::schema) + ", expected nothing here (schema is false)");
       return;
     }
     if (node.ref_target) validate(*node.ref_target, value, pointer, depth + 1);
 
     if (node.types != 0 && !type_matches(node.types, value)) {
-      add(pointer, "found " + describe(value) + ", expected " + describe_types(node.types));
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + ", expected " + describe_types(node.types));
       return;  // the other keywords would only repeat the same mistake
     }
     if (node.const_value && value != *node.const_value) {
-      add(pointer, "found " + describe(value) + ", expected " + render_literal(*node.const_value));
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + ", expected " + render_literal(*node.const_value));
     }
     if (node.enum_values &&
         std::find(node.enum_values->begin(), node.enum_values->end(), value) == node.enum_values->end()) {
       std::string allowed;
       for (const auto& e : *node.enum_values) allowed += (allowed.empty() ? "" : ", ") + render_literal(e);
-      add(pointer, "found " + describe(value) + ", expected one of " + allowed);
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + ", expected one of " + allowed);
     }
 
     if (value.is_object()) validate_object(node, value, pointer, depth);
@@ -427,7 +399,7 @@ class Validator {
     if (!node.any_of.empty()) validate_any_of(node.any_of, value, pointer, depth);
     if (!node.one_of.empty()) validate_one_of(node.one_of, value, pointer, depth);
     if (node.not_schema && matches(*node.not_schema, value, pointer, depth)) {
-      add(pointer, "found " + describe(value) + ", expected it not to match the schema at " +
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + ", expected it not to match the schema at " +
                        node.not_schema->schema_pointer);
     }
     if (node.if_schema) {
@@ -525,16 +497,16 @@ class Validator {
   void validate_number(const Node& node, const json& value, const std::string& pointer) {
     const double v = value.get<double>();
     if (node.minimum && v < *node.minimum) {
-      add(pointer, "found " + describe(value) + ", expected at least " + format_number(*node.minimum));
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + ", expected at least " + format_number(*node.minimum));
     }
     if (node.maximum && v > *node.maximum) {
-      add(pointer, "found " + describe(value) + ", expected at most " + format_number(*node.maximum));
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + ", expected at most " + format_number(*node.maximum));
     }
     if (node.exclusive_minimum && v <= *node.exclusive_minimum) {
-      add(pointer, "found " + describe(value) + ", expected more than " + format_number(*node.exclusive_minimum));
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + ", expected more than " + format_number(*node.exclusive_minimum));
     }
     if (node.exclusive_maximum && v >= *node.exclusive_maximum) {
-      add(pointer, "found " + describe(value) + ", expected less than " + format_number(*node.exclusive_maximum));
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + ", expected less than " + format_number(*node.exclusive_maximum));
     }
   }
 
@@ -542,15 +514,15 @@ class Validator {
     const auto& s = value.get_ref<const std::string&>();
     const std::size_t len = utf8_length(s);
     if (node.min_length && len < *node.min_length) {
-      add(pointer, "found " + describe(value) + " of length " + std::to_string(len) + ", expected at least " +
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + " of length " + std::to_string(len) + ", expected at least " +
                        std::to_string(*node.min_length) + " character(s)");
     }
     if (node.max_length && len > *node.max_length) {
-      add(pointer, "found " + describe(value) + " of length " + std::to_string(len) + ", expected at most " +
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + " of length " + std::to_string(len) + ", expected at most " +
                        std::to_string(*node.max_length) + " character(s)");
     }
     if (node.pattern && !std::regex_search(s, node.pattern->regex)) {
-      add(pointer, "found " + describe(value) + ", expected a string matching " + json_quoted(node.pattern->source));
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + ", expected a string matching " + json_quoted(node.pattern->source));
     }
   }
 
@@ -569,7 +541,7 @@ class Validator {
       for (const auto& e : errors[fitting.front()]) out_.push_back(e);
       return;
     }
-    std::string message = "found " + describe(value) + ", expected it to match " +
+    std::string message = "found " + describe_json(value, JsonWords::schema) + ", expected it to match " +
                           (std::string(keyword) == "oneOf" ? "exactly one" : "at least one") + " of " +
                           std::to_string(alternatives.size()) + " alternatives:";
     for (std::size_t i = 0; i < errors.size(); ++i) {
@@ -602,7 +574,7 @@ class Validator {
     if (matched.empty()) {
       report_no_alternative("oneOf", alternatives, errors, value, pointer);
     } else if (matched.size() > 1) {
-      add(pointer, "found " + describe(value) + ", expected it to match exactly one alternative, but it matches " +
+      add(pointer, "found " + describe_json(value, JsonWords::schema) + ", expected it to match exactly one alternative, but it matches " +
                        std::to_string(matched[0] + 1) + " and " + std::to_string(matched[1] + 1));
     }
   }

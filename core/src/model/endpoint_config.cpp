@@ -19,24 +19,6 @@ std::string escape_pointer_token(const std::string& token) {
   return out;
 }
 
-std::string describe(const nlohmann::json& value) {
-  switch (value.type()) {
-    case nlohmann::json::value_t::null: return "null";
-    case nlohmann::json::value_t::boolean: return std::string("boolean ") + (value.get<bool>() ? "true" : "false");
-    case nlohmann::json::value_t::string: {
-      std::string text = value.get<std::string>();
-      if (text.size() > 60) text = text.substr(0, 57) + "...";
-      return "string " + nlohmann::json(text).dump();
-    }
-    case nlohmann::json::value_t::number_integer:
-    case nlohmann::json::value_t::number_unsigned:
-    case nlohmann::json::value_t::number_float: return "number " + value.dump();
-    case nlohmann::json::value_t::array: return "an array";
-    case nlohmann::json::value_t::object: return "an object";
-    default: return "a value of unsupported type";
-  }
-}
-
 bool is_env_name(const std::string& name) {
   if (name.empty()) return false;
   for (std::size_t i = 0; i < name.size(); ++i) {
@@ -73,14 +55,14 @@ class FieldReader {
       return;
     }
     if (!value->is_string()) {
-      error(key, "found " + describe(*value) + ", expected a string");
+      error(key, "found " + describe_json(*value) + ", expected a string");
       return;
     }
     const std::string text = value->get<std::string>();
     if (check) {
       const std::string problem = check(text);
       if (!problem.empty()) {
-        error(key, "found " + describe(*value) + ", expected " + problem);
+        error(key, "found " + describe_json(*value) + ", expected " + problem);
         return;
       }
     }
@@ -94,13 +76,13 @@ class FieldReader {
     const std::string range = std::string(exclusive_minimum ? "> " : ">= ") + format(minimum) +
                               " and <= " + format(maximum);
     if (!value->is_number()) {
-      error(key, "found " + describe(*value) + ", expected a number " + range);
+      error(key, "found " + describe_json(*value) + ", expected a number " + range);
       return;
     }
     const double number = value->get<double>();
     if (!std::isfinite(number) || (exclusive_minimum ? number <= minimum : number < minimum) ||
         number > maximum) {
-      error(key, "found " + describe(*value) + ", expected a number " + range);
+      error(key, "found " + describe_json(*value) + ", expected a number " + range);
       return;
     }
     target = number;
@@ -123,7 +105,7 @@ class FieldReader {
       }
     }
     if (!ok || number < minimum || number > maximum) {
-      error(key, "found " + describe(*value) + ", expected an integer " + range);
+      error(key, "found " + describe_json(*value) + ", expected an integer " + range);
       return;
     }
     target = number;
@@ -152,7 +134,7 @@ void parse_into(const nlohmann::json& value, const std::string& file, const std:
                 EndpointConfig& config, std::vector<Diagnostic>& diagnostics) {
   if (!value.is_object()) {
     diagnostics.push_back(Diagnostic{file, pointer, 0, 0,
-                                     "found " + describe(value) + ", expected an endpoint object "
+                                     "found " + describe_json(value) + ", expected an endpoint object "
                                      "{\"base_url\": ..., \"model\": ...}"});
     return;
   }
@@ -224,11 +206,11 @@ void parse_into(const nlohmann::json& value, const std::string& file, const std:
   config.image_jpeg_quality = static_cast<int>(integer);
   if (const nlohmann::json* proxy = reader.find("proxy")) {
     if (proxy->is_string()) config.proxy = proxy->get<std::string>();
-    else reader.error("proxy", "found " + describe(*proxy) + ", expected a proxy URL string (\"\" = no proxy)");
+    else reader.error("proxy", "found " + describe_json(*proxy) + ", expected a proxy URL string (\"\" = no proxy)");
   }
   reader.string("ca_file", config.ca_file, false);
   if (config.backoff_max_s < config.backoff_initial_s && reader.find("backoff_max_s")) {
-    reader.error("backoff_max_s", "found " + describe(*reader.find("backoff_max_s")) +
+    reader.error("backoff_max_s", "found " + describe_json(*reader.find("backoff_max_s")) +
                                       ", expected a value >= backoff_initial_s (" +
                                       nlohmann::json(config.backoff_initial_s).dump() + ")");
   }
@@ -253,7 +235,7 @@ std::map<std::string, EndpointConfig> parse_model_endpoints(const nlohmann::json
   std::map<std::string, EndpointConfig> endpoints;
   if (!value.is_object()) {
     diagnostics.push_back(Diagnostic{file, pointer, 0, 0,
-                                     "found " + describe(value) +
+                                     "found " + describe_json(value) +
                                          ", expected an object of named endpoints {\"default\": {...}}"});
     throw DiagnosticError(std::move(diagnostics));
   }

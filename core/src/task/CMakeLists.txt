@@ -23,12 +23,21 @@ file(CONFIGURE OUTPUT ${_embedded} CONTENT "${_content}" @ONLY)
 add_library(aura_task STATIC
   documents.cpp
   expression.cpp
+  expression_lexer.cpp
+  load_dag.cpp
+  load_profile.cpp
+  load_scene.cpp
+  load_skills.cpp
+  load_state.cpp
   loader.cpp
+  loader_support.cpp
   overrides.cpp
   owners.cpp
   report.cpp
   schemas.cpp
-  task.cpp)
+  skill_resolver.cpp
+  task.cpp
+  value.cpp)
 target_include_directories(aura_task PUBLIC ${PROJECT_SOURCE_DIR}/core/include
                                      PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(aura_task PUBLIC aura_json nlohmann_json::nlohmann_json

@@ -46,24 +46,6 @@ std::string pointer_token(std::string_view token) {
 std::string child(const std::string& pointer, std::string_view key) { return pointer + "/" + pointer_token(key); }
 std::string child(const std::string& pointer, std::size_t index) { return pointer + "/" + std::to_string(index); }
 
-std::string describe_json(const nlohmann::json& value) {
-  switch (value.type()) {
-    case nlohmann::json::value_t::null: return "null";
-    case nlohmann::json::value_t::boolean: return std::string("boolean ") + (value.get<bool>() ? "true" : "false");
-    case nlohmann::json::value_t::string: {
-      std::string text = value.get<std::string>();
-      if (text.size() > 60) text = text.substr(0, 57) + "...";
-      return "string " + nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-    }
-    case nlohmann::json::value_t::number_integer:
-    case nlohmann::json::value_t::number_unsigned:
-    case nlohmann::json::value_t::number_float: return "number " + value.dump();
-    case nlohmann::json::value_t::array: return "an array";
-    case nlohmann::json::value_t::object: return "an object";
-    default: return "a value of unsupported type";
-  }
-}
-
 std::optional<Document> parse_json_document(std::string_view text, const std::string& file,
                                             std::vector<Diagnostic>& out) {
   Document document;

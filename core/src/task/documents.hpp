@@ -38,7 +38,5 @@ std::optional<Document> parse_yaml_document(std::string_view text, const std::st
 std::string pointer_token(std::string_view token);  // escapes ~ and /
 std::string child(const std::string& pointer, std::string_view key);
 std::string child(const std::string& pointer, std::size_t index);
-// "string \"x\"", "number 3", "an object" -- for found-X messages.
-std::string describe_json(const nlohmann::json& value);
 
 }  // namespace aura::task::detail

@@ -78,7 +78,7 @@ int generate_episode_command(const fs::path& task_dir, const std::vector<std::st
                << " s, " << s.interventions << " expert interventions, " << s.events << " events\n";
     return 0;
   } catch (const DiagnosticError& e) {
-    for (const auto& d : e.diagnostics()) err << "error: " << d.to_string() << "\n";
+    err << join_diagnostics(e.diagnostics(), "error: ") << "\n";
     return 2;
   } catch (const std::exception& e) {
     err << "error: " << e.what() << "\n";

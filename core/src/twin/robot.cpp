@@ -4,18 +4,13 @@
 #include <stdexcept>
 
 #include "aura/action/program.hpp"
+#include "aura/task/skill_resolver.hpp"
 
 namespace aura::twin {
 
 namespace {
 
 std::int64_t to_ns(double t) { return static_cast<std::int64_t>(std::llround(t * 1e9)); }
-
-std::string join(const std::vector<Diagnostic>& diagnostics) {
-  std::string out;
-  for (const auto& d : diagnostics) out += "\n  " + d.to_string();
-  return out;
-}
 
 }  // namespace
 
@@ -47,24 +42,17 @@ TwinRobot::TwinRobot(const task::Task& task)
 TwinRobot::~TwinRobot() = default;
 
 action::Program TwinRobot::load(const std::string& skill, const nlohmann::json& parameters) const {
-  // Follow instance_of to the skill with the program; the more specific skill's parameters win.
-  std::vector<const task::Skill*> chain;
-  for (const task::Skill* s = task_.find_skill(skill); s && chain.size() < 9;
-       s = s->program || !s->instance_of ? nullptr : task_.find_skill(*s->instance_of))
-    chain.push_back(s);
-  if (chain.empty() || !chain.back()->program) throw std::runtime_error("twin robot: skill '" + skill + "' has no program");
-  const task::Skill* s = chain.back();
-  std::map<std::string, std::string> bound;
-  for (auto it = chain.rbegin(); it != chain.rend(); ++it)
-    for (auto& [k, v] : action::parameters_from_json((*it)->definition.value("parameters", nlohmann::json::object())))
-      bound[k] = v;
+  // The program and the parameters as the skill resolver gives them; the call's win.
+  const task::Skill* found = task_.find_skill(skill);
+  if (!found || !found->program) throw std::runtime_error("twin robot: skill '" + skill + "' has no program");
+  std::map<std::string, std::string> bound = action::parameters_from_json(task::resolve_instance(task_, *found).parameters());
   if (parameters.is_object())
     for (auto& [k, v] : action::parameters_from_json(parameters)) bound[k] = v;
   action::ParseOptions options;
   options.positions = &positions_;
   options.parameters = bound;
-  auto parsed = action::load_program(task_.dir / *s->program, options);
-  if (!parsed.ok()) throw std::runtime_error("twin robot: skill '" + skill + "': the program is refused:" + join(parsed.diagnostics));
+  auto parsed = action::load_program(task_.dir / *found->program, options);
+  if (!parsed.ok()) throw std::runtime_error("twin robot: skill '" + skill + "': the program is refused:\n" + join_diagnostics(parsed.diagnostics, "  "));
   return std::move(*parsed.program);
 }
 

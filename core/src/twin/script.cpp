@@ -172,10 +172,10 @@ class Checker {
       problem(pointer, "found \"" + id + "\", expected a region of initial_scene.json");
   }
   void skill(const std::string& id, const std::string& pointer) {
+    // The loader resolved instance_of (task/skill_resolver.hpp): an instance's program is its template's.
     const task::Skill* s = task_.find_skill(id);
-    for (int depth = 0; s && !s->program && s->instance_of && depth < 8; ++depth) s = task_.find_skill(*s->instance_of);
-    if (!task_.find_skill(id)) problem(pointer, "found \"" + id + "\", expected a skill of robot_skills.json");
-    else if (!s || !s->program)
+    if (!s) problem(pointer, "found \"" + id + "\", expected a skill of robot_skills.json");
+    else if (!s->program)
       problem(pointer, "skill \"" + id + "\" has no program (nor one through instance_of), expected one the twin's robot can run");
   }
   void step(const std::string& id, const std::string& pointer) {

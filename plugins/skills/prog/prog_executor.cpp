@@ -44,7 +44,8 @@
 #include "aura/action/interpreter.hpp"
 #include "aura/action/sim_robot.hpp"
 #include "aura/action/ur_backend.hpp"
-#include "aura/json/schema.hpp"
+#include "aura/task/skill_resolver.hpp"
+#include "config.hpp"
 #include "maintenance.hpp"
 
 namespace {
@@ -53,165 +54,9 @@ using aura::sdk::Error;
 using nlohmann::json;
 namespace fs = std::filesystem;
 namespace act = aura::action;
-
-constexpr const char* kSchema = R"schema({
-  "type": "object",
-  "additionalProperties": false,
-  "properties": {
-    "backend": {"description": "robot backend: \"sim\" (the twin) or {\"ur\": {...}} (a real UR controller)",
-                "oneOf": [{"enum": ["sim"]},
-                          {"type": "object", "additionalProperties": false, "required": ["ur"],
-                           "properties": {"ur": {"$ref": "#/definitions/ur"}}}]},
-    "speed_scale": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
-    "control_period_s": {"type": "number", "minimum": 0.001, "maximum": 0.1},
-    "joint_velocity": {"type": "number", "exclusiveMinimum": 0, "maximum": 3.15},
-    "joint_acceleration": {"type": "number", "exclusiveMinimum": 0, "maximum": 40},
-    "linear_velocity": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
-    "linear_acceleration": {"type": "number", "exclusiveMinimum": 0, "maximum": 10},
-    "gripper_stroke_time_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 10},
-    "initial_position": {"type": "string", "minLength": 1},
-    "initial_joints": {"type": "array", "items": {"type": "number"}, "minItems": 6, "maxItems": 6},
-    "live_thread": {"type": "boolean"},
-    "evidence_rate_hz": {"type": "number", "minimum": 0, "maximum": 125},
-    "event_log": {"type": "string", "minLength": 1},
-    "programs": {"type": "string", "minLength": 1},
-    "named_positions": {"type": "string", "minLength": 1}
-  },
-  "definitions": {
-    "port": {"type": "integer", "minimum": 1, "maximum": 65535},
-    "byte": {"type": "integer", "minimum": 0, "maximum": 255},
-    "seconds": {"type": "number", "exclusiveMinimum": 0, "maximum": 60},
-    "positive": {"type": "number", "exclusiveMinimum": 0},
-    "six": {"type": "array", "items": {"type": "number"}, "minItems": 6, "maxItems": 6},
-    "ur": {
-      "type": "object", "additionalProperties": false, "required": ["host"],
-      "properties": {
-        "host": {"type": "string", "minLength": 1},
-        "rtde_port": {"$ref": "#/definitions/port"}, "secondary_port": {"$ref": "#/definitions/port"},
-        "dashboard_port": {"$ref": "#/definitions/port"}, "gripper_port": {"$ref": "#/definitions/port"},
-        "gripper": {"type": "boolean"},
-        "rtde_frequency": {"type": "number", "exclusiveMinimum": 0, "maximum": 500},
-        "joint_tolerance": {"$ref": "#/definitions/positive"}, "position_tolerance": {"$ref": "#/definitions/positive"},
-        "orientation_tolerance": {"$ref": "#/definitions/positive"}, "still_velocity": {"$ref": "#/definitions/positive"},
-        "stop_deceleration": {"$ref": "#/definitions/positive"},
-        "gripper_speed": {"$ref": "#/definitions/byte"}, "gripper_force": {"$ref": "#/definitions/byte"},
-        "connect_timeout_s": {"$ref": "#/definitions/seconds"}, "reconnect_interval_s": {"$ref": "#/definitions/seconds"},
-        "stream_timeout_s": {"$ref": "#/definitions/seconds"}, "reply_timeout_s": {"$ref": "#/definitions/seconds"},
-        "heartbeat_register": {"description": "input_int_register_N the host counts up; every moving program watches it",
-                               "type": "integer", "minimum": 0, "maximum": 47},
-        "heartbeat_timeout_s": {"description": "the arm stops when the heartbeat has not changed this long (at least 5 control periods)",
-                                "type": "number", "exclusiveMinimum": 0, "maximum": 2},
-        "force": {"type": "object", "additionalProperties": false, "properties": {
-          "selection": {"type": "array", "items": {"enum": [0, 1]}, "minItems": 6, "maxItems": 6},
-          "wrench": {"$ref": "#/definitions/six"},
-          "limits": {"$ref": "#/definitions/six"}}}
-      }
-    }
-  }
-})schema";
-
-std::array<double, 6> six(const json& a) {
-  std::array<double, 6> v{};
-  for (std::size_t i = 0; i < 6; ++i) v[i] = a[i].get<double>();
-  return v;
-}
-
-act::UrConfig read_ur(const json& u, const act::SimConfig& sim) {
-  act::UrConfig c;
-  c.host = u["host"].get<std::string>();
-  c.rtde_port = u.value("rtde_port", c.rtde_port);
-  c.secondary_port = u.value("secondary_port", c.secondary_port);
-  c.dashboard_port = u.value("dashboard_port", c.dashboard_port);
-  c.gripper_port = u.value("gripper_port", c.gripper_port);
-  c.gripper = u.value("gripper", c.gripper);
-  c.rtde_frequency = u.value("rtde_frequency", c.rtde_frequency);
-  c.joint_tolerance = u.value("joint_tolerance", c.joint_tolerance);
-  c.position_tolerance = u.value("position_tolerance", c.position_tolerance);
-  c.orientation_tolerance = u.value("orientation_tolerance", c.orientation_tolerance);
-  c.still_velocity = u.value("still_velocity", c.still_velocity);
-  c.stop_deceleration = u.value("stop_deceleration", c.stop_deceleration);
-  c.gripper_speed = u.value("gripper_speed", c.gripper_speed);
-  c.gripper_force = u.value("gripper_force", c.gripper_force);
-  c.connect_timeout_s = u.value("connect_timeout_s", c.connect_timeout_s);
-  c.reconnect_interval_s = u.value("reconnect_interval_s", c.reconnect_interval_s);
-  c.stream_timeout_s = u.value("stream_timeout_s", c.stream_timeout_s);
-  c.reply_timeout_s = u.value("reply_timeout_s", c.reply_timeout_s);
-  c.heartbeat_register = u.value("heartbeat_register", c.heartbeat_register);
-  c.heartbeat_timeout_s = u.value("heartbeat_timeout_s", c.heartbeat_timeout_s);
-  if (c.heartbeat_timeout_s < 5.0 / c.rtde_frequency)
-    throw Error(AURA_INVALID_ARGUMENT, "prog: invalid config:\n  /backend/ur/heartbeat_timeout_s: found number " +
-                                           json(c.heartbeat_timeout_s).dump() + ", expected at least 5 control periods (" +
-                                           json(5.0 / c.rtde_frequency).dump() + " s at rtde_frequency " +
-                                           json(c.rtde_frequency).dump() + " Hz)");
-  // The motion limits are the executor's own (joint_velocity ... linear_acceleration).
-  c.limits.joint_velocity = sim.limits.max_velocity[0];
-  c.limits.joint_acceleration = sim.limits.max_acceleration[0];
-  c.limits.linear_velocity = sim.linear_velocity;
-  c.limits.linear_acceleration = sim.linear_acceleration;
-  if (u.contains("force")) {
-    const json& f = u["force"];
-    if (f.contains("selection"))
-      for (std::size_t i = 0; i < 6; ++i) c.force.selection[i] = f["selection"][i].get<int>();
-    if (f.contains("wrench")) c.force.wrench = six(f["wrench"]);
-    if (f.contains("limits")) c.force.limits = six(f["limits"]);
-  }
-  return c;
-}
-
-struct Config {
-  double speed_scale = 1.0;
-  act::SimConfig sim;
-  std::optional<act::UrConfig> ur;  // set: the real controller instead of the twin
-  std::string initial_position;
-  bool live_thread = false;
-  double evidence_rate_hz = 5.0;
-  std::string event_log;
-  std::string programs = "programs";
-  std::string named_positions;
-};
-
-Config read_config(std::string_view text) {
-  const json config = text.empty() ? json::object() : json::parse(text, nullptr, false);
-  if (config.is_discarded()) throw Error(AURA_INVALID_ARGUMENT, "prog: the config is not valid JSON");
-  const auto schema = aura::json::Schema::compile(json::parse(kSchema));
-  const auto errors = schema.validate(config);
-  if (!errors.empty()) {
-    std::string m = "prog: invalid config:";
-    for (const auto& e : errors) m += "\n  " + (e.pointer.empty() ? std::string("/") : e.pointer) + ": " + e.message;
-    throw Error(AURA_INVALID_ARGUMENT, m);
-  }
-  Config c;
-  c.speed_scale = config.value("speed_scale", 1.0);
-  c.sim.control_period_ns = static_cast<std::int64_t>(std::llround(config.value("control_period_s", 0.008) * 1e9));
-  c.sim.limits.max_velocity.setConstant(config.value("joint_velocity", 1.05));
-  c.sim.limits.max_acceleration.setConstant(config.value("joint_acceleration", 1.4));
-  c.sim.linear_velocity = config.value("linear_velocity", 0.25);
-  c.sim.linear_acceleration = config.value("linear_acceleration", 1.2);
-  c.sim.gripper_stroke_time_s = config.value("gripper_stroke_time_s", 0.7);
-  if (config.contains("initial_joints"))
-    for (int i = 0; i < 6; ++i) c.sim.initial_joints[i] = config["initial_joints"][static_cast<std::size_t>(i)].get<double>();
-  c.initial_position = config.value("initial_position", "");
-  c.live_thread = config.value("live_thread", false);
-  c.evidence_rate_hz = config.value("evidence_rate_hz", 5.0);
-  c.event_log = config.value("event_log", "");
-  c.programs = config.value("programs", "programs");
-  c.named_positions = config.value("named_positions", "");
-  if (config.contains("backend") && config["backend"].is_object()) {
-    for (const char* sim_only : {"initial_position", "initial_joints", "control_period_s", "gripper_stroke_time_s"})
-      if (config.contains(sim_only))
-        throw Error(AURA_INVALID_ARGUMENT, std::string("prog: invalid config:\n  /") + sim_only +
-                                               ": applies to the \"sim\" backend only (the real arm starts where it is "
-                                               "and runs at its controller's rate)");
-    c.ur = read_ur(config["backend"]["ur"], c.sim);
-  }
-  return c;
-}
-
-std::string join(const std::vector<aura::Diagnostic>& diagnostics) {
-  std::string m;
-  for (const auto& d : diagnostics) m += (m.empty() ? "" : "\n") + d.to_string();
-  return m;
-}
+using prog::Config;
+using prog::kSchema;
+using prog::read_config;
 
 json joints_json(const act::Joints& q) {
   json a = json::array();
@@ -307,11 +152,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     const std::string skill = inv["skill"].get<std::string>();
     json definition = inv.value("skill_definition", json());
     if (!definition.is_object()) definition = find_skill(skill);
+    const aura::task::SkillEntry entry = resolve(skill, definition);
 
-    // Parameters: the skill's defaults (an "instance_of" skill's over its base's), overridden
-    // by the invocation's.
-    std::map<std::string, std::string> parameters;
-    definition = resolve_instance(skill, definition, parameters);
+    // Parameters: the skill's (an instance's over its template's), then the invocation's.
+    std::map<std::string, std::string> parameters = act::parameters_from_json(entry.parameters());
     if (inv.contains("parameters") && !inv["parameters"].is_null()) {
       if (!inv["parameters"].is_object()) throw Error(AURA_INVALID_ARGUMENT, "prog: invocation /parameters: expected an object");
       for (auto& [k, v] : act::parameters_from_json(inv["parameters"])) parameters[k] = v;
@@ -321,10 +165,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     options.positions = &positions_;
     options.parameters = parameters;
     act::ParseResult parsed;
-    if (const auto file = program_file(inv, definition)) {
+    if (const auto file = program_file(inv, entry)) {
       parsed = act::load_program(*file, options);
-    } else if (definition.is_object() && definition.contains("x-inline-program")) {
-      const json& inline_program = definition["x-inline-program"];
+    } else if (const json* inline_definition = entry.field("x-inline-program")) {
+      const json& inline_program = *inline_definition;
       std::string text;
       if (inline_program.is_string()) {
         text = inline_program.get<std::string>();
@@ -339,7 +183,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
                                              "' has no program: give it \"program\" in robot_skills.json, or "
                                              "\"x-inline-program\" with the program text");
     }
-    if (!parsed.ok()) throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "': the program is refused:\n" + join(parsed.diagnostics));
+    if (!parsed.ok()) throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "': the program is refused:\n" + aura::join_diagnostics(parsed.diagnostics));
 
     act::InterpreterOptions io;
     io.speed_scale = config_.speed_scale;
@@ -410,37 +254,37 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   }
 
  private:
-  json find_skill(const std::string& id) const {
+  const json* find_skill_entry(std::string_view id) const {
     for (const auto& s : skills_)
-      if (s.is_object() && s.value("id", "") == id) return s;
-    return json();
+      if (s.is_object() && s.contains("id") && s["id"].is_string() && s["id"].get_ref<const std::string&>() == id) return &s;
+    return nullptr;
   }
 
-  // Follows "instance_of" to the skill that has the program, collecting parameters so that
-  // the more specific skill wins.
-  json resolve_instance(const std::string& skill, json definition, std::map<std::string, std::string>& parameters) const {
-    std::vector<json> chain;
-    for (int depth = 0; definition.is_object(); ++depth) {
-      if (depth > 8) throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "': instance_of nests too deep (a cycle?)");
-      chain.push_back(definition);
-      const bool has_program = (definition.contains("program") && definition["program"].is_string()) ||
-                               definition.contains("x-inline-program");
-      if (has_program || !definition.contains("instance_of") || !definition["instance_of"].is_string()) break;
-      const std::string base = definition["instance_of"].get<std::string>();
-      definition = find_skill(base);
-      if (!definition.is_object())
-        throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "' is an instance of unknown skill '" + base + "'");
+  json find_skill(const std::string& id) const {
+    const json* found = find_skill_entry(id);
+    return found ? *found : json::object();
+  }
+
+  // The skill with its template (task/skill_resolver.hpp); `definition` must outlive it.
+  aura::task::SkillEntry resolve(const std::string& skill, const json& definition) const {
+    const aura::task::SkillResolution resolution =
+        aura::task::resolve_instance(definition, [this](std::string_view id) { return find_skill_entry(id); });
+    if (resolution.problem != aura::task::InstanceProblem::none) {
+      std::string known;
+      for (const auto& s : skills_)
+        if (s.is_object() && s.contains("id") && s["id"].is_string() && !s.contains("instance_of"))
+          known += (known.empty() ? "" : ", ") + s["id"].get<std::string>();
+      throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "' /instance_of: " +
+                                             aura::task::instance_problem_text(resolution, known.empty() ? "(none)" : known));
     }
-    for (auto it = chain.rbegin(); it != chain.rend(); ++it)
-      for (auto& [k, v] : act::parameters_from_json(it->value("parameters", json::object()))) parameters[k] = v;
-    return chain.empty() ? json() : chain.back();
+    return resolution.entry;
   }
 
-  std::optional<fs::path> program_file(const json& inv, const json& definition) const {
+  std::optional<fs::path> program_file(const json& inv, const aura::task::SkillEntry& entry) const {
     fs::path file;
+    const json* program = entry.field("program");
     if (inv.contains("program") && inv["program"].is_string()) file = inv["program"].get<std::string>();
-    else if (definition.is_object() && definition.contains("program") && definition["program"].is_string())
-      file = definition["program"].get<std::string>();
+    else if (program && program->is_string()) file = program->get<std::string>();
     else return std::nullopt;
     return file.is_absolute() ? file : fs::path(task_dir_) / file;
   }

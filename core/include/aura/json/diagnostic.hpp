@@ -8,7 +8,10 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include <nlohmann/json_fwd.hpp>
 
 namespace aura {
 
@@ -22,6 +25,18 @@ struct Diagnostic {
   // "file:line:column: message" or "file: /pointer: message".
   std::string to_string() const;
 };
+
+// Every diagnostic's to_string() on a line of its own, each after `indent`, the lines
+// joined by '\n' (no trailing one). DiagnosticError::what() is join_diagnostics(d).
+std::string join_diagnostics(const std::vector<Diagnostic>& diagnostics, std::string_view indent = {});
+
+// How a message names a JSON value it found ("found <this>, expected ..."). Strings are
+// quoted and cut after 60 bytes (at a character boundary) with "...".
+//   prose:  null, boolean true, number 3, string "x", an array, an object
+//   schema: the same, but integer 3 / number 2.5, and array / object bare, as the JSON
+//           Schema type names its messages expect ("found integer 3, expected string").
+enum class JsonWords { prose, schema };
+std::string describe_json(const nlohmann::json& value, JsonWords words = JsonWords::prose);
 
 // Thrown by loaders with every diagnostic they collected (never empty).
 class DiagnosticError : public std::runtime_error {
