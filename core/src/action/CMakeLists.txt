@@ -6,6 +6,8 @@ add_library(aura_action STATIC
   kinematics.cpp
   named_positions.cpp
   program.cpp
+  program_args.cpp
+  program_statements.cpp
   robotiq.cpp
   rtde.cpp
   sim_robot.cpp
