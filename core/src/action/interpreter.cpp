@@ -211,7 +211,8 @@ void Interpreter::begin(std::size_t index) {
             return fail("target out of reach on the reference's IK branch");
           start_motion([&] { return backend_.move_joints(r.q, speed); });
         } else if constexpr (std::is_same_v<T, Wait>) {
-          wait_left_ns_ = std::llround(op.seconds * 1e9);
+          // The parser bounds a wait; clamp again so no program built in code overflows.
+          wait_left_ns_ = std::llround(std::clamp(op.seconds, 0.0, kMaxWaitSeconds) * 1e9);
           step_active_ = true;
           command_.reset();
         } else if constexpr (std::is_same_v<T, SetGripper>) {

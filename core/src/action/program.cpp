@@ -52,9 +52,9 @@ ParseResult load_program(const std::filesystem::path& file, const ParseOptions& 
   std::string text;
   try {
     text = read_text(file);
-  } catch (const std::exception&) {
+  } catch (const DiagnosticError& e) {
     ParseResult r;
-    r.diagnostics.push_back(Diagnostic{file.string(), "", 0, 0, "cannot open the program file"});
+    r.diagnostics = e.diagnostics();  // "a FIFO, expected a regular file", "N bytes, more than ..."
     return r;
   }
   return parse_program(text, file.string(), options);

@@ -1,11 +1,11 @@
 // The .prog parser's pieces below a statement: text helpers, {key} substitution, and the
 // readers of arguments, positions, poses and conditions (program_parser.hpp).
+#include "aura/json/text_file.hpp"
 #include "program_parser.hpp"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 namespace aura::action::detail {
@@ -43,13 +43,7 @@ bool is_name(std::string_view s) {
   return std::all_of(s.begin(), s.end(), is_name_char);
 }
 
-std::string read_text(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open " + file.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read_text(const std::filesystem::path& file) { return aura::json::read_text_file_or_throw(file, kMaxProgramBytes); }
 
 void Parser::error(const Context& ctx, int line, int column, std::string message) {
   diagnostics_.push_back(Diagnostic{ctx.file, "", line, column, std::move(message)});

@@ -40,7 +40,10 @@ std::string quote(std::string_view s);   // 'text', long texts cut with ...
 std::string shown(std::string_view s);   // quote(s), or "nothing"
 std::string format_number(double v);
 bool is_name(std::string_view s);        // a position or program name
-std::string read_text(const std::filesystem::path& file);  // throws std::runtime_error
+// A program file is at most 1 MiB (a long hand-written program is a few kB; a 1,000,000-line
+// one stalled a cycle for 7 s). Throws DiagnosticError naming what the path is otherwise.
+inline constexpr std::size_t kMaxProgramBytes = std::size_t{1} << 20;
+std::string read_text(const std::filesystem::path& file);
 
 class Parser {
  public:

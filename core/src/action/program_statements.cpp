@@ -136,6 +136,9 @@ void Parser::setting(Context& ctx, const Invocation& in) {
     const auto v = number(ctx, (*args)[0], "a duration in seconds");
     if (!v) return;
     if (*v < 0) return error(ctx, (*args)[0].column, "found " + format_number(*v) + " s, expected a duration >= 0");
+    if (*v > kMaxWaitSeconds)
+      return error(ctx, (*args)[0].column,
+                   "found " + format_number(*v) + " s, expected a duration of at most " + format_number(kMaxWaitSeconds) + " s");
     emit(ctx, Wait{*v}, in.s.column, display(ctx, in.s));
     return;
   }
@@ -164,6 +167,10 @@ void Parser::setting(Context& ctx, const Invocation& in) {
     if (!v) return;
     if (*v <= 0 || *v > 1)
       return error(ctx, (*args)[0].column, "found speed " + format_number(*v) + ", expected a fraction in (0, 1]");
+    if (*v < kMinSpeedFraction)
+      return error(ctx, (*args)[0].column,
+                   "found speed " + format_number(*v) + ", expected at least " + format_number(kMinSpeedFraction) +
+                       " (slower would keep the arm busy for hours)");
     emit(ctx, SetSpeed{*v}, in.s.column, display(ctx, in.s));
     return;
   }

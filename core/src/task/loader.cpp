@@ -5,6 +5,7 @@
 
 #include "aura/json/parse.hpp"
 #include "aura/json/schema.hpp"
+#include "aura/json/text_file.hpp"
 #include "aura/task/overrides.hpp"
 #include "owners_check.hpp"
 #include "schemas.hpp"
@@ -42,9 +43,14 @@ Task Loader::run() {
 std::optional<Document> Loader::read(const std::string& name, std::string_view schema, bool yaml) {
   const std::filesystem::path path = dir_ / name;
   std::error_code ec;
-  auto text = std::filesystem::is_regular_file(path, ec) ? read_text(path) : std::nullopt;
+  std::vector<Diagnostic> problems;
+  const auto text = aura::json::read_text_file(path, problems);
   if (!text) {
-    diags_.push_back(Diagnostic{display(name), "", 0, 0, "found no such file, expected " + name + " in the task folder"});
+    const std::string& why = problems.front().message;
+    diags_.push_back(Diagnostic{display(name), "", 0, 0,
+                                why.rfind("no such file", 0) == 0
+                                    ? "found no such file, expected " + name + " in the task folder"
+                                    : "found " + why + " (" + name + " of the task folder)"});
     return std::nullopt;
   }
   auto document = yaml ? detail::parse_yaml_document(*text, display(name), diags_)

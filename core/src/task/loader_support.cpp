@@ -2,8 +2,6 @@
 #include "loader_support.hpp"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 namespace aura::task::detail {
 
@@ -45,14 +43,6 @@ std::string join(const std::vector<std::string>& items, std::size_t limit) {
   }
   if (items.size() > limit) out += ", ... (" + std::to_string(items.size()) + " in all)";
   return out.empty() ? "(none)" : out;
-}
-
-std::optional<std::string> read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
 }
 
 namespace {

@@ -35,7 +35,6 @@ std::optional<double> number_of(const nlohmann::json& object, const char* key);
 std::string quote_text(std::string_view text);  // as a JSON string; invalid UTF-8 replaced
 // "a, b, c" (at most `limit` items, then how many in all); "(none)" when empty.
 std::string join(const std::vector<std::string>& items, std::size_t limit = 16);
-std::optional<std::string> read_text(const std::filesystem::path& path);
 
 // The {name} parameter tokens of a text, in order (hand-written: std::regex recurses per
 // character and is no place for untrusted, arbitrarily long input).

@@ -1,9 +1,8 @@
 #include "aura/twin/script.hpp"
 
-#include <fstream>
-#include <sstream>
 
 #include "aura/json/parse.hpp"
+#include "aura/json/text_file.hpp"
 #include "aura/json/schema.hpp"
 
 namespace aura::twin {
@@ -388,13 +387,13 @@ Script parse_script(const nlohmann::json& doc, const std::string& file, const ta
 
 Script load_script(const task::Task& task, const std::optional<std::filesystem::path>& file) {
   const std::filesystem::path path = file ? *file : task.dir / "twin.json";
-  std::ifstream in(path);
-  if (!in)
+  std::vector<Diagnostic> problems;
+  const auto text = aura::json::read_text_file(path, problems);
+  if (!text)
     throw DiagnosticError({Diagnostic{path.string(), "", 0, 0,
-                                      "cannot read the twin's performer script (see docs/twin.md for its format)"}});
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_script(aura::json::parse_text_or_throw(text.str(), path.string()), path.string(), task);
+                                      "cannot read the twin's performer script: " + problems.front().message +
+                                          " (see docs/twin.md for its format)"}});
+  return parse_script(aura::json::parse_text_or_throw(*text, path.string()), path.string(), task);
 }
 
 }  // namespace aura::twin

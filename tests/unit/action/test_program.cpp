@@ -216,6 +216,8 @@ TEST_CASE("error: malformed values and punctuation") {
   CHECK_THAT(only_error("wait(soon)\n").message, Catch::Contains("found 'soon', expected a duration"));
   CHECK(only_error("wait(soon)\n").column == 6);
   CHECK_THAT(only_error("wait(-1)\n").message, Catch::Contains("expected a duration >= 0"));
+  // 1e10 s once overflowed the conversion to nanoseconds and finished at once
+  CHECK_THAT(only_error("wait(1e10)\n").message, Catch::Contains("found 1e+10 s, expected a duration of at most 3600 s"));
   CHECK_THAT(only_error("movej(home\n").message, Catch::Contains("unclosed '('"));
   CHECK_THAT(only_error("movej(home) now\n").message, Catch::Contains("expected the end of the line"));
   CHECK_THAT(only_error("movetojoint([0, 0, 0, 0, 0, 0)\n").message, Catch::Contains("unclosed '['"));
@@ -241,6 +243,8 @@ TEST_CASE("error: a quaternion that is not unit") {
 
 TEST_CASE("error: speed outside (0, 1]") {
   CHECK_THAT(only_error("set_speed(0)\n").message, Catch::Contains("found speed 0, expected a fraction in (0, 1]"));
+  // 1e-300 once kept the arm busy forever
+  CHECK_THAT(only_error("set_speed(1e-300)\n").message, Catch::Contains("expected at least 0.01"));
   CHECK_THAT(only_error("set_speed(1.5)\n").message, Catch::Contains("(0, 1]"));
   CHECK(parse("set_speed(1)\n").ok());
 }

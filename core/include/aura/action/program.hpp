@@ -49,15 +49,20 @@ struct MoveRelative {
   std::string reference;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
 };
+// The bounds the parser enforces: a wait of at most an hour (seconds to nanoseconds can then
+// never overflow), a speed of at least 1 % (the slowest full-range joint move stays minutes).
+inline constexpr double kMaxWaitSeconds = 3600.0;
+inline constexpr double kMinSpeedFraction = 0.01;
+
 struct Wait {
-  double seconds = 0.0;
+  double seconds = 0.0;  // [0, kMaxWaitSeconds]
 };
 // gripper(p), opengripper (p = 0), closegripper (p = 1). 0 open, 1 closed.
 struct SetGripper {
   double position = 0.0;
 };
 struct SetSpeed {
-  double fraction = 1.0;  // (0, 1]
+  double fraction = 1.0;  // [kMinSpeedFraction, 1]
 };
 struct SetCompliant {
   bool on = false;
