@@ -1,5 +1,5 @@
 // aura-host: runs an AURA task. A thin main: it parses the command line and calls the
-// library's commands (aura/plugin/host_commands.hpp, aura/runtime/host_run.hpp).
+// library's commands (aura/host/host_commands.hpp, aura/host/host_run.hpp).
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -15,9 +15,10 @@
 
 #include "aura/action/check.hpp"
 #include "aura/api/host_http.hpp"
+#include "aura/host/host_commands.hpp"
+#include "aura/host/host_run.hpp"
+#include "aura/host/task_report.hpp"
 #include "aura/hybrid_bt/tree.hpp"
-#include "aura/plugin/host_commands.hpp"
-#include "aura/runtime/host_run.hpp"
 #include "aura/task/loader.hpp"
 #include "aura/twin/episode.hpp"
 
@@ -32,7 +33,7 @@ int write_file(const std::string& file, const std::string& text) {
   return 0;
 }
 
-std::shared_ptr<const aura::task::Task> load_or_print(const aura::runtime::HostRunOptions& o) {
+std::shared_ptr<const aura::task::Task> load_or_print(const aura::host::HostRunOptions& o) {
   try {
     aura::task::LoadOptions load;
     load.profile = o.profile;
@@ -44,14 +45,14 @@ std::shared_ptr<const aura::task::Task> load_or_print(const aura::runtime::HostR
   }
 }
 
-int dag_export(const aura::runtime::HostRunOptions& o, const std::string& dot_file, const std::string& png_file) {
+int dag_export(const aura::host::HostRunOptions& o, const std::string& dot_file, const std::string& png_file) {
   auto task = load_or_print(o);
   if (!task) return 1;
   const std::string dot = aura::task::dag_to_dot(*task);
   if (!dot_file.empty() && write_file(dot_file, dot) != 0) return 1;
   if (png_file.empty()) return 0;
   try {
-    aura::task::write_dag_png(*task, png_file);
+    aura::host::write_dag_png(*task, png_file);
   } catch (const std::exception& e) {
     std::cerr << "error: --dag-png: " << e.what() << "\n";
     return 1;
@@ -59,7 +60,7 @@ int dag_export(const aura::runtime::HostRunOptions& o, const std::string& dot_fi
   return 0;
 }
 
-int print_tree(const aura::runtime::HostRunOptions& o) {
+int print_tree(const aura::host::HostRunOptions& o) {
   auto task = load_or_print(o);
   if (!task) return 1;
   try {
@@ -72,7 +73,7 @@ int print_tree(const aura::runtime::HostRunOptions& o) {
   }
 }
 
-int check_program(const aura::runtime::HostRunOptions& o, const std::string& file) {
+int check_program(const aura::host::HostRunOptions& o, const std::string& file) {
   const auto diagnostics = aura::action::check_program(o.task_dir, file);
   for (const auto& d : diagnostics) std::cerr << "error: " << d.to_string() << "\n";
   if (diagnostics.empty()) std::cout << file << ": ok\n";
@@ -84,11 +85,11 @@ int check_program(const aura::runtime::HostRunOptions& o, const std::string& fil
 int main(int argc, char** argv) {
   CLI::App app{"aura-host: watches a person carry out a task and lets a robot assist, with plugins for "
                "perception (monitors), decisions (decision engine) and robot skills (skill executors)."};
-  app.set_version_flag("--version", std::string("aura-host ") + aura::plugin::host_version() + " (plugin ABI " +
+  app.set_version_flag("--version", std::string("aura-host ") + aura::host::host_version() + " (plugin ABI " +
                                         std::to_string(AURA_ABI_VERSION_MAJOR) + "." +
                                         std::to_string(AURA_ABI_VERSION_MINOR) + ")");
 
-  aura::runtime::HostRunOptions o;
+  aura::host::HostRunOptions o;
   std::string task_dir, source, offline, out_dir, model_cache, dag_dot, dag_png, program;
   std::vector<std::string> plugin_paths;
   bool check = false, list = false, tree = false, live = false;
@@ -146,9 +147,9 @@ int main(int argc, char** argv) {
 
   spdlog::set_level(spdlog::level::from_str(log_level));
   for (const auto& p : plugin_paths) o.plugin_paths.emplace_back(p);
-  aura::plugin::HostOptions host;
+  aura::host::HostOptions host;
   host.plugin_paths = o.plugin_paths;
-  if (list) return aura::plugin::list_plugins(host, std::cout, std::cerr);
+  if (list) return aura::host::list_plugins(host, std::cout, std::cerr);
   if (task_dir.empty()) {
     std::cerr << "aura-host: nothing to do; give --task DIR (with --check to only check it) or --list-plugins\n"
               << app.help();
@@ -158,13 +159,13 @@ int main(int argc, char** argv) {
   if (!dag_dot.empty() || !dag_png.empty()) return dag_export(o, dag_dot, dag_png);
   if (tree) return print_tree(o);
   if (!program.empty()) return check_program(o, program);
-  if (check) return aura::runtime::check_task(o, std::cout, std::cerr);
+  if (check) return aura::host::check_task(o, std::cout, std::cerr);
 
   if (!generate.empty())
     return aura::twin::generate_episode_command(o.task_dir, o.overrides, o.profile, generate, seed,
                                                 source.rfind("twin", 0) == 0 ? source : "", std::cout, std::cerr);
   if (source.empty()) {
-    aura::runtime::use_default_run(o, speed, std::cout);
+    aura::host::use_default_run(o, speed, std::cout);
   } else {
     o.run.source = source;
     if (speed) o.run.pace_speed = *speed;
@@ -195,5 +196,5 @@ int main(int argc, char** argv) {
     options.linger = http_linger;
     o.observer = aura::api::http_observer(std::move(options), std::cout);
   }
-  return aura::runtime::run_task(o, std::cout, std::cerr);
+  return aura::host::run_task(o, std::cout, std::cerr);
 }

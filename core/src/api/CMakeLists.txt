@@ -17,6 +17,6 @@ add_library(aura_api STATIC
   server.cpp
   ${assets_cpp})
 target_include_directories(aura_api PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
-target_link_libraries(aura_api PUBLIC aura_runtime aura_eval aura_task aura_world aura_opencv
+target_link_libraries(aura_api PUBLIC aura_runtime aura_source aura_eval aura_task aura_world aura_opencv
   nlohmann_json::nlohmann_json spdlog::spdlog Boost::headers Threads::Threads)
 target_link_libraries(aura_core INTERFACE aura_api)

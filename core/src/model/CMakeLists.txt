@@ -15,6 +15,6 @@ add_library(aura_model STATIC
   response_cache.cpp)
 target_include_directories(aura_model PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
 target_link_libraries(aura_model
-  PUBLIC aura_json aura_sdk nlohmann_json::nlohmann_json aura_opencv
+  PUBLIC aura_json nlohmann_json::nlohmann_json aura_opencv
   PRIVATE CURL::libcurl spdlog::spdlog Threads::Threads)
 target_link_libraries(aura_core INTERFACE aura_model)

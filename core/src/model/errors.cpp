@@ -18,4 +18,14 @@ const char* to_string(ErrorKind kind) {
   return "unknown";
 }
 
+ChatStatus chat_status_for(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::invalid_request: return ChatStatus::invalid_request;
+    case ErrorKind::not_configured: return ChatStatus::not_configured;
+    case ErrorKind::replay_miss: return ChatStatus::replay_miss;
+    case ErrorKind::cancelled: return ChatStatus::cancelled;
+    default: return ChatStatus::failed;
+  }
+}
+
 }  // namespace aura::model

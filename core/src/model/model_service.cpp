@@ -108,16 +108,6 @@ void check_request(const nlohmann::json& request) {
     invalid(std::string("/") + kEndpointField, std::string("found ") + type_name(*endpoint) + ", expected an endpoint name");
 }
 
-aura_status status_for(ErrorKind kind) {
-  switch (kind) {
-    case ErrorKind::invalid_request: return AURA_INVALID_ARGUMENT;
-    case ErrorKind::not_configured: return AURA_NOT_SUPPORTED;
-    case ErrorKind::replay_miss: return AURA_NOT_FOUND;
-    case ErrorKind::cancelled: return AURA_STOPPED;
-    default: return AURA_ERROR;
-  }
-}
-
 }  // namespace
 
 ModelService::ModelService(std::map<std::string, EndpointConfig> endpoints, ModelServiceOptions options)
@@ -276,27 +266,27 @@ void ModelService::note_outcome(const EndpointConfig& endpoint, const ModelError
                error->what(), endpoint.unreachable_cooldown_s);
 }
 
-aura_status ModelService::model_chat(const std::string& instance, std::string_view request_json,
-                                     std::string& response) noexcept {
+ChatStatus ModelService::model_chat(const std::string& instance, std::string_view request_json,
+                                    std::string& response) noexcept {
   try {
     const nlohmann::json request = nlohmann::json::parse(request_json.begin(), request_json.end(), nullptr, false);
     if (request.is_discarded()) {
       spdlog::warn("{}: model_chat: the request is not valid JSON ({} bytes)", instance, request_json.size());
-      return AURA_INVALID_ARGUMENT;
+      return ChatStatus::invalid_request;
     }
     response = chat(request).response.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-    return AURA_OK;
+    return ChatStatus::ok;
   } catch (const ModelError& error) {
     // An unreachable endpoint was reported once, when it went down.
     spdlog::log(error.kind() == ErrorKind::unreachable ? spdlog::level::debug : spdlog::level::warn,
                 "{}: model_chat failed ({}): {}", instance, to_string(error.kind()), error.what());
-    return status_for(error.kind());
+    return chat_status_for(error.kind());
   } catch (const std::exception& error) {
     spdlog::error("{}: model_chat failed: {}", instance, error.what());
-    return AURA_ERROR;
+    return ChatStatus::failed;
   } catch (...) {
     spdlog::error("{}: model_chat failed with an unknown exception", instance);
-    return AURA_ERROR;
+    return ChatStatus::failed;
   }
 }
 

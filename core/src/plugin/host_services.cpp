@@ -109,4 +109,16 @@ std::vector<std::string> DefaultHostServices::log_lines(aura_log_level level) co
   return out;
 }
 
+aura_status to_aura_status(model::ChatStatus status) {
+  switch (status) {
+    case model::ChatStatus::ok: return AURA_OK;
+    case model::ChatStatus::invalid_request: return AURA_INVALID_ARGUMENT;
+    case model::ChatStatus::not_configured: return AURA_NOT_SUPPORTED;
+    case model::ChatStatus::replay_miss: return AURA_NOT_FOUND;
+    case model::ChatStatus::cancelled: return AURA_STOPPED;
+    case model::ChatStatus::failed: return AURA_ERROR;
+  }
+  return AURA_ERROR;
+}
+
 }  // namespace aura::plugin

@@ -1,9 +1,8 @@
-# aura_runtime: the sense-decide-act cycle, its sources, clocks and outputs.
+# aura_runtime: the sense-decide-act cycle, its clocks and outputs. It opens its source
+# through aura_source's registry and knows no source kind, plugin or command line.
 add_library(aura_runtime STATIC
   cycle_watchdog.cpp
   emergency_stop.cpp
-  frame_source.cpp
-  host_run.cpp
   monitor_runner.cpp
   operator_commands.cpp
   robot_recovery.cpp
@@ -11,9 +10,8 @@ add_library(aura_runtime STATIC
   runtime.cpp
   runtime_services.cpp
   safety_guard.cpp
-  skill_dispatcher.cpp
-  task_check.cpp)
+  skill_dispatcher.cpp)
 target_include_directories(aura_runtime PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
-target_link_libraries(aura_runtime PUBLIC aura_plugin aura_task aura_world aura_model aura_eval aura_twin aura_json aura_opencv
+target_link_libraries(aura_runtime PUBLIC aura_plugin aura_source aura_task aura_world aura_json aura_opencv
   nlohmann_json::nlohmann_json spdlog::spdlog Boost::headers Threads::Threads)
 target_link_libraries(aura_core INTERFACE aura_runtime)

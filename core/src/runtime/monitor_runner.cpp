@@ -83,7 +83,7 @@ std::optional<bool> gate_open(const std::string& gate, const world::WorldModel& 
 
 }  // namespace
 
-MonitorSchedule resolve_schedule(const plugin::PluginUse& use,
+MonitorSchedule resolve_schedule(const task::PluginUse& use,
                                  const std::optional<nlohmann::json>& capabilities) {
   MonitorSchedule s;
   if (capabilities) apply_capabilities(use.name, *capabilities, s);
@@ -99,11 +99,11 @@ MonitorSchedule resolve_schedule(const plugin::PluginUse& use,
 MonitorRunner::MonitorRunner(plugin::MonitorInstance& instance, MonitorSchedule schedule, int max_failures)
     : instance_(instance), schedule_(std::move(schedule)), max_failures_(max_failures) {}
 
-bool MonitorRunner::due(const FrameSet& frames, double t, const world::WorldModel& world) {
+bool MonitorRunner::due(const source::FrameSet& frames, double t, const world::WorldModel& world) {
   const std::uint64_t tick = ticks_seen_++;
   std::lock_guard lock(mutex_);
   if (health_.degraded || !enabled_.load()) return false;
-  const bool has_stream = std::any_of(frames.frames.begin(), frames.frames.end(), [&](const StreamFrame& f) {
+  const bool has_stream = std::any_of(frames.frames.begin(), frames.frames.end(), [&](const source::StreamFrame& f) {
     return std::find(schedule_.streams.begin(), schedule_.streams.end(), f.stream) != schedule_.streams.end();
   });
   if (!has_stream) return false;
@@ -131,14 +131,14 @@ bool MonitorRunner::due(const FrameSet& frames, double t, const world::WorldMode
   return true;
 }
 
-bool MonitorRunner::call(const FrameSet& frames) {
+bool MonitorRunner::call(const source::FrameSet& frames) {
   if (abandoned_.load()) return false;  // a call queued before its monitor was left behind
   const auto start = std::chrono::steady_clock::now();
   in_flight_ns_.store(std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count());
   flush_events();
   std::string error;
   try {
-    for (const StreamFrame& f : frames.frames) {
+    for (const source::StreamFrame& f : frames.frames) {
       if (std::find(schedule_.streams.begin(), schedule_.streams.end(), f.stream) == schedule_.streams.end())
         continue;
       plugin::FrameView view;

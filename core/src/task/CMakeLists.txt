@@ -28,9 +28,10 @@ add_library(aura_task STATIC
   owners.cpp
   report.cpp
   schemas.cpp
-  task.cpp)
+  task.cpp
+  workflow_config.cpp)
 target_include_directories(aura_task PUBLIC ${PROJECT_SOURCE_DIR}/core/include
                                      PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(aura_task PUBLIC aura_json nlohmann_json::nlohmann_json
-                                PRIVATE yaml-cpp $<TARGET_NAME_IF_EXISTS:aura_plugin>)
+                                PRIVATE yaml-cpp)
 target_link_libraries(aura_core INTERFACE aura_task)

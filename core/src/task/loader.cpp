@@ -697,7 +697,7 @@ class Loader {
     }
     if (const json* workflow = member(j, "workflow_config"); workflow && workflow->is_object()) {
       std::vector<Diagnostic> parsed;
-      profile.workflow = aura::plugin::parse_workflow_config(*workflow, doc.file, "/workflow_config", parsed);
+      profile.workflow = parse_workflow_config(*workflow, doc.file, "/workflow_config", parsed);
       for (const Diagnostic& d : parsed) diags_.push_back(doc.at(d.pointer, d.message));
     }
     if (const json* endpoints = member(j, "model_endpoints"); endpoints && endpoints->is_object()) {

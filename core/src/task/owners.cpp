@@ -118,7 +118,7 @@ void check_owners(const Task& task, const Document* state, const Document& profi
 
 }  // namespace detail
 
-std::vector<std::string> replay_variables(const Task& task, const aura::plugin::PluginUse& replay) {
+std::vector<std::string> replay_variables(const Task& task, const PluginUse& replay) {
   std::vector<std::string> out;
   if (replay.config.is_object()) {
     if (auto listed = replay.config.find("variables"); listed != replay.config.end() && listed->is_array()) {
@@ -151,7 +151,7 @@ std::map<std::string, std::vector<std::string>> monitor_writes(const Task& task)
 
 std::vector<Diagnostic> shared_write_warnings(const Task& task) {
   const auto owners = task.field_owners();
-  std::map<std::string, std::vector<const aura::plugin::PluginUse*>> writers;  // field -> monitors, profile order
+  std::map<std::string, std::vector<const PluginUse*>> writers;  // field -> monitors, profile order
   const auto writes = monitor_writes(task);
   for (const auto& use : task.profile.workflow.monitors) {
     auto it = writes.find(use.name);

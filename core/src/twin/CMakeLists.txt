@@ -8,6 +8,6 @@ add_library(aura_twin STATIC
   source.cpp
   twin.cpp)
 target_include_directories(aura_twin PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
-target_link_libraries(aura_twin PUBLIC aura_task aura_action aura_json aura_opencv
+target_link_libraries(aura_twin PUBLIC aura_source aura_task aura_action aura_json aura_opencv
   nlohmann_json::nlohmann_json spdlog::spdlog)
 target_link_libraries(aura_core INTERFACE aura_twin)

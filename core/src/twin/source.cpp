@@ -66,13 +66,13 @@ TwinSource::TwinSource(const task::Task& task, Script script, TwinOptions option
   info_.fps = twin_.fps();
 }
 
-std::optional<runtime::FrameSet> TwinSource::next() {
+std::optional<source::FrameSet> TwinSource::next() {
   if (twin_.finished()) return std::nullopt;
-  runtime::FrameSet set;
+  source::FrameSet set;
   auto events = twin_.advance();
   set.index = twin_.ticks() - 1;
   set.t_ns = static_cast<std::int64_t>(std::llround(twin_.t() * 1e9));
-  runtime::StreamFrame frame;
+  source::StreamFrame frame;
   frame.stream = "workspace";
   frame.sequence = set.index;
   renderer_.render(twin_.scene(), frame.image);
@@ -81,17 +81,23 @@ std::optional<runtime::FrameSet> TwinSource::next() {
   return set;
 }
 
-void TwinSource::observe(const runtime::RobotObservation& o) {
+void TwinSource::observe(const source::RobotObservation& o) {
   if (o.run != 0 && o.run != mirrored_run_) twin_.robot_started(o.skill, o.parameters, o.start_t);
   if (o.run == 0 && mirrored_run_ != 0 && o.last_state != "succeeded") twin_.robot_stopped(o.t);
   mirrored_run_ = o.run;
 }
 
-std::unique_ptr<runtime::FrameSource> open_twin_source(const std::string& spec, const task::Task* task) {
+std::unique_ptr<source::FrameSource> open_twin_source(const std::string& spec, const task::Task* task) {
   if (!task) throw std::runtime_error("--source " + spec + ": the twin needs the task it renders");
   TwinSpec parsed = parse_twin_spec(spec);
   Script script = load_script(*task, parsed.script);
   return std::make_unique<TwinSource>(*task, std::move(script), parsed.options, spec);
+}
+
+void register_twin_sources(source::SourceRegistry& registry) {
+  registry.add("twin", [](const std::string& spec, const source::SourceOptions& options) {
+    return open_twin_source(spec, options.task);
+  });
 }
 
 }  // namespace aura::twin

@@ -4,7 +4,7 @@
 # deterministic offline runs of the shipped episode; tea preparation with the kettle's
 # attributes from sim_poses; cuboid sorting with the hybrid engine's model over real HTTP.
 # cuboid_sorting's case talks to the local OpenAI-compatible test server (a scripted model).
-aura_add_test(test_e2e_twin SOURCES test_e2e_twin.cpp LIBRARIES aura_runtime aura_twin aura_eval aura_test_openai_server)
+aura_add_test(test_e2e_twin SOURCES test_e2e_twin.cpp LIBRARIES aura_host aura_runtime aura_twin aura_eval aura_test_openai_server)
 if(TARGET test_e2e_twin AND TARGET aura_plugins)
   add_dependencies(test_e2e_twin aura_plugins)
 endif()

@@ -18,7 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/runtime/host_run.hpp"
+#include "aura/host/host_run.hpp"
 #include "fake_openai_server.hpp"
 #include "temp_dir.hpp"
 
@@ -35,8 +35,8 @@ struct Outcome {
   double a_score = -1;
 };
 
-aura::runtime::HostRunOptions base(const fs::path& out, std::vector<std::string> overrides = {}) {
-  aura::runtime::HostRunOptions o;
+aura::host::HostRunOptions base(const fs::path& out, std::vector<std::string> overrides = {}) {
+  aura::host::HostRunOptions o;
   o.task_dir = kTask;
   o.overrides = std::move(overrides);
   o.plugin_paths = {fs::path(AURA_BINARY_DIR) / "lib/aura/plugins"};
@@ -46,10 +46,10 @@ aura::runtime::HostRunOptions base(const fs::path& out, std::vector<std::string>
   return o;
 }
 
-Outcome run(const aura::runtime::HostRunOptions& o) {
+Outcome run(const aura::host::HostRunOptions& o) {
   Outcome r;
   std::ostringstream out, err;
-  r.rc = aura::runtime::run_task(o, out, err);
+  r.rc = aura::host::run_task(o, out, err);
   r.out = out.str();
   r.err = err.str();
   std::ifstream summary(*o.run.out_dir / "summary.json");
@@ -63,7 +63,7 @@ Outcome run(const aura::runtime::HostRunOptions& o) {
 Outcome twin_run(const fs::path& out, std::vector<std::string> overrides = {}, const std::string& spec = "twin:fps=2") {
   auto o = base(out, std::move(overrides));
   std::ostringstream said;
-  aura::runtime::use_default_run(o, 0.0, said);
+  aura::host::use_default_run(o, 0.0, said);
   CHECK(said.str().find("replay monitor") != std::string::npos);
   o.run.source = spec;
   return run(o);
@@ -171,7 +171,7 @@ TEST_CASE("tea preparation runs through its twin and the robot makes all six int
                                      "workflow_config.monitors.intent.enabled=false"});
   o.task_dir = fs::path(AURA_SOURCE_DIR) / "tasks/tea_preparation";
   std::ostringstream said;
-  aura::runtime::use_default_run(o, 0.0, said);
+  aura::host::use_default_run(o, 0.0, said);
   o.run.source = "twin:fps=2";
   const Outcome r = run(o);
   INFO(r.out << r.err);
@@ -232,13 +232,13 @@ struct SortingModel {
   }
 };
 
-aura::runtime::HostRunOptions cuboid_run(const fs::path& out, const std::string& base_url, const fs::path& cache,
+aura::host::HostRunOptions cuboid_run(const fs::path& out, const std::string& base_url, const fs::path& cache,
                                          const std::string& cache_mode) {
   auto o = base(out, {"model_endpoints.default.base_url=" + base_url, "model_endpoints.default.max_retries=0",
                       "model_endpoints.default.timeout_s=5"});
   o.task_dir = fs::path(AURA_SOURCE_DIR) / "tasks/cuboid_sorting";
   std::ostringstream said;
-  aura::runtime::use_default_run(o, 0.0, said);
+  aura::host::use_default_run(o, 0.0, said);
   CHECK(said.str().find("replay monitor") != std::string::npos);
   o.run.source = "twin:fps=2";
   o.model_cache = cache;

@@ -65,6 +65,11 @@ aura_host_expect_test(aura_host_check_no_step_states 1 "--task|${fixtures}/no_st
 aura_host_expect_test(aura_host_run_warns_no_step_states 0
   "--task|${fixtures}/no_step_states|--source|pattern:32x24@5:1"
   "  warning:   ${no_steps_message}" "run ended: source_end")
+# The same on the twin when --source names it (the default-run policy, which enables replay,
+# applies only without --source): the run says so at start.
+aura_host_expect_test(aura_host_run_twin_source_warns_no_step_states 0
+  "--task|${task}|--source|twin:seed=3|--speed|0|--max-cycles|3"
+  "  warning:   no enabled monitor provides step states" "run ended: max_cycles")
 # hand_layup as written has its replay entry disabled: --check passes (the default run
 # enables it) and says that only the default run has step states.
 aura_host_expect_test(aura_host_check_default_run_step_states 0 "--task|${task}|--check"

@@ -272,11 +272,11 @@ TEST_CASE("a streamed call recorded in the cache replays the same deltas and ans
   CHECK(outcome.record.deltas == recorded_deltas.size());
   // The C ABI path gets the assembled answer from the same entry.
   std::string text;
-  CHECK(replayer.model_chat("sound", request.dump(), text) == AURA_OK);
+  CHECK(replayer.model_chat("sound", request.dump(), text) == aura::model::ChatStatus::ok);
   CHECK(text == recorded_text);
   // The same request without "stream" is another key: a replay miss.
   json unstreamed = request;
   unstreamed.erase("stream");
   unstreamed.erase("stream_options");
-  CHECK(replayer.model_chat("sound", unstreamed.dump(), text) == AURA_NOT_FOUND);
+  CHECK(replayer.model_chat("sound", unstreamed.dump(), text) == aura::model::ChatStatus::replay_miss);
 }

@@ -136,7 +136,7 @@ TEST_CASE("record then replay returns identical responses without the server", "
   CHECK(*outcome.record.recorded_latency_ms > 0);
   CHECK(replayer.chat(second).response == recorded_second);
   std::string text;
-  CHECK(replayer.model_chat("intent", first.dump(), text) == AURA_OK);
+  CHECK(replayer.model_chat("intent", first.dump(), text) == aura::model::ChatStatus::ok);
   CHECK(json::parse(text) == recorded_first);
 }
 
@@ -149,7 +149,7 @@ TEST_CASE("a replay miss names the key and the cache directory", "[model][servic
   CHECK(error.kind() == ErrorKind::replay_miss);
   CHECK_THAT(error.what(), Catch::Contains(key) && Catch::Contains(scratch.path().string()));
   std::string response;
-  CHECK(replayer.model_chat("intent", request.dump(), response) == AURA_NOT_FOUND);
+  CHECK(replayer.model_chat("intent", request.dump(), response) == aura::model::ChatStatus::replay_miss);
   const auto records = replayer.accounting().records();
   REQUIRE(records.size() == 2);
   CHECK(records[0].status == "replay_miss");
@@ -299,7 +299,7 @@ TEST_CASE("the API key never appears in errors, logs, accounting or cache files"
   texts.push_back(error_of(service, image_request(12)).what());
   std::string response;
   server.script({Reply::echo_authorization()});
-  CHECK(service.model_chat("intent", image_request(13).dump(), response) == AURA_ERROR);
+  CHECK(service.model_chat("intent", image_request(13).dump(), response) == aura::model::ChatStatus::failed);
   server.stop();
   texts.push_back(error_of(service, image_request(14)).what());
 
@@ -316,14 +316,14 @@ TEST_CASE("model_chat maps errors to statuses and shutdown cancels", "[model][se
   FakeOpenAIServer server;
   ModelService service(endpoints_for(server.base_url()), {});
   std::string response;
-  CHECK(service.model_chat("p", "{not json", response) == AURA_INVALID_ARGUMENT);
-  CHECK(service.model_chat("p", R"({"messages": []})", response) == AURA_INVALID_ARGUMENT);
+  CHECK(service.model_chat("p", "{not json", response) == aura::model::ChatStatus::invalid_request);
+  CHECK(service.model_chat("p", R"({"messages": []})", response) == aura::model::ChatStatus::invalid_request);
   CHECK(service.model_chat("p", R"({"messages": [{"role": "user", "content": "x"}], "x-aura-endpoint": "none"})", response) ==
-        AURA_NOT_SUPPORTED);
-  CHECK(service.model_chat("p", R"({"messages": [{"role": "user", "content": "hi"}]})", response) == AURA_OK);
+        aura::model::ChatStatus::not_configured);
+  CHECK(service.model_chat("p", R"({"messages": [{"role": "user", "content": "hi"}]})", response) == aura::model::ChatStatus::ok);
   CHECK(json::parse(response)["choices"][0]["message"]["content"].is_string());
   service.shutdown();
-  CHECK(service.model_chat("p", R"({"messages": [{"role": "user", "content": "hi"}]})", response) == AURA_STOPPED);
+  CHECK(service.model_chat("p", R"({"messages": [{"role": "user", "content": "hi"}]})", response) == aura::model::ChatStatus::cancelled);
   CHECK(server.request_count() == 1);
 }
 
@@ -343,7 +343,7 @@ TEST_CASE("an endpoint that did not answer is not called again until its cooldow
   CHECK_THAT(fast.what(), Catch::Contains("\"default\" is unreachable") && Catch::Contains("unreachable_cooldown_s"));
   CHECK(server.request_count() == 1);  // failed without a call
   std::string response;
-  CHECK(service.model_chat("p", request.dump(), response) == AURA_ERROR);
+  CHECK(service.model_chat("p", request.dump(), response) == aura::model::ChatStatus::failed);
   CHECK(server.request_count() == 1);
 
   std::this_thread::sleep_for(std::chrono::milliseconds(350));

@@ -1,2 +1,1 @@
-aura_add_test(test_runtime SOURCES test_frame_source.cpp test_monitor_schedule.cpp test_operator_commands.cpp
-  test_task_check.cpp LIBRARIES aura_runtime)
+aura_add_test(test_runtime SOURCES test_monitor_schedule.cpp test_operator_commands.cpp LIBRARIES aura_runtime)

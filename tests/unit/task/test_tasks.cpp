@@ -3,10 +3,6 @@
 
 #include <cmath>
 #include <set>
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
-#include <unistd.h>
 
 #include "aura/action/program.hpp"
 #include "aura/task/loader.hpp"
@@ -110,16 +106,8 @@ TEST_CASE("cuboid_sorting loads with either goal profile", "[task][tasks]") {
   check_positions_reachable(sorting);
 }
 
-TEST_CASE("summary, DOT and read_task JSON describe the loaded task", "[task][tasks]") {
+TEST_CASE("DOT and read_task JSON describe the loaded task", "[task][tasks]") {
   const Task task = load_or_report(kTasks / "hand_layup");
-  std::ostringstream summary;
-  write_summary(summary, task);
-  const std::string text = summary.str();
-  CHECK(text.find("18 nodes in 5 phases") != std::string::npos);
-  CHECK(text.find("skills: 14 (4 dispatched automatically)") != std::string::npos);
-  CHECK(text.find("state variables: 15") != std::string::npos);
-  CHECK(text.find("replay (plugin replay)  [disabled]") != std::string::npos);
-
   const std::string dot = dag_to_dot(task);
   CHECK(dot.rfind("digraph \"hand_layup\" {", 0) == 0);
   std::size_t clusters = 0;
@@ -175,28 +163,6 @@ TEST_CASE("every skill program of every task parses in the robot-program languag
       CHECK(result.ok());
     }
   }
-}
-
-TEST_CASE("write_dag_png renders the DAG with Graphviz when dot is installed", "[task][tasks]") {
-  const Task task = load_or_report(kTasks / "hand_layup");
-  const std::filesystem::path png = std::filesystem::temp_directory_path() / ("aura_dag_" + std::to_string(::getpid()) + ".png");
-  bool has_dot = false;
-  if (const char* path = std::getenv("PATH")) {
-    std::stringstream dirs(path);
-    for (std::string dir; std::getline(dirs, dir, ':');) has_dot = has_dot || std::filesystem::exists(std::filesystem::path(dir) / "dot");
-  }
-  if (!has_dot) {
-    CHECK_THROWS_AS(write_dag_png(task, png), std::runtime_error);
-    return;
-  }
-  write_dag_png(task, png);
-  std::ifstream in(png, std::ios::binary);
-  char magic[8] = {};
-  in.read(magic, 8);
-  CHECK(std::string(magic + 1, 3) == "PNG");
-  CHECK(std::filesystem::file_size(png) > 1000);
-  std::filesystem::remove(png);
-  CHECK_THROWS_AS(write_dag_png(task, "/nonexistent_dir/x.png"), std::runtime_error);
 }
 
 TEST_CASE("a task reloads from the host's read_task description, overrides included", "[task][tasks]") {

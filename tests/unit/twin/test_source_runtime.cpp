@@ -1,5 +1,5 @@
-// The "twin" frame source through open_source, the feedback path (observe), and a generated
-// episode read back by the episode source.
+// The "twin" frame source through a source registry (as the composition root wires it), the
+// feedback path (observe), and a generated episode read back by the episode source.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aura/eval/track.hpp"
-#include "aura/runtime/frame_source.hpp"
+#include "aura/source/registry.hpp"
 #include "aura/twin/episode.hpp"
 #include "aura/twin/source.hpp"
 #include "temp_dir.hpp"
@@ -29,13 +29,26 @@ std::size_t hash_of(const cv::Mat& m) {
   return std::hash<std::string_view>{}(std::string_view(reinterpret_cast<const char*>(m.data), m.total() * m.elemSize()));
 }
 
+// The media kinds and the twin, registered the way aura::host::register_sources does.
+struct Sources : aura::source::SourceRegistry {
+  Sources() {
+    aura::source::register_media_sources(*this);
+    aura::twin::register_twin_sources(*this);
+  }
+};
+
+const aura::source::SourceRegistry& sources() {
+  static const Sources registry;
+  return registry;
+}
+
 }  // namespace
 
-TEST_CASE("open_source(\"twin\") renders frames and events; the same seed gives identical frames") {
-  aura::runtime::SourceOptions options;
+TEST_CASE("the \"twin\" scheme renders frames and events; the same seed gives identical frames") {
+  aura::source::SourceOptions options;
   options.task = &aura::test::hand_layup();
-  auto a = aura::runtime::open_source("twin:fps=2,robot=expert", options);
-  auto b = aura::runtime::open_source("twin:fps=2,robot=expert", options);
+  auto a = sources().open("twin:fps=2,robot=expert", options);
+  auto b = sources().open("twin:fps=2,robot=expert", options);
   CHECK(a->info().kind == "twin");
   CHECK(a->info().fps == 2.0);
   std::size_t frames = 0, step_states = 0;
@@ -59,17 +72,31 @@ TEST_CASE("open_source(\"twin\") renders frames and events; the same seed gives 
   CHECK((*gt)["interventions"].size() == 4);
 }
 
-TEST_CASE("observe(): a robot run seen by the runtime moves the twin's arm") {
-  aura::runtime::SourceOptions options;
+TEST_CASE("a registry knows the twin only once it is registered, and refuses a second registration") {
+  aura::source::SourceRegistry media;
+  aura::source::register_media_sources(media);
+  CHECK(media.schemes() == std::vector<std::string>{"camera", "pattern"});
+  aura::source::SourceOptions options;
   options.task = &aura::test::hand_layup();
-  auto source = aura::runtime::open_source("twin:fps=5", options);
+  // Without the twin's scheme, "twin" is a path like any other name.
+  CHECK_THROWS_WITH(media.open("twin:fps=2", options), Catch::Contains("twin:fps=2: no such file or directory"));
+  aura::twin::register_twin_sources(media);
+  CHECK(media.has("twin"));
+  CHECK(media.open("twin:fps=2", options)->info().kind == "twin");
+  CHECK_THROWS_WITH(aura::twin::register_twin_sources(media), Catch::Contains("\"twin\" is registered twice"));
+}
+
+TEST_CASE("observe(): a robot run seen by the runtime moves the twin's arm") {
+  aura::source::SourceOptions options;
+  options.task = &aura::test::hand_layup();
+  auto source = sources().open("twin:fps=5", options);
   auto f0 = source->next();
-  aura::runtime::RobotObservation o;
+  aura::source::RobotObservation o;
   o.t = 0.0;
   o.run = 1;
   o.skill = "move_roller_to_workplace";
   source->observe(o);
-  std::optional<aura::runtime::FrameSet> later;
+  std::optional<aura::source::FrameSet> later;
   for (int i = 0; i < 20; ++i) later = source->next();
   CHECK(hash_of(f0->frames[0].image) != hash_of(later->frames[0].image));
   auto& twin = dynamic_cast<aura::twin::TwinSource&>(*source).twin();
@@ -86,7 +113,7 @@ TEST_CASE("a generated episode reads back as an episode: video, annotations, eve
   for (const char* f : {"workspace.mp4", "annotations.json", "events.jsonl", "joints.jsonl"})
     CHECK(fs::exists(dir.path() / "ep" / f));
   CHECK(fs::file_size(dir.path() / "ep" / "workspace.mp4") < 3'000'000);
-  auto episode = aura::runtime::open_source((dir.path() / "ep").string());
+  auto episode = sources().open((dir.path() / "ep").string(), {});
   CHECK(episode->info().kind == "episode");
   CHECK(episode->info().fps == Approx(2.0));
   REQUIRE(episode->info().annotations);

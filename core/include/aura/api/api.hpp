@@ -27,8 +27,8 @@
 #include <nlohmann/json.hpp>
 
 #include "aura/eval/track.hpp"
-#include "aura/runtime/frame_source.hpp"
 #include "aura/runtime/runtime_control.hpp"
+#include "aura/source/frame_source.hpp"
 #include "aura/task/task.hpp"
 #include "aura/world/world_model.hpp"
 
@@ -39,7 +39,7 @@ struct RunSources {
   runtime::RuntimeControl& control;
   const world::WorldModel& world;
   const task::Task& task;
-  runtime::SourceInfo source;
+  source::SourceInfo source;
 };
 
 struct Reply {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "aura/api/server.hpp"
-#include "aura/runtime/host_run.hpp"
+#include "aura/runtime/run_observer.hpp"
 
 namespace aura::api {
 

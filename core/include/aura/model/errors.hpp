@@ -2,7 +2,7 @@
 //
 // Every failure of a model call (bad request from a plugin, transport error, HTTP error,
 // malformed response, replay miss, cancellation) is a ModelError whose kind says which, so
-// a caller can map it (e.g. to an aura_status at the C ABI) without parsing text. Messages
+// a caller can map it (e.g. to a ChatStatus, below) without parsing text. Messages
 // name the endpoint and what went wrong; they never contain an API key (the client redacts
 // the key from anything it puts into a message).
 #pragma once
@@ -26,6 +26,21 @@ enum class ErrorKind {
 };
 
 const char* to_string(ErrorKind kind);
+
+// How a call that must not throw (ModelService::model_chat) ended: ok, or the ErrorKind it
+// failed with, coarsened to what a caller can act on. The model area keeps no ABI types;
+// the plugin area maps this to an aura_status (aura/plugin/host_services.hpp).
+enum class ChatStatus {
+  ok,
+  invalid_request,  // the request is not JSON or not a valid chat request
+  not_configured,   // no endpoint with the requested name
+  replay_miss,      // replay mode and the cache has no answer
+  cancelled,        // shutdown was requested
+  failed,           // anything else (transport, timeout, HTTP status, bad response, cache I/O, unreachable)
+};
+
+// The ChatStatus a ModelError of `kind` ends a model_chat call with.
+ChatStatus chat_status_for(ErrorKind kind);
 
 class ModelError : public std::runtime_error {
  public:

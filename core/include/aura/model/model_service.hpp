@@ -37,8 +37,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <aura/plugin.h>
-
 #include "aura/model/accounting.hpp"
 #include "aura/model/chat_client.hpp"
 #include "aura/model/endpoint_config.hpp"
@@ -77,10 +75,9 @@ class ModelService {
 
   // The HostServices::model_chat shape: parses `request_json`, calls chat(), writes the
   // response body text into `response`. Never throws. Errors are logged (with the
-  // instance name) and mapped: invalid_request -> AURA_INVALID_ARGUMENT, not_configured
-  // -> AURA_NOT_SUPPORTED, replay_miss -> AURA_NOT_FOUND, cancelled -> AURA_STOPPED,
-  // anything else -> AURA_ERROR.
-  aura_status model_chat(const std::string& instance, std::string_view request_json, std::string& response) noexcept;
+  // instance name) and answered as their ChatStatus (chat_status_for; invalid JSON is
+  // invalid_request); the plugin area maps that to the ABI's aura_status.
+  ChatStatus model_chat(const std::string& instance, std::string_view request_json, std::string& response) noexcept;
 
   void shutdown();
 

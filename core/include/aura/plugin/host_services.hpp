@@ -22,6 +22,8 @@
 
 #include <aura/plugin.h>
 
+#include "aura/model/errors.hpp"
+
 namespace aura::plugin {
 
 class HostServices {
@@ -107,5 +109,10 @@ class DefaultHostServices : public HostServices {
   std::vector<RunReport> run_reports_;
   std::vector<LogLine> log_lines_;
 };
+
+// The ABI status a model call's outcome is answered with (host->model_chat):
+// invalid_request -> AURA_INVALID_ARGUMENT, not_configured -> AURA_NOT_SUPPORTED,
+// replay_miss -> AURA_NOT_FOUND, cancelled -> AURA_STOPPED, failed -> AURA_ERROR.
+aura_status to_aura_status(model::ChatStatus status);
 
 }  // namespace aura::plugin

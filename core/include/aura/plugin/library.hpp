@@ -20,9 +20,13 @@
 #include <aura/plugin.h>
 
 #include "aura/json/schema.hpp"
-#include "aura/plugin/workflow_config.hpp"
+#include "aura/task/workflow_config.hpp"
 
 namespace aura::plugin {
+
+// What a plugin is (monitor, skill executor, decision engine) is the task configuration's
+// vocabulary (aura/task/workflow_config.hpp); the plugin area reads it.
+using task::Kind;
 
 struct PluginInfo {
   std::string name;

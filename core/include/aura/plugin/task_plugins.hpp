@@ -15,9 +15,13 @@
 #include "aura/plugin/host_services.hpp"
 #include "aura/plugin/instance.hpp"
 #include "aura/plugin/registry.hpp"
-#include "aura/plugin/workflow_config.hpp"
+#include "aura/task/workflow_config.hpp"
 
 namespace aura::plugin {
+
+// The workflow_config entries plugins are created from (task configuration).
+using task::PluginUse;
+using task::WorkflowConfig;
 
 struct InstanceRow {
   std::string instance;

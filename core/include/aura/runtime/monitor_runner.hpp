@@ -30,8 +30,8 @@
 #include <nlohmann/json.hpp>
 
 #include "aura/plugin/instance.hpp"
-#include "aura/plugin/workflow_config.hpp"
-#include "aura/runtime/frame_source.hpp"
+#include "aura/task/workflow_config.hpp"
+#include "aura/source/frame_source.hpp"
 #include "aura/world/world_model.hpp"
 
 namespace aura::runtime {
@@ -51,7 +51,7 @@ struct MonitorSchedule {
 
 // The plugin's declared capabilities overridden by the profile's use entry. Throws
 // std::runtime_error naming the instance for a malformed capabilities object.
-MonitorSchedule resolve_schedule(const plugin::PluginUse& use,
+MonitorSchedule resolve_schedule(const task::PluginUse& use,
                                  const std::optional<nlohmann::json>& capabilities);
 
 struct MonitorHealth {
@@ -76,11 +76,11 @@ class MonitorRunner {
   plugin::MonitorInstance& instance() { return instance_; }
 
   // Whether to call on this tick; counts the reason when not. `t` in seconds.
-  bool due(const FrameSet& frames, double t, const world::WorldModel& world);
+  bool due(const source::FrameSet& frames, double t, const world::WorldModel& world);
 
   // Calls on_frame for each wanted stream of `frames`; records latency and failures.
   // Returns false when the call failed. Worker thread; never throws.
-  bool call(const FrameSet& frames);
+  bool call(const source::FrameSet& frames);
 
   // Switched off by an operator (REST): never due until switched on again.
   void set_enabled(bool enabled) { enabled_.store(enabled); }

@@ -23,7 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aura/plugin/registry.hpp"
-#include "aura/runtime/frame_source.hpp"
+#include "aura/source/frame_source.hpp"
 #include "aura/runtime/run_options.hpp"
 #include "aura/runtime/runtime_control.hpp"
 #include "aura/runtime/runtime_services.hpp"
@@ -31,6 +31,14 @@
 #include "aura/world/world_model.hpp"
 
 namespace aura::runtime {
+
+// The source types the cycle reads (aura/source), by the short names the runtime uses.
+using source::FrameSet;
+using source::FrameSource;
+using source::RobotObservation;
+using source::SourceInfo;
+using source::SourceOptions;
+using source::StreamFrame;
 
 // How a run ended.
 struct RunResult {

@@ -58,14 +58,8 @@ const std::vector<TaskFileSchema>& task_file_schemas();
 // "state_schema", "skills", "scene", "named_positions"}, each a file's content as loaded.
 nlohmann::json to_read_task_json(const Task& task);
 
-// The --check summary: nodes per phase, skills, state variables, active plugins.
-void write_summary(std::ostream& out, const Task& task);
-
 // The DAG as Graphviz DOT, one cluster per phase (the paper's Figure 11).
 std::string dag_to_dot(const Task& task);
-
-// Renders dag_to_dot() to a PNG by running Graphviz `dot` (found on PATH; no shell is
-// involved). Throws std::runtime_error saying what failed, e.g. when dot is not installed.
-void write_dag_png(const Task& task, const std::filesystem::path& png);
+// (aura-host renders it to PNG: aura/host/task_report.hpp.)
 
 }  // namespace aura::task

@@ -24,7 +24,7 @@ inline constexpr const char* kReplayPlugin = "replay";
 
 // The state variables a replay monitor instance writes: its config's "variables" when
 // given, else every variable that has no owner or is owned by a replay instance.
-std::vector<std::string> replay_variables(const Task& task, const aura::plugin::PluginUse& replay);
+std::vector<std::string> replay_variables(const Task& task, const PluginUse& replay);
 
 // What each enabled monitor writes, by instance name: its "writes", and for a replay
 // instance its variables and every DAG step ("steps.<id>"). Monitors that declare nothing

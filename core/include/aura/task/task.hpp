@@ -25,7 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/plugin/workflow_config.hpp"
+#include "aura/task/workflow_config.hpp"
 #include "aura/task/expression.hpp"
 
 namespace aura::task {
@@ -237,7 +237,7 @@ struct Profile {
   std::string name;
   std::string description;
   std::string sop;
-  aura::plugin::WorkflowConfig workflow;
+  WorkflowConfig workflow;
   std::vector<SafetyRule> safety_rules;
   std::vector<ReactiveRule> reactive_rules;
   std::map<std::string, ModelEndpoint> model_endpoints;  // by name; "default" is used unless a plugin names another

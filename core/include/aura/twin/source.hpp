@@ -12,7 +12,7 @@
 #include <memory>
 #include <string>
 
-#include "aura/runtime/frame_source.hpp"
+#include "aura/source/registry.hpp"
 #include "aura/task/task.hpp"
 #include "aura/twin/renderer.hpp"
 #include "aura/twin/twin.hpp"
@@ -28,13 +28,13 @@ struct TwinSpec {
 // naming the key and what was expected.
 TwinSpec parse_twin_spec(const std::string& spec);
 
-class TwinSource final : public runtime::FrameSource {
+class TwinSource final : public source::FrameSource {
  public:
   TwinSource(const task::Task& task, Script script, TwinOptions options, std::string location);
 
-  std::optional<runtime::FrameSet> next() override;
-  const runtime::SourceInfo& info() const override { return info_; }
-  void observe(const runtime::RobotObservation& observation) override;
+  std::optional<source::FrameSet> next() override;
+  const source::SourceInfo& info() const override { return info_; }
+  void observe(const source::RobotObservation& observation) override;
   std::optional<nlohmann::json> ground_truth() const override { return twin_.annotations(); }
 
   Twin& twin() { return twin_; }
@@ -42,12 +42,17 @@ class TwinSource final : public runtime::FrameSource {
  private:
   Twin twin_;
   Renderer renderer_;
-  runtime::SourceInfo info_;
+  source::SourceInfo info_;
   std::uint64_t mirrored_run_ = 0;
 };
 
-// open_source's "twin" branch. Throws std::runtime_error (a bad spec, no task) or
+// The "twin" scheme's factory. Throws std::runtime_error (a bad spec, no task) or
 // DiagnosticError (a bad twin.json).
-std::unique_ptr<runtime::FrameSource> open_twin_source(const std::string& spec, const task::Task* task);
+std::unique_ptr<source::FrameSource> open_twin_source(const std::string& spec, const task::Task* task);
+
+// Registers the "twin" scheme (open_twin_source with the options' task). The composition
+// root calls it once per registry (aura::host::register_sources); twin registers nothing
+// on its own.
+void register_twin_sources(source::SourceRegistry& registry);
 
 }  // namespace aura::twin

@@ -1,10 +1,10 @@
 #include <catch2/catch.hpp>
 
-#include "aura/plugin/workflow_config.hpp"
+#include "aura/task/workflow_config.hpp"
 
 using aura::Diagnostic;
-using aura::plugin::Kind;
-using aura::plugin::parse_workflow_config;
+using aura::task::Kind;
+using aura::task::parse_workflow_config;
 using nlohmann::json;
 
 namespace {

@@ -8,11 +8,12 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "aura/runtime/frame_source.hpp"
+#include "aura/source/frame_source.hpp"
+#include "aura/source/registry.hpp"
 #include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
-using aura::runtime::open_source;
+using aura::source::open_source;
 
 namespace {
 
@@ -87,7 +88,7 @@ TEST_CASE("an image folder plays its images in name order at the configured rate
                 cv::Mat(8, 8, CV_8UC3, cv::Scalar::all(i * 50)));
   }
   std::ofstream(dir.path() / "notes.txt") << "ignored";
-  aura::runtime::SourceOptions options;
+  aura::source::SourceOptions options;
   options.image_folder_fps = 4.0;
   auto source = open_source(dir.path().string(), options);
   std::vector<double> means;
@@ -112,6 +113,23 @@ TEST_CASE("bad sources are refused with the path and the reason") {
   CHECK_THROWS_WITH(open_source("camera:x"), Catch::Contains("expected camera:N"));
 
   std::ofstream(dir.path() / "events.jsonl") << "{\"t\": 1}\n{\"type\": \"no time\"}\n";
-  CHECK_THROWS_WITH(aura::runtime::read_events_jsonl(dir.path() / "events.jsonl"),
+  CHECK_THROWS_WITH(aura::source::read_events_jsonl(dir.path() / "events.jsonl"),
                     Catch::Contains("events.jsonl:2: expected an object with a numeric \"t\""));
+}
+
+TEST_CASE("the process registry opens the media kinds by scheme and anything else as a path") {
+  const auto& registry = aura::source::process_registry();
+  CHECK(registry.has("camera"));
+  CHECK(registry.has("pattern"));
+  CHECK_FALSE(registry.has("twin"));  // the host registers it, not this area
+  auto pattern = open_source("pattern:32x24@10:1");
+  CHECK(pattern->info().kind == "pattern");
+  CHECK(pattern->info().fps == Approx(10.0));
+  CHECK_THROWS_WITH(open_source("pattern"), Catch::Contains("expected pattern:WxH@FPS[:SECONDS]"));
+  CHECK_THROWS_WITH(open_source("camera"), Catch::Contains("expected camera:N"));
+  CHECK_THROWS_WITH(open_source("nowhere:at all"), Catch::Contains("nowhere:at all: no such file or directory"));
+  aura::source::SourceRegistry local;
+  CHECK_THROWS_WITH(local.add("a:b", aura::source::open_path), Catch::Contains("expected a non-empty name without ':'"));
+  local.add("clip", aura::source::open_path);
+  CHECK_THROWS_WITH(local.add("clip", aura::source::open_path), Catch::Contains("\"clip\" is registered twice"));
 }

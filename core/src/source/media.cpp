@@ -1,4 +1,6 @@
-#include "aura/runtime/frame_source.hpp"
+// The media sources: video files, cameras, image folders, generated patterns and episode
+// folders (aura/source/frame_source.hpp), and the events.jsonl reader.
+#include "aura/source/frame_source.hpp"
 
 #include <algorithm>
 #include <array>
@@ -10,9 +12,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "aura/twin/source.hpp"
+#include "aura/source/registry.hpp"
 
-namespace aura::runtime {
+namespace aura::source {
 namespace fs = std::filesystem;
 
 namespace {
@@ -207,7 +209,8 @@ std::unique_ptr<FrameSource> open_pattern(const std::string& spec) {
   int width = 0, height = 0;
   double fps = 0, seconds = 0;
   char tail = 0;
-  const std::string body = spec.substr(std::string("pattern:").size());
+  constexpr std::string_view prefix = "pattern:";
+  const std::string body = spec.rfind(prefix, 0) == 0 ? spec.substr(prefix.size()) : "";
   const int n = std::sscanf(body.c_str(), "%dx%d@%lf:%lf%c", &width, &height, &fps, &seconds, &tail);
   const bool ok = (n == 3 || n == 4) && width > 0 && height > 0 && width <= 8192 && height <= 8192 &&
                   fps > 0 && fps <= 1000 && (n == 3 || seconds > 0);
@@ -320,16 +323,19 @@ std::vector<nlohmann::json> read_events_jsonl(const fs::path& file) {
   return events;
 }
 
-std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options) {
+namespace {
+
+std::unique_ptr<FrameSource> open_camera(const std::string& spec, const SourceOptions& options) {
   constexpr std::string_view camera_prefix = "camera:";
-  if (spec.rfind(camera_prefix, 0) == 0) {
-    const std::string index = spec.substr(camera_prefix.size());
-    if (index.empty() || index.find_first_not_of("0123456789") != std::string::npos)
-      throw std::runtime_error("--source " + spec + ": expected camera:N with N a camera index");
-    return std::make_unique<CameraSource>(std::stoi(index), options.camera_fps);
-  }
-  if (spec.rfind("pattern:", 0) == 0) return open_pattern(spec);
-  if (spec == "twin" || spec.rfind("twin:", 0) == 0) return twin::open_twin_source(spec, options.task);
+  const std::string index = spec.rfind(camera_prefix, 0) == 0 ? spec.substr(camera_prefix.size()) : "";
+  if (index.empty() || index.find_first_not_of("0123456789") != std::string::npos)
+    throw std::runtime_error("--source " + spec + ": expected camera:N with N a camera index");
+  return std::make_unique<CameraSource>(std::stoi(index), options.camera_fps);
+}
+
+}  // namespace
+
+std::unique_ptr<FrameSource> open_path(const std::string& spec, const SourceOptions& options) {
   const fs::path path(spec);
   if (!fs::exists(path)) throw std::runtime_error(spec + ": no such file or directory");
   if (fs::is_directory(path)) {
@@ -339,4 +345,9 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOp
   return std::make_unique<VideoFileSource>(path);
 }
 
-}  // namespace aura::runtime
+void register_media_sources(SourceRegistry& registry) {
+  registry.add("camera", open_camera);
+  registry.add("pattern", [](const std::string& spec, const SourceOptions&) { return open_pattern(spec); });
+}
+
+}  // namespace aura::source

@@ -1,14 +1,15 @@
-#include "aura/plugin/host_commands.hpp"
+#include "aura/host/host_commands.hpp"
 
 #include <fstream>
 #include <sstream>
 
 #include "aura/json/parse.hpp"
 #include "aura/plugin/errors.hpp"
+#include "aura/plugin/host_services.hpp"
 #include "aura/plugin/registry.hpp"
 #include "aura/plugin/task_plugins.hpp"
 
-namespace aura::plugin {
+namespace aura::host {
 namespace {
 
 namespace fs = std::filesystem;
@@ -51,24 +52,24 @@ ProfileWorkflow read_profile_workflow(const fs::path& task_dir, std::vector<Diag
     out.push_back(Diagnostic{file, "", 0, 0, "missing required field \"workflow_config\""});
     return result;
   }
-  result.workflow = parse_workflow_config(*it, file, "/workflow_config", out);
+  result.workflow = task::parse_workflow_config(*it, file, "/workflow_config", out);
   return result;
 }
 
 int list_plugins(const HostOptions& options, std::ostream& out, std::ostream& err) {
-  const SearchPath search = SearchPath::from_environment(options.task_dir, options.plugin_paths);
+  const plugin::SearchPath search = plugin::SearchPath::from_environment(options.task_dir, options.plugin_paths);
   out << "search path:\n";
   for (const auto& dir : search.dirs()) {
     std::error_code ec;
     out << "  " << dir.path.string() << " (" << dir.origin << (fs::is_directory(dir.path, ec) ? "" : ", does not exist")
         << ")\n";
   }
-  Registry registry(search);
+  plugin::Registry registry(search);
   int failures = 0;
   for (const auto& file : search.all_plugin_files()) {
     try {
       registry.load_file(file);
-    } catch (const PluginError& e) {
+    } catch (const plugin::PluginError& e) {
       err << "error: " << e.what() << '\n';
       ++failures;
     }
@@ -100,12 +101,12 @@ int check_task(const HostOptions& options, std::ostream& out, std::ostream& err)
   const nlohmann::json task = {{"name", profile.profile.value("name", task_dir.filename().string())},
                                {"task_dir", task_dir.string()},
                                {"profile", profile.profile}};
-  DefaultHostServices services("{}", task.dump());
-  Registry registry(SearchPath::from_environment(task_dir, options.plugin_paths));
-  const TaskPlugins plugins = instantiate_task_plugins(profile.workflow, profile.file.string(), registry, services);
+  plugin::DefaultHostServices services("{}", task.dump());
+  plugin::Registry registry(plugin::SearchPath::from_environment(task_dir, options.plugin_paths));
+  const plugin::TaskPlugins plugins = plugin::instantiate_task_plugins(profile.workflow, profile.file.string(), registry, services);
 
   out << "task " << task_dir.string() << ": " << plugins.rows.size() << " plugin use(s)\n";
-  write_instance_table(out, plugins.rows);
+  plugin::write_instance_table(out, plugins.rows);
   if (!plugins.ok()) {
     for (const auto& e : plugins.errors) err << "error: " << e << '\n';
     err << "check failed: " << plugins.errors.size() << " error(s)\n";
@@ -115,4 +116,4 @@ int check_task(const HostOptions& options, std::ostream& out, std::ostream& err)
   return 0;
 }
 
-}  // namespace aura::plugin
+}  // namespace aura::host

@@ -1,14 +1,14 @@
 // Parsing of task_profile.json's "workflow_config": a JSON Schema check for shape and
 // types (so messages read like every other loader's), then extraction and the checks a
 // schema cannot express (unique instance names).
-#include "aura/plugin/workflow_config.hpp"
+#include "aura/task/workflow_config.hpp"
 
 #include <map>
 #include <utility>
 
 #include "aura/json/schema.hpp"
 
-namespace aura::plugin {
+namespace aura::task {
 namespace {
 
 using nlohmann::json;
@@ -181,4 +181,13 @@ WorkflowConfig parse_workflow_config(const nlohmann::json& value, const std::str
   return config;
 }
 
-}  // namespace aura::plugin
+WorkflowConfig effective_workflow(const WorkflowConfig& workflow) {
+  WorkflowConfig out = workflow;
+  if (out.decision_engine && !out.decision_engine->mode.empty()) {
+    if (!out.decision_engine->config.is_object()) out.decision_engine->config = nlohmann::json::object();
+    out.decision_engine->config["mode"] = out.decision_engine->mode;
+  }
+  return out;
+}
+
+}  // namespace aura::task

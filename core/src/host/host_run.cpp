@@ -1,4 +1,4 @@
-#include "aura/runtime/host_run.hpp"
+#include "aura/host/host_run.hpp"
 
 #include <poll.h>
 #include <unistd.h>
@@ -12,6 +12,7 @@
 #include <future>
 #include <list>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -20,6 +21,8 @@
 #include "aura/eval/ascore.hpp"
 #include "aura/eval/plot.hpp"
 #include "aura/eval/track.hpp"
+#include "aura/host/task_check.hpp"
+#include "aura/host/task_report.hpp"
 #include "aura/model/chat_client.hpp"
 #include "aura/model/endpoint_config.hpp"
 #include "aura/model/errors.hpp"
@@ -31,11 +34,22 @@
 #include "aura/plugin/search_path.hpp"
 #include "aura/runtime/operator_commands.hpp"
 #include "aura/runtime/runtime.hpp"
-#include "aura/runtime/task_check.hpp"
+#include "aura/source/registry.hpp"
 #include "aura/task/loader.hpp"
 #include "aura/task/owners.hpp"
+#include "aura/twin/source.hpp"
 
-namespace aura::runtime {
+namespace aura::host {
+
+using runtime::Command;
+using runtime::CommandResult;
+using runtime::OperatorLineError;
+using runtime::RunOptions;
+using runtime::RunResult;
+using runtime::Runtime;
+using runtime::RuntimeControl;
+using runtime::StopRobot;
+using runtime::Utterance;
 
 namespace {
 
@@ -160,7 +174,7 @@ class StdinUtterances {
       spdlog::warn("stdin: a line of {} bytes refused; at most {} are accepted", line.size(), kMaxLine);
       return;
     }
-    auto parsed = parse_operator_line(line, "stdin");
+    auto parsed = runtime::parse_operator_line(line, "stdin");
     if (auto* error = std::get_if<OperatorLineError>(&parsed)) {
       spdlog::error("stdin: {}", error->message);
       return;
@@ -253,19 +267,6 @@ std::optional<task::Task> load(const HostRunOptions& options, std::ostream& err)
   }
 }
 
-}  // namespace
-
-plugin::WorkflowConfig effective_workflow(const plugin::WorkflowConfig& workflow) {
-  plugin::WorkflowConfig out = workflow;
-  if (out.decision_engine && !out.decision_engine->mode.empty()) {
-    if (!out.decision_engine->config.is_object()) out.decision_engine->config = nlohmann::json::object();
-    out.decision_engine->config["mode"] = out.decision_engine->mode;
-  }
-  return out;
-}
-
-namespace {
-
 std::string join_names(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& name : names) out += (out.empty() ? "" : ", ") + name;
@@ -308,7 +309,7 @@ std::vector<std::string> task_errors(const task::Task& task, const HostRunOption
 int check_task(const HostRunOptions& options, std::ostream& out, std::ostream& err) {
   auto task = load(options, err);
   if (!task) return 1;
-  task::write_summary(out, *task);
+  write_summary(out, *task);
   std::vector<std::string> errors = task_errors(*task, options, out);
   for (const auto& warning : task::shared_write_warnings(*task)) err << "warning: " << warning.to_string() << '\n';
   plugin::DefaultHostServices services("{}", task::to_read_task_json(*task).dump());
@@ -332,7 +333,7 @@ namespace {
 
 // Why the intent monitor's model endpoint cannot serve this run (nothing listens there),
 // or nullopt when it can or when answers come from the model cache instead.
-std::optional<std::string> intent_endpoint_down(const task::Task& task, const plugin::PluginUse& intent,
+std::optional<std::string> intent_endpoint_down(const task::Task& task, const task::PluginUse& intent,
                                                 const HostRunOptions& options) {
   const auto mode = model::parse_cache_mode(options.model_cache_mode);
   if (mode && (*mode == model::CacheMode::replay || *mode == model::CacheMode::replay_or_call)) return std::nullopt;
@@ -391,7 +392,13 @@ void use_default_run(HostRunOptions& options, std::optional<double> speed, std::
       << ", the simulated robot; media time runs at " << options.run.pace_speed << "x real time (--speed)\n";
 }
 
+void register_sources() {
+  static std::once_flag once;
+  std::call_once(once, [] { twin::register_twin_sources(source::process_registry()); });
+}
+
 int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err) {
+  register_sources();
   auto loaded = load(options, err);
   if (!loaded) return 2;
   task::Task& task = *loaded;
@@ -437,11 +444,11 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
     if (service) {
       runtime.set_model_chat([s = service.get()](const std::string& instance, std::string_view request,
                                                  std::string& response) {
-        return s->model_chat(instance, request, response);
+        return plugin::to_aura_status(s->model_chat(instance, request, response));
       });
     }
-    install_signal_handlers();
-    std::unique_ptr<RunObserver> observer = options.observer ? options.observer(runtime, task) : nullptr;
+    aura::runtime::install_signal_handlers();
+    std::unique_ptr<aura::runtime::RunObserver> observer = options.observer ? options.observer(runtime, task) : nullptr;
     std::unique_ptr<StdinUtterances> typed =
         options.stdin_utterances ? std::make_unique<StdinUtterances>(runtime.control()) : nullptr;
     const RunResult result = runtime.run();
@@ -462,4 +469,4 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
   }
 }
 
-}  // namespace aura::runtime
+}  // namespace aura::host

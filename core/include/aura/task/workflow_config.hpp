@@ -1,4 +1,4 @@
-// aura/plugin/workflow_config.hpp -- which plugins a task activates (task_profile.json's
+// aura/task/workflow_config.hpp -- which plugins a task activates (task_profile.json's
 // "workflow_config") and with what config.
 //
 //   "workflow_config": {
@@ -24,7 +24,7 @@
 
 #include "aura/json/diagnostic.hpp"
 
-namespace aura::plugin {
+namespace aura::task {
 
 enum class Kind { monitor, skill_executor, decision_engine };
 const char* to_string(Kind kind);
@@ -84,4 +84,8 @@ const nlohmann::json& workflow_config_schema();
 WorkflowConfig parse_workflow_config(const nlohmann::json& value, const std::string& file,
                                      const std::string& pointer, std::vector<Diagnostic>& out);
 
-}  // namespace aura::plugin
+// The workflow_config as plugins are created from it: the engine's mode merged into its
+// config as "mode" (decision engines accept it; see docs/plugin-guide.md).
+WorkflowConfig effective_workflow(const WorkflowConfig& workflow);
+
+}  // namespace aura::task

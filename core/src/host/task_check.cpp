@@ -1,4 +1,4 @@
-#include "aura/runtime/task_check.hpp"
+#include "aura/host/task_check.hpp"
 
 #include <algorithm>
 #include <set>
@@ -6,7 +6,7 @@
 #include "aura/action/program.hpp"
 #include "aura/twin/script.hpp"
 
-namespace aura::runtime {
+namespace aura::host {
 
 namespace {
 
@@ -123,4 +123,4 @@ std::optional<std::string> missing_step_states(const StepStateSources& sources) 
                 "\"Step states\")";
 }
 
-}  // namespace aura::runtime
+}  // namespace aura::host

@@ -1,4 +1,4 @@
-// aura/runtime/task_check.hpp -- what `aura-host --task DIR --check` checks beyond the task
+// aura/host/task_check.hpp -- what `aura-host --task DIR --check` checks beyond the task
 // loader, at the host level because it needs the areas above the task: the robot programs
 // (action's .prog parser), the twin's performer script (twin.json), and whether a run gets
 // the DAG step states its decision engine waits for.
@@ -11,7 +11,7 @@
 #include "aura/json/diagnostic.hpp"
 #include "aura/task/task.hpp"
 
-namespace aura::runtime {
+namespace aura::host {
 
 // Every program of the task, parsed by the .prog parser the prog executor runs
 // (aura::action::load_program) with the task's named positions: each skill's program with
@@ -41,4 +41,4 @@ StepStateSources step_state_sources(const task::Task& task);
 // sentence saying what to do), or nullopt when it gets them or does not need them.
 std::optional<std::string> missing_step_states(const StepStateSources& sources);
 
-}  // namespace aura::runtime
+}  // namespace aura::host

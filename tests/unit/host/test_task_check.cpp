@@ -1,4 +1,4 @@
-// What aura-host --check finds beyond the task loader (aura/runtime/task_check.hpp): the
+// What aura-host --check finds beyond the task loader (aura/host/task_check.hpp): the
 // broken-program cases of tests/fixtures/broken_tasks/cases.json ("stage": "check") through
 // the real .prog parser, the twin's script, and where the DAG's step states come from.
 #include <catch2/catch.hpp>
@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "../task/task_fixture.hpp"
-#include "aura/runtime/task_check.hpp"
+#include "aura/host/task_check.hpp"
 #include "aura/task/loader.hpp"
 
 using aura::Diagnostic;
@@ -40,10 +40,10 @@ TEST_CASE("every shipped task's programs and twin script pass the check", "[runt
   for (const char* name : {"hand_layup", "tea_preparation", "cuboid_sorting"}) {
     INFO("task " << name);
     const auto task = load(kSource / "tasks" / name);
-    const auto programs = aura::runtime::check_task_programs(task);
+    const auto programs = aura::host::check_task_programs(task);
     INFO(listing(programs));
     CHECK(programs.empty());
-    const auto twin = aura::runtime::check_twin_script(task);
+    const auto twin = aura::host::check_twin_script(task);
     INFO(listing(twin));
     CHECK(twin.empty());
   }
@@ -60,7 +60,7 @@ TEST_CASE("broken programs fail the check with the .prog parser's file:line:colu
     if (broken.contains("patch"))
       for (const auto& [file, operations] : broken["patch"].items()) copy.patch(file, operations);
     if (broken.contains("overlay")) copy.overlay(kFixtures / broken["overlay"].get<std::string>());
-    const auto diagnostics = aura::runtime::check_task_programs(load(copy.dir()));
+    const auto diagnostics = aura::host::check_task_programs(load(copy.dir()));
     const json& expect = broken.at("expect");
     INFO("case " << name << ": expected " << expect.dump() << "\ngot:\n" << listing(diagnostics));
     bool found = false;
@@ -81,7 +81,7 @@ TEST_CASE("broken programs fail the check with the .prog parser's file:line:colu
 TEST_CASE("a program no skill reaches is checked too, as a template", "[runtime][check]") {
   TaskCopy copy(kSource / "tasks/hand_layup", "orphan_program");
   copy.write("programs/spare.prog", "# reached by no skill\nmovej(home)\nwait(1\n");
-  const auto diagnostics = aura::runtime::check_task_programs(load(copy.dir()));
+  const auto diagnostics = aura::host::check_task_programs(load(copy.dir()));
   INFO(listing(diagnostics));
   REQUIRE(diagnostics.size() == 1);
   CHECK(ends_with(diagnostics[0].file, "programs/spare.prog"));
@@ -94,7 +94,7 @@ TEST_CASE("a broken twin.json fails the check naming the file and pointer", "[ru
   json twin = copy.read_json("twin.json");
   twin["seed"] = "seven";
   copy.write_json("twin.json", twin);
-  const auto diagnostics = aura::runtime::check_twin_script(load(copy.dir()));
+  const auto diagnostics = aura::host::check_twin_script(load(copy.dir()));
   INFO(listing(diagnostics));
   REQUIRE_FALSE(diagnostics.empty());
   CHECK(ends_with(diagnostics[0].file, "twin.json"));
@@ -103,8 +103,8 @@ TEST_CASE("a broken twin.json fails the check naming the file and pointer", "[ru
 
 TEST_CASE("step states: needed when the engine dispatches after steps, provided by step_states monitors",
           "[runtime][check]") {
-  using aura::runtime::missing_step_states;
-  using aura::runtime::step_state_sources;
+  using aura::host::missing_step_states;
+  using aura::host::step_state_sources;
   const fs::path hand_layup = kSource / "tasks/hand_layup";
 
   const auto as_written = step_state_sources(load(hand_layup));

@@ -4,10 +4,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "aura/plugin/host_commands.hpp"
+#include "aura/host/host_commands.hpp"
 #include "fixtures.hpp"
 
-using aura::plugin::HostOptions;
+using aura::host::HostOptions;
 namespace fs = std::filesystem;
 
 namespace {
@@ -24,7 +24,7 @@ Output check(const fs::path& task) {
   options.task_dir = task;
   options.plugin_paths = {fixtures::plugin_dir()};
   std::ostringstream out, err;
-  const int rc = aura::plugin::check_task(options, out, err);
+  const int rc = aura::host::check_task(options, out, err);
   return {rc, out.str(), err.str()};
 }
 
@@ -124,7 +124,7 @@ TEST_CASE("check: profile problems are reported with file and line:column") {
 
 TEST_CASE("check: without a task there is nothing to check") {
   std::ostringstream out, err;
-  CHECK(aura::plugin::check_task(HostOptions{}, out, err) == 2);
+  CHECK(aura::host::check_task(HostOptions{}, out, err) == 2);
   CHECK(err.str() == "error: --check needs --task DIR\n");
 }
 
@@ -133,7 +133,7 @@ TEST_CASE("list plugins: every plugin file on the search path, and every one tha
   HostOptions options;
   options.plugin_paths = {fixtures::plugin_dir()};
   std::ostringstream out, err;
-  CHECK(aura::plugin::list_plugins(options, out, err) == 1);  // the fixtures include broken plugins
+  CHECK(aura::host::list_plugins(options, out, err) == 1);  // the fixtures include broken plugins
   const std::string text = out.str();
   CHECK(text.find("  fixture_engine  decision_engine  1.1.0  ABI 1.2  " + fixtures::plugin("fixture_engine").string()) !=
         std::string::npos);

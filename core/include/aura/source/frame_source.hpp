@@ -1,13 +1,14 @@
-// aura/runtime/frame_source.hpp -- where frames (and timed events) come from.
+// aura/source/frame_source.hpp -- where frames (and timed events) come from.
 //
 // A FrameSource yields FrameSets in media-time order: the frames of every stream due at
 // one tick plus the recorded events (utterances, gestures, ...) that fall before it.
 // Kinds: a video file (any FFmpeg format, opened with cv::CAP_FFMPEG), a camera index, an
 // image folder, and an episode folder (episodes/<id>/: workspace video, optional wrist
 // video, annotations.json, events.jsonl). Offline sources timestamp frames by frame index
-// and frame rate (never by decoder-reported times), so runs are reproducible. The workspace
-// twin (aura/twin/source.hpp, spec "twin[:...]") renders the task live and reacts to the
-// robot through observe().
+// and frame rate (never by decoder-reported times), so runs are reproducible. Other kinds
+// register a scheme in a SourceRegistry (aura/source/registry.hpp): the workspace twin
+// (aura/twin/source.hpp, spec "twin[:...]") renders the task live and reacts to the robot
+// through observe().
 #pragma once
 
 #include <cstdint>
@@ -24,7 +25,7 @@ namespace aura::task {
 struct Task;
 }
 
-namespace aura::runtime {
+namespace aura::source {
 
 struct StreamFrame {
   std::string stream;  // "workspace", "wrist", ...
@@ -78,13 +79,15 @@ struct SourceOptions {
   const task::Task* task = nullptr;  // the task being run (the twin needs it)
 };
 
-// Opens `spec`: "camera:N", "pattern:WxH@FPS[:SECONDS]" (generated), "twin[:key=value,...]"
-// (the workspace twin of options.task, see aura/twin/source.hpp), a directory holding workspace.* (episode), a directory of
-// images, or a video file. Throws std::runtime_error naming the path and what is wrong.
+// Opens `spec` through the process's source registry (registry.hpp): a registered scheme
+// ("camera:N", "pattern:WxH@FPS[:SECONDS]", and what the composition root added, e.g.
+// "twin[:key=value,...]"), else a path: a directory holding workspace.* (episode), a
+// directory of images, or a video file. Throws std::runtime_error naming the spec or path
+// and what is wrong.
 std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options = {});
 
 // Reads an events.jsonl file: one JSON object per line with a numeric "t" (seconds).
 // Returns them sorted by t (stable). Errors name the file and line.
 std::vector<nlohmann::json> read_events_jsonl(const std::filesystem::path& file);
 
-}  // namespace aura::runtime
+}  // namespace aura::source

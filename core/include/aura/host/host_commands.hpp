@@ -1,4 +1,4 @@
-// aura/plugin/host_commands.hpp -- the commands of aura-host, as library functions.
+// aura/host/host_commands.hpp -- the commands of aura-host, as library functions.
 //
 // aura-host's main only parses its command line and calls these; each writes its normal
 // output to `out`, its errors to `err`, and returns the process exit code. Later areas
@@ -15,9 +15,9 @@
 
 #include "aura/json/diagnostic.hpp"
 #include "aura/plugin/search_path.hpp"
-#include "aura/plugin/workflow_config.hpp"
+#include "aura/task/workflow_config.hpp"
 
-namespace aura::plugin {
+namespace aura::host {
 
 // The AURA version this host was built from ("0.1.0").
 const char* host_version();
@@ -31,7 +31,7 @@ struct HostOptions {
 struct ProfileWorkflow {
   std::filesystem::path file;  // the profile that was read
   nlohmann::json profile;
-  WorkflowConfig workflow;
+  task::WorkflowConfig workflow;
 };
 
 // Reads <task_dir>/task_profile.json and parses its "workflow_config". Every problem is
@@ -48,4 +48,4 @@ int list_plugins(const HostOptions& options, std::ostream& out, std::ostream& er
 // the instance table, then every error. Exit code 0 only when everything loaded.
 int check_task(const HostOptions& options, std::ostream& out, std::ostream& err);
 
-}  // namespace aura::plugin
+}  // namespace aura::host
