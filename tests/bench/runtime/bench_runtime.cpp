@@ -16,15 +16,15 @@ aura::task::Task bench_task(bool with_fault = false) {
   aura::task::Task task = aura::task::load_task(AURA_SOURCE_DIR "/tasks/hand_layup");
   task.profile.workflow.monitors.clear();
   for (int i = 0; i < 6; ++i) {
-    aura::plugin::PluginUse use;
-    use.kind = aura::plugin::Kind::monitor;
+    aura::task::PluginUse use;
+    use.kind = aura::task::Kind::monitor;
     use.name = "noop" + std::to_string(i);
     use.plugin = "bench_noop";
     task.profile.workflow.monitors.push_back(use);
   }
   if (with_fault) {
-    aura::plugin::PluginUse fault;
-    fault.kind = aura::plugin::Kind::monitor;
+    aura::task::PluginUse fault;
+    fault.kind = aura::task::Kind::monitor;
     fault.name = fault.plugin = "bench_fault";
     task.profile.workflow.monitors.push_back(fault);
   }

@@ -13,8 +13,8 @@ using aura::runtime::resolve_schedule;
 
 namespace {
 
-aura::plugin::PluginUse use_named(const std::string& name) {
-  aura::plugin::PluginUse use;
+aura::task::PluginUse use_named(const std::string& name) {
+  aura::task::PluginUse use;
   use.name = name;
   return use;
 }

@@ -24,7 +24,7 @@ void add_imu(const TaskCopy& copy) {
                              {"op": "replace", "path": "/workflow_config/monitors/2/enabled", "value": true}])"));
 }
 
-const aura::plugin::PluginUse& use(const aura::task::Task& task, const std::string& name) {
+const aura::task::PluginUse& use(const aura::task::Task& task, const std::string& name) {
   for (const auto& m : task.profile.workflow.monitors)
     if (m.name == name) return m;
   FAIL("no monitor " << name);

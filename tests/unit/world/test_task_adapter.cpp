@@ -45,7 +45,7 @@ task::Task small_task() {
   t.scene.agents = {{"human", task::AgentKind::human, "", ""}, {"ur5", task::AgentKind::robot, "", "idle"}};
   t.scene.relations = {{"resin_bottle", "on", "storage_area"}};
 
-  aura::plugin::PluginUse intent;
+  aura::task::PluginUse intent;
   intent.name = "intent";
   intent.priority = 30;
   t.profile.workflow.monitors = {intent};
