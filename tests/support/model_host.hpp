@@ -30,7 +30,7 @@ class ModelHost final : public plugin::DefaultHostServices {
                 .dump());
   }
   aura_status model_chat(const std::string& instance, std::string_view request, std::string& response) override {
-    return service_.model_chat(instance, request, response);
+    return plugin::to_aura_status(service_.model_chat(instance, request, response));
   }
 
  private:

@@ -24,7 +24,7 @@ class ModelServiceHost final : public aura::plugin::DefaultHostServices {
   ModelServiceHost(std::string task_json, aura::model::ModelService& service)
       : DefaultHostServices("{}", std::move(task_json)), service_(service) {}
   aura_status model_chat(const std::string& instance, std::string_view request_json, std::string& response) override {
-    return service_.model_chat(instance, request_json, response);
+    return aura::plugin::to_aura_status(service_.model_chat(instance, request_json, response));
   }
 
  private:
