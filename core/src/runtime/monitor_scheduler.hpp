@@ -19,7 +19,7 @@
 #include <boost/asio/thread_pool.hpp>
 
 #include "aura/plugin/task_plugins.hpp"
-#include "aura/runtime/frame_source.hpp"
+#include "aura/source/frame_source.hpp"
 #include "aura/runtime/monitor_runner.hpp"
 #include "aura/runtime/run_clock.hpp"
 #include "aura/runtime/run_options.hpp"

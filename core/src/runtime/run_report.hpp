@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/runtime/frame_source.hpp"
+#include "aura/source/frame_source.hpp"
 #include "aura/runtime/run_clock.hpp"
 #include "aura/runtime/run_options.hpp"
 #include "aura/runtime/run_outputs.hpp"
