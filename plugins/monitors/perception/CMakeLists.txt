@@ -13,7 +13,7 @@ add_library(aura_perception_core STATIC
   src/evidence.cpp
   src/overlay.cpp)
 target_include_directories(aura_perception_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(aura_perception_core PUBLIC aura_json aura_opencv nlohmann_json::nlohmann_json
+target_link_libraries(aura_perception_core PUBLIC aura_plugin_support aura_json aura_opencv nlohmann_json::nlohmann_json
   PRIVATE aura_model)
 
 aura_add_plugin(perception SOURCES src/plugin.cpp LIBRARIES aura_perception_core)

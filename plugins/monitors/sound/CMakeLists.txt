@@ -5,7 +5,7 @@
 # without it the plugin is built without the "alsa" input.
 add_library(aura_sound_text STATIC src/interpret.cpp src/endpoint.cpp)
 target_include_directories(aura_sound_text PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(aura_sound_text PUBLIC aura_task)
+target_link_libraries(aura_sound_text PUBLIC aura_plugin_support aura_task)
 set_target_properties(aura_sound_text PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 find_package(PkgConfig QUIET)
@@ -40,7 +40,7 @@ else()
   message(STATUS "sound monitor: ALSA not found, built without microphone input")
 endif()
 
-# The optional audio-LLM recognizer (aura/sound/audio_llm.hpp), through the model service.
+# The optional audio-LLM recognizer (auraplug/sound/audio_llm.hpp), through the model service.
 target_sources(aura_sound_core PRIVATE src/audio_llm.cpp)
 target_link_libraries(aura_sound_core PUBLIC aura_model)
 

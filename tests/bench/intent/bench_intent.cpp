@@ -4,15 +4,15 @@
 #include <benchmark/benchmark.h>
 
 #include "aura/eval/track.hpp"
-#include "aura/intent/answer.hpp"
-#include "aura/intent/prompt.hpp"
-#include "aura/replay/replay.hpp"
+#include "auraplug/intent/answer.hpp"
+#include "auraplug/intent/prompt.hpp"
+#include "auraplug/replay/replay.hpp"
 #include "aura/task/loader.hpp"
 
 namespace {
 
-const aura::intent::TaskModel& task() {
-  static const auto model = aura::intent::TaskModel::from_read_task(
+const aura::support::TaskModel& task() {
+  static const auto model = aura::support::TaskModel::from_read_task(
       aura::task::to_read_task_json(aura::task::load_task(std::string(AURA_SOURCE_DIR) + "/tasks/hand_layup")));
   return model;
 }

@@ -4,9 +4,9 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
-#include "aura/perception/segmenter.hpp"
-#include "aura/perception/tracker.hpp"
-#include "aura/perception/wire.hpp"
+#include "auraplug/perception/segmenter.hpp"
+#include "auraplug/perception/tracker.hpp"
+#include "auraplug/perception/wire.hpp"
 #include "../../unit/perception/synthetic_scene.hpp"
 
 using namespace aura::perception;

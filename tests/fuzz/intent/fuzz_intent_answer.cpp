@@ -10,12 +10,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/intent/answer.hpp"
+#include "auraplug/intent/answer.hpp"
 
 namespace {
 
-const aura::intent::TaskModel& task() {
-  static const aura::intent::TaskModel model = aura::intent::TaskModel::from_read_task(nlohmann::json::parse(R"({
+const aura::support::TaskModel& task() {
+  static const aura::support::TaskModel model = aura::support::TaskModel::from_read_task(nlohmann::json::parse(R"({
     "name": "fuzz", "task_dir": "/nonexistent",
     "dag": {"nodes": [{"id": "a", "depends_on": []}, {"id": "b", "depends_on": ["a"]},
                       {"id": "c", "depends_on": ["a"]}, {"id": "d", "depends_on": ["b", "c"]}]},
@@ -48,7 +48,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto v = aura::intent::validate_answer(answer, task(), previous);
 
   check(v.belief.steps.size() == task().steps.size());
-  for (const auto& [id, status] : v.belief.steps) check(task().step(id) && aura::intent::is_status(status));
+  for (const auto& [id, status] : v.belief.steps) check(task().step(id) && aura::support::is_status(status));
   if (v.refused) {
     check(v.evidence.empty());
     check(v.belief.to_json() == previous.to_json());
@@ -57,7 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (auto steps = v.evidence.find("steps"); steps != v.evidence.end()) {
     for (const auto& [id, status] : steps->items()) {
       const auto* step = task().step(id);
-      check(step && status.is_string() && aura::intent::is_status(status.get<std::string>()));
+      check(step && status.is_string() && aura::support::is_status(status.get<std::string>()));
       if (status == "completed")
         for (const auto& dep : step->depends_on) check(v.belief.steps.at(dep) != "pending");
     }

@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <string_view>
 
-#include "aura/activity/activity_gate.hpp"
-#include "aura/gesture/gesture_monitor.hpp"
-#include "aura/pose/pose_message.hpp"
+#include "auraplug/activity/activity_gate.hpp"
+#include "auraplug/gesture/gesture_monitor.hpp"
+#include "auraplug/pose/pose_message.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static aura::gesture::GestureMonitor gesture(aura::gesture::parse_config({{"enter_frames", 1}}, nlohmann::json::object()));

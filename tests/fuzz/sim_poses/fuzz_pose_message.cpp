@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <stdexcept>
 
-#include "aura/sim_poses/pose_mapper.hpp"
+#include "auraplug/sim_poses/pose_mapper.hpp"
 
 namespace {
 

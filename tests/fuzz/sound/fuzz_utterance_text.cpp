@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "aura/sound/interpret.hpp"
+#include "auraplug/sound/interpret.hpp"
 #include "aura/task/loader.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "aura/sound/speech.hpp"
+#include "auraplug/sound/speech.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

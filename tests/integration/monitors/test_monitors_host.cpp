@@ -35,7 +35,7 @@
 #include "hand_model.hpp"
 #include "temp_dir.hpp"
 #ifdef AURA_SOUND_ALSA
-#include "aura/sound/speech.hpp"
+#include "auraplug/sound/speech.hpp"
 #endif
 
 namespace fs = std::filesystem;

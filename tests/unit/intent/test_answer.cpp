@@ -5,7 +5,7 @@
 
 #include <algorithm>
 
-#include "aura/intent/answer.hpp"
+#include "auraplug/intent/answer.hpp"
 #include "aura/task/loader.hpp"
 
 using aura::intent::Belief;
@@ -14,8 +14,8 @@ using nlohmann::json;
 
 namespace {
 
-const aura::intent::TaskModel& task() {
-  static const auto model = aura::intent::TaskModel::from_read_task(
+const aura::support::TaskModel& task() {
+  static const auto model = aura::support::TaskModel::from_read_task(
       aura::task::to_read_task_json(aura::task::load_task(std::string(AURA_SOURCE_DIR) + "/tasks/hand_layup")));
   return model;
 }

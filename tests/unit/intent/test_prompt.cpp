@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
 
-#include "aura/intent/prompt.hpp"
+#include "auraplug/intent/prompt.hpp"
 
 using namespace aura::intent;
 

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/pose/pose_message.hpp"
+#include "auraplug/pose/pose_message.hpp"
 
 namespace aura::test {
 

@@ -4,7 +4,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "aura/activity/activity_gate.hpp"
+#include "auraplug/activity/activity_gate.hpp"
 #include "pose_server.hpp"
 
 using aura::activity::ActivityGate;

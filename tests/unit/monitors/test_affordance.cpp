@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "aura/affordance/affordance.hpp"
+#include "auraplug/affordance/affordance.hpp"
 #include "aura/task/loader.hpp"
 #include "aura/world/task_adapter.hpp"
 #include "aura/world/world_model.hpp"

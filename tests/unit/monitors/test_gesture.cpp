@@ -1,7 +1,7 @@
 // The gesture classifier, its hysteresis and the monitor's patches (safety stop/resume).
 #include <catch2/catch.hpp>
 
-#include "aura/gesture/gesture_monitor.hpp"
+#include "auraplug/gesture/gesture_monitor.hpp"
 #include "hand_model.hpp"
 
 using aura::gesture::Gesture;

@@ -2,7 +2,7 @@
 // runtime publishes them: each failure class, and a run whose effects are observed.
 #include <catch2/catch.hpp>
 
-#include "aura/performance/tracker.hpp"
+#include "auraplug/performance/tracker.hpp"
 #include "aura/task/loader.hpp"
 
 using aura::performance::Tracker;

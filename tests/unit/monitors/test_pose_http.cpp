@@ -4,8 +4,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "aura/gesture/gesture_monitor.hpp"
-#include "aura/pose/http_pose_client.hpp"
+#include "auraplug/gesture/gesture_monitor.hpp"
+#include "auraplug/pose/http_pose_client.hpp"
 #include "pose_server.hpp"
 
 using Catch::Matchers::Contains;

@@ -2,7 +2,7 @@
 // that name the JSON pointer.
 #include <catch2/catch.hpp>
 
-#include "aura/pose/pose_message.hpp"
+#include "auraplug/pose/pose_message.hpp"
 #include "hand_model.hpp"
 
 using aura::pose::parse_pose_message;

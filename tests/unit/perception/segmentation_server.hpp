@@ -1,5 +1,5 @@
 // A segmentation service for tests: a real HTTP server (json_post_server.hpp) on 127.0.0.1
-// and an ephemeral port, speaking the wire format of aura/perception/wire.hpp. It decodes the
+// and an ephemeral port, speaking the wire format of auraplug/perception/wire.hpp. It decodes the
 // JPEG it receives and segments it by the HSV ranges of the synthetic palette, so what it
 // answers depends on the pixels sent; the mask encoding (or a failure) is chosen per test.
 #pragma once
@@ -13,7 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "aura/perception/wire.hpp"
+#include "auraplug/perception/wire.hpp"
 #include "json_post_server.hpp"
 #include "synthetic_scene.hpp"
 

@@ -3,9 +3,9 @@
 #include <opencv2/aruco.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "aura/perception/config.hpp"
-#include "aura/perception/segmenter.hpp"
-#include "aura/perception/tracker.hpp"
+#include "auraplug/perception/config.hpp"
+#include "auraplug/perception/segmenter.hpp"
+#include "auraplug/perception/tracker.hpp"
 
 using namespace aura::perception;
 

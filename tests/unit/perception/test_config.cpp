@@ -1,7 +1,7 @@
 // Configuration: the published schema, the checks beyond it, and the scene cross-check.
 #include <catch2/catch.hpp>
 
-#include "aura/perception/config.hpp"
+#include "auraplug/perception/config.hpp"
 #include "synthetic_scene.hpp"
 
 using namespace aura::perception;

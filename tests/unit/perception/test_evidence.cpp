@@ -2,9 +2,9 @@
 // and the trace from an assignment back to its mask.
 #include <catch2/catch.hpp>
 
-#include "aura/perception/evidence.hpp"
-#include "aura/perception/segmenter.hpp"
-#include "aura/perception/wire.hpp"
+#include "auraplug/perception/evidence.hpp"
+#include "auraplug/perception/segmenter.hpp"
+#include "auraplug/perception/wire.hpp"
 #include "synthetic_scene.hpp"
 
 using namespace aura::perception;

@@ -1,9 +1,9 @@
 // The HTTP segmentation backend against a real local server (see segmentation_server.hpp).
 #include <catch2/catch.hpp>
 
-#include "aura/perception/config.hpp"
-#include "aura/perception/segmenter.hpp"
-#include "aura/perception/tracker.hpp"
+#include "auraplug/perception/config.hpp"
+#include "auraplug/perception/segmenter.hpp"
+#include "auraplug/perception/tracker.hpp"
 #include "segmentation_server.hpp"
 #include "synthetic_scene.hpp"
 

@@ -2,9 +2,9 @@
 // frame by frame (location and the rule that decided it).
 #include <catch2/catch.hpp>
 
-#include "aura/perception/config.hpp"
-#include "aura/perception/segmenter.hpp"
-#include "aura/perception/tracker.hpp"
+#include "auraplug/perception/config.hpp"
+#include "auraplug/perception/segmenter.hpp"
+#include "auraplug/perception/tracker.hpp"
 #include "synthetic_scene.hpp"
 
 using namespace aura::perception;

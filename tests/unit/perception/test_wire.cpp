@@ -7,7 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "aura/perception/wire.hpp"
+#include "auraplug/perception/wire.hpp"
 
 using namespace aura::perception;
 

@@ -2,8 +2,8 @@
 // evidence parser (aura/world/evidence.hpp) for the scene they were configured against.
 #include <catch2/catch.hpp>
 
-#include "aura/perception/evidence.hpp"
-#include "aura/perception/segmenter.hpp"
+#include "auraplug/perception/evidence.hpp"
+#include "auraplug/perception/segmenter.hpp"
 #include "aura/world/evidence.hpp"
 #include "aura/world/field_table.hpp"
 #include "synthetic_scene.hpp"

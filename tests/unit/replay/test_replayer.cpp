@@ -4,7 +4,7 @@
 #include <algorithm>
 
 #include "aura/eval/intent.hpp"
-#include "aura/replay/replay.hpp"
+#include "auraplug/replay/replay.hpp"
 #include "aura/task/loader.hpp"
 
 using aura::replay::Belief;
@@ -14,8 +14,8 @@ using nlohmann::json;
 
 namespace {
 
-const aura::intent::TaskModel& hand_layup() {
-  static const aura::intent::TaskModel model = aura::intent::TaskModel::from_read_task(
+const aura::support::TaskModel& hand_layup() {
+  static const aura::support::TaskModel model = aura::support::TaskModel::from_read_task(
       aura::task::to_read_task_json(aura::task::load_task(std::string(AURA_SOURCE_DIR) + "/tasks/hand_layup")));
   return model;
 }
@@ -197,7 +197,7 @@ TEST_CASE("replayer: variables owned by another monitor stay out of its evidence
   described["profile"]["workflow_config"]["monitors"].push_back({{"name", "imu"}, {"plugin", "wrist_imu"}});
   described["profile"]["workflow_config"]["monitors"].push_back({{"name", "truth"}, {"plugin", "replay"}});
   described["profile"]["field_owners"] = {{"mixture_mixed", {"truth"}}, {"consolidated", {"imu"}}};
-  const auto model = aura::intent::TaskModel::from_read_task(described);
+  const auto model = aura::support::TaskModel::from_read_task(described);
   CHECK(model.variables.at("ppe_compliant").owners == std::vector<std::string>{"imu"});
   CHECK(model.monitor_plugins.at("truth") == "replay");
   CHECK(model.monitor_plugins.at("perception") == "perception");

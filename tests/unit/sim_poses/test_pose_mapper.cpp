@@ -2,7 +2,7 @@
 // malformed messages refused whole with the field named; config checked against the scene.
 #include <catch2/catch.hpp>
 
-#include "aura/sim_poses/pose_mapper.hpp"
+#include "auraplug/sim_poses/pose_mapper.hpp"
 
 using namespace aura::sim_poses;
 using nlohmann::json;

@@ -11,9 +11,9 @@
 #include <fstream>
 #include <mutex>
 
-#include "aura/sound/speech.hpp"
+#include "auraplug/sound/speech.hpp"
 #ifdef AURA_SOUND_ALSA
-#include "aura/sound/alsa_capture.hpp"
+#include "auraplug/sound/alsa_capture.hpp"
 #endif
 #include "aura/task/loader.hpp"
 #include "temp_dir.hpp"

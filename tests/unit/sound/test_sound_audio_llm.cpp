@@ -14,7 +14,7 @@
 #include "aura/plugin/host_services.hpp"
 #include "aura/plugin/instance.hpp"
 #include "aura/plugin/library.hpp"
-#include "aura/sound/audio_llm.hpp"
+#include "auraplug/sound/audio_llm.hpp"
 #include "aura/task/loader.hpp"
 #include "fake_openai_server.hpp"
 #include "model_host.hpp"

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <map>
 
-#include "aura/sound/endpoint.hpp"
-#include "aura/sound/interpret.hpp"
+#include "auraplug/sound/endpoint.hpp"
+#include "auraplug/sound/interpret.hpp"
 #include "aura/task/loader.hpp"
 
 namespace {

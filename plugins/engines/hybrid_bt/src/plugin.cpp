@@ -11,31 +11,17 @@
 #include "aura/hybrid_bt/tree.hpp"
 #include "aura/json/diagnostic.hpp"
 #include "aura/task/loader.hpp"
+#include "auraplug/support/json.hpp"
 
 namespace {
 
 using aura::hybrid_bt::CompiledTree;
 using aura::hybrid_bt::Engine;
-
-std::string describe(const aura::DiagnosticError& error) {
-  std::string out;
-  for (const auto& d : error.diagnostics()) {
-    if (!out.empty()) out += "\n";
-    out += d.to_string();
-  }
-  return out;
-}
-
-nlohmann::json parse_object(std::string_view text, const char* what) {
-  nlohmann::json value = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (value.is_discarded() || !value.is_object())
-    throw aura::sdk::Error(AURA_INVALID_ARGUMENT, std::string(what) + " is not a JSON object");
-  return value;
-}
+using aura::support::parse_object_or_throw;
 
 CompiledTree compile_for_host(const aura::sdk::Host& host, std::string_view config_json) {
-  const nlohmann::json config_value = parse_object(config_json, "the decision engine config");
-  const nlohmann::json task_json = parse_object(host.read_task(), "read_task");
+  const nlohmann::json config_value = parse_object_or_throw(config_json, "hybrid_bt", "the decision engine config");
+  const nlohmann::json task_json = parse_object_or_throw(host.read_task(), "hybrid_bt", "read_task");
   const auto dir = task_json.find("task_dir");
   if (dir == task_json.end() || !dir->is_string())
     throw aura::sdk::Error(AURA_INVALID_ARGUMENT, "read_task: missing \"task_dir\", expected the task folder's absolute path");
@@ -53,7 +39,7 @@ CompiledTree compile_for_host(const aura::sdk::Host& host, std::string_view conf
     auto task = std::make_shared<const aura::task::Task>(aura::task::load_task(dir->get<std::string>(), options));
     return aura::hybrid_bt::compile_tree(std::move(task), config);
   } catch (const aura::DiagnosticError& error) {
-    throw aura::sdk::Error(AURA_INVALID_ARGUMENT, describe(error));
+    throw aura::sdk::Error(AURA_INVALID_ARGUMENT, error.what());
   }
 }
 
@@ -73,7 +59,7 @@ class HybridBtEngine final : public aura::sdk::DecisionEngine {
   }
 
   std::string decide(std::string_view world_json) override {
-    const nlohmann::json snapshot = parse_object(world_json, "the world snapshot");
+    const nlohmann::json snapshot = parse_object_or_throw(world_json, "hybrid_bt", "the world snapshot");
     return engine_.decide(snapshot).to_json(engine_.tree().has_timers).dump();
   }
 

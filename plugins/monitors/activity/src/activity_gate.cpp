@@ -1,4 +1,4 @@
-#include "aura/activity/activity_gate.hpp"
+#include "auraplug/activity/activity_gate.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -9,16 +9,7 @@ namespace aura::activity {
 Config parse_config(const nlohmann::json& j, const nlohmann::json& task) {
   if (!j.is_object()) throw std::invalid_argument("activity: config: expected an object");
   Config c;
-  c.source = j.value("source", c.source);
-  c.event_type = j.value("event_type", c.event_type);
-  if (j.contains("http")) {
-    const auto& h = j["http"];
-    c.http.url = h.value("url", std::string());
-    c.http.timeout_s = h.value("timeout_s", c.http.timeout_s);
-    c.http.jpeg_quality = h.value("jpeg_quality", c.http.jpeg_quality);
-  }
-  if (c.source == "http" && c.http.url.empty())
-    throw std::invalid_argument("activity: config /http/url: found nothing, expected the pose service URL (source is \"http\")");
+  c.input = pose::parse_pose_input(j, c.input, "activity");
   c.threshold_px = j.value("threshold_px", c.threshold_px);
   c.min_keypoint_score = j.value("min_keypoint_score", c.min_keypoint_score);
   c.hold_s = j.value("hold_s", c.hold_s);
@@ -64,7 +55,7 @@ std::optional<nlohmann::json> ActivityGate::set(bool active, bool fallback, std:
                         {"displacement_px", displacement ? nlohmann::json(*displacement) : nlohmann::json()},
                         {"fallback", fallback},
                         {"reason", reason.empty() ? nlohmann::json() : nlohmann::json(reason)},
-                        {"source", config_.source}};
+                        {"source", config_.input.source}};
   nlohmann::json patch = {{"extensions", {{"activity", ext}}}};
   if (!config_.state_variable.empty()) patch["state"] = {{config_.state_variable, active}};
   return patch;
@@ -90,7 +81,7 @@ std::optional<nlohmann::json> ActivityGate::observe(const pose::PoseMessage& mes
 
 std::optional<nlohmann::json> ActivityGate::tick(double t) {
   if (!last_seen_t_)
-    return set(true, true, std::nullopt, "no " + config_.event_type + " received yet: gate always on");
+    return set(true, true, std::nullopt, "no " + config_.input.event_type + " received yet: gate always on");
   if (t - *last_seen_t_ > config_.stale_after_s + 1e-9) {
     previous_.reset();
     char age[32];

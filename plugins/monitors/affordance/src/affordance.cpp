@@ -1,10 +1,10 @@
-#include "aura/affordance/affordance.hpp"
+#include "auraplug/affordance/affordance.hpp"
 
 #include <algorithm>
 #include <set>
 #include <stdexcept>
 
-#include "aura/hybrid_bt/snapshot_view.hpp"
+#include "auraplug/support/snapshot_view.hpp"
 
 namespace aura::affordance {
 namespace {
@@ -56,7 +56,7 @@ Config parse_config(const nlohmann::json& j, const task::Task& task) {
 }
 
 std::vector<SkillAffordance> assess(const task::Task& task, const Config& config, const nlohmann::json& snapshot) {
-  const hybrid_bt::SnapshotView view(snapshot);
+  const support::SnapshotView view(snapshot);
   std::vector<SkillAffordance> out;
   const std::string_view robot = view.robot_status();
   for (const auto& skill : task.skills) {

@@ -1,5 +1,5 @@
 // The affordance monitor plugin: on every frame it is given, it reads the world snapshot,
-// assesses every skill of the task (aura/affordance/affordance.hpp) and emits
+// assesses every skill of the task (auraplug/affordance/affordance.hpp) and emits
 // extensions.affordance when the assessment changed since its last patch.
 #include <optional>
 #include <stdexcept>
@@ -8,32 +8,11 @@
 #include <aura/plugin.hpp>
 #include <nlohmann/json.hpp>
 
-#include "aura/affordance/affordance.hpp"
-#include "aura/json/diagnostic.hpp"
-#include "aura/json/parse.hpp"
-#include "aura/task/loader.hpp"
+#include "auraplug/affordance/affordance.hpp"
+#include "auraplug/support/json.hpp"
+#include "auraplug/support/task.hpp"
 
 namespace aura::affordance {
-namespace {
-
-nlohmann::json parse_or_throw(std::string_view text, const char* what) {
-  try {
-    return json::parse_text_or_throw(text, what);
-  } catch (const std::exception& e) {
-    throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("affordance: ") + e.what());
-  }
-}
-
-// The task as the host loaded it: its folder and the same --set overrides.
-task::Task load(const sdk::Host& host) {
-  try {
-    return task::load_task_from_read_task(host.read_task());
-  } catch (const DiagnosticError& e) {
-    throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("affordance: ") + e.what());
-  }
-}
-
-}  // namespace
 
 class AffordancePlugin final : public sdk::Monitor {
  public:
@@ -44,20 +23,20 @@ class AffordancePlugin final : public sdk::Monitor {
   static constexpr const char* kConfigSchema = aura::affordance::kConfigSchema;
 
   AffordancePlugin(sdk::Host host, std::string_view config_json)
-      : Monitor(host), task_(load(host)), config_(make_config(config_json, task_)) {}
+      : Monitor(host), task_(support::load_task(host, kName)), config_(make_config(config_json, task_)) {}
 
   void on_frame(const sdk::Frame&) override {
-    const nlohmann::json snapshot = parse_or_throw(host().read_world(), "read_world");
+    const nlohmann::json snapshot = support::parse_or_throw(host().read_world(), kName, "read_world");
     nlohmann::json patch = to_evidence(assess(task_, config_, snapshot));
     if (last_ && *last_ == patch) return;
-    host().emit_evidence(patch.dump());
+    if (host().emit_evidence(patch.dump()) != AURA_OK) host().warn("affordance: the host refused the evidence");
     last_ = std::move(patch);
   }
 
  private:
   static Config make_config(std::string_view config_json, const task::Task& task) {
     try {
-      return parse_config(parse_or_throw(config_json, "config"), task);
+      return parse_config(support::parse_or_throw(config_json, kName, "config"), task);
     } catch (const std::invalid_argument& e) {
       throw sdk::Error(AURA_INVALID_ARGUMENT, e.what());
     }

@@ -1,4 +1,4 @@
-#include "aura/gesture/classifier.hpp"
+#include "auraplug/gesture/classifier.hpp"
 
 #include <algorithm>
 #include <cmath>

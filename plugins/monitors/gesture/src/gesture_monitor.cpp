@@ -1,4 +1,4 @@
-#include "aura/gesture/gesture_monitor.hpp"
+#include "auraplug/gesture/gesture_monitor.hpp"
 
 #include <stdexcept>
 
@@ -8,16 +8,7 @@ namespace aura::gesture {
 Config parse_config(const nlohmann::json& j, const nlohmann::json& task) {
   if (!j.is_object()) throw std::invalid_argument("gesture: config: expected an object");
   Config c;
-  c.source = j.value("source", c.source);
-  c.event_type = j.value("event_type", c.event_type);
-  if (j.contains("http")) {
-    const auto& h = j["http"];
-    c.http.url = h.value("url", std::string());
-    c.http.timeout_s = h.value("timeout_s", c.http.timeout_s);
-    c.http.jpeg_quality = h.value("jpeg_quality", c.http.jpeg_quality);
-  }
-  if (c.source == "http" && c.http.url.empty())
-    throw std::invalid_argument("gesture: config /http/url: found nothing, expected the pose service URL (source is \"http\")");
+  c.input = pose::parse_pose_input(j, c.input, "gesture");
   c.enter_frames = j.value("enter_frames", c.enter_frames);
   c.exit_frames = j.value("exit_frames", c.exit_frames);
   c.min_hand_score = j.value("min_hand_score", c.min_hand_score);
@@ -55,7 +46,7 @@ nlohmann::json GestureMonitor::extension() const {
            {{"class", to_string(hysteresis_.stable())},
             {"stopped", stopped_},
             {"since", since_},
-            {"source", config_.source},
+            {"source", config_.input.source},
             {"available", !outage_reported_},
             {"reason", nullptr}}}};
 }

@@ -1,8 +1,13 @@
-#include "aura/intent/answer.hpp"
+#include "auraplug/intent/answer.hpp"
 
 #include <cmath>
 
 namespace aura::intent {
+
+using support::describe;
+using support::is_status;
+using support::TaskModel;
+using support::Variable;
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "aura/intent/config.hpp"
+#include "auraplug/intent/config.hpp"
 
 namespace aura::intent {
 

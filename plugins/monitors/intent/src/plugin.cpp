@@ -13,30 +13,26 @@
 #include <aura/plugin.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "aura/eval/intent.hpp"
 #include "aura/eval/track.hpp"
-#include "aura/intent/answer.hpp"
-#include "aura/intent/config.hpp"
-#include "aura/intent/prompt.hpp"
-#include "aura/intent/run.hpp"
+#include "auraplug/intent/answer.hpp"
+#include "auraplug/intent/config.hpp"
+#include "auraplug/intent/prompt.hpp"
 #include "aura/json/diagnostic.hpp"
 #include "aura/model/chat_request.hpp"
 #include "aura/model/chat_response.hpp"
 #include "aura/model/codec.hpp"
 #include "aura/model/errors.hpp"
+#include "auraplug/support/frame.hpp"
+#include "auraplug/support/json.hpp"
+#include "auraplug/support/output_log.hpp"
+#include "auraplug/support/run.hpp"
 
 namespace aura::intent {
 namespace {
 
-nlohmann::json parse_json(std::string_view text, const char* what) {
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {  // parse_error and out_of_range alike
-    throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("intent: ") + what + " is not JSON: " + e.what());
-  }
-}
+using support::TaskModel;
 
 std::string read_file(const std::filesystem::path& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
@@ -44,20 +40,6 @@ std::string read_file(const std::filesystem::path& path, const char* what) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-cv::Mat bgr_of(const sdk::Frame& f) {
-  auto* data = const_cast<std::uint8_t*>(f.data);
-  const int w = static_cast<int>(f.width), h = static_cast<int>(f.height);
-  cv::Mat out;
-  switch (f.pixel_format) {
-    case AURA_PIXEL_BGR8: return cv::Mat(h, w, CV_8UC3, data, f.stride);
-    case AURA_PIXEL_RGB8: cv::cvtColor(cv::Mat(h, w, CV_8UC3, data, f.stride), out, cv::COLOR_RGB2BGR); return out;
-    case AURA_PIXEL_BGRA8: return cv::Mat(h, w, CV_8UC4, data, f.stride);
-    case AURA_PIXEL_GRAY8: return cv::Mat(h, w, CV_8UC1, data, f.stride);
-    default:
-      throw sdk::Error(AURA_INVALID_ARGUMENT, "intent: unsupported pixel format " + std::to_string(f.pixel_format));
-  }
 }
 
 struct WindowFrame {
@@ -87,35 +69,21 @@ class IntentMonitor final : public sdk::Monitor {
   static constexpr const char* kConfigSchema = aura::intent::kConfigSchema;
 
   IntentMonitor(sdk::Host host, std::string_view config_json)
-      : Monitor(host), config_(parse_config(parse_json(config_json, "config"))), task_(load_task(host)) {
-    const std::optional<std::string> run_text = host.read_run();
-    if (!run_text)
-      throw sdk::Error(AURA_NOT_SUPPORTED,
-                       "intent: this host does not describe the run (read_run needs AURA ABI 1.1); upgrade aura-host");
-    const nlohmann::json run = parse_json(*run_text, "read_run's answer");
-    if (!run.is_object()) throw sdk::Error(AURA_ERROR, "intent: read_run's answer is not a JSON object");
-    const std::string task_dir = run.value("task_dir", nlohmann::json()).is_string() ? run["task_dir"].get<std::string>()
-                                                                                        : task_.task_dir;
-    if (run.value("output_dir", nlohmann::json()).is_string() && !config_.log.empty())
-      log_path_ = std::filesystem::path(run["output_dir"].get<std::string>()) / config_.log;
+      : Monitor(host),
+        config_(parse_config(support::parse_or_throw(config_json, kName, "config"))),
+        task_(load_task(host)),
+        run_(support::read_run(host, kName)),
+        log_(support::output_file(run_, config_.log), kName) {
+    const std::string task_dir = support::run_task_dir(run_, task_.task_dir);
     load_prompt(task_dir);
     if (!config_.anchor_image.empty()) load_anchor(task_dir);
-    if (config_.previous_state == PreviousState::ground_truth) load_ground_truth(run, task_dir);
+    if (config_.previous_state == PreviousState::ground_truth) load_ground_truth(run_, task_dir);
     belief_ = Belief::initial(task_);
     schema_ = answer_schema(task_);
   }
 
-  void start() override {
-    if (!log_path_ || log_.is_open()) return;
-    std::error_code ec;
-    std::filesystem::create_directories(log_path_->parent_path(), ec);
-    log_.open(*log_path_, std::ios::trunc);
-    if (!log_) throw sdk::Error(AURA_ERROR, "intent: cannot write " + log_path_->string());
-  }
-
-  void stop() override {
-    if (log_.is_open()) log_.close();
-  }
+  void start() override { log_.open(); }
+  void stop() override { log_.close(); }
 
   void on_frame(const sdk::Frame& frame) override {
     const double t = static_cast<double>(frame.timestamp_ns) / 1e9;
@@ -162,15 +130,13 @@ class IntentMonitor final : public sdk::Monitor {
                   (validation.rejected.size() > 1 ? " (+" + std::to_string(validation.rejected.size() - 1) + " more)" : ""));
     }
     belief_ = validation.belief;
-    if (!validation.evidence.empty()) host().emit_evidence(validation.evidence.dump());
+    if (!validation.evidence.empty() && host().emit_evidence(validation.evidence.dump()) != AURA_OK)
+      host().warn("intent: the host refused the evidence");
 
     const nlohmann::json b = belief_.to_json();
     for (const char* key : {"steps", "current_action", "next_action", "state", "confidence"}) record[key] = b[key];
     record["reasoning"] = validation.reasoning;
-    if (log_.is_open()) {
-      log_ << record.dump() << '\n';
-      log_.flush();
-    }
+    log_.write(record);
   }
 
   std::string capabilities() const override {
@@ -185,7 +151,7 @@ class IntentMonitor final : public sdk::Monitor {
  private:
   static TaskModel load_task(const sdk::Host& host) {
     try {
-      return TaskModel::from_read_task(parse_json(host.read_task(), "read_task's answer"));
+      return TaskModel::from_read_task(support::parse_or_throw(host.read_task(), kName, "read_task's answer"));
     } catch (const std::invalid_argument& e) {
       throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("intent: ") + e.what());
     }
@@ -228,7 +194,7 @@ class IntentMonitor final : public sdk::Monitor {
   void load_ground_truth(const nlohmann::json& run, const std::string& task_dir) {
     std::optional<std::filesystem::path> file;
     try {
-      file = resolve_annotations(config_.annotations, run, task_dir, "intent (previous_state ground_truth)");
+      file = support::resolve_annotations(config_.annotations, run, task_dir, "intent (previous_state ground_truth)");
     } catch (const std::invalid_argument& e) {
       throw sdk::Error(AURA_INVALID_ARGUMENT, e.what());
     }
@@ -236,9 +202,7 @@ class IntentMonitor final : public sdk::Monitor {
     try {
       annotations_ = eval::load_annotations(file->string());
     } catch (const DiagnosticError& e) {
-      std::string text;
-      for (const auto& d : e.diagnostics()) text += "\nintent: " + d.to_string();
-      throw sdk::Error(AURA_INVALID_ARGUMENT, text.substr(1));
+      throw sdk::Error(AURA_INVALID_ARGUMENT, support::prefixed(kName, e));
     }
   }
 
@@ -247,7 +211,7 @@ class IntentMonitor final : public sdk::Monitor {
   void add_to_window(const sdk::Frame& frame, double t) {
     WindowFrame f;
     f.t = t;
-    f.url = model::jpeg_data_url(bgr_of(frame), image_options());
+    f.url = model::jpeg_data_url(support::bgr_of(frame, kName), image_options());
     f.hash = model::sha256_hex(f.url);
     window_.push_back(std::move(f));
     while (window_.size() > static_cast<std::size_t>(config_.window)) window_.pop_front();
@@ -281,7 +245,7 @@ class IntentMonitor final : public sdk::Monitor {
   std::map<std::string, std::string> prompt_values(const nlohmann::json& previous) const {
     std::string perception;
     if (config_.include_perception) {
-      const nlohmann::json world = parse_json(host().read_world(), "read_world's answer");
+      const nlohmann::json world = support::parse_or_throw(host().read_world(), kName, "read_world's answer");
       const nlohmann::json objects = world.value("objects", nlohmann::json::object());
       for (const auto& [id, o] : objects.items())
         if (o.is_object() && o.contains("location")) perception += "- " + id + ": " + o["location"].dump() + "\n";
@@ -314,14 +278,14 @@ class IntentMonitor final : public sdk::Monitor {
 
   IntentConfig config_;
   TaskModel task_;
+  nlohmann::json run_;
+  support::OutputLog log_;
   std::string template_;
   std::string anchor_url_, anchor_hash_;
   std::optional<eval::Annotations> annotations_;
   nlohmann::json schema_;
   Belief belief_;
   std::deque<WindowFrame> window_;
-  std::optional<std::filesystem::path> log_path_;
-  std::ofstream log_;
   std::uint64_t failures_ = 0;
 };
 

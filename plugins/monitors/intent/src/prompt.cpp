@@ -1,10 +1,12 @@
-#include "aura/intent/prompt.hpp"
+#include "auraplug/intent/prompt.hpp"
 
 #include <algorithm>
 
 #include <nlohmann/json.hpp>
 
 namespace aura::intent {
+
+using support::TaskModel;
 
 const char* const kDefaultPrompt = R"prompt(You monitor a person performing the task "{{task}}" from a workspace camera.
 

@@ -6,7 +6,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "aura/perception/segmenter.hpp"
+#include "auraplug/perception/segmenter.hpp"
 
 namespace aura::perception {
 namespace {

@@ -1,6 +1,6 @@
 #include <opencv2/imgproc.hpp>
 
-#include "aura/perception/segmenter.hpp"
+#include "auraplug/perception/segmenter.hpp"
 
 namespace aura::perception {
 

@@ -1,9 +1,9 @@
-#include "aura/perception/config.hpp"
+#include "auraplug/perception/config.hpp"
 
 #include <set>
 
 #include "aura/json/schema.hpp"
-#include "aura/perception/config_schema.hpp"
+#include "auraplug/perception/config_schema.hpp"
 
 namespace aura::perception {
 

@@ -1,9 +1,9 @@
-#include "aura/perception/evidence.hpp"
+#include "auraplug/perception/evidence.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "aura/perception/wire.hpp"
+#include "auraplug/perception/wire.hpp"
 
 namespace aura::perception {
 namespace {

@@ -1,6 +1,6 @@
 #include "aura/model/json_post.hpp"
-#include "aura/perception/segmenter.hpp"
-#include "aura/perception/wire.hpp"
+#include "auraplug/perception/segmenter.hpp"
+#include "auraplug/perception/wire.hpp"
 
 namespace aura::perception {
 

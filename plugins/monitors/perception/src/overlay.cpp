@@ -1,4 +1,4 @@
-#include "aura/perception/overlay.hpp"
+#include "auraplug/perception/overlay.hpp"
 
 #include <array>
 #include <cstdio>

@@ -5,50 +5,25 @@
 
 #include <aura/plugin.hpp>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
 
-#include "aura/perception/config.hpp"
-#include "aura/perception/config_schema.hpp"
-#include "aura/perception/evidence.hpp"
-#include "aura/perception/overlay.hpp"
-#include "aura/perception/segmenter.hpp"
-#include "aura/perception/tracker.hpp"
+#include "auraplug/perception/config.hpp"
+#include "auraplug/perception/config_schema.hpp"
+#include "auraplug/perception/evidence.hpp"
+#include "auraplug/perception/overlay.hpp"
+#include "auraplug/perception/segmenter.hpp"
+#include "auraplug/perception/tracker.hpp"
+#include "auraplug/support/frame.hpp"
+#include "auraplug/support/json.hpp"
 
 namespace aura::perception {
 namespace {
 
-std::string diagnostics_text(const DiagnosticError& e) {
-  std::string text;
-  for (const auto& d : e.diagnostics()) text += (text.empty() ? "" : "\n") + d.to_string();
-  return text;
-}
-
 PerceptionConfig load_config(std::string_view text) {
-  nlohmann::json j;
+  const nlohmann::json config = support::parse_or_throw(text, "perception", "config");
   try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("perception config is not JSON: ") + e.what());
-  }
-  try {
-    return parse_config(j, "perception config");
+    return parse_config(config, "perception config");
   } catch (const DiagnosticError& e) {
-    throw sdk::Error(AURA_INVALID_ARGUMENT, diagnostics_text(e));
-  }
-}
-
-// A BGR8 view of the frame (no copy for BGR8), or a converted copy.
-cv::Mat bgr_of(const sdk::Frame& f) {
-  auto* data = const_cast<std::uint8_t*>(f.data);
-  const int w = static_cast<int>(f.width), h = static_cast<int>(f.height);
-  cv::Mat out;
-  switch (f.pixel_format) {
-    case AURA_PIXEL_BGR8: return cv::Mat(h, w, CV_8UC3, data, f.stride);
-    case AURA_PIXEL_RGB8: cv::cvtColor(cv::Mat(h, w, CV_8UC3, data, f.stride), out, cv::COLOR_RGB2BGR); return out;
-    case AURA_PIXEL_BGRA8: cv::cvtColor(cv::Mat(h, w, CV_8UC4, data, f.stride), out, cv::COLOR_BGRA2BGR); return out;
-    case AURA_PIXEL_GRAY8: cv::cvtColor(cv::Mat(h, w, CV_8UC1, data, f.stride), out, cv::COLOR_GRAY2BGR); return out;
-    default:
-      throw sdk::Error(AURA_INVALID_ARGUMENT, "perception: unsupported pixel format " + std::to_string(f.pixel_format));
+    throw sdk::Error(AURA_INVALID_ARGUMENT, e.what());
   }
 }
 
@@ -64,15 +39,15 @@ class PerceptionMonitor final : public sdk::Monitor {
 
   PerceptionMonitor(sdk::Host host, std::string_view config_json)
       : Monitor(host), config_(load_config(config_json)), tracker_(config_), evidence_(config_.full_refresh_frames) {
-    const nlohmann::json task = nlohmann::json::parse(host.read_task());
+    const nlohmann::json task = support::parse_object_or_throw(host.read_task(), kName, "read_task's answer");
     const auto problems = check_against_scene(config_, task.value("scene", nlohmann::json::object()), "perception config");
-    if (!problems.empty()) throw sdk::Error(AURA_INVALID_ARGUMENT, diagnostics_text(DiagnosticError(problems)));
+    if (!problems.empty()) throw sdk::Error(AURA_INVALID_ARGUMENT, DiagnosticError(problems).what());
     segmenter_ = make_segmenter(config_);
     if (config_.overlay) overlay_.emplace(*config_.overlay);
   }
 
   void on_frame(const sdk::Frame& frame) override {
-    const cv::Mat bgr = bgr_of(frame);
+    const cv::Mat bgr = support::bgr_of(frame, kName);
     std::vector<Detection> detections;
     try {
       detections = segmenter_->segment(bgr);
@@ -87,7 +62,8 @@ class PerceptionMonitor final : public sdk::Monitor {
     const SceneState& state = tracker_.update(detections, frame.timestamp_ns, frame.sequence);
     std::string overlay_path;
     if (overlay_) overlay_path = overlay_->maybe_write(bgr, state).value_or("");
-    if (auto patch = evidence_.build(state, overlay_path)) host().emit_evidence(patch->dump());
+    const auto patch = evidence_.build(state, overlay_path);
+    if (patch && host().emit_evidence(patch->dump()) != AURA_OK) host().warn("perception: the host refused the evidence");
   }
 
   std::string capabilities() const override {

@@ -1,4 +1,4 @@
-#include "aura/perception/segmenter.hpp"
+#include "auraplug/perception/segmenter.hpp"
 
 namespace aura::perception {
 

@@ -1,4 +1,4 @@
-#include "aura/perception/tracker.hpp"
+#include "auraplug/perception/tracker.hpp"
 
 #include <algorithm>
 #include <cmath>

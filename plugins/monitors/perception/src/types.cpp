@@ -1,4 +1,4 @@
-#include "aura/perception/types.hpp"
+#include "auraplug/perception/types.hpp"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>

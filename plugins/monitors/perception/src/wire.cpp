@@ -1,4 +1,4 @@
-#include "aura/perception/wire.hpp"
+#include "auraplug/perception/wire.hpp"
 
 #include <cmath>
 #include <limits>

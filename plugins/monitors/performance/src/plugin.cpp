@@ -1,5 +1,5 @@
 // The performance monitor plugin: on every frame it is given, it reads the world snapshot
-// and feeds the tracker (aura/performance/tracker.hpp); classified failures become
+// and feeds the tracker (auraplug/performance/tracker.hpp); classified failures become
 // skill_failure events, extensions.performance and, per robot_error_on, a robot error that
 // the task's safety rules can act on.
 #include <stdexcept>
@@ -8,32 +8,11 @@
 #include <aura/plugin.hpp>
 #include <nlohmann/json.hpp>
 
-#include "aura/json/diagnostic.hpp"
-#include "aura/json/parse.hpp"
-#include "aura/performance/tracker.hpp"
-#include "aura/task/loader.hpp"
+#include "auraplug/performance/tracker.hpp"
+#include "auraplug/support/json.hpp"
+#include "auraplug/support/task.hpp"
 
 namespace aura::performance {
-namespace {
-
-nlohmann::json parse_or_throw(std::string_view text, const char* what) {
-  try {
-    return json::parse_text_or_throw(text, what);
-  } catch (const std::exception& e) {
-    throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("performance: ") + e.what());
-  }
-}
-
-// The task as the host loaded it: its folder and the same --set overrides.
-task::Task load(const sdk::Host& host) {
-  try {
-    return task::load_task_from_read_task(host.read_task());
-  } catch (const DiagnosticError& e) {
-    throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("performance: ") + e.what());
-  }
-}
-
-}  // namespace
 
 class PerformancePlugin final : public sdk::Monitor {
  public:
@@ -44,14 +23,16 @@ class PerformancePlugin final : public sdk::Monitor {
   static constexpr const char* kConfigSchema = aura::performance::kConfigSchema;
 
   PerformancePlugin(sdk::Host host, std::string_view config_json)
-      : Monitor(host), task_(load(host)), tracker_(task_, parse_config(parse_or_throw(config_json, "config"))) {}
+      : Monitor(host),
+        task_(support::load_task(host, kName)),
+        tracker_(task_, parse_config(support::parse_or_throw(config_json, kName, "config"))) {}
 
   void on_frame(const sdk::Frame&) override {
-    const auto patch = tracker_.observe(parse_or_throw(host().read_world(), "read_world"));
+    const auto patch = tracker_.observe(support::parse_or_throw(host().read_world(), kName, "read_world"));
     if (!patch) return;
     if (patch->contains("events"))
       for (const auto& e : (*patch)["events"]) host().warn("performance: " + e.dump());
-    host().emit_evidence(patch->dump());
+    if (host().emit_evidence(patch->dump()) != AURA_OK) host().warn("performance: the host refused the evidence");
   }
 
  private:

@@ -1,4 +1,4 @@
-#include "aura/performance/tracker.hpp"
+#include "auraplug/performance/tracker.hpp"
 
 #include <algorithm>
 #include <stdexcept>

@@ -3,8 +3,6 @@
 // it writes: none another monitor owns) and logs each emission to intent.jsonl in the run's
 // output directory.
 #include <filesystem>
-#include <fstream>
-#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -12,40 +10,27 @@
 #include <aura/plugin.hpp>
 #include <nlohmann/json.hpp>
 
-#include "aura/intent/run.hpp"
 #include "aura/json/diagnostic.hpp"
-#include "aura/replay/replay.hpp"
+#include "auraplug/replay/replay.hpp"
+#include "auraplug/support/json.hpp"
+#include "auraplug/support/output_log.hpp"
+#include "auraplug/support/run.hpp"
 
 namespace aura::replay {
 namespace {
 
-nlohmann::json parse_json(std::string_view text, const char* what) {
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {  // parse_error and out_of_range alike
-    throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("replay: ") + what + " is not JSON: " + e.what());
-  }
-}
-
-std::string join(const std::vector<std::string>& lines) {
-  std::string out;
-  for (const auto& l : lines) out += (out.empty() ? "" : "\n") + l;
-  return out;
-}
-
-eval::Annotations load(const std::filesystem::path& file, const intent::TaskModel& task) {
+eval::Annotations load(const std::filesystem::path& file, const support::TaskModel& task) {
   eval::Annotations annotations;
   try {
     annotations = eval::load_annotations(file.string());
   } catch (const DiagnosticError& e) {
-    std::vector<std::string> lines;
-    for (const auto& d : e.diagnostics()) lines.push_back("replay: " + d.to_string());
-    throw sdk::Error(AURA_INVALID_ARGUMENT, join(lines));
+    throw sdk::Error(AURA_INVALID_ARGUMENT, support::prefixed("replay", e));
   }
-  auto problems = check_annotations(annotations, task, file.string());
+  const auto problems = check_annotations(annotations, task, file.string());
   if (!problems.empty()) {
-    for (auto& p : problems) p = "replay: " + p;
-    throw sdk::Error(AURA_INVALID_ARGUMENT, join(problems));
+    std::string text;
+    for (const auto& p : problems) text.append(text.empty() ? "" : "\n").append("replay: ").append(p);
+    throw sdk::Error(AURA_INVALID_ARGUMENT, text);
   }
   return annotations;
 }
@@ -63,24 +48,16 @@ class ReplayMonitor final : public sdk::Monitor {
 
   ReplayMonitor(sdk::Host host, std::string_view config_json)
       : Monitor(host),
-        config_(parse_config(parse_json(config_json, "config"))),
+        config_(parse_config(support::parse_or_throw(config_json, kName, "config"))),
         task_(task_model(host)),
-        replayer_(make_replayer(config_, task_)) {
-    const std::optional<std::string> run_text = host.read_run();
-    if (!run_text) {
-      throw sdk::Error(AURA_NOT_SUPPORTED,
-                       "replay: this host does not describe the run (read_run needs AURA ABI 1.1); upgrade aura-host");
-    }
-    const nlohmann::json run = parse_json(*run_text, "read_run's answer");
-    if (!run.is_object()) throw sdk::Error(AURA_ERROR, "replay: read_run's answer is not a JSON object");
-    if (run.value("output_dir", nlohmann::json()).is_string() && !config_.log.empty())
-      log_path_ = std::filesystem::path(run["output_dir"].get<std::string>()) / config_.log;
+        replayer_(make_replayer(config_, task_)),
+        run_(support::read_run(host, kName)),
+        log_(support::output_file(run_, config_.log), kName) {
     if (config_.from == ReplayConfig::From::annotations) {
-      const nlohmann::json dir = run.value("task_dir", nlohmann::json());
-      const std::string task_dir = dir.is_string() ? dir.get<std::string>() : task_.task_dir;
+      const std::string task_dir = support::run_task_dir(run_, task_.task_dir);
       std::optional<std::filesystem::path> file;
       try {
-        file = intent::resolve_annotations(config_.annotations, run, task_dir, "replay");
+        file = support::resolve_annotations(config_.annotations, run_, task_dir, "replay");
       } catch (const std::invalid_argument& e) {
         throw sdk::Error(AURA_INVALID_ARGUMENT, e.what());
       }
@@ -88,31 +65,20 @@ class ReplayMonitor final : public sdk::Monitor {
     }
   }
 
-  void start() override {
-    if (!log_path_ || log_.is_open()) return;
-    std::error_code ec;
-    std::filesystem::create_directories(log_path_->parent_path(), ec);
-    log_.open(*log_path_, std::ios::trunc);
-    if (!log_) throw sdk::Error(AURA_ERROR, "replay: cannot write " + log_path_->string());
-  }
-
-  void stop() override {
-    if (log_.is_open()) log_.close();
-  }
+  void start() override { log_.open(); }
+  void stop() override { log_.close(); }
 
   void on_frame(const sdk::Frame& frame) override {
     auto belief = replayer_.take_due(frame.timestamp_ns);
     if (!belief) return;
-    host().emit_evidence(replayer_.evidence(*belief).dump());
-    if (log_.is_open()) {
-      log_ << belief->record(static_cast<double>(frame.timestamp_ns) / 1e9).dump() << '\n';
-      log_.flush();
-    }
+    if (host().emit_evidence(replayer_.evidence(*belief).dump()) != AURA_OK)
+      host().warn("replay: the host refused the evidence");
+    if (log_.is_open()) log_.write(belief->record(static_cast<double>(frame.timestamp_ns) / 1e9));
   }
 
   void on_event(std::string_view event_json) override {
     if (config_.from != ReplayConfig::From::events) return;
-    const nlohmann::json event = parse_json(event_json, "an event");
+    const nlohmann::json event = support::parse_or_throw(event_json, kName, "an event");
     if (event.value("type", std::string()) != "step_state") return;
     try {
       replayer_.schedule_event(event);
@@ -126,15 +92,15 @@ class ReplayMonitor final : public sdk::Monitor {
   }
 
  private:
-  static intent::TaskModel task_model(const sdk::Host& host) {
+  static support::TaskModel task_model(const sdk::Host& host) {
     try {
-      return intent::TaskModel::from_read_task(parse_json(host.read_task(), "read_task's answer"));
+      return support::TaskModel::from_read_task(support::parse_or_throw(host.read_task(), kName, "read_task's answer"));
     } catch (const std::invalid_argument& e) {
       throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("replay: ") + e.what());
     }
   }
 
-  static Replayer make_replayer(const ReplayConfig& config, const intent::TaskModel& task) {
+  static Replayer make_replayer(const ReplayConfig& config, const support::TaskModel& task) {
     try {
       return Replayer(config, task);
     } catch (const std::invalid_argument& e) {
@@ -143,10 +109,10 @@ class ReplayMonitor final : public sdk::Monitor {
   }
 
   ReplayConfig config_;
-  intent::TaskModel task_;
+  support::TaskModel task_;
   Replayer replayer_;
-  std::optional<std::filesystem::path> log_path_;
-  std::ofstream log_;
+  nlohmann::json run_;
+  support::OutputLog log_;
 };
 
 }  // namespace aura::replay

@@ -1,4 +1,4 @@
-#include "aura/replay/replay.hpp"
+#include "auraplug/replay/replay.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -68,7 +68,7 @@ nlohmann::json Belief::record(double t) const {
   return r;
 }
 
-std::vector<std::string> check_annotations(const eval::Annotations& annotations, const intent::TaskModel& task,
+std::vector<std::string> check_annotations(const eval::Annotations& annotations, const support::TaskModel& task,
                                            const std::string& file) {
   std::vector<std::string> out;
   for (std::size_t i = 0; i < annotations.steps.size(); ++i) {
@@ -86,7 +86,7 @@ std::vector<std::string> check_annotations(const eval::Annotations& annotations,
   return out;
 }
 
-std::string derive_current_action(const intent::TaskModel& task, const std::map<std::string, std::string>& steps,
+std::string derive_current_action(const support::TaskModel& task, const std::map<std::string, std::string>& steps,
                                   const std::map<std::string, double>& in_progress_since) {
   std::string best = eval::kIdleAction;
   double best_t = -1e300;
@@ -103,7 +103,7 @@ std::string derive_current_action(const intent::TaskModel& task, const std::map<
   return best;
 }
 
-std::string derive_next_action(const intent::TaskModel& task, const std::map<std::string, std::string>& steps) {
+std::string derive_next_action(const support::TaskModel& task, const std::map<std::string, std::string>& steps) {
   const auto status = [&](const std::string& id) {
     auto it = steps.find(id);
     return it == steps.end() ? std::string("pending") : it->second;
@@ -120,7 +120,7 @@ std::string derive_next_action(const intent::TaskModel& task, const std::map<std
 namespace {
 
 // The owners of `variable` when none of them is a replay instance ("": replay may write it).
-std::string other_owners(const intent::TaskModel& task, const intent::Variable& variable) {
+std::string other_owners(const support::TaskModel& task, const support::Variable& variable) {
   std::string others;
   for (const auto& owner : variable.owners) {
     auto plugin = task.monitor_plugins.find(owner);
@@ -132,7 +132,7 @@ std::string other_owners(const intent::TaskModel& task, const intent::Variable& 
 
 }  // namespace
 
-std::vector<std::string> written_variables(const ReplayConfig& config, const intent::TaskModel& task) {
+std::vector<std::string> written_variables(const ReplayConfig& config, const support::TaskModel& task) {
   std::vector<std::string> out;
   if (!config.variables) {
     for (const auto& [name, variable] : task.variables)
@@ -154,7 +154,7 @@ std::vector<std::string> written_variables(const ReplayConfig& config, const int
   return out;
 }
 
-Replayer::Replayer(ReplayConfig config, intent::TaskModel task)
+Replayer::Replayer(ReplayConfig config, support::TaskModel task)
     : config_(std::move(config)), task_(std::move(task)), variables_(written_variables(config_, task_)) {}
 
 nlohmann::json Replayer::evidence(const Belief& belief) const {
@@ -186,7 +186,7 @@ void Replayer::schedule(Belief belief) {
       ++k;
       if (noise_uniform(n.seed, belief.index, kSaltFlip + k) >= n.flip) continue;
       std::vector<std::string> others;
-      for (const char* s : intent::kStatuses)
+      for (const char* s : support::kStatuses)
         if (status != s) others.emplace_back(s);
       status = others[noise_uniform(n.seed, belief.index, kSaltFlipTo + k) < 0.5 ? 0 : 1];
       belief.flipped.push_back(step);
@@ -226,8 +226,8 @@ void Replayer::schedule_event(const nlohmann::json& event) {
   b.source_t = t->get<double>();
   for (const auto& [id, status] : steps->items()) {
     if (!task_.step(id)) fail("/steps/" + id + ": \"" + id + "\" is not a step of the task's DAG");
-    if (!status.is_string() || !intent::is_status(status.get<std::string>()))
-      fail("/steps/" + id + ": found " + intent::describe(status) + ", expected completed, in_progress or pending");
+    if (!status.is_string() || !support::is_status(status.get<std::string>()))
+      fail("/steps/" + id + ": found " + support::describe(status) + ", expected completed, in_progress or pending");
     event_steps_[id] = status.get<std::string>();
     if (event_steps_[id] == "in_progress") in_progress_since_.emplace(id, b.source_t);
     else in_progress_since_.erase(id);

@@ -19,16 +19,11 @@
 #include <aura/plugin.hpp>
 #include <nlohmann/json.hpp>
 
-#include "aura/sim_poses/pose_mapper.hpp"
+#include "auraplug/sim_poses/pose_mapper.hpp"
+#include "auraplug/support/json.hpp"
 
 namespace aura::sim_poses {
 namespace {
-
-nlohmann::json parse(std::string_view text, const char* what) {
-  nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("sim_poses: ") + what + " is not JSON");
-  return j;
-}
 
 // A bound UDP socket with a receive timeout, closed on destruction.
 class UdpSocket {
@@ -115,7 +110,8 @@ class SimPosesMonitor final : public sdk::Monitor {
  private:
   static PoseMapper load(const sdk::Host& host, std::string_view config_json, std::string& listen) {
     try {
-      Config config = parse_config(parse(config_json, "config"), parse(host.read_task(), "the task"));
+      Config config = parse_config(support::parse_or_throw(config_json, kName, "config"),
+                                   support::parse_or_throw(host.read_task(), kName, "the task"));
       listen = config.listen;
       return PoseMapper(std::move(config));
     } catch (const std::invalid_argument& e) {
@@ -127,14 +123,14 @@ class SimPosesMonitor final : public sdk::Monitor {
   void fold(std::string_view text, const char* kind) {
     std::optional<nlohmann::json> patch;
     try {
-      const nlohmann::json message = parse(text, kind);
+      const nlohmann::json message = support::parse_or_throw(text, kName, kind);
       std::lock_guard lock(mutex_);
       patch = mapper_.update(message);
     } catch (const std::exception& e) {
       host().warn(std::string("sim_poses: dropped a ") + kind + ": " + e.what());
       return;
     }
-    if (patch) host().emit_evidence(patch->dump());
+    if (patch && host().emit_evidence(patch->dump()) != AURA_OK) host().warn("sim_poses: the host refused the evidence");
   }
 
   std::string listen_;

@@ -1,4 +1,4 @@
-#include "aura/sim_poses/pose_mapper.hpp"
+#include "auraplug/sim_poses/pose_mapper.hpp"
 
 #include <cmath>
 #include <limits>

@@ -1,11 +1,11 @@
-#include "aura/sound/alsa_capture.hpp"
+#include "auraplug/sound/alsa_capture.hpp"
 
 #include <alsa/asoundlib.h>
 
 #include <exception>
 #include <memory>
 
-#include "aura/sound/speech.hpp"
+#include "auraplug/sound/speech.hpp"
 
 namespace aura::sound {
 

@@ -1,4 +1,4 @@
-#include "aura/sound/audio_llm.hpp"
+#include "auraplug/sound/audio_llm.hpp"
 
 #include <algorithm>
 #include <cctype>

@@ -1,4 +1,4 @@
-#include "aura/sound/endpoint.hpp"
+#include "auraplug/sound/endpoint.hpp"
 
 #include <algorithm>
 #include <cmath>

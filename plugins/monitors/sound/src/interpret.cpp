@@ -1,4 +1,4 @@
-#include "aura/sound/interpret.hpp"
+#include "auraplug/sound/interpret.hpp"
 
 #include <algorithm>
 #include <cctype>

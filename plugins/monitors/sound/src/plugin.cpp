@@ -1,7 +1,7 @@
-// The sound monitor plugin. Three inputs take one path (aura/sound/interpret.hpp):
+// The sound monitor plugin. Three inputs take one path (auraplug/sound/interpret.hpp):
 //  - a source event {"type": "speech", "wav": PATH} (an episode's recorded speech; a
 //    relative PATH is read from the run's source folder), recognised by PocketSphinx (or,
-//    with "recognizer": {"audio_llm": ...}, by an audio model: aura/sound/audio_llm.hpp);
+//    with "recognizer": {"audio_llm": ...}, by an audio model: auraplug/sound/audio_llm.hpp);
 //  - the microphone ("input": {"alsa": {...}}), cut into utterances on a capture thread
 //    and recognised there;
 //  - typed text: the runtime's {"type": "typed_utterance", "text": ..., "channel": ...}
@@ -22,39 +22,17 @@
 
 #include "aura/json/diagnostic.hpp"
 #include "aura/json/parse.hpp"
-#include "aura/sound/audio_llm.hpp"
-#include "aura/sound/speech.hpp"
-#include "aura/task/loader.hpp"
+#include "auraplug/sound/audio_llm.hpp"
+#include "auraplug/sound/speech.hpp"
+#include "auraplug/support/json.hpp"
+#include "auraplug/support/run.hpp"
+#include "auraplug/support/task.hpp"
 #ifdef AURA_SOUND_ALSA
-#include "aura/sound/alsa_capture.hpp"
+#include "auraplug/sound/alsa_capture.hpp"
 #endif
 
 namespace aura::sound {
 namespace {
-
-task::Task load(const sdk::Host& host) {
-  try {
-    return task::load_task_from_read_task(host.read_task());
-  } catch (const DiagnosticError& e) {
-    throw sdk::Error(AURA_INVALID_ARGUMENT, std::string("sound: ") + e.what());
-  }
-}
-
-nlohmann::json run_of(const sdk::Host& host) {
-  const auto run = host.read_run();
-  if (!run) return nlohmann::json::object();
-  nlohmann::json j = nlohmann::json::parse(*run, nullptr, false);
-  return j.is_object() ? j : nlohmann::json::object();
-}
-
-// The run's source folder (an episode), when the host says.
-std::filesystem::path source_dir(const nlohmann::json& run) {
-  if (!run.contains("source") || !run["source"].is_object()) return {};
-  const auto& location = run["source"].value("location", nlohmann::json());
-  if (!location.is_string()) return {};
-  const std::filesystem::path source = location.get<std::string>();
-  return std::filesystem::is_directory(source) ? source : source.parent_path();
-}
 
 struct Heard {
   std::string text;
@@ -89,9 +67,13 @@ class SoundPlugin final : public sdk::Monitor {
         "max_utterance_s": {"type": "number", "minimum": 0.5}}}}}}})";
 
   SoundPlugin(sdk::Host host, std::string_view config_json)
-      : Monitor(host), task_(load(host)), recognizer_(task_), run_(run_of(host)), dir_(source_dir(run_)) {
-    const nlohmann::json config = nlohmann::json::parse(config_json, nullptr, false);
-    if (config.is_object() && config.contains("input") && config["input"].contains("alsa")) open_alsa(config["input"]["alsa"]);
+      : Monitor(host),
+        task_(support::load_task(host, kName)),
+        recognizer_(task_),
+        run_(support::read_run_if_any(host, kName).value_or(nlohmann::json::object())),
+        dir_(support::source_dir(run_)) {
+    const nlohmann::json config = support::parse_object_or_throw(config_json, kName, "config");
+    if (config.contains("input") && config["input"].contains("alsa")) open_alsa(config["input"]["alsa"]);
     try {
       if (auto llm = parse_recognizer(config))
         audio_llm_.emplace(std::move(*llm), recognizer_.grammar(),
@@ -224,8 +206,7 @@ class SoundPlugin final : public sdk::Monitor {
     input.device = alsa.value("device", input.device);
     if (alsa.contains("config_file")) {
       std::filesystem::path file = alsa["config_file"].get<std::string>();
-      if (file.is_relative() && run_.contains("task_dir") && run_["task_dir"].is_string())
-        file = std::filesystem::path(run_["task_dir"].get<std::string>()) / file;
+      if (file.is_relative()) file = std::filesystem::path(support::run_task_dir(run_, task_.dir.string())) / file;
       input.config_file = file;
     }
     input.endpoint.threshold_dbfs = alsa.value("threshold_dbfs", input.endpoint.threshold_dbfs);

@@ -1,4 +1,4 @@
-#include "aura/sound/speech.hpp"
+#include "auraplug/sound/speech.hpp"
 
 #include <pocketsphinx.h>
 
