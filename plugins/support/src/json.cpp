@@ -1,15 +1,21 @@
 #include "auraplug/support/json.hpp"
 
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "aura/json/parse.hpp"
 
 namespace aura::support {
 
 nlohmann::json parse_or_throw(std::string_view text, std::string_view who, const std::string& what) {
-  try {
-    return json::parse_text_or_throw(text, what);
-  } catch (const DiagnosticError& e) {
-    throw sdk::Error(AURA_INVALID_ARGUMENT, prefixed(who, e));
-  }
+  std::vector<Diagnostic> failure;
+  if (auto parsed = json::parse_text(text, what, failure)) return std::move(*parsed);
+  const Diagnostic& d = failure.front();
+  std::string message(who);
+  message.append(": ").append(what).append(" is not JSON: ");
+  message.append(std::to_string(d.line)).append(":").append(std::to_string(d.column)).append(": ").append(d.message);
+  throw sdk::Error(AURA_INVALID_ARGUMENT, message);
 }
 
 nlohmann::json parse_object_or_throw(std::string_view text, std::string_view who, const std::string& what) {

@@ -35,13 +35,13 @@ TEST_CASE("a JSON text parses to its document", "[plugins][support][json]") {
 TEST_CASE("bad syntax names the plugin, the text and the line and column", "[plugins][support][json]") {
   const auto e = error_of([] { (void)parse_or_throw("{\n  \"a\": ,\n}", "gesture", "config"); });
   CHECK(e.status() == AURA_INVALID_ARGUMENT);
-  CHECK_THAT(e.what(), StartsWith("gesture: config:2:"));
+  CHECK_THAT(e.what(), StartsWith("gesture: config is not JSON: 2:"));
 }
 
 TEST_CASE("a number that overflows a double is an error, not a crash", "[plugins][support][json]") {
   const auto e = error_of([] { (void)parse_or_throw(R"({"a": 1e999})", "replay", "an event"); });
   CHECK(e.status() == AURA_INVALID_ARGUMENT);
-  CHECK_THAT(e.what(), StartsWith("replay: an event:1:"));
+  CHECK_THAT(e.what(), StartsWith("replay: an event is not JSON: 1:"));
 }
 
 TEST_CASE("a document that must be an object says what it found", "[plugins][support][json]") {
