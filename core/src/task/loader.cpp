@@ -1157,6 +1157,4 @@ Task load_task_from_read_task(std::string_view read_task_json) {
   return load_task(j["task_dir"].get<std::string>(), options);
 }
 
-const std::vector<TaskFileSchema>& task_file_schemas() { return detail::schema_texts(); }
-
 }  // namespace aura::task

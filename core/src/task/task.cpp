@@ -43,13 +43,6 @@ const char* to_string(StepStatus status) {
   return "?";
 }
 
-std::optional<StepStatus> step_status_from_string(std::string_view text) {
-  if (text == "pending") return StepStatus::pending;
-  if (text == "in_progress") return StepStatus::in_progress;
-  if (text == "completed") return StepStatus::completed;
-  return std::nullopt;
-}
-
 const char* to_string(VariableType type) {
   switch (type) {
     case VariableType::boolean: return "boolean";

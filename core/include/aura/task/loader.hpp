@@ -47,12 +47,12 @@ Task load_task_from_read_task(std::string_view read_task_json);
 // skill) for an unknown skill, a missing, unknown or ill-typed argument.
 Skill instantiate_skill(const Task& task, std::string_view skill_id, const std::map<std::string, Value>& arguments);
 
-// The file names of a task folder, and the schema each is validated against.
+// The file names of a task folder, and the schema each is validated against
+// (src/task/schemas.hpp).
 struct TaskFileSchema {
   std::string_view file;    // "task_dag.json"
   std::string_view schema;  // the JSON Schema text
 };
-const std::vector<TaskFileSchema>& task_file_schemas();
 
 // What plugins get from host->read_task: {"name", "task_dir", "dag", "profile",
 // "state_schema", "skills", "scene", "named_positions"}, each a file's content as loaded.

@@ -37,7 +37,6 @@ const char* to_string(Assignee assignee);
 
 enum class StepStatus { pending, in_progress, completed };
 const char* to_string(StepStatus status);
-std::optional<StepStatus> step_status_from_string(std::string_view text);
 
 struct Phase {
   std::string id;
