@@ -1,7 +1,7 @@
 # Thin mains over the core library.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/aura-host.cpp)
   add_executable(aura-host aura-host.cpp)
-  target_link_libraries(aura-host PRIVATE aura_core aura_hybrid_bt_core CLI11::CLI11 spdlog::spdlog)
+  target_link_libraries(aura-host PRIVATE aura_core CLI11::CLI11 spdlog::spdlog)
   add_dependencies(aura-host aura_plugins)
   install(TARGETS aura-host RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -9,14 +9,18 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <aura/plugin.h>
 
 #include "aura/action/check.hpp"
 #include "aura/api/host_http.hpp"
-#include "aura/hybrid_bt/tree.hpp"
 #include "aura/plugin/host_commands.hpp"
+#include "aura/plugin/host_services.hpp"
+#include "aura/plugin/instance.hpp"
+#include "aura/plugin/registry.hpp"
+#include "aura/plugin/search_path.hpp"
 #include "aura/runtime/host_run.hpp"
 #include "aura/task/loader.hpp"
 #include "aura/twin/episode.hpp"
@@ -59,15 +63,41 @@ int dag_export(const aura::runtime::HostRunOptions& o, const std::string& dot_fi
   return 0;
 }
 
+// --tree: the task's decision engine describes itself (aura_decision_engine_api.describe,
+// text then DOT); the host knows no engine's internals.
 int print_tree(const aura::runtime::HostRunOptions& o) {
   auto task = load_or_print(o);
   if (!task) return 1;
+  const auto workflow = aura::runtime::effective_workflow(task->profile.workflow);
+  if (!workflow.decision_engine) {
+    std::cerr << "error: " << task->files.profile.string()
+              << ": /workflow_config: names no decision_engine, so there is no tree to print\n";
+    return 1;
+  }
+  const aura::plugin::PluginUse& use = *workflow.decision_engine;
+  spdlog::set_default_logger(spdlog::stderr_color_st("aura-host"));  // stdout is the description alone
+  nlohmann::json read_task = aura::task::to_read_task_json(*task);
+  read_task["overrides"] = o.overrides;  // the engine reloads the task as the host did
+  aura::plugin::DefaultHostServices services("{}", read_task.dump());
+  services.set_run(aura::plugin::no_run_json(std::filesystem::absolute(task->dir).lexically_normal().string()).dump());
+  aura::plugin::Registry registry(aura::plugin::SearchPath::from_environment(task->dir, o.plugin_paths));
   try {
-    const auto tree = aura::hybrid_bt::compile_task_tree(task);
-    std::cout << aura::hybrid_bt::tree_to_text(tree) << "\n" << aura::hybrid_bt::tree_to_dot(tree);
+    auto plugin = registry.load(use.plugin);
+    const auto invalid = aura::plugin::validate_config(*plugin, use.config, task->files.profile.string(), use.pointer);
+    for (const auto& d : invalid) std::cerr << "error: " << d.to_string() << "\n";
+    if (!invalid.empty()) return 1;
+    aura::plugin::DecisionEngineInstance engine(plugin, use.name, use.config, services);
+    const auto text = engine.describe("text");
+    if (!text) {
+      std::cerr << "error: decision engine \"" << use.name << "\" (plugin \"" << use.plugin
+                << "\") does not describe itself (its plugin leaves describe, ABI 1.4, unset), so --tree "
+                   "has nothing to print\n";
+      return 1;
+    }
+    std::cout << *text << "\n" << *engine.describe("dot");
     return 0;
-  } catch (const aura::DiagnosticError& e) {
-    for (const auto& d : e.diagnostics()) std::cerr << "error: " << d.to_string() << "\n";
+  } catch (const aura::plugin::PluginError& e) {
+    std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
 }

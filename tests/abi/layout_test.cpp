@@ -1,12 +1,14 @@
 // The plugin ABI's layout: C and C++ agree on every struct, and the layout is the one
-// published for ABI 1.3 (1.1 and 1.3 each appended one field, 1.2 changed no struct) on LP64 (x86_64, aarch64). A change here
-// breaks every plugin already built: plugin.h is append-only.
+// published for ABI 1.4 (1.1 and 1.3 each appended one field, 1.2 changed no struct, 1.4
+// appended three host services, describe and two descriptor fields) on LP64 (x86_64,
+// aarch64). A change here breaks every plugin already built: plugin.h is append-only.
 #include <catch2/catch.hpp>
 
 #include <cstddef>
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include <aura/plugin.h>
 #include <aura/plugin.hpp>
@@ -40,17 +42,17 @@ std::map<std::string, std::size_t> facts_c() {
 TEST_CASE("abi: the C compiler and the C++ compiler lay out every struct alike") {
   const auto c = facts_c();
   const auto cpp = facts_cpp();
-  CHECK(c.size() == 65);  // 8 sizes, 55 fields, 2 versions
+  CHECK(c.size() == 71);  // 8 sizes, 61 fields, 2 versions
   CHECK(c == cpp);
 }
 
-TEST_CASE("abi: the published 1.3 layout (LP64): 1.0 plus read_run (1.1) and maintain (1.3) at the ends") {
+TEST_CASE("abi: the published 1.4 layout (LP64): 1.0 plus what 1.1, 1.3 and 1.4 appended at the ends") {
   static_assert(sizeof(void*) == 8, "the published layout is for LP64 targets");
   const std::map<std::string, std::size_t> published = {
       {"sizeof(aura_string_view)", 16},
       {"offsetof(aura_string_view, data)", 0},
       {"offsetof(aura_string_view, size)", 8},
-      {"sizeof(aura_host_api)", 80},
+      {"sizeof(aura_host_api)", 104},  // 80 up to 1.3
       {"offsetof(aura_host_api, struct_size)", 0},
       {"offsetof(aura_host_api, abi_major)", 4},
       {"offsetof(aura_host_api, abi_minor)", 8},
@@ -62,6 +64,9 @@ TEST_CASE("abi: the published 1.3 layout (LP64): 1.0 plus read_run (1.1) and mai
       {"offsetof(aura_host_api, model_chat)", 56},
       {"offsetof(aura_host_api, run_finished)", 64},
       {"offsetof(aura_host_api, read_run)", 72},  // 1.1
+      {"offsetof(aura_host_api, get_string)", 80},  // 1.4
+      {"offsetof(aura_host_api, get_number)", 88},  // 1.4
+      {"offsetof(aura_host_api, get_bool)", 96},    // 1.4
       {"sizeof(aura_frame)", 64},
       {"offsetof(aura_frame, struct_size)", 0},
       {"offsetof(aura_frame, width)", 4},
@@ -91,11 +96,12 @@ TEST_CASE("abi: the published 1.3 layout (LP64): 1.0 plus read_run (1.1) and mai
       {"offsetof(aura_skill_executor_api, status)", 24},
       {"offsetof(aura_skill_executor_api, cancel)", 32},
       {"offsetof(aura_skill_executor_api, maintain)", 40},  // 1.3
-      {"sizeof(aura_decision_engine_api)", 24},
+      {"sizeof(aura_decision_engine_api)", 32},  // 24 up to 1.3
       {"offsetof(aura_decision_engine_api, struct_size)", 0},
       {"offsetof(aura_decision_engine_api, decide)", 8},
       {"offsetof(aura_decision_engine_api, reset)", 16},
-      {"sizeof(aura_plugin_descriptor)", 96},
+      {"offsetof(aura_decision_engine_api, describe)", 24},  // 1.4
+      {"sizeof(aura_plugin_descriptor)", 112},  // 96 up to 1.3
       {"offsetof(aura_plugin_descriptor, struct_size)", 0},
       {"offsetof(aura_plugin_descriptor, abi_major)", 4},
       {"offsetof(aura_plugin_descriptor, abi_minor)", 8},
@@ -110,8 +116,10 @@ TEST_CASE("abi: the published 1.3 layout (LP64): 1.0 plus read_run (1.1) and mai
       {"offsetof(aura_plugin_descriptor, monitor)", 72},
       {"offsetof(aura_plugin_descriptor, skill_executor)", 80},
       {"offsetof(aura_plugin_descriptor, decision_engine)", 88},
+      {"offsetof(aura_plugin_descriptor, create_with_error)", 96},  // 1.4
+      {"offsetof(aura_plugin_descriptor, sdk_abi_minor)", 104},     // 1.4
       {"AURA_ABI_VERSION_MAJOR", 1},
-      {"AURA_ABI_VERSION_MINOR", 3},
+      {"AURA_ABI_VERSION_MINOR", 4},
   };
   const auto actual = facts_cpp();
   CHECK(actual.size() == published.size());  // every struct and field has a published value
@@ -137,6 +145,10 @@ TEST_CASE("abi: status codes, kinds and run states keep their values") {
   CHECK(AURA_RUN_SUCCEEDED == 2);
   CHECK(AURA_RUN_FAILED == 3);
   CHECK(AURA_RUN_CANCELLED == 4);
+  static_assert(std::is_same_v<aura_run_state, std::int32_t>, "run states keep their 1.0 type");
+  CHECK(AURA_DOCUMENT_CONFIG == 1);
+  CHECK(AURA_DOCUMENT_TASK == 2);
+  CHECK(AURA_DOCUMENT_RUN == 3);
   CHECK(std::string(AURA_PLUGIN_ENTRY_NAME) == "aura_plugin_entry");
 }
 
@@ -211,9 +223,10 @@ TEST_CASE("abi: maintain (1.3) is seen only in an executor table that is large e
   CHECK(aura_abi_executor_has_maintain_c(sizeof(aura_skill_executor_api)) == 1);
 }
 
-TEST_CASE("abi: plugin.hpp declares 1.2 for an executor without maintain, 1.3 with it") {
+TEST_CASE("abi: plugin.hpp requires 1.0 for an executor without maintain, 1.3 with it") {
   const aura_plugin_descriptor* plain = aura::sdk::detail::Glue<Plain>::descriptor();
-  CHECK(plain->abi_minor == 2);  // still loads on a 1.2 host
+  CHECK(plain->abi_minor == 0);  // uses nothing newer than 1.0: loads on every 1.x host
+  CHECK(plain->sdk_abi_minor == AURA_ABI_VERSION_MINOR);  // built with this SDK, apart from what it requires
   CHECK(plain->skill_executor->maintain == nullptr);
   const aura_plugin_descriptor* maintained = aura::sdk::detail::Glue<Maintained>::descriptor();
   CHECK(maintained->abi_minor == 3);

@@ -4,6 +4,7 @@ add_library(aura_plugin STATIC
   errors.cpp
   host_commands.cpp
   host_services.cpp
+  host_values.cpp
   instance.cpp
   library.cpp
   registry.cpp

@@ -2,17 +2,23 @@
 #include "aura/plugin/instance.hpp"
 
 #include <atomic>
+#include <cstddef>
 #include <utility>
 
 #include <spdlog/spdlog.h>
 
+#include "aura/plugin/host_values.hpp"
+
 // The per-instance context plugins pass back to host services. Lives (owned by the
 // Instance) until after the plugin's destroy returned.
 struct aura_host_context {
-  aura_host_context(aura::plugin::HostServices& s, std::string n) : services(s), instance(std::move(n)) {}
+  aura_host_context(aura::plugin::HostServices& s, std::string n, nlohmann::json c, const nlohmann::json& schema)
+      : services(s), instance(std::move(n)), config(std::move(c)), values{config, schema, s} {}
 
   aura::plugin::HostServices& services;
   const std::string instance;
+  const nlohmann::json config;           // as given to create (get_* read it)
+  const aura::plugin::ValueSource values;  // the config, the plugin's schema, the services
   std::atomic<bool> stopped{false};
   std::atomic<bool> refusal_logged{false};
   std::atomic<std::uint64_t> accepted{0};
@@ -126,6 +132,29 @@ aura_status host_read_run(aura_host_context* ctx, aura_string_callback callback,
   }
 }
 
+aura_status host_get_string(aura_host_context* ctx, aura_document document, const char* pointer, char* buffer,
+                            std::size_t capacity, std::size_t* length) noexcept {
+  return ctx ? get_string(ctx->values, document, pointer, buffer, capacity, length) : AURA_INVALID_ARGUMENT;
+}
+
+aura_status host_get_number(aura_host_context* ctx, aura_document document, const char* pointer, double* out) noexcept {
+  return ctx ? get_number(ctx->values, document, pointer, out) : AURA_INVALID_ARGUMENT;
+}
+
+aura_status host_get_bool(aura_host_context* ctx, aura_document document, const char* pointer,
+                          std::int32_t* out) noexcept {
+  return ctx ? get_bool(ctx->values, document, pointer, out) : AURA_INVALID_ARGUMENT;
+}
+
+// The host table as a host of `minor` has it: struct_size ends after that minor's fields.
+aura_host_api host_api_for(std::uint32_t minor) {
+  aura_host_api api = host_api();
+  api.abi_minor = minor;
+  if (minor < 1) api.struct_size = offsetof(aura_host_api, read_run);
+  else if (minor < 4) api.struct_size = offsetof(aura_host_api, get_string);
+  return api;
+}
+
 std::string label(const std::string& instance, const PluginInfo& info) {
   return "instance \"" + instance + "\" (plugin \"" + info.name + "\")";
 }
@@ -136,7 +165,8 @@ const aura_host_api& host_api() {
   static const aura_host_api api{sizeof(aura_host_api), AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR,
                                  &host_log,          &host_now_ns,           &host_emit_evidence,
                                  &host_read_world,   &host_read_task,        &host_model_chat,
-                                 &host_run_finished, &host_read_run};
+                                 &host_run_finished, &host_read_run,
+                                 &host_get_string,   &host_get_number,       &host_get_bool};
   return api;
 }
 
@@ -159,15 +189,23 @@ Instance::Instance(std::shared_ptr<const LoadedPlugin> plugin, Kind expected, st
     throw PluginError(ErrorCode::wrong_kind, label(name_, info) + ": the plugin is a " + to_string(info.kind) +
                                                  ", but it is used as a " + to_string(expected));
   }
-  context_ = std::make_unique<aura_host_context>(services, name_);
+  context_ = std::make_unique<aura_host_context>(services, name_, config, info.config_schema);
+  host_api_ = host_api_for(plugin_->host_abi().minor);
   const std::string text = config.dump();
   const aura_plugin_descriptor& d = plugin_->descriptor();
+  const aura_string_view config_view{text.data(), text.size()};
   aura_instance* out = nullptr;
   aura_status status = AURA_ERROR;
   std::string reason;
   try {
-    status = d.create(&host_api(), context_.get(), aura_string_view{text.data(), text.size()}, &out);
-    if (status != AURA_OK || out == nullptr) reason = copy(d.last_error(nullptr));
+    if (d.create_with_error) {  // 1.4: the reason comes through the callback, no thread-local storage
+      status = d.create_with_error(
+          &host_api_, context_.get(), config_view, &out,
+          [](void* user, aura_string_view why) { *static_cast<std::string*>(user) = copy(why); }, &reason);
+    } else {
+      status = d.create(&host_api_, context_.get(), config_view, &out);
+      if (status != AURA_OK || out == nullptr) reason = copy(d.last_error(nullptr));
+    }
   } catch (...) {
     throw PluginError(ErrorCode::create_failed,
                       label(name_, info) + ": create threw a C++ exception across the C ABI");
@@ -409,6 +447,22 @@ std::string DecisionEngineInstance::decide(std::string_view world_json) {
 void DecisionEngineInstance::reset() {
   const auto& api = library().decision_engine();
   call("reset", [&](aura_instance* self) { return api.reset(self); });
+}
+
+bool DecisionEngineInstance::supports_describe() const {
+  const auto& api = library().decision_engine();
+  return AURA_HAS_FIELD(&api, aura_decision_engine_api, describe) && api.describe != nullptr;
+}
+
+std::optional<std::string> DecisionEngineInstance::describe(std::string_view format) {
+  if (!supports_describe()) return std::nullopt;
+  const auto& api = library().decision_engine();
+  std::string text;
+  call("describe", [&](aura_instance* self) {
+    return api.describe(self, aura_string_view{format.data(), format.size()},
+                        [](void* user, aura_string_view v) { *static_cast<std::string*>(user) = copy(v); }, &text);
+  });
+  return text;
 }
 
 }  // namespace aura::plugin

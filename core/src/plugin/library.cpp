@@ -30,13 +30,26 @@ std::string plugin_file_name(const std::string& name) { return "aura_" + name + 
 
 namespace {
 
-// Copies the first struct_size bytes of a plugin table into a zeroed full-size struct:
-// fields the plugin's (older, smaller) struct does not have read as NULL.
+// How much of each table a host of `minor` knows; what was appended later is absent.
+std::size_t known_size(const aura_plugin_descriptor*, std::uint32_t minor) {
+  return minor < 4 ? offsetof(aura_plugin_descriptor, create_with_error) : sizeof(aura_plugin_descriptor);
+}
+std::size_t known_size(const aura_monitor_api*, std::uint32_t) { return sizeof(aura_monitor_api); }
+std::size_t known_size(const aura_skill_executor_api*, std::uint32_t minor) {
+  return minor < 3 ? offsetof(aura_skill_executor_api, maintain) : sizeof(aura_skill_executor_api);
+}
+std::size_t known_size(const aura_decision_engine_api*, std::uint32_t minor) {
+  return minor < 4 ? offsetof(aura_decision_engine_api, describe) : sizeof(aura_decision_engine_api);
+}
+
+// Copies the first struct_size bytes of a plugin table (at most what a host of `minor`
+// knows) into a zeroed full-size struct: fields the plugin's (older, smaller) struct does
+// not have, or the host does not know, read as NULL.
 template <class T>
-T normalized(const T* table) {
+T normalized(const T* table, std::uint32_t minor) {
   T out{};
   if (table == nullptr) return out;
-  const std::size_t n = std::min<std::size_t>(table->struct_size, sizeof(T));
+  const std::size_t n = std::min<std::size_t>({table->struct_size, sizeof(T), known_size(table, minor)});
   std::memcpy(static_cast<void*>(&out), table, n);
   out.struct_size = static_cast<std::uint32_t>(n);
   return out;
@@ -48,8 +61,8 @@ std::string version_text(std::uint32_t major, std::uint32_t minor) {
 
 class Checker {
  public:
-  Checker(std::string plugin, const std::filesystem::path& path)
-      : prefix_("plugin \"" + plugin + "\" (" + path.string() + ")") {}
+  Checker(std::string plugin, const std::filesystem::path& path, HostAbi host)
+      : prefix_("plugin \"" + plugin + "\" (" + path.string() + ")"), host_(version_text(host.major, host.minor)) {}
 
   template <class T>
   void field(T* value, const char* table, const char* name) const {
@@ -57,8 +70,7 @@ class Checker {
       throw PluginError(ErrorCode::missing_function,
                         prefix_ + ": required " + std::string(table) + "." + name +
                             " is missing (NULL or beyond the struct_size the plugin was built with); "
-                            "the plugin is incomplete, rebuild it against the AURA SDK " +
-                            version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR));
+                            "the plugin is incomplete, rebuild it against the AURA SDK " + host_);
     }
   }
 
@@ -68,6 +80,7 @@ class Checker {
 
  private:
   std::string prefix_;
+  std::string host_;
 };
 
 Kind kind_of(aura_plugin_kind kind, const Checker& check) {
@@ -97,7 +110,13 @@ boost::dll::shared_library open_library(const std::filesystem::path& path) {
 }  // namespace
 
 std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::path& path,
-                                                        const std::string& expected_name) {
+                                                        const std::string& expected_name, HostAbi host) {
+  if (host.major != AURA_ABI_VERSION_MAJOR || host.minor > AURA_ABI_VERSION_MINOR)
+    throw std::invalid_argument("load_plugin_library: this host can present ABI " +
+                                version_text(AURA_ABI_VERSION_MAJOR, 0) + " to " +
+                                version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR) + ", not " +
+                                version_text(host.major, host.minor));
+  const std::string host_version = version_text(host.major, host.minor);
   auto library = std::make_unique<LoadedPlugin::Library>();
   library->handle = open_library(path);
 
@@ -109,7 +128,7 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
   auto entry = library->handle.get<std::remove_pointer_t<aura_plugin_entry_fn>>(AURA_PLUGIN_ENTRY_NAME);
   const aura_plugin_descriptor* raw = nullptr;
   try {
-    raw = entry(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR);
+    raw = entry(host.major, host.minor);
   } catch (...) {
     throw PluginError(ErrorCode::not_a_plugin,
                       path.string() + ": its entry point threw a C++ exception across the C ABI");
@@ -117,9 +136,9 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
   if (raw == nullptr) {
     throw PluginError(ErrorCode::not_a_plugin,
                       path.string() + " refused this host: its entry returned no descriptor for AURA ABI " +
-                          version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR) +
+                          host_version +
                           " (the plugin was probably built for another ABI major; rebuild it against the AURA SDK " +
-                          version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR) + ")");
+                          host_version + ")");
   }
   // The first fields (struct_size, abi_major, abi_minor) exist in every ABI version.
   if (raw->struct_size < offsetof(aura_plugin_descriptor, kind)) {
@@ -129,24 +148,25 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
   }
   const std::string label = expected_name.empty() ? path.filename().string() : expected_name;
   const std::string where = "plugin \"" + label + "\" (" + path.string() + ")";
-  if (raw->abi_major != AURA_ABI_VERSION_MAJOR) {
+  if (raw->abi_major != host.major) {
     throw PluginError(ErrorCode::abi_major_mismatch,
                       where + " was built for AURA ABI " + version_text(raw->abi_major, raw->abi_minor) +
-                          " but this host speaks ABI " +
-                          version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR) +
+                          " but this host speaks ABI " + host_version +
                           "; major versions must match: rebuild the plugin against the AURA SDK " +
-                          std::to_string(AURA_ABI_VERSION_MAJOR) + ".x");
+                          std::to_string(host.major) + ".x");
   }
-  if (raw->abi_minor > AURA_ABI_VERSION_MINOR) {
+  if (raw->abi_minor > host.minor) {
+    const std::uint32_t sdk = AURA_HAS_FIELD(raw, aura_plugin_descriptor, sdk_abi_minor) ? raw->sdk_abi_minor : 0;
     throw PluginError(ErrorCode::newer_minor,
                       where + " needs AURA ABI " + version_text(raw->abi_major, raw->abi_minor) +
-                          " but this host provides only " +
-                          version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR) +
-                          ": upgrade aura-host, or rebuild the plugin against the SDK of this host");
+                          (sdk ? " (built with SDK " + version_text(raw->abi_major, sdk) + ")" : std::string()) +
+                          " but this host provides only " + host_version + ": upgrade aura-host to ABI " +
+                          version_text(raw->abi_major, raw->abi_minor) +
+                          " or later, or use a build of the plugin that needs at most " + host_version);
   }
 
-  const aura_plugin_descriptor d = normalized(raw);
-  const Checker check(label, path);
+  const aura_plugin_descriptor d = normalized(raw, host.minor);
+  const Checker check(label, path, host);
   check.field(d.name, "descriptor", "name");
   const std::string name = d.name;
   static const std::regex kName("^[a-z0-9_]+$");
@@ -159,10 +179,10 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
                           expected_name + "\"; rename the file to " + plugin_file_name(name) +
                           " or fix the descriptor");
   }
-  const Checker named(name, path);
+  const Checker named(name, path, host);
   named.field(d.version, "descriptor", "version");
   named.field(d.config_schema, "descriptor", "config_schema");
-  named.field(d.create, "descriptor", "create");
+  if (!d.create_with_error) named.field(d.create, "descriptor", "create");
   named.field(d.destroy, "descriptor", "destroy");
   named.field(d.last_error, "descriptor", "last_error");
   const Kind kind = kind_of(d.kind, named);
@@ -174,6 +194,7 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
   info.kind = kind;
   info.abi_major = d.abi_major;
   info.abi_minor = d.abi_minor;
+  info.sdk_abi_minor = d.sdk_abi_minor;
   info.path = std::filesystem::absolute(path).lexically_normal();
 
   try {
@@ -196,10 +217,11 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
 
   std::shared_ptr<LoadedPlugin> plugin(new LoadedPlugin(std::move(library), std::move(info), std::move(*schema)));
   plugin->descriptor_ = d;
+  plugin->host_abi_ = host;
   switch (kind) {
     case Kind::monitor: {
       named.field(d.monitor, "descriptor", "monitor");
-      plugin->monitor_ = normalized(d.monitor);
+      plugin->monitor_ = normalized(d.monitor, host.minor);
       const auto& m = plugin->monitor_;
       named.field(m.start, "monitor", "start");
       named.field(m.stop, "monitor", "stop");
@@ -208,7 +230,7 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
     }
     case Kind::skill_executor: {
       named.field(d.skill_executor, "descriptor", "skill_executor");
-      plugin->skill_executor_ = normalized(d.skill_executor);
+      plugin->skill_executor_ = normalized(d.skill_executor, host.minor);
       const auto& s = plugin->skill_executor_;
       named.field(s.served, "skill_executor", "served");
       named.field(s.start, "skill_executor", "start");
@@ -218,7 +240,7 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
     }
     case Kind::decision_engine: {
       named.field(d.decision_engine, "descriptor", "decision_engine");
-      plugin->decision_engine_ = normalized(d.decision_engine);
+      plugin->decision_engine_ = normalized(d.decision_engine, host.minor);
       const auto& e = plugin->decision_engine_;
       named.field(e.decide, "decision_engine", "decide");
       named.field(e.reset, "decision_engine", "reset");

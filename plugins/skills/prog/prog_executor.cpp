@@ -539,7 +539,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
       } else {
         host().error("prog: " + e.message);
       }
-      host().emit_evidence(patch.dump());
+      emit_evidence(patch);
     }
   }
 
@@ -552,7 +552,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     }
     if (last_unavailable_ns_ && now < *last_unavailable_ns_ + 1'000'000'000) return;
     last_unavailable_ns_ = now;
-    host().emit_evidence(json{{"robot", {{"status", "unavailable"}}}}.dump());
+    emit_evidence(json{{"robot", {{"status", "unavailable"}}}});
   }
 
   void maybe_emit() {
@@ -585,7 +585,13 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     last_evidence_ns_ = s.time_ns;
     // Telemetry has no typed field in the scene schema: it goes to the untyped, key-wise
     // merged extensions (a null removes a key, as RFC 7386 says).
-    host().emit_evidence(json{{"extensions", {{"robot", robot}}}}.dump());
+    emit_evidence(json{{"extensions", {{"robot", robot}}}});
+  }
+
+  // Evidence from status polls and the live thread alike: a refusal is logged, not thrown.
+  void emit_evidence(const json& patch) const {
+    if (const aura_status s = host().emit_evidence(patch.dump()); s != AURA_OK)
+      host().warn(std::string("prog: the host refused the evidence with ") + aura::sdk::status_name(s));
   }
 
   void log_event(const act::ProgramEvent& e) {

@@ -13,6 +13,11 @@
 // entry point and trampolines; every exception thrown by the class is caught at the
 // boundary, turned into a status code, and its what() is served through last_error.
 // Only the standard library is used, so plugins pick their own JSON library.
+//
+// The descriptor states the lowest ABI minor the class needs (not the SDK's): 0, or 3
+// when an executor overrides maintain, 4 when an engine overrides describe. A class that
+// needs a newer host for another reason (a capability key a host learnt in a later minor,
+// such as 1.2's "typed_input") says so with `static constexpr std::uint32_t kAbiMinor = 2;`.
 #ifndef AURA_PLUGIN_HPP
 #define AURA_PLUGIN_HPP
 
@@ -43,6 +48,27 @@ class Error : public std::runtime_error {
   aura_status status_;
 };
 
+// The name of a status code, for messages ("AURA_STOPPED").
+inline const char* status_name(aura_status status) {
+  switch (status) {
+    case AURA_OK: return "AURA_OK";
+    case AURA_ERROR: return "AURA_ERROR";
+    case AURA_INVALID_ARGUMENT: return "AURA_INVALID_ARGUMENT";
+    case AURA_NOT_SUPPORTED: return "AURA_NOT_SUPPORTED";
+    case AURA_NOT_FOUND: return "AURA_NOT_FOUND";
+    case AURA_BUSY: return "AURA_BUSY";
+    case AURA_STOPPED: return "AURA_STOPPED";
+    default: return "an unknown status";
+  }
+}
+
+// Throws Error(status, "<what> failed with <status>") unless `status` is AURA_OK: how a
+// call the host made (on_frame, on_event, ...) passes a refused host service on, e.g.
+//   aura::sdk::check(host().emit_evidence(patch), "emit_evidence");
+inline void check(aura_status status, std::string_view what) {
+  if (status != AURA_OK) throw Error(status, std::string(what) + " failed with " + status_name(status));
+}
+
 // The host services for one instance. Cheap to copy; valid until the instance is destroyed.
 class Host {
  public:
@@ -55,10 +81,17 @@ class Host {
   void warn(std::string_view m) const { log(AURA_LOG_WARN, m); }
   void error(std::string_view m) const { log(AURA_LOG_ERROR, m); }
 
-  std::int64_t now_ns() const { return api_->now_ns ? api_->now_ns(ctx_) : 0; }
+  // The host clock; throws Error(AURA_NOT_SUPPORTED) for a host table without it (a time
+  // of 0 would silently date every output to the start).
+  std::int64_t now_ns() const {
+    if (!api_->now_ns) throw Error(AURA_NOT_SUPPORTED, "host does not offer now_ns");
+    return api_->now_ns(ctx_);
+  }
 
-  // Queues a world-model patch; returns the host's status (AURA_STOPPED after stop).
-  aura_status emit_evidence(std::string_view patch_json) const {
+  // Queues a world-model patch; returns the host's status (AURA_STOPPED after stop,
+  // AURA_INVALID_ARGUMENT for a patch that is not a JSON object). Handle it: pass it on
+  // with check() inside a host call, log it on the plugin's own threads.
+  [[nodiscard]] aura_status emit_evidence(std::string_view patch_json) const {
     return api_->emit_evidence ? api_->emit_evidence(ctx_, view(patch_json)) : AURA_NOT_SUPPORTED;
   }
 
@@ -81,7 +114,7 @@ class Host {
     return out;
   }
 
-  void run_finished(std::uint64_t run, std::int32_t state, std::string_view message) const {
+  void run_finished(std::uint64_t run, aura_run_state state, std::string_view message) const {
     if (api_->run_finished) api_->run_finished(ctx_, run, state, view(message));
   }
 
@@ -135,12 +168,13 @@ class Monitor : public PluginBase {
   virtual void stop() {}
   virtual void on_frame(const Frame& frame) = 0;
   virtual void on_event(std::string_view /*event_json*/) {}
-  // Scheduling needs as JSON (see aura_monitor_api::capabilities); empty = defaults.
+  // Scheduling needs as JSON (see aura_monitor_api::capabilities); empty = defaults. A
+  // throw is reported to the host as a failure (the monitor is refused), never as defaults.
   virtual std::string capabilities() const { return {}; }
 };
 
 struct RunStatus {
-  std::int32_t state = AURA_RUN_RUNNING;
+  aura_run_state state = AURA_RUN_RUNNING;
   double progress = 0.0;
   std::string message;
 };
@@ -168,6 +202,12 @@ class DecisionEngine : public PluginBase {
   using PluginBase::PluginBase;
   virtual std::string decide(std::string_view world_json) = 0;
   virtual void reset() {}
+  // A description for people (aura_decision_engine_api::describe, ABI 1.4) in `format`
+  // ("text", "dot"); throw Error(AURA_NOT_SUPPORTED, ...) for a format it does not offer.
+  // Not overriding it leaves the table's describe NULL and needs no 1.4 host.
+  virtual std::string describe(std::string_view /*format*/) {
+    throw Error(AURA_NOT_SUPPORTED, "this decision engine does not describe itself");
+  }
 };
 
 namespace detail {
@@ -195,18 +235,41 @@ constexpr bool overrides_maintain() {
     return false;
 }
 
-// The minor the descriptor declares: the lowest whose additions T uses, so that a plugin
-// built with a newer SDK keeps loading on older hosts. 1.3 for an executor that overrides
-// maintain; 1.2 otherwise (this layer cannot tell whether a monitor's capabilities name
-// 1.2's "typed_input").
+// Whether T overrides DecisionEngine::describe.
 template <class T>
-constexpr std::uint32_t declared_minor() {
-  return overrides_maintain<T>() ? 3 : 2;
+constexpr bool overrides_describe() {
+  if constexpr (std::is_base_of_v<DecisionEngine, T>)
+    return !std::is_same_v<decltype(&T::describe), std::string (DecisionEngine::*)(std::string_view)>;
+  else
+    return false;
 }
 
+// T::kAbiMinor when T states one, else 0.
+template <class T, class = void>
+struct stated_minor : std::integral_constant<std::uint32_t, 0> {};
+template <class T>
+struct stated_minor<T, std::void_t<decltype(T::kAbiMinor)>> : std::integral_constant<std::uint32_t, T::kAbiMinor> {};
+
+// The minor the descriptor requires: the lowest whose additions T uses, so that a plugin
+// built with a newer SDK keeps loading on older hosts. 4 for an engine that overrides
+// describe, 3 for an executor that overrides maintain, else 0; or T::kAbiMinor if higher.
+// (Host::read_run checks its host's table, so using it needs no 1.1 host.)
+template <class T>
+constexpr std::uint32_t declared_minor() {
+  const std::uint32_t used = overrides_describe<T>() ? 4 : overrides_maintain<T>() ? 3 : 0;
+  return stated_minor<T>::value > used ? stated_minor<T>::value : used;
+}
+
+// The reason of the last failed create on this thread, for hosts before 1.4 (which read
+// it with last_error(NULL)); 1.4 hosts get it through create_with_error's callback.
 inline std::string& create_error() {
   thread_local std::string message;
   return message;
+}
+
+// An exception's reason, never empty: an empty last_error would read as "no reason".
+inline std::string reason(const char* what) {
+  return (what && *what) ? std::string(what) : std::string("an exception without a message");
 }
 
 template <class T, class F>
@@ -217,10 +280,10 @@ aura_status guarded(aura_instance* self, F&& f) noexcept {
     f(*inst);
     return AURA_OK;
   } catch (const Error& e) {
-    inst->last_error = e.what();
+    inst->last_error = reason(e.what());
     return e.status();
   } catch (const std::exception& e) {
-    inst->last_error = e.what();
+    inst->last_error = reason(e.what());
     return AURA_ERROR;
   } catch (...) {
     inst->last_error = "unknown exception";
@@ -230,11 +293,12 @@ aura_status guarded(aura_instance* self, F&& f) noexcept {
 
 template <class T>
 struct Glue {
-  static aura_status create(const aura_host_api* host, aura_host_context* ctx,
-                            aura_string_view config, aura_instance** out) noexcept {
+  // Creates the object; on failure stores the reason in `why`.
+  static aura_status make(const aura_host_api* host, aura_host_context* ctx, aura_string_view config,
+                          aura_instance** out, std::string& why) noexcept {
     if (out) *out = nullptr;
     if (!host || !out) {
-      create_error() = "create: host or out is NULL";
+      why = "create: host or out is NULL";
       return AURA_INVALID_ARGUMENT;
     }
     try {
@@ -243,15 +307,26 @@ struct Glue {
       *out = reinterpret_cast<aura_instance*>(inst.release());
       return AURA_OK;
     } catch (const Error& e) {
-      create_error() = e.what();
+      why = reason(e.what());
       return e.status();
     } catch (const std::exception& e) {
-      create_error() = e.what();
+      why = reason(e.what());
       return AURA_ERROR;
     } catch (...) {
-      create_error() = "unknown exception";
+      why = "unknown exception";
       return AURA_ERROR;
     }
+  }
+  static aura_status create(const aura_host_api* host, aura_host_context* ctx,
+                            aura_string_view config, aura_instance** out) noexcept {
+    return make(host, ctx, config, out, create_error());
+  }
+  static aura_status create_with_error(const aura_host_api* host, aura_host_context* ctx, aura_string_view config,
+                                       aura_instance** out, aura_string_callback on_error, void* user) noexcept {
+    std::string why;
+    const aura_status status = make(host, ctx, config, out, why);
+    if (status != AURA_OK && on_error) on_error(user, view(std::string_view(why)));
+    return status;
   }
   static void destroy(aura_instance* self) noexcept {
     try {
@@ -332,6 +407,14 @@ struct Glue {
   static aura_status reset(aura_instance* s) noexcept {
     return guarded<T>(s, [](Instance<T>& i) { i.object->reset(); });
   }
+  static aura_status describe(aura_instance* s, aura_string_view format, aura_string_callback callback,
+                              void* user) noexcept {
+    if (!callback) return AURA_INVALID_ARGUMENT;
+    return guarded<T>(s, [format, callback, user](Instance<T>& i) {
+      i.out = i.object->describe(view(format));
+      callback(user, view(std::string_view(i.out)));
+    });
+  }
 
   static const aura_plugin_descriptor* descriptor() noexcept {
     static const aura_plugin_descriptor d = make_descriptor();
@@ -352,6 +435,8 @@ struct Glue {
     d.create = &create;
     d.destroy = &destroy;
     d.last_error = &last_error;
+    d.create_with_error = &create_with_error;
+    d.sdk_abi_minor = AURA_ABI_VERSION_MINOR;
     if constexpr (std::is_base_of_v<Monitor, T>) {
       static const aura_monitor_api api{sizeof(aura_monitor_api), &start, &stop, &on_frame,
                                         &on_event, &capabilities};
@@ -363,8 +448,8 @@ struct Glue {
     } else {
       static_assert(std::is_base_of_v<DecisionEngine, T>,
                     "AURA_PLUGIN needs a Monitor, SkillExecutor or DecisionEngine");
-      static const aura_decision_engine_api api{sizeof(aura_decision_engine_api), &decide,
-                                                &reset};
+      static const aura_decision_engine_api api{sizeof(aura_decision_engine_api), &decide, &reset,
+                                                overrides_describe<T>() ? &describe : nullptr};
       d.decision_engine = &api;
     }
     return d;

@@ -49,6 +49,13 @@ function(aura_host_expect_test name rc args)
 endfunction()
 set(fixtures ${PROJECT_SOURCE_DIR}/tests/fixtures/tasks)
 
+# --tree: the engine describes itself (ABI 1.4 describe): the compiled tree as text, then DOT.
+aura_host_expect_test(aura_host_tree 0 "--task|${task}|--tree"
+  "selector hand_layup (mode hybrid)" "  1 safety  [first rule that holds wins]"
+  "  2 reactive  [first rule whose trigger and condition hold wins]"
+  "  3 dispatch  [robot idle; exactly one eligible skill → EXECUTE_ACTION; two or more → conflict]"
+  "digraph hybrid_bt {")
+
 # Programs go through the real .prog parser at --check: each mistake with its file:line:column.
 aura_host_expect_test(aura_host_check_broken_programs 1 "--task|${fixtures}/broken_programs|--check"
   "broken_programs/programs/unclosed_paren.prog:2:6: found an unclosed '(', expected ')'"

@@ -18,14 +18,14 @@ class CellMonitor : public aura::sdk::Monitor {
   void on_frame(const aura::sdk::Frame&) override {
     if (prepared_) return;
     prepared_ = true;
-    host().emit_evidence(R"({"steps": {"prepare": "completed"}})");
+    aura::sdk::check(host().emit_evidence(R"({"steps": {"prepare": "completed"}})"), "emit_evidence");
   }
   void on_event(std::string_view event) override {
     if (event.find("\"utterance\"") == std::string_view::npos) return;
     if (event.find("person enters") != std::string_view::npos)
-      host().emit_evidence(R"({"state": {"person_in_cell": true}})");
+      aura::sdk::check(host().emit_evidence(R"({"state": {"person_in_cell": true}})"), "emit_evidence");
     else if (event.find("person leaves") != std::string_view::npos)
-      host().emit_evidence(R"({"state": {"person_in_cell": false}})");
+      aura::sdk::check(host().emit_evidence(R"({"state": {"person_in_cell": false}})"), "emit_evidence");
   }
 
  private:

@@ -124,3 +124,29 @@ TEST_CASE("the plugin applies the host's --set overrides to the task", "[engine]
   FakeModelHost bad(json({{"task_dir", engine_test::fixture_dir().string()}, {"overrides", {"intent.nothing=1"}}}).dump());
   CHECK_THROWS_AS(aura::plugin::DecisionEngineInstance(plugin, "engine", json::object(), bad), aura::plugin::PluginError);
 }
+
+TEST_CASE("the plugin describes its compiled tree as aura-host --tree printed it from the library", "[engine][plugin]") {
+  const auto plugin = aura::plugin::load_plugin_library(plugin_path(), "hybrid_bt");
+  REQUIRE(plugin->info().abi_minor == 4);  // describe is 1.4's
+  const auto task = engine_test::hand_layup();
+  // The config the host gives the engine: workflow_config's, with its "mode" merged in.
+  json config = json::object();
+  if (const auto& use = task->profile.workflow.decision_engine) {
+    if (use->config.is_object()) config = use->config;
+    if (!use->mode.empty()) config["mode"] = use->mode;
+  }
+  aura::plugin::DefaultHostServices host("{}", task_json());
+  aura::plugin::DecisionEngineInstance engine(plugin, "engine", config, host);
+  REQUIRE(engine.supports_describe());
+  const auto tree = aura::hybrid_bt::compile_task_tree(task);
+  CHECK(engine.describe("text") == aura::hybrid_bt::tree_to_text(tree));
+  CHECK(engine.describe("dot") == aura::hybrid_bt::tree_to_dot(tree));
+  try {
+    (void)engine.describe("svg");
+    FAIL("an unknown format was described");
+  } catch (const aura::plugin::PluginCallError& e) {
+    CHECK(e.status() == AURA_NOT_SUPPORTED);
+    CHECK(std::string(e.what()) == "instance \"engine\" (plugin \"hybrid_bt\"): describe failed with AURA_NOT_SUPPORTED: "
+                                   "hybrid_bt describes its tree as \"text\" or \"dot\", not \"svg\"");
+  }
+}

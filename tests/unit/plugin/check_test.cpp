@@ -88,7 +88,7 @@ TEST_CASE("check: every error of a task is printed, and the check fails") {
                                   "\"fixture_create_fails\"): create failed with AURA_INVALID_ARGUMENT: camera "
                                   "/dev/video9 is not connected",
             "error: " + profile + ": /workflow_config/monitors/3: plugin \"fixture_major_mismatch\" (" + p +
-                "/aura_fixture_major_mismatch.so) was built for AURA ABI 2.3 but this host speaks ABI 1.3; major "
+                "/aura_fixture_major_mismatch.so) was built for AURA ABI 2.4 but this host speaks ABI 1.4; major "
                 "versions must match: rebuild the plugin against the AURA SDK 1.x",
             "error: " + profile + ": /workflow_config/decision_engine: instance \"fixture_executor\" (plugin "
                                   "\"fixture_executor\"): the plugin is a skill_executor, but it is used as a "
@@ -135,7 +135,7 @@ TEST_CASE("list plugins: every plugin file on the search path, and every one tha
   std::ostringstream out, err;
   CHECK(aura::plugin::list_plugins(options, out, err) == 1);  // the fixtures include broken plugins
   const std::string text = out.str();
-  CHECK(text.find("  fixture_engine  decision_engine  1.1.0  ABI 1.2  " + fixtures::plugin("fixture_engine").string()) !=
+  CHECK(text.find("  fixture_engine  decision_engine  1.1.0  ABI 1.0  " + fixtures::plugin("fixture_engine").string()) !=
         std::string::npos);
   CHECK(text.find("      decides by one world flag") != std::string::npos);
   CHECK(err.str().find("error: " + fixtures::plugin("fixture_no_entry").string() + " is not an AURA plugin") !=

@@ -58,7 +58,7 @@ TEST_CASE("loading: ABI major mismatch names both versions and the remedy") {
   const auto path = fixtures::plugin("fixture_major_mismatch").string();
   CHECK(load_error("fixture_major_mismatch", ErrorCode::abi_major_mismatch) ==
         "plugin \"fixture_major_mismatch\" (" + path +
-            ") was built for AURA ABI 2.3 but this host speaks ABI 1.3; major versions must match: rebuild the "
+            ") was built for AURA ABI 2.4 but this host speaks ABI 1.4; major versions must match: rebuild the "
             "plugin against the AURA SDK 1.x");
 }
 
@@ -66,8 +66,8 @@ TEST_CASE("loading: a plugin built for a newer minor is refused") {
   const auto path = fixtures::plugin("fixture_newer_minor").string();
   CHECK(load_error("fixture_newer_minor", ErrorCode::newer_minor) ==
         "plugin \"fixture_newer_minor\" (" + path +
-            ") needs AURA ABI 1.4 but this host provides only 1.3: upgrade aura-host, or rebuild the plugin against "
-            "the SDK of this host");
+            ") needs AURA ABI 1.5 but this host provides only 1.4: upgrade aura-host to ABI 1.5 or later, or use a "
+            "build of the plugin that needs at most 1.4");
 }
 
 TEST_CASE("loading: a required function is missing") {
@@ -75,7 +75,7 @@ TEST_CASE("loading: a required function is missing") {
   CHECK(load_error("fixture_missing_function", ErrorCode::missing_function) ==
         "plugin \"fixture_missing_function\" (" + path +
             "): required monitor.on_frame is missing (NULL or beyond the struct_size the plugin was built with); "
-            "the plugin is incomplete, rebuild it against the AURA SDK 1.3");
+            "the plugin is incomplete, rebuild it against the AURA SDK 1.4");
 }
 
 TEST_CASE("loading: the descriptor's name must match the file name") {

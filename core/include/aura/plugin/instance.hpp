@@ -91,6 +91,7 @@ class Instance {
   std::shared_ptr<const LoadedPlugin> plugin_;  // first: released last
   std::string name_;
   std::unique_ptr<aura_host_context> context_;
+  aura_host_api host_api_{};  // the table this instance's plugin gets: its host ABI's minor
   aura_instance* self_ = nullptr;
   mutable std::mutex mutex_;
 };
@@ -156,9 +157,15 @@ class DecisionEngineInstance : public Instance {
 
   std::string decide(std::string_view world_json);  // the decision JSON, copied
   void reset();
+  // Whether the engine offers describe (ABI 1.4; NULL or absent = no).
+  bool supports_describe() const;
+  // The engine's description in `format` ("text", "dot"), copied; nullopt when it offers
+  // no describe. Throws PluginCallError when it fails (AURA_NOT_SUPPORTED: not that format).
+  std::optional<std::string> describe(std::string_view format);
 };
 
-// The aura_host_api table every instance receives (this host's ABI version).
+// The aura_host_api table of this host's ABI version (an instance of a plugin loaded for an
+// older host ABI gets it with that minor's struct_size).
 const aura_host_api& host_api();
 
 }  // namespace aura::plugin

@@ -1,10 +1,11 @@
 // aura/plugin/library.hpp -- one plugin shared object, loaded and negotiated.
 //
-// load_plugin_library() opens the file with Boost.DLL, calls its entry with this host's
-// ABI version, and checks the answer once: versions (major must match; a plugin built for
-// a newer minor is refused), kind, name, every required function, and the config schema
-// (compiled here). Tables are copied into full-size, zero-initialised structs so that a
-// field beyond the plugin's struct_size reads as absent (NULL) everywhere afterwards.
+// load_plugin_library() opens the file with Boost.DLL, calls its entry with the host's
+// ABI version, and checks the answer once: versions (major must match; a plugin that
+// requires a newer minor than the host's is refused), kind, name, every required function,
+// and the config schema (compiled here). Tables are copied into full-size,
+// zero-initialised structs so that a field beyond the plugin's struct_size, or appended
+// after the host's minor, reads as absent (NULL) everywhere afterwards.
 //
 // OWNERSHIP: a LoadedPlugin owns the library handle. Everything that came from the
 // library (instances, descriptor strings, function pointers) must hold a
@@ -30,9 +31,17 @@ struct PluginInfo {
   std::string description;
   Kind kind = Kind::monitor;
   std::uint32_t abi_major = 0;
-  std::uint32_t abi_minor = 0;
+  std::uint32_t abi_minor = 0;      // the minor the plugin requires
+  std::uint32_t sdk_abi_minor = 0;  // the SDK minor it was built with (0: not said, before 1.4)
   std::filesystem::path path;  // absolute
   nlohmann::json config_schema;
+};
+
+// The ABI version a host presents to plugins: this build's, or (tests) an older minor of
+// the same major, to see what a plugin does on an older host.
+struct HostAbi {
+  std::uint32_t major = AURA_ABI_VERSION_MAJOR;
+  std::uint32_t minor = AURA_ABI_VERSION_MINOR;
 };
 
 class LoadedPlugin {
@@ -42,6 +51,8 @@ class LoadedPlugin {
   LoadedPlugin& operator=(const LoadedPlugin&) = delete;
 
   const PluginInfo& info() const { return info_; }
+  // The host ABI it was loaded for (instances give it the host table of that minor).
+  const HostAbi& host_abi() const { return host_abi_; }
   const aura::json::Schema& config_schema() const { return schema_; }
 
   // Normalised copies: fields beyond the plugin's struct_size are NULL.
@@ -54,22 +65,25 @@ class LoadedPlugin {
 
  private:
   friend std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::path&,
-                                                                 const std::string&);
+                                                                 const std::string&, HostAbi);
   LoadedPlugin(std::unique_ptr<Library> library, PluginInfo info, aura::json::Schema schema);
 
   std::unique_ptr<Library> library_;  // first member: destroyed last
   PluginInfo info_;
   aura::json::Schema schema_;
+  HostAbi host_abi_;
   aura_plugin_descriptor descriptor_{};
   aura_monitor_api monitor_{};
   aura_skill_executor_api skill_executor_{};
   aura_decision_engine_api decision_engine_{};
 };
 
-// Loads and negotiates `path`. `expected_name` (may be empty) is the name the file was
-// found under; a descriptor naming itself differently is refused. Throws PluginError.
+// Loads and negotiates `path` for a host of ABI `host` (this build's by default; a minor
+// newer than this build's is refused with std::invalid_argument). `expected_name` (may be
+// empty) is the name the file was found under; a descriptor naming itself differently is
+// refused. Throws PluginError.
 std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::path& path,
-                                                        const std::string& expected_name);
+                                                        const std::string& expected_name, HostAbi host = {});
 
 // The file name a plugin called `name` has: "aura_<name>.so".
 std::string plugin_file_name(const std::string& name);

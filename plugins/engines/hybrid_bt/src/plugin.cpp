@@ -79,6 +79,14 @@ class HybridBtEngine final : public aura::sdk::DecisionEngine {
 
   void reset() override { engine_.reset(); }
 
+  // The compiled tree (aura-host --tree): indented text, or Graphviz DOT.
+  std::string describe(std::string_view format) override {
+    if (format == "text") return aura::hybrid_bt::tree_to_text(engine_.tree());
+    if (format == "dot") return aura::hybrid_bt::tree_to_dot(engine_.tree());
+    throw aura::sdk::Error(AURA_NOT_SUPPORTED,
+                           "hybrid_bt describes its tree as \"text\" or \"dot\", not \"" + std::string(format) + "\"");
+  }
+
  private:
   Engine engine_;
 };

@@ -83,7 +83,7 @@ class ActivityPlugin final : public sdk::Monitor {
     const auto& a = (*patch)["extensions"]["activity"];
     if (a.value("fallback", false)) host().warn("activity: " + a.value("reason", std::string("fallback")));
     else host().info(std::string("activity: gate ") + (a.value("active", false) ? "active" : "idle"));
-    host().emit_evidence(patch->dump());
+    sdk::check(host().emit_evidence(patch->dump()), "activity: emit_evidence");
   }
 
   ActivityGate gate_;

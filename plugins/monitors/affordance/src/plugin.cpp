@@ -50,7 +50,7 @@ class AffordancePlugin final : public sdk::Monitor {
     const nlohmann::json snapshot = parse_or_throw(host().read_world(), "read_world");
     nlohmann::json patch = to_evidence(assess(task_, config_, snapshot));
     if (last_ && *last_ == patch) return;
-    host().emit_evidence(patch.dump());
+    sdk::check(host().emit_evidence(patch.dump()), "affordance: emit_evidence");
     last_ = std::move(patch);
   }
 

@@ -81,7 +81,7 @@ class GesturePlugin final : public sdk::Monitor {
     if (!patch) return;
     if (patch->contains("events"))
       for (const auto& e : (*patch)["events"]) host().info("gesture: " + e.dump());
-    host().emit_evidence(patch->dump());
+    sdk::check(host().emit_evidence(patch->dump()), "gesture: emit_evidence");
   }
 
   GestureMonitor monitor_;

@@ -162,7 +162,8 @@ class IntentMonitor final : public sdk::Monitor {
                   (validation.rejected.size() > 1 ? " (+" + std::to_string(validation.rejected.size() - 1) + " more)" : ""));
     }
     belief_ = validation.belief;
-    if (!validation.evidence.empty()) host().emit_evidence(validation.evidence.dump());
+    if (!validation.evidence.empty())
+      sdk::check(host().emit_evidence(validation.evidence.dump()), "intent: emit_evidence");
 
     const nlohmann::json b = belief_.to_json();
     for (const char* key : {"steps", "current_action", "next_action", "state", "confidence"}) record[key] = b[key];

@@ -87,7 +87,8 @@ class PerceptionMonitor final : public sdk::Monitor {
     const SceneState& state = tracker_.update(detections, frame.timestamp_ns, frame.sequence);
     std::string overlay_path;
     if (overlay_) overlay_path = overlay_->maybe_write(bgr, state).value_or("");
-    if (auto patch = evidence_.build(state, overlay_path)) host().emit_evidence(patch->dump());
+    if (auto patch = evidence_.build(state, overlay_path))
+      sdk::check(host().emit_evidence(patch->dump()), "perception: emit_evidence");
   }
 
   std::string capabilities() const override {

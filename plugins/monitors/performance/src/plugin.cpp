@@ -51,7 +51,7 @@ class PerformancePlugin final : public sdk::Monitor {
     if (!patch) return;
     if (patch->contains("events"))
       for (const auto& e : (*patch)["events"]) host().warn("performance: " + e.dump());
-    host().emit_evidence(patch->dump());
+    sdk::check(host().emit_evidence(patch->dump()), "performance: emit_evidence");
   }
 
  private:

@@ -103,7 +103,7 @@ class ReplayMonitor final : public sdk::Monitor {
   void on_frame(const sdk::Frame& frame) override {
     auto belief = replayer_.take_due(frame.timestamp_ns);
     if (!belief) return;
-    host().emit_evidence(replayer_.evidence(*belief).dump());
+    sdk::check(host().emit_evidence(replayer_.evidence(*belief).dump()), "replay: emit_evidence");
     if (log_.is_open()) {
       log_ << belief->record(static_cast<double>(frame.timestamp_ns) / 1e9).dump() << '\n';
       log_.flush();

@@ -134,7 +134,9 @@ class SimPosesMonitor final : public sdk::Monitor {
       host().warn(std::string("sim_poses: dropped a ") + kind + ": " + e.what());
       return;
     }
-    if (patch) host().emit_evidence(patch->dump());
+    if (!patch) return;
+    if (const aura_status s = host().emit_evidence(patch->dump()); s != AURA_OK)
+      host().warn(std::string("sim_poses: the host refused the evidence with ") + sdk::status_name(s));
   }
 
   std::string listen_;

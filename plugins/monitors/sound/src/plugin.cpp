@@ -116,6 +116,8 @@ class SoundPlugin final : public sdk::Monitor {
 
   // Typed text (REST, stdin) comes here as typed_utterance events and is interpreted like
   // recognised speech.
+  // "typed_input" is a 1.2 capability: older hosts refuse the key.
+  static constexpr std::uint32_t kAbiMinor = 2;
   std::string capabilities() const override { return R"({"typed_input": true})"; }
 
   void on_event(std::string_view event_json) override {

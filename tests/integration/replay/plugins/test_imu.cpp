@@ -33,7 +33,7 @@ class WristImu final : public aura::sdk::Monitor {
     const double t = static_cast<double>(frame.timestamp_ns) / 1e9;
     bool moving = false;
     for (const auto& [from, to] : bursts_) moving = moving || (t >= from - 1e-9 && t < to - 1e-9);
-    host().emit_evidence(nlohmann::json{{"state", {{variable_, moving}}}}.dump());
+    aura::sdk::check(host().emit_evidence(nlohmann::json{{"state", {{variable_, moving}}}}.dump()), "emit_evidence");
   }
 
  private:

@@ -38,7 +38,7 @@ class CountingMonitor : public aura::sdk::Monitor {
     ++seen_;
     std::string patch = "{\"state\": {\"frames_seen\": " + std::to_string(seen_) + "}";
     if (seen_ == 60) patch += ", \"steps\": {\"observe\": \"completed\"}";
-    host().emit_evidence(patch + "}");
+    aura::sdk::check(host().emit_evidence(patch + "}"), "emit_evidence");
   }
 
  private:
@@ -61,7 +61,8 @@ class SleepyMonitor : public aura::sdk::Monitor {
   void on_frame(const aura::sdk::Frame&) override {
     std::this_thread::sleep_for(std::chrono::duration<double>(sleep_s_));
     ++calls_;
-    host().emit_evidence("{\"state\": {\"slow_results\": " + std::to_string(calls_) + "}}");
+    aura::sdk::check(host().emit_evidence("{\"state\": {\"slow_results\": " + std::to_string(calls_) + "}}"),
+                     "emit_evidence");
   }
 
  private:
@@ -196,8 +197,9 @@ class TimedExecutor : public aura::sdk::SkillExecutor {
   void cancel(std::uint64_t run) override {
     if (run != run_ || cancelled_) return;
     cancelled_ = true;
-    (void)host().emit_evidence("{\"extensions\": {\"rt_executor\": {\"cancelled_ns\": " + std::to_string(steady_ns()) +
-                               "}}}");
+    aura::sdk::check(host().emit_evidence("{\"extensions\": {\"rt_executor\": {\"cancelled_ns\": " +
+                                          std::to_string(steady_ns()) + "}}}"),
+                     "emit_evidence");
   }
 
  private:
