@@ -91,9 +91,10 @@ typedef struct aura_string_view {
   size_t size;
 } aura_string_view;
 
-/* Receives a string the callee owns. OWNERSHIP: `text` is valid only during the
- * callback; copy it to keep it. THREAD: called synchronously, on the caller's thread,
- * before the function that takes the callback returns. */
+/* Receives a string the callee owns. REQUIRED wherever a function takes one: never NULL.
+ * OWNERSHIP: `text` is valid only during the callback; copy it to keep it.
+ * THREAD: called synchronously, on the caller's thread, before the function that takes
+ * the callback returns. */
 typedef void (*aura_string_callback)(void *user, aura_string_view text);
 
 /* Plugin kinds. */
