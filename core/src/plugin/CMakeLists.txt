@@ -3,6 +3,7 @@
 add_library(aura_plugin STATIC
   errors.cpp
   host_services.cpp
+  host_values.cpp
   instance.cpp
   library.cpp
   registry.cpp
