@@ -30,8 +30,12 @@ namespace aura::runtime {
 namespace {
 
 std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};  // which signal set g_stop (0: request_stop)
 
-extern "C" void handle_signal(int) { g_stop.store(true); }
+extern "C" void handle_signal(int signal) {
+  g_signal.store(signal);
+  g_stop.store(true);
+}
 
 // What plugins get from host->read_task: the task as loaded plus the --set overrides, so
 // a plugin that reloads the task from its folder sees the same profile.
@@ -77,6 +81,7 @@ const char* to_string(ClockMode mode) {
 void install_signal_handlers() {
   std::signal(SIGINT, handle_signal);
   std::signal(SIGTERM, handle_signal);
+  std::signal(SIGPIPE, SIG_IGN);
 }
 bool stop_requested() { return g_stop.load(); }
 void request_stop() { g_stop.store(true); }
@@ -173,6 +178,7 @@ struct Runtime::State {
       if (stop_requested()) {
         stop_for_signal();
         result.stopped_by = "signal";
+        result.signal = g_signal.load();
         break;
       }
       if (max_cycles > 0 && cycles >= static_cast<std::uint64_t>(max_cycles)) {

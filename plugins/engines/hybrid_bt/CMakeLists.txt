@@ -13,6 +13,6 @@ add_library(aura_hybrid_bt_core STATIC
   src/trace_writer.cpp
   src/tree.cpp)
 target_include_directories(aura_hybrid_bt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(aura_hybrid_bt_core PUBLIC aura_plugin_support aura_task aura_json nlohmann_json::nlohmann_json)
+target_link_libraries(aura_hybrid_bt_core PUBLIC aura_decision aura_plugin_support aura_task aura_json nlohmann_json::nlohmann_json)
 
 aura_add_plugin(hybrid_bt SOURCES src/plugin.cpp LIBRARIES aura_hybrid_bt_core)

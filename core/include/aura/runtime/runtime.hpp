@@ -50,7 +50,13 @@ struct RunResult {
   std::optional<nlohmann::json> ground_truth;        // annotations the source made itself (the twin)
   // Monitors whose call never returned (abandoned): the run ended without stopping them.
   std::vector<std::string> hung_monitors;
-  int exit_code() const { return stopped_by == "error" || !hung_monitors.empty() ? 1 : 0; }
+  int signal = 0;  // the signal that ended the run (stopped_by "signal"), 0 when none did
+  // 1 on an error or a hung monitor; else 128 + the signal (130 SIGINT, 143 SIGTERM), as a
+  // shell reports an interrupted command; else 0.
+  int exit_code() const {
+    if (stopped_by == "error" || !hung_monitors.empty()) return 1;
+    return signal > 0 ? 128 + signal : 0;
+  }
 };
 
 class Runtime {
@@ -81,6 +87,9 @@ class Runtime {
 };
 
 // SIGINT / SIGTERM end the current run cleanly (outputs flushed).
+// SIGINT/SIGTERM end the run (the robot is stopped at once); SIGPIPE is ignored, so a
+// closed stdout (`aura-host ... | head`) fails console writes quietly instead of killing
+// the run before its outputs are written.
 void install_signal_handlers();
 bool stop_requested();
 void request_stop();

@@ -9,8 +9,9 @@
 //
 // This header is the engine's one decision vocabulary: the tree's leaves, the tick (which
 // fills a Decision in one place, Tick::decide), the trace writer, the model answer and the
-// plugin all use DecisionType and Decision from here. When the core owns a typed decision,
-// the engine switches to it here alone.
+// plugin all use DecisionType and Decision from here. The type and its names are the core's
+// (aura/decision/decision.hpp), so the host and the engine cannot disagree on them; the
+// struct adds what only the engine knows (the deciding leaf, nodes visited, timers).
 #pragma once
 
 #include <cstddef>
@@ -22,12 +23,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "aura/decision/decision.hpp"
+
 namespace aura::hybrid_bt {
 
-enum class DecisionType { wait, execute_action, ask_human, speak, complete_task, abort };
-
-const char* to_string(DecisionType type);  // "WAIT", "EXECUTE_ACTION", ...
-std::optional<DecisionType> decision_type_from_string(std::string_view text);
+using decision::DecisionType;
+using decision::decision_type_from_string;
+using decision::to_string;  // "WAIT", "EXECUTE_ACTION", ...
 
 struct Decision {
   DecisionType type = DecisionType::wait;
