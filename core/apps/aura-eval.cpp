@@ -1,5 +1,6 @@
 // aura-eval: offline evaluation of recorded runs (docs/evaluation.md). A thin main over
 // aura_eval: parse the command line, load the inputs, print tables or JSON.
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -56,6 +57,7 @@ std::set<std::string> split_types(const std::string& list) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::signal(SIGPIPE, SIG_IGN);  // `aura-eval ... | head` ends quietly; the report files are still written
   spdlog::set_default_logger(spdlog::stderr_color_st("aura-eval"));
   spdlog::set_pattern("aura-eval: %l: %v");
 

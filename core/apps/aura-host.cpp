@@ -1,5 +1,6 @@
 // aura-host: runs an AURA task. A thin main: it parses the command line and calls the
 // library's commands (aura/host/host_commands.hpp, aura/host/host_run.hpp).
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -75,7 +76,7 @@ int print_tree(const aura::host::HostRunOptions& o) {
               << ": /workflow_config: names no decision_engine, so there is no tree to print\n";
     return 1;
   }
-  const aura::plugin::PluginUse& use = *workflow.decision_engine;
+  const aura::task::PluginUse& use = *workflow.decision_engine;
   spdlog::set_default_logger(spdlog::stderr_color_st("aura-host"));  // stdout is the description alone
   nlohmann::json read_task = aura::task::to_read_task_json(*task);
   read_task["overrides"] = o.overrides;  // the engine reloads the task as the host did
@@ -113,6 +114,9 @@ int check_program(const aura::host::HostRunOptions& o, const std::string& file) 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A closed stdout (`aura-host ... | head`) must not kill the run before its outputs are
+  // written: console writes then fail quietly (EPIPE).
+  std::signal(SIGPIPE, SIG_IGN);
   CLI::App app{"aura-host: watches a person carry out a task and lets a robot assist, with plugins for "
                "perception (monitors), decisions (decision engine) and robot skills (skill executors)."};
   app.set_version_flag("--version", std::string("aura-host ") + aura::host::host_version() + " (plugin ABI " +

@@ -30,6 +30,9 @@
 
 namespace aura::runtime {
 
+using source::FrameSet;
+using source::FrameSource;
+
 struct CallGroup;
 
 class MonitorScheduler {

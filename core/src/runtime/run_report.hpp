@@ -26,6 +26,8 @@
 
 namespace aura::runtime {
 
+using source::FrameSource;
+
 class DecisionPipeline;
 class MonitorScheduler;
 

@@ -139,9 +139,10 @@ async function scenario(name, extra, checks) {
     if (browser) await browser.close();
     const code = await stopHost(child);
     fs.rmSync(profile, { recursive: true, force: true });
-    if (code !== 0) {
+    // 130 = 128 + SIGINT: an interrupted run says so (0 when the run had ended before it).
+    if (code !== 130 && code !== 0) {
       failures++;
-      console.log(`FAIL aura-host exited with ${code} after SIGINT (see ${outDir}/aura-host-${name}.log)`);
+      console.log(`FAIL aura-host exited with ${code} after SIGINT, expected 130 (see ${outDir}/aura-host-${name}.log)`);
     }
   }
 }

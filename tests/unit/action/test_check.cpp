@@ -51,7 +51,8 @@ TEST_CASE("check_program checks templates when parameters are chosen at run time
 
 TEST_CASE("check_program reports a missing file or broken named positions") {
   Task t;
-  CHECK_THAT(check_program(t.dir, t.dir / "programs/none.prog").at(0).message, Catch::Contains("cannot open"));
+  CHECK_THAT(check_program(t.dir, t.dir / "programs/none.prog").at(0).message,
+             Catch::Contains("no such file, expected a regular file"));
   t.write("named_positions.json", "{}");
   CHECK_THAT(check_program(t.dir, t.dir / "programs/none.prog").at(0).message, Catch::Contains("positions"));
 }
