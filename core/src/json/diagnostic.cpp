@@ -49,7 +49,43 @@ std::string describe_json(const nlohmann::json& value, JsonWords words) {
   }
 }
 
+namespace {
+
+// What one error report may hold (docs/configuration.md, "Limits"): a 200,000-node DAG once
+// gave 200,015 error lines and a 2,000,000-character expression was echoed whole in one.
+constexpr std::size_t kMaxDiagnostics = 100;          // then "... and N more problems"
+constexpr std::size_t kMaxDiagnosticMessage = 1000;   // bytes; then "... (N characters in all)"
+
+// `text` cut to at most `max` bytes on a UTF-8 boundary, saying how long it was.
+void cap_message(std::string& text, std::size_t max) {
+  if (text.size() <= max) return;
+  std::size_t cut = max;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  const std::size_t total = text.size();
+  text.resize(cut);
+  text += "... (" + std::to_string(total) + " characters in all)";
+}
+
+std::vector<Diagnostic> capped(std::vector<Diagnostic> diagnostics) {
+  for (auto& d : diagnostics) {
+    cap_message(d.message, kMaxDiagnosticMessage);
+    cap_message(d.pointer, kMaxDiagnosticMessage);
+  }
+  if (diagnostics.size() > kMaxDiagnostics) {
+    const std::size_t more = diagnostics.size() - kMaxDiagnostics;
+    const std::string file = diagnostics[kMaxDiagnostics].file;
+    diagnostics.resize(kMaxDiagnostics);
+    diagnostics.push_back({file, "", 0, 0, "... and " + std::to_string(more) + " more problems (the first " +
+                                                std::to_string(kMaxDiagnostics) + " are shown)"});
+  }
+  return diagnostics;
+}
+
+}  // namespace
+
+// A report keeps at most kMaxDiagnostics entries, each message at most kMaxDiagnosticMessage
+// bytes, and one last entry saying how many more there were.
 DiagnosticError::DiagnosticError(std::vector<Diagnostic> diagnostics)
-    : std::runtime_error(join_diagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
+    : std::runtime_error(join_diagnostics(capped(diagnostics))), diagnostics_(capped(std::move(diagnostics))) {}
 
 }  // namespace aura

@@ -142,3 +142,18 @@ TEST_CASE("a directory that is not a task is one clear error", "[task][broken]")
   const auto all_missing = diagnostics_of(empty.dir());
   CHECK(all_missing.size() == 6);  // every file is missing, each reported
 }
+
+TEST_CASE("a 2,000,000-character expression is not echoed whole", "[task][broken]") {
+  TaskCopy copy(kSource / "tasks/hand_layup", "huge_expression");
+  json profile = copy.read_json("task_profile.json");
+  std::string condition(2'000'000, 'x');
+  condition += " ==";
+  profile["safety_rules"][0]["condition"] = condition;
+  copy.write_json("task_profile.json", profile);
+  const std::vector<Diagnostic> diagnostics = diagnostics_of(copy.dir());
+  REQUIRE_FALSE(diagnostics.empty());
+  for (const Diagnostic& d : diagnostics) CHECK(d.message.size() < 1040);
+  bool said = false;
+  for (const Diagnostic& d : diagnostics) said = said || d.message.find("characters in all)") != std::string::npos;
+  CHECK(said);
+}
