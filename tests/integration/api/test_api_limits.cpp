@@ -26,7 +26,9 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <nlohmann/json.hpp>
-#include <spdlog/sinks/ringbuffer_sink.h>
+#include <mutex>
+
+#include <spdlog/sinks/base_sink.h>
 #include <spdlog/spdlog.h>
 
 #include "aura/api/api.hpp"
@@ -335,10 +337,36 @@ struct NoFreeDescriptors {
   }
 };
 
+// Every message logged, in memory. A class of the test's own: UBSan's vptr check refuses a
+// call on spdlog's ringbuffer_sink, whose type_info the spdlog library holds too.
+class MemorySink final : public spdlog::sinks::base_sink<std::mutex> {
+ public:
+  std::vector<std::string> lines() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return lines_;
+  }
+
+ protected:
+  void sink_it_(const spdlog::details::log_msg& msg) override { lines_.emplace_back(msg.payload.data(), msg.payload.size()); }
+  void flush_() override {}
+
+ private:
+  std::vector<std::string> lines_;
+};
+
 }  // namespace
 
 TEST_CASE("out of descriptors: the acceptor backs off, logs once, and recovers") {
-  auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  // UBSan's vptr check probes memory through a pipe, which cannot be opened with no
+  // descriptor free, and then reports every virtual call as "invalid vptr". This case
+  // runs in the plain build (the README's test command) only.
+  WARN("skipped under the sanitizers: they need file descriptors of their own");
+  return;
+#endif
+#endif
+  auto sink = std::make_shared<MemorySink>();
   auto previous = spdlog::default_logger();
   auto logger = std::make_shared<spdlog::logger>("limits", sink);
   logger->set_level(spdlog::level::info);
@@ -352,7 +380,7 @@ TEST_CASE("out of descriptors: the acceptor backs off, logs once, and recovers")
   client.open(tcp::v4());  // its descriptor before there are none
   const auto lines_with = [&](std::string_view text) {
     int n = 0;
-    for (const auto& line : sink->last_formatted()) n += line.find(text) != std::string::npos;
+    for (const auto& line : sink->lines()) n += line.find(text) != std::string::npos;
     return n;
   };
   {

@@ -364,14 +364,27 @@ TEST_CASE("a manual trigger reaches the robot and a stop halts it") {
 TEST_CASE("utterances reach the world model; monitors toggle") {
   const auto posted = post("/api/utterance", "{\"text\": \"please bring the roller\"}");
   REQUIRE(posted.status == 200);
-  const json state = wait_for("/api/state", [](const json& s) {
-    for (const auto& e : s["events"])
-      if (e.value("type", "") == "utterance" && e.value("text", "") == "please bring the roller") return true;
+  // The world model's events last one cycle, too short to poll for reliably (a sanitizer
+  // build misses it); each writer's last evidence persists in monitors.<source>.result, so
+  // the events are read there, tagged with their source as the world model tags them.
+  const auto events_with = [](const json& s, const std::string& text) {
+    std::vector<json> found;
+    for (const auto& [source, monitor] : s["monitors"].items()) {
+      if (!monitor.contains("result") || !monitor["result"].contains("events")) continue;
+      for (json e : monitor["result"]["events"])
+        if (e.value("text", "") == text) {
+          e["source"] = source;
+          found.push_back(std::move(e));
+        }
+    }
+    return found;
+  };
+  const json state = wait_for("/api/state", [&](const json& s) {
+    for (const auto& e : events_with(s, "please bring the roller"))
+      if (e.value("type", "") == "utterance") return true;
     return false;
   });
-  std::vector<json> same;
-  for (const auto& e : state["events"])
-    if (e.value("text", "") == "please bring the roller") same.push_back(e);
+  const std::vector<json> same = events_with(state, "please bring the roller");
   REQUIRE(same.size() == 1);  // once: never a raw copy beside the interpreted one
   CHECK(same[0]["channel"] == "api");
 #ifdef AURA_SOUND_PLUGIN
