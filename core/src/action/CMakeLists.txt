@@ -1,6 +1,7 @@
 # aura_action: the .prog language, named positions, UR5 kinematics, robot backends and the
 # program interpreter (paper §3.6, §4.1.1).
 add_library(aura_action STATIC
+  arm_model.cpp
   check.cpp
   interpreter.cpp
   kinematics.cpp

@@ -74,6 +74,13 @@ Eigen::Isometry3d forward(const Joints& q) {
   return t;
 }
 
+std::array<Eigen::Isometry3d, 7> joint_frames(const Joints& q) {
+  std::array<Eigen::Isometry3d, 7> frames;
+  frames[0] = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 6; ++i) frames[i + 1] = frames[i] * link(i, q[i]);
+  return frames;
+}
+
 Jacobian jacobian(const Joints& q) {
   std::array<Eigen::Vector3d, 6> z, o;
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();

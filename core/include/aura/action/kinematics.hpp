@@ -58,6 +58,8 @@ inline constexpr double d5 = 0.09465;
 inline constexpr double d6 = 0.0823;
 
 Eigen::Isometry3d forward(const Joints& q);
+// The base frame and the frame after each of the six joints (frames[6] = forward(q)).
+std::array<Eigen::Isometry3d, 7> joint_frames(const Joints& q);
 Jacobian jacobian(const Joints& q);
 
 struct IkSolution {
