@@ -11,8 +11,10 @@
 #   - a target_link_libraries(aura_<a> ...) in <root>/core/src/<a>/CMakeLists.txt naming an
 #     area library its row does not allow, or a plugin's library (aura_* that is neither an
 #     area nor one of AURA_LAYER_EXTERNAL).
-# The apps (core/apps) are not checked: aura-host.cpp includes aura/hybrid_bt/tree.hpp for
-# --tree until the engine `describe` capability replaces it (issue #25).
+#   - an #include of an in-tree plugin's header (auraplug/...) anywhere in <root>/core:
+#     areas, public headers and the apps;
+#   - in the apps (<root>/core/apps, above every area), an #include of aura/<x>/... where
+#     <x> is not an area.
 #
 # Run as a script: cmake -DROOT=<dir> -DAREAS=<a|b|...> -DLAYERS=<a=x,y|b=...> -P AuraLayering.cmake
 # (lists joined by '|' so they survive a command line; exits non-zero, printing every
@@ -96,8 +98,31 @@ function(_aura_layering_links root area areas out)
   set(${out} ${problems} PARENT_SCOPE)
 endfunction()
 
-function(aura_check_layering root areas out)
+# auraplug/... anywhere under core/ (areas, headers, apps); aura/<not an area>/... in the apps.
+function(_aura_layering_plugin_headers root areas out)
   set(problems "")
+  file(GLOB_RECURSE files LIST_DIRECTORIES false
+       ${root}/core/*.cpp ${root}/core/*.hpp ${root}/core/*.h)
+  list(SORT files)
+  foreach(file IN LISTS files)
+    file(RELATIVE_PATH rel ${root} ${file})
+    file(STRINGS ${file} lines REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"]aura(plug)?/")
+    foreach(line IN LISTS lines)
+      string(REGEX MATCH "[<\"](aura(plug)?)/([^>\"]+)[>\"]" _ "${line}")
+      set(prefix ${CMAKE_MATCH_1})
+      set(path ${CMAKE_MATCH_3})
+      if(prefix STREQUAL "auraplug")
+        list(APPEND problems "${rel}: includes auraplug/${path}: a plugin's header (the core never includes a plugin)")
+      elseif(rel MATCHES "^core/apps/" AND path MATCHES "^([A-Za-z0-9_]+)/" AND NOT CMAKE_MATCH_1 IN_LIST areas)
+        list(APPEND problems "${rel}: includes aura/${path}: a plugin's header (the core never includes a plugin)")
+      endif()
+    endforeach()
+  endforeach()
+  set(${out} ${problems} PARENT_SCOPE)
+endfunction()
+
+function(aura_check_layering root areas out)
+  _aura_layering_plugin_headers(${root} "${areas}" problems)
   set(below "")
   foreach(area IN LISTS areas)
     foreach(dep IN LISTS AURA_LAYER_${area})

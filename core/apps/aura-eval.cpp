@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -54,6 +55,108 @@ std::set<std::string> split_types(const std::string& list) {
   return types;
 }
 
+// Every subcommand's flags (CLI11 writes into these).
+struct Args {
+  AScoreParams params;
+  bool json = false;
+  std::string gt_path, pred_path;
+  std::string decisions_path, merge_output, decision_types = "EXECUTE_ACTION";
+  double duration = 0.0;
+  std::string svg_path;
+  std::string annotations_path, intent_path;
+  std::vector<std::string> plot_preds;
+  std::string plot_output, plot_title = "Interventions";
+  std::string runs_dir, report_path;
+};
+
+void run_score(const Args& a) {
+  const Track gt = load_ground_truth(a.gt_path);
+  const Track predictions = load_track(a.pred_path);
+  warn_duration_mismatch(gt, predictions, a.pred_path);
+  const AScoreResult result = compute_ascore(gt, predictions, a.params);
+  const Baselines baselines = compute_baselines(gt, predictions);
+  std::cout << (a.json ? to_json(result, baselines).dump(2) + "\n" : format_score_table(result, baselines, a.params));
+}
+
+void run_merge(const Args& a) {
+  if (!std::isfinite(a.duration) || a.duration <= 0.0)
+    throw std::invalid_argument("--duration: found " + format_seconds(a.duration) + ", expected seconds > 0");
+  const auto ticks = parse_decision_log(read_text_file(a.decisions_path), a.decisions_path);
+  const Track track = merge_ticks(ticks, a.duration, split_types(a.decision_types));
+  write_file(a.merge_output, to_json(track).dump(2) + "\n");
+  spdlog::info("{}: {} ticks -> {} intervals in {}", a.decisions_path, ticks.size(), track.events.size(),
+               a.merge_output);
+}
+
+void run_adversaries(const Args& a) {
+  const auto scores = score_adversaries(a.params);
+  std::cout << (a.json ? to_json(scores).dump(2) + "\n" : format_adversary_table(scores));
+  if (a.svg_path.empty()) return;
+  std::vector<TimelineRow> rows{{"ground truth", adversary_ground_truth()}};
+  for (const auto& s : scores) rows.push_back({s.adversary.name, s.adversary.predictions});
+  write_timeline(rows, "Synthetic ground truth and adversary predictions", a.svg_path);
+}
+
+void run_intent(const Args& a) {
+  const Annotations annotations = load_annotations(a.annotations_path);
+  const auto records = parse_intent_log(read_text_file(a.intent_path), a.intent_path);
+  const IntentMetrics metrics = score_intent(annotations, records);
+  std::cout << (a.json ? to_json(metrics).dump(2) + "\n" : format_intent_table(metrics));
+}
+
+void run_plot(const Args& a) {
+  std::vector<TimelineRow> rows{{"ground truth", load_ground_truth(a.gt_path)}};
+  for (const auto& path : a.plot_preds) {
+    Track predictions = load_track(path);
+    warn_duration_mismatch(rows.front().track, predictions, path);
+    rows.push_back({path.substr(path.find_last_of('/') + 1), normalize_predictions(predictions, rows.front().track.duration)});
+  }
+  write_timeline(rows, a.plot_title, a.plot_output);
+}
+
+void run_batch(const Args& a) { write_file(a.report_path, format_batch_report(evaluate_runs(a.runs_dir, a.params), a.params)); }
+
+using Command = void (*)(const Args&);
+
+// The subcommands with their flags, each paired with what runs it.
+std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app, Args& a) {
+  auto* score = app.add_subcommand("score", "A-Score and baselines of one prediction track");
+  score->add_option("--gt", a.gt_path, "ground truth: a track or an episode's annotations.json")->required();
+  score->add_option("--pred", a.pred_path, "prediction track")->required();
+  add_params(*score, a.params);
+  score->add_flag("--json", a.json, "machine-readable output");
+
+  auto* merge = app.add_subcommand("merge", "merge a decision log's ticks into a prediction track");
+  merge->add_option("--decisions", a.decisions_path, "decision log (JSON Lines)")->required();
+  merge->add_option("--duration", a.duration, "episode duration T in seconds")->required();
+  merge->add_option("-o,--output", a.merge_output, "track file to write")->required();
+  merge->add_option("--decision-types", a.decision_types,
+                    "comma-separated decision types whose ticks are interventions (default EXECUTE_ACTION)");
+
+  auto* adversaries = app.add_subcommand("adversaries", "the synthetic adversary suite (paper Table 2)");
+  adversaries->add_flag("--json", a.json, "machine-readable output");
+  adversaries->add_option("--svg", a.svg_path, "also draw the prediction timelines (paper Figure 15)");
+  add_params(*adversaries, a.params);
+
+  auto* intent = app.add_subcommand("intent", "score the intent monitor's per-call outputs");
+  intent->add_option("--gt", a.annotations_path, "the episode's annotations.json (steps, state_keyframes)")->required();
+  intent->add_option("--pred", a.intent_path, "intent log (JSON Lines)")->required();
+  intent->add_flag("--json", a.json, "machine-readable output");
+
+  auto* plot = app.add_subcommand("plot", "draw GT and predicted timelines, one row per track");
+  plot->add_option("--gt", a.gt_path, "ground truth: a track or annotations.json")->required();
+  plot->add_option("--pred", a.plot_preds, "prediction track (repeatable)")->required();
+  plot->add_option("-o,--output", a.plot_output, "figure to write (.svg or .png)")->required();
+  plot->add_option("--title", a.plot_title, "figure title");
+
+  auto* batch = app.add_subcommand("batch", "score RUNS_DIR/<configuration>/<episode>/ into a markdown report");
+  batch->add_option("runs_dir", a.runs_dir, "directory of runs")->required();
+  batch->add_option("-o,--output", a.report_path, "report to write (markdown)")->required();
+  add_params(*batch, a.params);
+  return {{score, run_score}, {merge, run_merge},  {adversaries, run_adversaries},
+          {intent, run_intent}, {plot, run_plot}, {batch, run_batch}};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -63,94 +166,13 @@ int main(int argc, char** argv) {
 
   CLI::App app{"aura-eval: score recorded runs with the A-Score and the baseline metrics"};
   app.require_subcommand(1);
-
-  AScoreParams params;
-  bool json = false;
-
-  std::string gt_path, pred_path;
-  auto* score = app.add_subcommand("score", "A-Score and baselines of one prediction track");
-  score->add_option("--gt", gt_path, "ground truth: a track or an episode's annotations.json")->required();
-  score->add_option("--pred", pred_path, "prediction track")->required();
-  add_params(*score, params);
-  score->add_flag("--json", json, "machine-readable output");
-
-  std::string decisions_path, merge_output, decision_types = "EXECUTE_ACTION";
-  double duration = 0.0;
-  auto* merge = app.add_subcommand("merge", "merge a decision log's ticks into a prediction track");
-  merge->add_option("--decisions", decisions_path, "decision log (JSON Lines)")->required();
-  merge->add_option("--duration", duration, "episode duration T in seconds")->required();
-  merge->add_option("-o,--output", merge_output, "track file to write")->required();
-  merge->add_option("--decision-types", decision_types,
-                    "comma-separated decision types whose ticks are interventions (default EXECUTE_ACTION)");
-
-  std::string svg_path;
-  auto* adversaries = app.add_subcommand("adversaries", "the synthetic adversary suite (paper Table 2)");
-  adversaries->add_flag("--json", json, "machine-readable output");
-  adversaries->add_option("--svg", svg_path, "also draw the prediction timelines (paper Figure 15)");
-  add_params(*adversaries, params);
-
-  std::string annotations_path, intent_path;
-  auto* intent = app.add_subcommand("intent", "score the intent monitor's per-call outputs");
-  intent->add_option("--gt", annotations_path, "the episode's annotations.json (steps, state_keyframes)")->required();
-  intent->add_option("--pred", intent_path, "intent log (JSON Lines)")->required();
-  intent->add_flag("--json", json, "machine-readable output");
-
-  std::vector<std::string> plot_preds;
-  std::string plot_output, plot_title = "Interventions";
-  auto* plot = app.add_subcommand("plot", "draw GT and predicted timelines, one row per track");
-  plot->add_option("--gt", gt_path, "ground truth: a track or annotations.json")->required();
-  plot->add_option("--pred", plot_preds, "prediction track (repeatable)")->required();
-  plot->add_option("-o,--output", plot_output, "figure to write (.svg or .png)")->required();
-  plot->add_option("--title", plot_title, "figure title");
-
-  std::string runs_dir, report_path;
-  auto* batch = app.add_subcommand("batch", "score RUNS_DIR/<configuration>/<episode>/ into a markdown report");
-  batch->add_option("runs_dir", runs_dir, "directory of runs")->required();
-  batch->add_option("-o,--output", report_path, "report to write (markdown)")->required();
-  add_params(*batch, params);
-
+  Args args;
+  const auto commands = add_commands(app, args);
   CLI11_PARSE(app, argc, argv);
 
   try {
-    if (score->parsed()) {
-      const Track gt = load_ground_truth(gt_path);
-      const Track predictions = load_track(pred_path);
-      warn_duration_mismatch(gt, predictions, pred_path);
-      const AScoreResult result = compute_ascore(gt, predictions, params);
-      const Baselines baselines = compute_baselines(gt, predictions);
-      std::cout << (json ? to_json(result, baselines).dump(2) + "\n" : format_score_table(result, baselines, params));
-    } else if (merge->parsed()) {
-      if (!std::isfinite(duration) || duration <= 0.0)
-        throw std::invalid_argument("--duration: found " + format_seconds(duration) + ", expected seconds > 0");
-      const auto ticks = parse_decision_log(read_text_file(decisions_path), decisions_path);
-      const Track track = merge_ticks(ticks, duration, split_types(decision_types));
-      write_file(merge_output, to_json(track).dump(2) + "\n");
-      spdlog::info("{}: {} ticks -> {} intervals in {}", decisions_path, ticks.size(), track.events.size(),
-                   merge_output);
-    } else if (adversaries->parsed()) {
-      const auto scores = score_adversaries(params);
-      std::cout << (json ? to_json(scores).dump(2) + "\n" : format_adversary_table(scores));
-      if (!svg_path.empty()) {
-        std::vector<TimelineRow> rows{{"ground truth", adversary_ground_truth()}};
-        for (const auto& s : scores) rows.push_back({s.adversary.name, s.adversary.predictions});
-        write_timeline(rows, "Synthetic ground truth and adversary predictions", svg_path);
-      }
-    } else if (intent->parsed()) {
-      const Annotations annotations = load_annotations(annotations_path);
-      const auto records = parse_intent_log(read_text_file(intent_path), intent_path);
-      const IntentMetrics metrics = score_intent(annotations, records);
-      std::cout << (json ? to_json(metrics).dump(2) + "\n" : format_intent_table(metrics));
-    } else if (plot->parsed()) {
-      std::vector<TimelineRow> rows{{"ground truth", load_ground_truth(gt_path)}};
-      for (const auto& path : plot_preds) {
-        Track predictions = load_track(path);
-        warn_duration_mismatch(rows.front().track, predictions, path);
-        rows.push_back({path.substr(path.find_last_of('/') + 1), normalize_predictions(predictions, rows.front().track.duration)});
-      }
-      write_timeline(rows, plot_title, plot_output);
-    } else if (batch->parsed()) {
-      write_file(report_path, format_batch_report(evaluate_runs(runs_dir, params), params));
-    }
+    for (const auto& [command, run] : commands)
+      if (command->parsed()) run(args);
   } catch (const aura::DiagnosticError& error) {
     for (const auto& diagnostic : error.diagnostics()) std::cerr << "aura-eval: error: " << diagnostic.to_string() << "\n";
     return 2;

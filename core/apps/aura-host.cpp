@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -17,6 +18,7 @@
 
 #include "aura/action/check.hpp"
 #include "aura/api/host_http.hpp"
+#include "aura/host/console.hpp"
 #include "aura/host/host_commands.hpp"
 #include "aura/host/host_run.hpp"
 #include "aura/host/task_report.hpp"
@@ -111,6 +113,142 @@ int check_program(const aura::host::HostRunOptions& o, const std::string& file) 
   return diagnostics.empty() ? 0 : 1;
 }
 
+// The command line beyond what HostRunOptions holds directly.
+struct Flags {
+  aura::host::HostRunOptions o;
+  std::string task_dir, source, offline, out_dir, model_cache, dag_dot, dag_png, program, generate;
+  std::vector<std::string> plugin_paths;
+  bool check = false, list = false, tree = false, live = false;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> speed;
+  std::string log_level = "info";
+  std::string http, http_token_env;
+  std::vector<std::string> http_allow_hosts;
+  bool http_linger = false;
+};
+
+void add_task_options(CLI::App& app, Flags& f) {
+  app.add_option("--task", f.task_dir, "task directory (holding task_profile.json)")->check(CLI::ExistingDirectory);
+  app.add_option("--profile", f.o.profile, "use profiles/NAME.json of the task instead of task_profile.json");
+  app.add_option("--plugin-path", f.plugin_paths,
+                 "extra plugin directory, searched after <task>/plugins and before AURA_PLUGIN_PATH (repeatable)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_flag("--check", f.check, "validate the task and load and configure every plugin it names, then exit");
+  app.add_flag("--list-plugins", f.list, "list every plugin on the search path and exit");
+  app.add_option("--dag-dot", f.dag_dot, "write the task DAG as Graphviz DOT to FILE and exit");
+  app.add_option("--dag-png", f.dag_png, "render the task DAG to FILE (needs Graphviz's dot) and exit");
+  app.add_flag("--tree", f.tree, "print the decision engine's compiled behaviour tree (text, then DOT) and exit");
+  app.add_option("--check-program", f.program, "parse a .prog FILE against the task's named positions and exit");
+  app.add_option("--generate-episode", f.generate,
+                 "render an episode of the task with the workspace twin (expert robot) into folder OUT and exit");
+  app.add_option("--set", f.o.overrides, "override a profile field, e.g. workflow_config.monitors.perception.enabled=false "
+                                         "(repeatable)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--log-level", f.log_level, "trace, debug, info, warn, error or off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+}
+
+void add_run_options(CLI::App& app, Flags& f) {
+  app.add_option("--source", f.source, "a video file, an image folder, an episode folder, camera:N or pattern:WxH@FPS");
+  app.add_option("--seed", f.seed, "the twin's seed (step durations); default: the task's twin.json");
+  app.add_option("--speed", f.speed, "offline runs: play media at X times real time (0: as fast as possible); the "
+                                     "default run uses 4")
+      ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--offline", f.offline, "run on media time as fast as possible: blocking | latency")
+      ->check(CLI::IsMember({"blocking", "latency"}));
+  app.add_flag("--live", f.live, "run on the wall clock (the default for cameras)");
+  app.add_option("--mode", f.o.mode, "decision engine mode: hybrid | bt-only | llm-only")
+      ->check(CLI::IsMember({"hybrid", "bt-only", "llm-only"}));
+  app.add_option("--out", f.out_dir, "write decisions.jsonl, evidence.jsonl, snapshots.jsonl, predicted_track.json, "
+                                     "summary.json to DIR");
+  app.add_option("--max-cycles", f.o.run.max_cycles, "stop after N cycles (0: the profile's loop.max_cycles)");
+  app.add_option("--model-cache", f.model_cache, "record/replay cache directory for model calls");
+  app.add_option("--model-cache-mode", f.o.model_cache_mode, "off | record | replay | replay-or-call")
+      ->check(CLI::IsMember({"off", "record", "replay", "replay-or-call"}));
+  app.add_flag("--stdin", f.o.stdin_utterances,
+               "read typed utterances from standard input, one a line (as POST /api/utterance; EOF ends reading, "
+               "not the run); a line /recover or /stop is an operator command");
+}
+
+void add_http_options(CLI::App& app, Flags& f) {
+  app.add_option("--http", f.http,
+                 "serve the REST API and dashboard on HOST:PORT (PORT alone: 127.0.0.1; see docs/api.md)");
+  app.add_option("--http-token-env", f.http_token_env,
+                 "read the API's bearer token from this environment variable instead of generating one")
+      ->needs("--http");
+  app.add_option("--http-allow-host", f.http_allow_hosts,
+                 "a host name the API also answers to in the Host header, e.g. cell.local (repeatable)")
+      ->needs("--http")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_flag("--http-linger", f.http_linger, "keep serving the API after the run has ended, until Ctrl-C")
+      ->needs("--http");
+}
+
+// The run's source, clock and outputs from the flags (the embedded default run without --source).
+void set_up_run(Flags& f) {
+  aura::host::HostRunOptions& o = f.o;
+  if (f.source.empty()) {
+    aura::host::use_default_run(o, f.speed, std::cout);
+  } else {
+    o.run.source = f.source;
+    if (f.speed) o.run.pace_speed = *f.speed;
+  }
+  if (f.seed && o.run.source.rfind("twin", 0) == 0)
+    o.run.source += (o.run.source == "twin" ? ":seed=" : ",seed=") + std::to_string(*f.seed);
+  const bool camera = f.source.rfind("camera:", 0) == 0;
+  if (f.offline == "latency") o.run.clock = aura::runtime::ClockMode::offline_latency;
+  else if (f.live || (camera && f.offline.empty())) o.run.clock = aura::runtime::ClockMode::live;
+  else o.run.clock = aura::runtime::ClockMode::offline_blocking;
+  if (!f.out_dir.empty()) o.run.out_dir = std::filesystem::path(f.out_dir);
+  o.run.console = aura::host::console_writers();
+  if (!f.model_cache.empty()) o.model_cache = std::filesystem::path(f.model_cache);
+}
+
+// --http: the REST API beside the run. False (with the error printed) when the flags are bad.
+bool set_up_http(Flags& f) {
+  if (f.http.empty()) return true;
+  aura::api::HttpOptions options;
+  try {
+    std::tie(options.server.address, options.server.port) = aura::api::parse_listen_address(f.http);
+    if (!f.http_token_env.empty()) aura::api::resolve_token(f.http_token_env);  // fail before anything starts
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return false;
+  }
+  options.token_env = f.http_token_env;
+  options.linger = f.http_linger;
+  options.stop = &aura::host::signal_stop();
+  options.server.allowed_hosts = f.http_allow_hosts;
+  f.o.observer = aura::api::http_observer(std::move(options), std::cout);
+  return true;
+}
+
+// What the flags ask for once parsed: one of the commands that exit, or the run.
+int dispatch(Flags& f, const CLI::App& app) {
+  aura::host::HostRunOptions& o = f.o;
+  spdlog::set_level(spdlog::level::from_str(f.log_level));
+  for (const auto& p : f.plugin_paths) o.plugin_paths.emplace_back(p);
+  aura::host::HostOptions host;
+  host.plugin_paths = o.plugin_paths;
+  if (f.list) return aura::host::list_plugins(host, std::cout, std::cerr);
+  if (f.task_dir.empty()) {
+    std::cerr << "aura-host: nothing to do; give --task DIR (with --check to only check it) or --list-plugins\n"
+              << app.help();
+    return 2;
+  }
+  o.task_dir = f.task_dir;
+  if (!f.dag_dot.empty() || !f.dag_png.empty()) return dag_export(o, f.dag_dot, f.dag_png);
+  if (f.tree) return print_tree(o);
+  if (!f.program.empty()) return check_program(o, f.program);
+  if (f.check) return aura::host::check_task(o, std::cout, std::cerr);
+  if (!f.generate.empty())
+    return aura::twin::generate_episode_command(o.task_dir, o.overrides, o.profile, f.generate, f.seed,
+                                                f.source.rfind("twin", 0) == 0 ? f.source : "", std::cout, std::cerr);
+  set_up_run(f);
+  if (!set_up_http(f)) return 2;
+  return aura::host::run_task(o, std::cout, std::cerr);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -122,119 +260,10 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("aura-host ") + aura::host::host_version() + " (plugin ABI " +
                                         std::to_string(AURA_ABI_VERSION_MAJOR) + "." +
                                         std::to_string(AURA_ABI_VERSION_MINOR) + ")");
-
-  aura::host::HostRunOptions o;
-  std::string task_dir, source, offline, out_dir, model_cache, dag_dot, dag_png, program;
-  std::vector<std::string> plugin_paths;
-  bool check = false, list = false, tree = false, live = false;
-  std::string generate;
-  std::optional<std::uint64_t> seed;
-  std::optional<double> speed;
-  std::string log_level = "info";
-  std::string http, http_token_env;
-  std::vector<std::string> http_allow_hosts;
-  bool http_linger = false;
-  app.add_option("--task", task_dir, "task directory (holding task_profile.json)")->check(CLI::ExistingDirectory);
-  app.add_option("--profile", o.profile, "use profiles/NAME.json of the task instead of task_profile.json");
-  app.add_option("--plugin-path", plugin_paths,
-                 "extra plugin directory, searched after <task>/plugins and before AURA_PLUGIN_PATH (repeatable)")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_flag("--check", check, "validate the task and load and configure every plugin it names, then exit");
-  app.add_flag("--list-plugins", list, "list every plugin on the search path and exit");
-  app.add_option("--dag-dot", dag_dot, "write the task DAG as Graphviz DOT to FILE and exit");
-  app.add_option("--dag-png", dag_png, "render the task DAG to FILE (needs Graphviz's dot) and exit");
-  app.add_flag("--tree", tree, "print the decision engine's compiled behaviour tree (text, then DOT) and exit");
-  app.add_option("--check-program", program, "parse a .prog FILE against the task's named positions and exit");
-  app.add_option("--source", source, "a video file, an image folder, an episode folder, camera:N or pattern:WxH@FPS");
-  app.add_option("--generate-episode", generate,
-                 "render an episode of the task with the workspace twin (expert robot) into folder OUT and exit");
-  app.add_option("--seed", seed, "the twin's seed (step durations); default: the task's twin.json");
-  app.add_option("--speed", speed, "offline runs: play media at X times real time (0: as fast as possible); the "
-                                   "default run uses 4")
-      ->check(CLI::Range(0.0, 1000.0));
-  app.add_option("--offline", offline, "run on media time as fast as possible: blocking | latency")
-      ->check(CLI::IsMember({"blocking", "latency"}));
-  app.add_flag("--live", live, "run on the wall clock (the default for cameras)");
-  app.add_option("--mode", o.mode, "decision engine mode: hybrid | bt-only | llm-only")
-      ->check(CLI::IsMember({"hybrid", "bt-only", "llm-only"}));
-  app.add_option("--out", out_dir, "write decisions.jsonl, evidence.jsonl, snapshots.jsonl, predicted_track.json, "
-                                   "summary.json to DIR");
-  app.add_option("--max-cycles", o.run.max_cycles, "stop after N cycles (0: the profile's loop.max_cycles)");
-  app.add_option("--set", o.overrides, "override a profile field, e.g. workflow_config.monitors.perception.enabled=false "
-                                       "(repeatable)")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_option("--model-cache", model_cache, "record/replay cache directory for model calls");
-  app.add_option("--model-cache-mode", o.model_cache_mode, "off | record | replay | replay-or-call")
-      ->check(CLI::IsMember({"off", "record", "replay", "replay-or-call"}));
-  app.add_option("--http", http,
-                 "serve the REST API and dashboard on HOST:PORT (PORT alone: 127.0.0.1; see docs/api.md)");
-  app.add_option("--http-token-env", http_token_env,
-                 "read the API's bearer token from this environment variable instead of generating one")
-      ->needs("--http");
-  app.add_option("--http-allow-host", http_allow_hosts,
-                 "a host name the API also answers to in the Host header, e.g. cell.local (repeatable)")
-      ->needs("--http")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_flag("--http-linger", http_linger, "keep serving the API after the run has ended, until Ctrl-C")
-      ->needs("--http");
-  app.add_flag("--stdin", o.stdin_utterances,
-               "read typed utterances from standard input, one a line (as POST /api/utterance; EOF ends reading, "
-               "not the run); a line /recover or /stop is an operator command");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
-      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  Flags flags;
+  add_task_options(app, flags);
+  add_run_options(app, flags);
+  add_http_options(app, flags);
   CLI11_PARSE(app, argc, argv);
-
-  spdlog::set_level(spdlog::level::from_str(log_level));
-  for (const auto& p : plugin_paths) o.plugin_paths.emplace_back(p);
-  aura::host::HostOptions host;
-  host.plugin_paths = o.plugin_paths;
-  if (list) return aura::host::list_plugins(host, std::cout, std::cerr);
-  if (task_dir.empty()) {
-    std::cerr << "aura-host: nothing to do; give --task DIR (with --check to only check it) or --list-plugins\n"
-              << app.help();
-    return 2;
-  }
-  o.task_dir = task_dir;
-  if (!dag_dot.empty() || !dag_png.empty()) return dag_export(o, dag_dot, dag_png);
-  if (tree) return print_tree(o);
-  if (!program.empty()) return check_program(o, program);
-  if (check) return aura::host::check_task(o, std::cout, std::cerr);
-
-  if (!generate.empty())
-    return aura::twin::generate_episode_command(o.task_dir, o.overrides, o.profile, generate, seed,
-                                                source.rfind("twin", 0) == 0 ? source : "", std::cout, std::cerr);
-  if (source.empty()) {
-    aura::host::use_default_run(o, speed, std::cout);
-  } else {
-    o.run.source = source;
-    if (speed) o.run.pace_speed = *speed;
-  }
-  if (seed && o.run.source.rfind("twin", 0) == 0)
-    o.run.source += (o.run.source == "twin" ? ":seed=" : ",seed=") + std::to_string(*seed);
-  const bool camera = source.rfind("camera:", 0) == 0;
-  if (offline == "latency") o.run.clock = aura::runtime::ClockMode::offline_latency;
-  else if (live || (camera && offline.empty())) o.run.clock = aura::runtime::ClockMode::live;
-  else o.run.clock = aura::runtime::ClockMode::offline_blocking;
-  if (!out_dir.empty()) o.run.out_dir = std::filesystem::path(out_dir);
-  if (!model_cache.empty()) o.model_cache = std::filesystem::path(model_cache);
-  if (!http.empty()) {
-    aura::api::HttpOptions options;
-    try {
-      std::tie(options.server.address, options.server.port) = aura::api::parse_listen_address(http);
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return 2;
-    }
-    options.token_env = http_token_env;
-    try {
-      if (!http_token_env.empty()) aura::api::resolve_token(http_token_env);  // fail before anything starts
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return 2;
-    }
-    options.linger = http_linger;
-    options.server.allowed_hosts = http_allow_hosts;
-    o.observer = aura::api::http_observer(std::move(options), std::cout);
-  }
-  return aura::host::run_task(o, std::cout, std::cerr);
+  return dispatch(flags, app);
 }

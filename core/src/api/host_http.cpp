@@ -24,7 +24,9 @@ class HttpObserver : public runtime::RunObserver {
   HttpObserver(runtime::Runtime& runtime, const task::Task& task, const HttpOptions& options, std::ostream& out)
       : api_(RunSources{runtime.control(), runtime.world(), task, runtime.source_info()}, resolve_token(options.token_env)),
         server_(api_, options.server),
-        linger_(options.linger) {
+        linger_(options.linger),
+        stop_(options.stop) {
+    if (linger_ && !stop_) throw std::invalid_argument("--http-linger needs a stop request to wait for");
     if (!is_loopback(options.server.address))
       spdlog::warn("api: listening on {}, which other machines can reach; mutations still need the token",
                    options.server.address);
@@ -45,13 +47,14 @@ class HttpObserver : public runtime::RunObserver {
   void before_exit() override {
     if (!linger_) return;
     spdlog::info("api: the run has ended; still serving {} until SIGINT/SIGTERM (--http-linger)", server_.url());
-    while (!runtime::stop_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    while (!stop_->requested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
 
  private:
   Api api_;
   Server server_;
   bool linger_;
+  const runtime::StopRequest* stop_;
 };
 
 }  // namespace

@@ -2,6 +2,7 @@
 # --list-plugins), the default-run policy, the model service's wiring, scoring and plots
 # after a run, the task summary and DAG rendering, and the source kinds it registers.
 add_library(aura_host STATIC
+  console.cpp
   host_commands.cpp
   host_run.cpp
   task_check.cpp

@@ -21,6 +21,7 @@
 #include "aura/eval/ascore.hpp"
 #include "aura/eval/plot.hpp"
 #include "aura/eval/track.hpp"
+#include "aura/host/console.hpp"
 #include "aura/host/task_check.hpp"
 #include "aura/host/task_report.hpp"
 #include "aura/model/chat_client.hpp"
@@ -439,6 +440,7 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
     plugin::Registry registry(plugin::SearchPath::from_environment(task.dir, options.plugin_paths));
     RunOptions run = options.run;
     run.overrides = options.overrides;
+    if (!run.stop) run.stop = &signal_stop();
     if (!options.mode.empty()) run.overrides.push_back("workflow_config.decision_engine.mode=" + options.mode);
     Runtime runtime(task, run, registry);
     if (service) {
@@ -447,7 +449,7 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
         return plugin::to_aura_status(s->model_chat(instance, request, response));
       });
     }
-    aura::runtime::install_signal_handlers();
+    install_signal_handlers();
     std::unique_ptr<aura::runtime::RunObserver> observer = options.observer ? options.observer(runtime, task) : nullptr;
     std::unique_ptr<StdinUtterances> typed =
         options.stdin_utterances ? std::make_unique<StdinUtterances>(runtime.control()) : nullptr;

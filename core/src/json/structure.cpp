@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "aura/json/pointer.hpp"
+
 namespace aura::json {
 
 namespace {
@@ -22,21 +24,11 @@ struct Frame {
   std::unordered_map<std::string, Position> keys;
 };
 
-std::string escape_pointer_token(const std::string& token) {
-  std::string out;
-  for (char c : token) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
-  }
-  return out;
-}
-
 std::string pointer_of(const std::vector<Frame>& stack) {
   std::string out;
   for (const auto& frame : stack) {
     if (frame.object) {
-      if (!frame.expect_key || !frame.key.empty()) out += '/' + escape_pointer_token(frame.key);
+      if (!frame.expect_key || !frame.key.empty()) out += '/' + pointer_token(frame.key);
     } else {
       out += '/' + std::to_string(frame.index);
     }

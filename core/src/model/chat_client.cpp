@@ -222,7 +222,7 @@ bool Cancellation::sleep_for(std::chrono::milliseconds duration) const {
   return !changed_.wait_for(lock, duration, [this] { return cancelled_.load(); });
 }
 
-struct ChatClient::Attempt {
+struct detail::Attempt {
   enum class Outcome { answered, transport, cancelled };
   Outcome outcome = Outcome::transport;
   CURLcode code = CURLE_OK;
@@ -262,7 +262,7 @@ std::optional<std::string> ChatClient::probe(double timeout_s) const {
   return std::string(curl_easy_strerror(result)) + (error_buffer[0] ? std::string(" (") + error_buffer + ")" : "");
 }
 
-ChatClient::Attempt ChatClient::attempt_once(const std::string& body, const std::string& key, Transfer& transfer) const {
+detail::Attempt ChatClient::attempt_once(const std::string& body, const std::string& key, Transfer& transfer) const {
   Attempt attempt;
   transfer.cancellation = cancellation_.get();
   std::unique_ptr<CURL, EasyDeleter> easy(curl_easy_init());
@@ -354,6 +354,101 @@ CallResult ChatClient::complete_stream(const std::string& body, const DeltaCallb
   return run(body, &on_delta);
 }
 
+namespace {
+
+using detail::Attempt;
+using detail::Transfer;
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Why an attempt failed, and whether another may follow.
+struct Failure {
+  ErrorKind kind = ErrorKind::transport;
+  int status = 0;
+  std::string error;
+  bool retryable = false;
+};
+
+// A malformed chunk seen while streaming (an exception of on_delta propagates as it is).
+void rethrow_stream_failure(const Transfer& transfer, const std::string& prefix, const std::string& key, int attempt) {
+  if (!transfer.failure) return;
+  try {
+    std::rethrow_exception(transfer.failure);
+  } catch (const ModelError& error) {
+    throw ModelError(error.kind(), redact(prefix + "HTTP " + std::to_string(transfer.status) + ", " + error.what(), key),
+                     transfer.status, attempt);
+  }
+}
+
+// A 2xx answer, parsed (or assembled from its stream).
+CallResult answered(Attempt& attempt, Transfer& transfer, const DeltaCallback* on_delta, const std::string& prefix,
+                    const std::string& key, int attempt_number) {
+  const int status = attempt.http_status;
+  CallResult result;
+  try {
+    if (transfer.streaming()) {
+      result.response = transfer.assembler.response();
+    } else {
+      result.response = parse_chat_response(attempt.body);
+      if (on_delta && !result.response.content.empty()) {  // the server ignored "stream": one delta
+        transfer.first_delta_ms = ms_since(transfer.start);
+        if (*on_delta) (*on_delta)(result.response.content);
+        transfer.deltas.push_back(result.response.content);
+      }
+    }
+  } catch (const ModelError& error) {
+    throw ModelError(ErrorKind::bad_response, redact(prefix + "HTTP " + std::to_string(status) + ", " + error.what(), key),
+                     status, attempt_number);
+  }
+  result.body_text = std::move(attempt.body);
+  result.http_status = status;
+  result.attempts = attempt_number;
+  result.latency_ms = ms_since(transfer.start);
+  result.streamed = on_delta != nullptr;
+  result.deltas = std::move(transfer.deltas);
+  result.first_delta_ms = transfer.first_delta_ms;
+  return result;
+}
+
+// A non-2xx answer: 429 and 5xx may be retried; 401/403 say where the key came from.
+Failure http_failure(const Attempt& attempt, const EndpointConfig& config, const std::string& key) {
+  const int status = attempt.http_status;
+  Failure f{ErrorKind::http_status, status, "HTTP " + std::to_string(status), status == 429 || status >= 500};
+  if (!attempt.body.empty()) f.error += ": " + excerpt(attempt.body);
+  if (status == 401 || status == 403) {
+    if (config.api_key_env.empty()) f.error += " (no api_key_env is configured for this endpoint)";
+    else if (key.empty()) f.error += " (environment variable " + config.api_key_env + ", named by api_key_env, is not set)";
+    else f.error += " (the key from environment variable " + config.api_key_env + " was refused)";
+  }
+  return f;
+}
+
+// No answer: a timeout or a transport error. A stream cut after some deltas is never
+// retried, since the caller would see part of the answer twice.
+Failure transport_failure(const Attempt& attempt, const Transfer& transfer, const EndpointConfig& config,
+                          const std::string& prefix, const std::string& key, int attempt_number) {
+  const bool timed_out = attempt.code == CURLE_OPERATION_TIMEDOUT;
+  Failure f;
+  f.kind = timed_out ? ErrorKind::timeout : ErrorKind::transport;
+  f.error = timed_out ? "no complete answer within timeout_s " + nlohmann::json(config.timeout_s).dump() + " (" +
+                            attempt.error + ")"
+                      : "transport error: " + attempt.error;
+  f.retryable = is_retryable_transport(attempt.code);
+  if (!transfer.streaming()) return f;
+  f.status = transfer.status;
+  f.error += "; the stream was cut after " + std::to_string(transfer.assembler.chunks()) + " chunks and " +
+             std::to_string(transfer.deltas.size()) + " deltas, before \"data: [DONE]\"";
+  if (!transfer.deltas.empty())
+    throw ModelError(f.kind, redact(prefix + f.error, key) + " (attempt " + std::to_string(attempt_number) +
+                                 ", not retried once deltas were delivered)",
+                     f.status, attempt_number);
+  return f;
+}
+
+}  // namespace
+
 CallResult ChatClient::run(const std::string& body, const DeltaCallback* on_delta) const {
   const std::string prefix = "model endpoint \"" + config_.name + "\" (" + url() + "): ";
   if (cancellation_->cancelled()) {
@@ -365,106 +460,39 @@ CallResult ChatClient::run(const std::string& body, const DeltaCallback* on_delt
   }
   const int max_attempts = 1 + config_.max_retries;
   const auto start = std::chrono::steady_clock::now();
-  const auto elapsed_ms = [&] {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  };
   for (int attempt_number = 1;; ++attempt_number) {
     Transfer transfer;
     transfer.stream_requested = on_delta != nullptr;
     transfer.on_delta = on_delta;
     transfer.start = start;
     Attempt attempt = attempt_once(body, key, transfer);
-    if (transfer.failure) {
-      try {
-        std::rethrow_exception(transfer.failure);
-      } catch (const ModelError& error) {  // a malformed chunk; an exception of on_delta propagates as it is
-        throw ModelError(error.kind(), redact(prefix + "HTTP " + std::to_string(transfer.status) + ", " + error.what(), key),
-                         transfer.status, attempt_number);
-      }
-    }
+    rethrow_stream_failure(transfer, prefix, key, attempt_number);
     if (attempt.outcome == Attempt::Outcome::cancelled) {
       throw ModelError(ErrorKind::cancelled, prefix + "cancelled during attempt " + std::to_string(attempt_number) +
                                                  ": the model client is shutting down",
                        0, attempt_number);
     }
-    bool retryable = false;
-    std::string last_error;
-    ErrorKind last_kind = ErrorKind::transport;
-    int last_status = 0;
-    if (attempt.outcome == Attempt::Outcome::answered) {
-      const int status = attempt.http_status;
-      if (status >= 200 && status < 300) {
-        CallResult result;
-        try {
-          if (transfer.streaming()) {
-            result.response = transfer.assembler.response();
-          } else {
-            result.response = parse_chat_response(attempt.body);
-            if (on_delta && !result.response.content.empty()) {  // the server ignored "stream": one delta
-              transfer.first_delta_ms = elapsed_ms();
-              if (*on_delta) (*on_delta)(result.response.content);
-              transfer.deltas.push_back(result.response.content);
-            }
-          }
-        } catch (const ModelError& error) {
-          throw ModelError(ErrorKind::bad_response, redact(prefix + "HTTP " + std::to_string(status) + ", " + error.what(), key),
-                           status, attempt_number);
-        }
-        result.body_text = std::move(attempt.body);
-        result.http_status = status;
-        result.attempts = attempt_number;
-        result.latency_ms = elapsed_ms();
-        result.streamed = on_delta != nullptr;
-        result.deltas = std::move(transfer.deltas);
-        result.first_delta_ms = transfer.first_delta_ms;
-        return result;
-      }
-      last_kind = ErrorKind::http_status;
-      last_status = status;
-      last_error = "HTTP " + std::to_string(status);
-      if (!attempt.body.empty()) last_error += ": " + excerpt(attempt.body);
-      if ((status == 401 || status == 403)) {
-        if (config_.api_key_env.empty()) last_error += " (no api_key_env is configured for this endpoint)";
-        else if (key.empty()) last_error += " (environment variable " + config_.api_key_env + ", named by api_key_env, is not set)";
-        else last_error += " (the key from environment variable " + config_.api_key_env + " was refused)";
-      }
-      retryable = status == 429 || status >= 500;
-    } else {
-      last_kind = attempt.code == CURLE_OPERATION_TIMEDOUT ? ErrorKind::timeout : ErrorKind::transport;
-      last_status = 0;
-      last_error = attempt.code == CURLE_OPERATION_TIMEDOUT
-                       ? "no complete answer within timeout_s " + nlohmann::json(config_.timeout_s).dump() +
-                             " (" + attempt.error + ")"
-                       : "transport error: " + attempt.error;
-      retryable = is_retryable_transport(attempt.code);
-      if (transfer.streaming()) {
-        last_status = transfer.status;
-        last_error += "; the stream was cut after " + std::to_string(transfer.assembler.chunks()) + " chunks and " +
-                      std::to_string(transfer.deltas.size()) + " deltas, before \"data: [DONE]\"";
-        if (!transfer.deltas.empty()) {
-          // The caller has seen part of an answer: starting again would deliver it twice.
-          throw ModelError(last_kind, redact(prefix + last_error, key) + " (attempt " + std::to_string(attempt_number) +
-                                          ", not retried once deltas were delivered)",
-                           last_status, attempt_number);
-        }
-      }
-    }
-    last_error = redact(std::move(last_error), key);
-    if (!retryable) {
-      throw ModelError(last_kind, prefix + last_error + " (attempt " + std::to_string(attempt_number) + ", not retried)",
-                       last_status, attempt_number);
+    const bool got_answer = attempt.outcome == Attempt::Outcome::answered;
+    if (got_answer && attempt.http_status >= 200 && attempt.http_status < 300)
+      return answered(attempt, transfer, on_delta, prefix, key, attempt_number);
+    Failure failure = got_answer ? http_failure(attempt, config_, key)
+                                 : transport_failure(attempt, transfer, config_, prefix, key, attempt_number);
+    failure.error = redact(std::move(failure.error), key);
+    if (!failure.retryable) {
+      throw ModelError(failure.kind, prefix + failure.error + " (attempt " + std::to_string(attempt_number) + ", not retried)",
+                       failure.status, attempt_number);
     }
     if (attempt_number == max_attempts) {
-      throw ModelError(last_kind, prefix + last_error + " (gave up after " + std::to_string(attempt_number) +
-                                      (attempt_number == 1 ? " attempt)" : " attempts)"),
-                       last_status, attempt_number);
+      throw ModelError(failure.kind, prefix + failure.error + " (gave up after " + std::to_string(attempt_number) +
+                                         (attempt_number == 1 ? " attempt)" : " attempts)"),
+                       failure.status, attempt_number);
     }
     const auto delay = retry_delay(config_, attempt_number, attempt.retry_after_s);
     spdlog::warn("{}attempt {}/{} failed: {}; retrying in {} ms{}", prefix, attempt_number, max_attempts,
-                 last_error, delay.count(), attempt.retry_after_s ? " (Retry-After)" : "");
+                 failure.error, delay.count(), attempt.retry_after_s ? " (Retry-After)" : "");
     if (!cancellation_->sleep_for(delay)) {
       throw ModelError(ErrorKind::cancelled, prefix + "cancelled while waiting to retry: the model client is shutting down",
-                       last_status, attempt_number);
+                       failure.status, attempt_number);
     }
   }
 }

@@ -5,19 +5,11 @@
 #include <limits>
 #include <vector>
 
+#include "aura/json/pointer.hpp"
+
 namespace aura::model {
 
 namespace {
-
-std::string escape_pointer_token(const std::string& token) {
-  std::string out;
-  for (char c : token) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
-  }
-  return out;
-}
 
 bool is_env_name(const std::string& name) {
   if (name.empty()) return false;
@@ -38,7 +30,7 @@ class FieldReader {
       : object_(object), file_(file), pointer_(pointer), out_(out) {}
 
   void error(const std::string& key, const std::string& message) {
-    out_.push_back(Diagnostic{file_, key.empty() ? pointer_ : pointer_ + "/" + escape_pointer_token(key),
+    out_.push_back(Diagnostic{file_, key.empty() ? pointer_ : json::child_pointer(pointer_, key),
                               0, 0, message});
   }
 
@@ -246,7 +238,7 @@ std::map<std::string, EndpointConfig> parse_model_endpoints(const nlohmann::json
     }
     EndpointConfig config;
     config.name = name;
-    parse_into(entry, file, pointer + "/" + escape_pointer_token(name), config, diagnostics);
+    parse_into(entry, file, json::child_pointer(pointer, name), config, diagnostics);
     endpoints.emplace(name, std::move(config));
   }
   if (!diagnostics.empty()) throw DiagnosticError(std::move(diagnostics));

@@ -107,25 +107,23 @@ boost::dll::shared_library open_library(const std::filesystem::path& path) {
   return lib;
 }
 
-}  // namespace
-
-std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::path& path,
-                                                        const std::string& expected_name, HostAbi host) {
+void check_host_abi(HostAbi host) {
   if (host.major != AURA_ABI_VERSION_MAJOR || host.minor > AURA_ABI_VERSION_MINOR)
     throw std::invalid_argument("load_plugin_library: this host can present ABI " +
                                 version_text(AURA_ABI_VERSION_MAJOR, 0) + " to " +
                                 version_text(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR) + ", not " +
                                 version_text(host.major, host.minor));
-  const std::string host_version = version_text(host.major, host.minor);
-  auto library = std::make_unique<LoadedPlugin::Library>();
-  library->handle = open_library(path);
+}
 
-  if (!library->handle.has(AURA_PLUGIN_ENTRY_NAME)) {
+// Calls the library's entry point: the descriptor it returns for `host`, checked to be one.
+const aura_plugin_descriptor* enter(const boost::dll::shared_library& handle, const std::filesystem::path& path,
+                                    HostAbi host) {
+  if (!handle.has(AURA_PLUGIN_ENTRY_NAME)) {
     throw PluginError(ErrorCode::not_a_plugin, path.string() + " is not an AURA plugin: it does not export " +
                                                    AURA_PLUGIN_ENTRY_NAME +
                                                    " (build it with aura_add_plugin() or AURA_PLUGIN(T))");
   }
-  auto entry = library->handle.get<std::remove_pointer_t<aura_plugin_entry_fn>>(AURA_PLUGIN_ENTRY_NAME);
+  auto entry = handle.get<std::remove_pointer_t<aura_plugin_entry_fn>>(AURA_PLUGIN_ENTRY_NAME);
   const aura_plugin_descriptor* raw = nullptr;
   try {
     raw = entry(host.major, host.minor);
@@ -133,6 +131,7 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
     throw PluginError(ErrorCode::not_a_plugin,
                       path.string() + ": its entry point threw a C++ exception across the C ABI");
   }
+  const std::string host_version = version_text(host.major, host.minor);
   if (raw == nullptr) {
     throw PluginError(ErrorCode::not_a_plugin,
                       path.string() + " refused this host: its entry returned no descriptor for AURA ABI " +
@@ -146,107 +145,144 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
                                                    std::to_string(raw->struct_size) +
                                                    " bytes, too small to hold even the ABI version");
   }
-  const std::string label = expected_name.empty() ? path.filename().string() : expected_name;
-  const std::string where = "plugin \"" + label + "\" (" + path.string() + ")";
-  if (raw->abi_major != host.major) {
+  return raw;
+}
+
+// The plugin's ABI against the host's: the same major, and a required minor it provides.
+void check_abi_version(const aura_plugin_descriptor& raw, const std::string& where, HostAbi host) {
+  const std::string host_version = version_text(host.major, host.minor);
+  if (raw.abi_major != host.major) {
     throw PluginError(ErrorCode::abi_major_mismatch,
-                      where + " was built for AURA ABI " + version_text(raw->abi_major, raw->abi_minor) +
+                      where + " was built for AURA ABI " + version_text(raw.abi_major, raw.abi_minor) +
                           " but this host speaks ABI " + host_version +
                           "; major versions must match: rebuild the plugin against the AURA SDK " +
                           std::to_string(host.major) + ".x");
   }
-  if (raw->abi_minor > host.minor) {
-    const std::uint32_t sdk = AURA_HAS_FIELD(raw, aura_plugin_descriptor, sdk_abi_minor) ? raw->sdk_abi_minor : 0;
+  if (raw.abi_minor > host.minor) {
+    const std::uint32_t sdk = AURA_HAS_FIELD(&raw, aura_plugin_descriptor, sdk_abi_minor) ? raw.sdk_abi_minor : 0;
     throw PluginError(ErrorCode::newer_minor,
-                      where + " needs AURA ABI " + version_text(raw->abi_major, raw->abi_minor) +
-                          (sdk ? " (built with SDK " + version_text(raw->abi_major, sdk) + ")" : std::string()) +
+                      where + " needs AURA ABI " + version_text(raw.abi_major, raw.abi_minor) +
+                          (sdk ? " (built with SDK " + version_text(raw.abi_major, sdk) + ")" : std::string()) +
                           " but this host provides only " + host_version + ": upgrade aura-host to ABI " +
-                          version_text(raw->abi_major, raw->abi_minor) +
+                          version_text(raw.abi_major, raw.abi_minor) +
                           " or later, or use a build of the plugin that needs at most " + host_version);
   }
+}
 
-  const aura_plugin_descriptor d = normalized(raw, host.minor);
-  const Checker check(label, path, host);
+// The descriptor's name, checked against its pattern and the file name it was found under.
+std::string checked_name(const aura_plugin_descriptor& d, const Checker& check, const std::filesystem::path& path,
+                         const std::string& expected_name) {
   check.field(d.name, "descriptor", "name");
   const std::string name = d.name;
   static const std::regex kName("^[a-z0-9_]+$");
-  if (!std::regex_match(name, kName)) {
-    check.invalid("its name \"" + name + "\" is not [a-z0-9_]+");
-  }
+  if (!std::regex_match(name, kName)) check.invalid("its name \"" + name + "\" is not [a-z0-9_]+");
   if (!expected_name.empty() && name != expected_name) {
     throw PluginError(ErrorCode::invalid_descriptor,
                       path.string() + " declares the plugin name \"" + name + "\" but its file name says \"" +
                           expected_name + "\"; rename the file to " + plugin_file_name(name) +
                           " or fix the descriptor");
   }
-  const Checker named(name, path, host);
+  return name;
+}
+
+// What the host shows of the plugin, its config schema parsed; the required fields checked.
+PluginInfo describe(const aura_plugin_descriptor& d, const std::string& name, const Checker& named,
+                    const std::filesystem::path& path) {
   named.field(d.version, "descriptor", "version");
   named.field(d.config_schema, "descriptor", "config_schema");
   if (!d.create_with_error) named.field(d.create, "descriptor", "create");
   named.field(d.destroy, "descriptor", "destroy");
   named.field(d.last_error, "descriptor", "last_error");
-  const Kind kind = kind_of(d.kind, named);
-
   PluginInfo info;
   info.name = name;
   info.version = d.version;
   info.description = d.description ? d.description : "";
-  info.kind = kind;
+  info.kind = kind_of(d.kind, named);
   info.abi_major = d.abi_major;
   info.abi_minor = d.abi_minor;
   info.sdk_abi_minor = d.sdk_abi_minor;
   info.path = std::filesystem::absolute(path).lexically_normal();
-
   try {
     info.config_schema = nlohmann::json::parse(d.config_schema);
   } catch (const nlohmann::json::exception& e) {
     named.invalid(std::string("its config_schema is not JSON: ") + e.what());
   }
-  std::optional<aura::json::Schema> schema;
-  try {
-    schema = aura::json::Schema::compile(info.config_schema);
-  } catch (const std::invalid_argument& e) {
-    named.invalid(std::string("its config_schema is not a usable JSON Schema: ") + e.what());
-  }
-
   const int tables = (d.monitor != nullptr) + (d.skill_executor != nullptr) + (d.decision_engine != nullptr);
   if (tables != 1) {
     named.invalid("exactly one of monitor, skill_executor, decision_engine must be set, found " +
                   std::to_string(tables));
   }
+  return info;
+}
 
-  std::shared_ptr<LoadedPlugin> plugin(new LoadedPlugin(std::move(library), std::move(info), std::move(*schema)));
+aura::json::Schema compiled_schema(const nlohmann::json& schema, const Checker& named) {
+  try {
+    return aura::json::Schema::compile(schema);
+  } catch (const std::invalid_argument& e) {
+    named.invalid(std::string("its config_schema is not a usable JSON Schema: ") + e.what());
+  }
+}
+
+// The kind's function table, normalized to the host's minor, its required functions checked.
+struct Tables {
+  aura_monitor_api monitor{};
+  aura_skill_executor_api skill_executor{};
+  aura_decision_engine_api decision_engine{};
+};
+
+Tables bind_tables(const aura_plugin_descriptor& d, Kind kind, const Checker& named, HostAbi host) {
+  Tables t;
+  switch (kind) {
+    case Kind::monitor:
+      named.field(d.monitor, "descriptor", "monitor");
+      t.monitor = normalized(d.monitor, host.minor);
+      named.field(t.monitor.start, "monitor", "start");
+      named.field(t.monitor.stop, "monitor", "stop");
+      named.field(t.monitor.on_frame, "monitor", "on_frame");
+      break;
+    case Kind::skill_executor:
+      named.field(d.skill_executor, "descriptor", "skill_executor");
+      t.skill_executor = normalized(d.skill_executor, host.minor);
+      named.field(t.skill_executor.served, "skill_executor", "served");
+      named.field(t.skill_executor.start, "skill_executor", "start");
+      named.field(t.skill_executor.status, "skill_executor", "status");
+      named.field(t.skill_executor.cancel, "skill_executor", "cancel");
+      break;
+    case Kind::decision_engine:
+      named.field(d.decision_engine, "descriptor", "decision_engine");
+      t.decision_engine = normalized(d.decision_engine, host.minor);
+      named.field(t.decision_engine.decide, "decision_engine", "decide");
+      named.field(t.decision_engine.reset, "decision_engine", "reset");
+      break;
+  }
+  return t;
+}
+
+}  // namespace
+
+std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::path& path,
+                                                        const std::string& expected_name, HostAbi host) {
+  check_host_abi(host);
+  auto library = std::make_unique<LoadedPlugin::Library>();
+  library->handle = open_library(path);
+  const aura_plugin_descriptor* raw = enter(library->handle, path, host);
+  const std::string label = expected_name.empty() ? path.filename().string() : expected_name;
+  check_abi_version(*raw, "plugin \"" + label + "\" (" + path.string() + ")", host);
+
+  const aura_plugin_descriptor d = normalized(raw, host.minor);
+  const std::string name = checked_name(d, Checker(label, path, host), path, expected_name);
+  const Checker named(name, path, host);
+  PluginInfo info = describe(d, name, named, path);
+  aura::json::Schema schema = compiled_schema(info.config_schema, named);
+
+  const Tables tables = bind_tables(d, info.kind, named, host);
+
+  std::shared_ptr<LoadedPlugin> plugin(new LoadedPlugin(std::move(library), std::move(info), std::move(schema)));
   plugin->descriptor_ = d;
   plugin->host_abi_ = host;
-  switch (kind) {
-    case Kind::monitor: {
-      named.field(d.monitor, "descriptor", "monitor");
-      plugin->monitor_ = normalized(d.monitor, host.minor);
-      const auto& m = plugin->monitor_;
-      named.field(m.start, "monitor", "start");
-      named.field(m.stop, "monitor", "stop");
-      named.field(m.on_frame, "monitor", "on_frame");
-      break;
-    }
-    case Kind::skill_executor: {
-      named.field(d.skill_executor, "descriptor", "skill_executor");
-      plugin->skill_executor_ = normalized(d.skill_executor, host.minor);
-      const auto& s = plugin->skill_executor_;
-      named.field(s.served, "skill_executor", "served");
-      named.field(s.start, "skill_executor", "start");
-      named.field(s.status, "skill_executor", "status");
-      named.field(s.cancel, "skill_executor", "cancel");
-      break;
-    }
-    case Kind::decision_engine: {
-      named.field(d.decision_engine, "descriptor", "decision_engine");
-      plugin->decision_engine_ = normalized(d.decision_engine, host.minor);
-      const auto& e = plugin->decision_engine_;
-      named.field(e.decide, "decision_engine", "decide");
-      named.field(e.reset, "decision_engine", "reset");
-      break;
-    }
-  }
+  plugin->monitor_ = tables.monitor;
+  plugin->skill_executor_ = tables.skill_executor;
+  plugin->decision_engine_ = tables.decision_engine;
   return plugin;
 }
 

@@ -99,13 +99,13 @@ nlohmann::json DecisionPipeline::by_type() const {
 }
 
 void DecisionPipeline::print(const Decision& d, double t) {
-  if (!options_.print_decisions) return;
+  if (!options_.console.decision) return;
   const char* type = to_string(d.type);
-  const std::string key = std::string(type) + ":" + d.skill();
+  std::string key = type;
+  key.append(":").append(d.skill());
   if (key == last_printed_) return;
-  last_printed_ = key;
-  std::printf("[t=%7.2f] %-14s %-28s %s\n", t, type, d.skill().c_str(), one_line_trace(d.trace).c_str());
-  std::fflush(stdout);
+  last_printed_ = std::move(key);
+  options_.console.decision(t, type, d.skill(), one_line_trace(d.trace));
 }
 
 void DecisionPipeline::act(const Decision& d, double t) {

@@ -184,7 +184,7 @@ void MonitorScheduler::await_calls(CallGroup& group, const std::vector<MonitorRu
     for (std::size_t i = 0; i < pooled.size(); ++i) {
       if (group.done[i] || pooled[i]->abandoned()) continue;
       const auto deadline = call_deadline_s(*pooled[i]);
-      if (stop_requested()) {
+      if (options_.stop && options_.stop->requested()) {
         on_stop_signal_();
         pooled[i]->abandon("on_frame was still running when a stop signal ended the run");
       } else if (deadline && elapsed_s > *deadline) {

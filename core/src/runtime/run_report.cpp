@@ -46,15 +46,15 @@ void RunReport::write_snapshot(double t) {
 }
 
 void RunReport::progress(double t) {
-  if (!options_.progress || options_.clock == ClockMode::live) return;
+  if (!options_.console.progress || options_.clock == ClockMode::live) return;
   const auto now = std::chrono::steady_clock::now();
   if (now < next_progress_) return;
   next_progress_ = now + std::chrono::seconds(2);
-  const auto duration = source_.info().duration_s;
-  std::fprintf(stderr, "[aura] t=%.1f%s s  cycle %llu  decisions %llu  skills %zu\n", t,
-               duration ? (" / " + std::to_string(static_cast<int>(*duration))).c_str() : "",
-               static_cast<unsigned long long>(world_.cycle()), static_cast<unsigned long long>(decisions_.ticks()),
-               dispatcher_.finished().size());
+  options_.console.progress(RunProgress{.t = t,
+                                        .duration_s = source_.info().duration_s,
+                                        .cycle = world_.cycle(),
+                                        .decisions = decisions_.ticks(),
+                                        .skills = dispatcher_.finished().size()});
 }
 
 void RunReport::publish_status(double t, bool force) {

@@ -2,7 +2,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <filesystem>
 
 #include <spdlog/spdlog.h>
@@ -28,14 +27,6 @@
 namespace aura::runtime {
 
 namespace {
-
-std::atomic<bool> g_stop{false};
-std::atomic<int> g_signal{0};  // which signal set g_stop (0: request_stop)
-
-extern "C" void handle_signal(int signal) {
-  g_signal.store(signal);
-  g_stop.store(true);
-}
 
 // What plugins get from host->read_task: the task as loaded plus the --set overrides, so
 // a plugin that reloads the task from its folder sees the same profile.
@@ -77,14 +68,6 @@ const char* to_string(ClockMode mode) {
   }
   return "?";
 }
-
-void install_signal_handlers() {
-  std::signal(SIGINT, handle_signal);
-  std::signal(SIGTERM, handle_signal);
-  std::signal(SIGPIPE, SIG_IGN);
-}
-bool stop_requested() { return g_stop.load(); }
-void request_stop() { g_stop.store(true); }
 
 // The run's parts, in construction order: the services before the plugins that reference
 // them, the ledger, scheduler, pipeline and report after everything they use (so they are
@@ -150,6 +133,8 @@ struct Runtime::State {
 
   // A stop signal stops the robot once, from whichever thread sees it first (the cycle or
   // the watchdog).
+  bool stop_requested() const { return options.stop && options.stop->requested(); }
+
   void stop_for_signal() {
     if (!signal_stop_sent.exchange(true)) estop.trigger("signal", "a stop signal (SIGINT/SIGTERM) ends the run");
   }
@@ -178,7 +163,7 @@ struct Runtime::State {
       if (stop_requested()) {
         stop_for_signal();
         result.stopped_by = "signal";
-        result.signal = g_signal.load();
+        result.signal = options.stop->signal();
         break;
       }
       if (max_cycles > 0 && cycles >= static_cast<std::uint64_t>(max_cycles)) {

@@ -2,6 +2,7 @@
 // map from JSON pointer to source position.
 #include "documents.hpp"
 #include "aura/json/parse.hpp"
+#include "aura/json/pointer.hpp"
 
 #include <charconv>
 #include <cstdint>
@@ -33,18 +34,8 @@ Diagnostic Document::at(const std::string& pointer, std::string message) const {
   return d;
 }
 
-std::string pointer_token(std::string_view token) {
-  std::string out;
-  for (char c : token) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
-  }
-  return out;
-}
-
-std::string child(const std::string& pointer, std::string_view key) { return pointer + "/" + pointer_token(key); }
-std::string child(const std::string& pointer, std::size_t index) { return pointer + "/" + std::to_string(index); }
+std::string child(const std::string& pointer, std::string_view key) { return json::child_pointer(pointer, key); }
+std::string child(const std::string& pointer, std::size_t index) { return json::child_pointer(pointer, index); }
 
 std::optional<Document> parse_json_document(std::string_view text, const std::string& file,
                                             std::vector<Diagnostic>& out) {

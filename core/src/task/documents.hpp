@@ -35,7 +35,6 @@ std::optional<Document> parse_json_document(std::string_view text, const std::st
 std::optional<Document> parse_yaml_document(std::string_view text, const std::string& file,
                                             std::vector<Diagnostic>& out);
 
-std::string pointer_token(std::string_view token);  // escapes ~ and /
 std::string child(const std::string& pointer, std::string_view key);
 std::string child(const std::string& pointer, std::size_t index);
 

@@ -62,8 +62,6 @@ void BM_LiveRunWithStateClients(benchmark::State& state) {
     aura::runtime::RunOptions options;
     options.source = "pattern:320x240@" + std::to_string(kFps) + ":" + std::to_string(kSeconds);
     options.clock = aura::runtime::ClockMode::live;
-    options.print_decisions = false;
-    options.progress = false;
     aura::runtime::Runtime runtime(task, options, registry);
     aura::api::Api api({runtime.control(), runtime.world(), task, runtime.source_info()}, kToken);
     aura::api::ServerOptions server_options;

@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/hybrid_bt/engine.hpp"
-#include "aura/hybrid_bt/tree.hpp"
+#include "auraplug/hybrid_bt/engine.hpp"
+#include "auraplug/hybrid_bt/tree.hpp"
 #include "aura/task/loader.hpp"
 #include "aura/world/task_adapter.hpp"
 #include "aura/world/world_model.hpp"

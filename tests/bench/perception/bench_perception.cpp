@@ -7,7 +7,7 @@
 #include "auraplug/perception/segmenter.hpp"
 #include "auraplug/perception/tracker.hpp"
 #include "auraplug/perception/wire.hpp"
-#include "../../unit/perception/synthetic_scene.hpp"
+#include "../../unit/plugins/monitors/perception/synthetic_scene.hpp"
 
 using namespace aura::perception;
 using namespace aura::perception::test;

@@ -41,8 +41,6 @@ nlohmann::json run_summary(const aura::task::Task& task) {
   aura::runtime::RunOptions options;
   options.source = "pattern:640x480@30";
   options.max_cycles = 3000;
-  options.print_decisions = false;
-  options.progress = false;
   aura::runtime::Runtime runtime(task, options, registry);
   return runtime.run().summary;
 }

@@ -41,8 +41,6 @@ aura::host::HostRunOptions base(const fs::path& out, std::vector<std::string> ov
   o.overrides = std::move(overrides);
   o.plugin_paths = {fs::path(AURA_BINARY_DIR) / "lib/aura/plugins"};
   o.run.out_dir = out;
-  o.run.print_decisions = false;
-  o.run.progress = false;
   return o;
 }
 

@@ -44,6 +44,7 @@ struct Fixture {
   std::unique_ptr<aura::api::Server> server;
   std::thread cycle;
   aura::runtime::RunResult result;
+  aura::runtime::StopRequest stop;
 
   Fixture()
       : task(aura::task::load_task(AURA_SOURCE_DIR "/tasks/hand_layup",
@@ -55,10 +56,9 @@ struct Fixture {
                                      "workflow_config.decision_engine.mode=bt-only"}})),
         registry(aura::plugin::SearchPath::standard(task.dir, {AURA_BINARY_DIR "/lib/aura/plugins"}, "", {})) {
     aura::runtime::RunOptions options;
+    options.stop = &stop;
     options.source = "pattern:64x48@20:120";
     options.clock = aura::runtime::ClockMode::live;
-    options.print_decisions = false;
-    options.progress = false;
     runtime = std::make_unique<aura::runtime::Runtime>(task, options, registry);
     api = std::make_unique<aura::api::Api>(
         aura::api::RunSources{runtime->control(), runtime->world(), task, runtime->source_info()}, kToken);
@@ -74,7 +74,7 @@ struct Fixture {
   }
   void end_run() {
     if (!cycle.joinable()) return;
-    aura::runtime::request_stop();
+    stop.request();
     cycle.join();
   }
   ~Fixture() { end_run(); }

@@ -77,12 +77,12 @@ TEST_CASE("recovery: refused while a safety rule holds, accepted after, and the 
   aura::plugin::Registry registry(aura::plugin::SearchPath::standard(
       fs::path(RECOVERY_TEST_TASK_DIR), {RECOVERY_TEST_PLUGIN_DIR, AURA_BINARY_DIR "/lib/aura/plugins"}, "", {}));
   aura::test::TempDir dir;
+  aura::runtime::StopRequest stop;
   aura::runtime::RunOptions options;
+  options.stop = &stop;
   options.source = "pattern:64x48@30:60";
   options.clock = aura::runtime::ClockMode::live;
   options.out_dir = dir.path() / "out";
-  options.print_decisions = false;
-  options.progress = false;
   aura::runtime::Runtime runtime(task, options, registry);
   aura::runtime::RunResult result;
   std::thread cycle([&] { result = runtime.run(); });
@@ -119,7 +119,7 @@ TEST_CASE("recovery: refused while a safety rule holds, accepted after, and the 
   REQUIRE(wait_for([&] { return runs(runtime).size() == 2; }, 20));
   CHECK(runs(runtime)[1]["skill"] == "move_part");
   CHECK(runs(runtime)[1]["state"] == "succeeded");
-  aura::runtime::request_stop();
+  stop.request();
   cycle.join();
   CHECK(result.stopped_by == "signal");
 

@@ -64,8 +64,6 @@ void set_monitor(json& profile, const std::string& name, const json& fields) {
 aura::runtime::RunResult run(const fs::path& task_dir, aura::runtime::RunOptions options) {
   const aura::task::Task task = aura::task::load_task(task_dir);
   aura::plugin::Registry registry(aura::plugin::SearchPath::standard(task_dir, {RUNTIME_TEST_PLUGIN_DIR}, "", {}));
-  options.print_decisions = false;
-  options.progress = false;
   aura::runtime::Runtime runtime(task, options, registry);
   return runtime.run();
 }
@@ -275,7 +273,6 @@ TEST_CASE("commands from another thread reach the cycle: trigger, busy, stop, di
   options.source = "pattern:64x48@30:4";
   options.clock = aura::runtime::ClockMode::live;
   options.out_dir = dir.path() / "out";
-  options.print_decisions = false;
   aura::runtime::Runtime runtime(task, options, registry);
   std::thread cycle([&] { runtime.run(); });
 

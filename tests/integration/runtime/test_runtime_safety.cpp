@@ -83,8 +83,6 @@ Run run(const fs::path& task_dir, aura::runtime::RunOptions options, const fs::p
         const std::function<void(aura::runtime::Runtime&)>& during = {}) {
   const aura::task::Task task = aura::task::load_task(task_dir);
   aura::plugin::Registry registry(aura::plugin::SearchPath::standard(task_dir, {RUNTIME_TEST_PLUGIN_DIR}, "", {}));
-  options.print_decisions = false;
-  options.progress = false;
   options.out_dir = out;
   aura::runtime::Runtime runtime(task, options, registry);
   std::thread helper;

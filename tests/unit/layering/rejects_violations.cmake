@@ -13,6 +13,7 @@ function(write_tree root)
   file(WRITE ${root}/core/src/high/high.cpp "#include \"aura/high/high.hpp\"\n")
   file(WRITE ${root}/core/src/high/CMakeLists.txt
        "add_library(aura_high STATIC high.cpp)\ntarget_link_libraries(aura_high\n  PUBLIC aura_low)\n")
+  file(WRITE ${root}/core/apps/tool.cpp "#include \"aura/high/high.hpp\"\n#include <aura/plugin.h>\n")
 endfunction()
 
 function(run_check root layers out_rc out_text)
@@ -31,10 +32,12 @@ endif()
 
 set(broken ${WORK}/broken)
 write_tree(${broken})
-# An upward include, a plugin's header, the plugin ABI outside "sdk", an upward link, a
-# plugin's library, and a table row that points up.
+# An upward include, a plugin's header (under either prefix, in an area or in an app), the
+# plugin ABI outside "sdk", an upward link, a plugin's library, and a table row that points up.
 file(APPEND ${broken}/core/src/low/low.cpp "#include \"aura/high/high.hpp\"\n")
-file(APPEND ${broken}/core/include/aura/high/high.hpp "#include <aura/hybrid_bt/tree.hpp>\n#include <aura/plugin.h>\n")
+file(APPEND ${broken}/core/include/aura/high/high.hpp
+     "#include <auraplug/hybrid_bt/tree.hpp>\n#include <aura/hybrid_bt/tree.hpp>\n#include <aura/plugin.h>\n")
+file(APPEND ${broken}/core/apps/tool.cpp "#include \"auraplug/gesture/gesture_monitor.hpp\"\n#include <aura/gesture/x.hpp>\n")
 file(WRITE ${broken}/core/src/low/CMakeLists.txt
      "add_library(aura_low STATIC low.cpp)\ntarget_link_libraries(aura_low PUBLIC aura_high)\n")
 file(WRITE ${broken}/core/src/high/CMakeLists.txt
@@ -45,11 +48,14 @@ if(rc EQUAL 0)
 endif()
 foreach(expected
     "core/src/low/low.cpp: includes aura/high/high.hpp: area low may not use area high"
+    "core/include/aura/high/high.hpp: includes auraplug/hybrid_bt/tree.hpp: a plugin's header"
     "core/include/aura/high/high.hpp: includes aura/hybrid_bt/tree.hpp: a plugin's header"
+    "core/apps/tool.cpp: includes auraplug/gesture/gesture_monitor.hpp: a plugin's header"
+    "core/apps/tool.cpp: includes aura/gesture/x.hpp: a plugin's header"
     "core/include/aura/high/high.hpp: includes aura/plugin.h: area high may not use the plugin ABI (sdk)"
     "core/src/low/CMakeLists.txt: aura_low links aura_high: area low may not use area high"
     "core/src/high/CMakeLists.txt: aura_high links aura_hybrid_bt_core: a plugin's library"
-    "layering: 5 violation(s)")
+    "layering: 8 violation(s)")
   string(FIND "${text}" "${expected}" at)
   if(at EQUAL -1)
     message(FATAL_ERROR "the layering check did not say \"${expected}\":\n${text}")

@@ -7,13 +7,15 @@
 
 #include "aura/api/server.hpp"
 #include "aura/runtime/run_observer.hpp"
+#include "aura/runtime/stop_request.hpp"
 
 namespace aura::api {
 
 struct HttpOptions {
   ServerOptions server;   // address and port from --http (parse_listen_address)
   std::string token_env;  // --http-token-env NAME: the token is that variable's value
-  bool linger = false;    // --http-linger: keep serving after the run until SIGINT/SIGTERM
+  bool linger = false;    // --http-linger: keep serving after the run until `stop` is requested
+  const runtime::StopRequest* stop = nullptr;  // the host's signals (aura/host/console.hpp); needed by linger
 };
 
 // The bearer token: the variable named by `token_env` (which must hold at least 16

@@ -45,6 +45,7 @@ namespace aura::model {
 
 namespace detail {
 struct Transfer;  // one HTTP attempt's receive state (chat_client.cpp)
+struct Attempt;   // how one HTTP attempt ended (chat_client.cpp)
 }
 
 // The delay before retry number `retry` (1-based), for a given config. Deterministic:
@@ -112,8 +113,7 @@ class ChatClient {
   std::optional<std::string> probe(double timeout_s) const;
 
  private:
-  struct Attempt;
-  Attempt attempt_once(const std::string& body, const std::string& key, detail::Transfer& transfer) const;
+  detail::Attempt attempt_once(const std::string& body, const std::string& key, detail::Transfer& transfer) const;
   CallResult run(const std::string& body, const DeltaCallback* on_delta) const;
 
   EndpointConfig config_;

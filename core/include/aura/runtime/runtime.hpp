@@ -86,12 +86,4 @@ class Runtime {
   std::unique_ptr<State> state_;
 };
 
-// SIGINT / SIGTERM end the current run cleanly (outputs flushed).
-// SIGINT/SIGTERM end the run (the robot is stopped at once); SIGPIPE is ignored, so a
-// closed stdout (`aura-host ... | head`) fails console writes quietly instead of killing
-// the run before its outputs are written.
-void install_signal_handlers();
-bool stop_requested();
-void request_stop();
-
 }  // namespace aura::runtime

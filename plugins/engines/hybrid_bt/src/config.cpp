@@ -1,4 +1,4 @@
-#include "aura/hybrid_bt/config.hpp"
+#include "auraplug/hybrid_bt/config.hpp"
 
 #include <vector>
 

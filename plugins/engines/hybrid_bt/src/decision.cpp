@@ -1,4 +1,4 @@
-#include "aura/hybrid_bt/decision.hpp"
+#include "auraplug/hybrid_bt/decision.hpp"
 
 namespace aura::hybrid_bt {
 

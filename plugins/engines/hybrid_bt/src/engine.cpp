@@ -1,8 +1,8 @@
-#include "aura/hybrid_bt/engine.hpp"
+#include "auraplug/hybrid_bt/engine.hpp"
 
 #include <utility>
 
-#include "aura/hybrid_bt/snapshot_view.hpp"
+#include "auraplug/hybrid_bt/snapshot_view.hpp"
 #include "tick.hpp"
 
 namespace aura::hybrid_bt {

@@ -1,4 +1,4 @@
-#include "aura/hybrid_bt/gates.hpp"
+#include "auraplug/hybrid_bt/gates.hpp"
 
 #include <algorithm>
 #include <cctype>

@@ -1,4 +1,4 @@
-#include "aura/hybrid_bt/model_prompt.hpp"
+#include "auraplug/hybrid_bt/model_prompt.hpp"
 
 #include <map>
 #include <set>

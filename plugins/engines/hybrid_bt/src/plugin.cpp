@@ -6,9 +6,9 @@
 #include <aura/plugin.hpp>
 #include <nlohmann/json.hpp>
 
-#include "aura/hybrid_bt/config.hpp"
-#include "aura/hybrid_bt/engine.hpp"
-#include "aura/hybrid_bt/tree.hpp"
+#include "auraplug/hybrid_bt/config.hpp"
+#include "auraplug/hybrid_bt/engine.hpp"
+#include "auraplug/hybrid_bt/tree.hpp"
 #include "aura/json/diagnostic.hpp"
 #include "aura/task/loader.hpp"
 #include "auraplug/support/json.hpp"

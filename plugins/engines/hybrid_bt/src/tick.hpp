@@ -17,13 +17,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/hybrid_bt/decision.hpp"
-#include "aura/hybrid_bt/engine.hpp"
-#include "aura/hybrid_bt/gates.hpp"
-#include "aura/hybrid_bt/model_prompt.hpp"
-#include "aura/hybrid_bt/snapshot_view.hpp"
-#include "aura/hybrid_bt/trace_writer.hpp"
-#include "aura/hybrid_bt/tree.hpp"
+#include "auraplug/hybrid_bt/decision.hpp"
+#include "auraplug/hybrid_bt/engine.hpp"
+#include "auraplug/hybrid_bt/gates.hpp"
+#include "auraplug/hybrid_bt/model_prompt.hpp"
+#include "auraplug/hybrid_bt/snapshot_view.hpp"
+#include "auraplug/hybrid_bt/trace_writer.hpp"
+#include "auraplug/hybrid_bt/tree.hpp"
 
 namespace aura::hybrid_bt {
 

@@ -122,13 +122,14 @@ void Tick::ask_model(const ModelSituation& situation, std::string_view label) {
 // An EXECUTE_ACTION answer: a catalog skill (a template bound to the answer's arguments)
 // that passes the gates and is one of the candidates; anything else is refused.
 void Tick::run_answer(const ModelSituation& situation, const ModelAnswer& answer, std::string_view label) {
-  const SkillLeaf* leaf = tree_.find_skill(answer.action);
+  const SkillLeaf* leaf = tree_.find_action(answer.action);
   if (!leaf) return refuse(label, situation, "\"" + answer.action + "\" is not in the skill catalog");
   const auto index = static_cast<std::size_t>(leaf - tree_.skills.data());
+  const bool mapped = leaf->skill->id != answer.action;  // an abstract action (action_mapping)
   // A template runs as its instance bound to the answer's arguments.
   std::optional<task::Skill> instance;
   SkillLeaf bound;
-  std::string call = answer.action;
+  std::string call = leaf->skill->id;
   if (is_template(*leaf->skill) || !answer.parameters.empty()) {
     std::string why;
     instance = instantiate(*leaf->skill, answer.parameters, why);
@@ -140,6 +141,7 @@ void Tick::run_answer(const ModelSituation& situation, const ModelAnswer& answer
     call = describe_call(*instance);
     leaf = &bound;
   }
+  if (mapped) call.append(" (the answer's \"").append(answer.action).append("\", through action_mapping)");
   const GateResult gates = gates_.skill(*leaf, /*check_robot=*/true, situation.asked_by_human);
   if (!gates.passed()) {
     std::string reason = call;

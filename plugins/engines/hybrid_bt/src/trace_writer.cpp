@@ -1,4 +1,4 @@
-#include "aura/hybrid_bt/trace_writer.hpp"
+#include "auraplug/hybrid_bt/trace_writer.hpp"
 
 #include <cstdio>
 

@@ -1,4 +1,4 @@
-#include "aura/hybrid_bt/tree.hpp"
+#include "auraplug/hybrid_bt/tree.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -116,6 +116,13 @@ const SkillLeaf* CompiledTree::find_skill(std::string_view id) const {
   for (const auto& leaf : skills)
     if (leaf.skill->id == id) return &leaf;
   return nullptr;
+}
+
+const SkillLeaf* CompiledTree::find_action(std::string_view name) const {
+  if (const SkillLeaf* leaf = find_skill(name)) return leaf;
+  const auto& mapping = task->profile.action_mapping;
+  const auto it = mapping.find(std::string(name));
+  return it == mapping.end() ? nullptr : find_skill(it->second);
 }
 
 std::size_t CompiledTree::node_count() const {

@@ -92,25 +92,15 @@ nlohmann::json answer_schema(const TaskModel& task) {
             {"reasoning", {{"type", "string"}}}}}};
 }
 
-Validation validate_answer(const nlohmann::json& answer, const TaskModel& task, const Belief& previous) {
-  Validation v;
-  v.belief = previous;
-  if (!answer.is_object()) {
-    v.refused = true;
-    v.rejected.push_back(": found " + describe(answer) + ", expected a JSON object");
-    return v;
-  }
-  auto steps = answer.find("steps");
-  if (steps == answer.end() || !steps->is_object()) {
-    v.refused = true;
-    v.rejected.push_back("/steps: " + (steps == answer.end() ? std::string("missing") : "found " + describe(*steps)) +
-                         ", expected an object step id -> status");
-    return v;
-  }
+namespace {
 
-  // Steps: known ids and statuses first, then consistency with the dependencies.
+// The answered step statuses that are known ids and statuses and agree with the
+// dependencies (a step completed while a dependency is pending keeps its previous status);
+// the belief's steps become the candidate. Every refusal goes to v.rejected.
+std::map<std::string, std::string> check_steps(const nlohmann::json& steps, const TaskModel& task,
+                                               const Belief& previous, Validation& v) {
   std::map<std::string, std::string> answered;
-  for (const auto& [id, status] : steps->items()) {
+  for (const auto& [id, status] : steps.items()) {
     if (!task.step(id)) {
       v.rejected.push_back("/steps/" + id + ": unknown step (not in the task's DAG)");
     } else if (!status.is_string() || !is_status(status.get<std::string>())) {
@@ -121,7 +111,7 @@ Validation validate_answer(const nlohmann::json& answer, const TaskModel& task, 
     }
   }
   for (const auto& s : task.steps)
-    if (!steps->contains(s.id)) v.rejected.push_back("/steps/" + s.id + ": missing; the previous status is kept");
+    if (!steps.contains(s.id)) v.rejected.push_back("/steps/" + s.id + ": missing; the previous status is kept");
   std::map<std::string, std::string> candidate = previous.steps;
   for (const auto& [id, status] : answered) candidate[id] = status;
   for (bool changed = true; changed;) {
@@ -140,21 +130,29 @@ Validation validate_answer(const nlohmann::json& answer, const TaskModel& task, 
     }
   }
   v.belief.steps = candidate;
+  return answered;
+}
 
-  check_action(answer, "current_action", kIdle, task, v.belief.current_action, v.rejected);
-  check_action(answer, "next_action", kNone, task, v.belief.next_action, v.rejected);
-  bool confidence_ok = false;
-  if (auto c = answer.find("next_action_confidence"); c == answer.end()) {
+// next_action_confidence in [0, 1]; false (with the refusal) otherwise.
+bool check_confidence(const nlohmann::json& answer, Validation& v) {
+  auto c = answer.find("next_action_confidence");
+  if (c == answer.end()) {
     v.rejected.push_back("/next_action_confidence: missing");
-  } else if (!c->is_number() || !std::isfinite(c->get<double>()) || c->get<double>() < 0 || c->get<double>() > 1) {
-    v.rejected.push_back("/next_action_confidence: found " + describe(*c) + ", expected a number in [0, 1]");
-  } else {
-    v.belief.confidence = c->get<double>();
-    confidence_ok = true;
+    return false;
   }
+  if (!c->is_number() || !std::isfinite(c->get<double>()) || c->get<double>() < 0 || c->get<double>() > 1) {
+    v.rejected.push_back("/next_action_confidence: found " + describe(*c) + ", expected a number in [0, 1]");
+    return false;
+  }
+  v.belief.confidence = c->get<double>();
+  return true;
+}
 
-  nlohmann::json accepted_state = nlohmann::json::object();
-  if (auto state = answer.find("state"); state == answer.end()) {
+// The state variables that pass the task's checks (also written into the belief).
+nlohmann::json check_state(const nlohmann::json& answer, const TaskModel& task, Validation& v) {
+  nlohmann::json accepted = nlohmann::json::object();
+  auto state = answer.find("state");
+  if (state == answer.end()) {
     v.rejected.push_back("/state: missing");
   } else if (!state->is_object()) {
     v.rejected.push_back("/state: found " + describe(*state) + ", expected an object of state variables");
@@ -165,10 +163,35 @@ Validation validate_answer(const nlohmann::json& answer, const TaskModel& task, 
         v.rejected.push_back("/state/" + name + ": " + problem);
         continue;
       }
-      accepted_state[name] = value;
+      accepted[name] = value;
       v.belief.state[name] = value;
     }
   }
+  return accepted;
+}
+
+}  // namespace
+
+Validation validate_answer(const nlohmann::json& answer, const TaskModel& task, const Belief& previous) {
+  Validation v;
+  v.belief = previous;
+  if (!answer.is_object()) {
+    v.refused = true;
+    v.rejected.push_back(": found " + describe(answer) + ", expected a JSON object");
+    return v;
+  }
+  auto steps = answer.find("steps");
+  if (steps == answer.end() || !steps->is_object()) {
+    v.refused = true;
+    v.rejected.push_back("/steps: " + (steps == answer.end() ? std::string("missing") : "found " + describe(*steps)) +
+                         ", expected an object step id -> status");
+    return v;
+  }
+  const std::map<std::string, std::string> answered = check_steps(*steps, task, previous, v);
+  check_action(answer, "current_action", kIdle, task, v.belief.current_action, v.rejected);
+  check_action(answer, "next_action", kNone, task, v.belief.next_action, v.rejected);
+  const bool confidence_ok = check_confidence(answer, v);
+  nlohmann::json accepted_state = check_state(answer, task, v);
   if (auto r = answer.find("reasoning"); r != answer.end() && r->is_string()) v.reasoning = r->get<std::string>();
 
   // The world learns the accepted parts; the predicted next action and its confidence go

@@ -122,6 +122,62 @@ std::string PerceptionConfig::object_label_of(const std::string& id) const {
   return {};
 }
 
+namespace {
+
+ColorSettings read_color(const nlohmann::json& cj, Reader& reader) {
+  ColorSettings color;
+  for (const auto& [label, lj] : cj["labels"].items()) {
+    ColorLabel l;
+    for (const auto& rj : lj["ranges"]) l.ranges.push_back(read_range(rj));
+    l.min_area_px = lj.value("min_area_px", l.min_area_px);
+    color.labels[label] = std::move(l);
+  }
+  color.morph_kernel_px = cj.value("morph_kernel_px", color.morph_kernel_px);
+  for (const auto& [label, l] : color.labels)
+    for (std::size_t i = 0; i < l.ranges.size(); ++i)
+      for (int k = 0; k < 3; ++k)
+        if (l.ranges[i].lo[k] > l.ranges[i].hi[k])
+          reader.problem("/color/labels/" + escape(label) + "/ranges/" + std::to_string(i) + "/lo/" + std::to_string(k),
+                         "found " + std::to_string(l.ranges[i].lo[k]) + " above hi " +
+                             std::to_string(l.ranges[i].hi[k]) + ", expected lo <= hi (split a wrapping hue into two ranges)");
+  return color;
+}
+
+ArucoSettings read_aruco(const nlohmann::json& aj, Reader& reader) {
+  ArucoSettings aruco;
+  aruco.dictionary = aj.value("dictionary", aruco.dictionary);
+  for (const auto& [id, mj] : aj["markers"].items())
+    aruco.markers[std::stoi(id)] = ArucoMarker{mj["label"].get<std::string>(), mj.value("scale", 1.0)};
+  if (aj.contains("marker_length_m")) aruco.marker_length_m = aj["marker_length_m"].get<double>();
+  if (aj.contains("camera")) {
+    const auto& kj = aj["camera"];
+    aruco.camera = CameraIntrinsics{kj["fx"].get<double>(), kj["fy"].get<double>(), kj["cx"].get<double>(),
+                                    kj["cy"].get<double>(), kj.value("distortion", std::vector<double>{})};
+  }
+  if (aruco.camera.has_value() != aruco.marker_length_m.has_value())
+    reader.problem(aruco.camera ? "/aruco/marker_length_m" : "/aruco/camera",
+                   "missing, expected both /aruco/camera and /aruco/marker_length_m for a pose (or neither)");
+  return aruco;
+}
+
+// The prompts default to every region label, then every object label.
+HttpSettings read_http(const nlohmann::json& hj, const PerceptionConfig& c) {
+  HttpSettings http;
+  http.url = hj["url"].get<std::string>();
+  if (hj.contains("prompts")) {
+    http.prompts = hj["prompts"].get<std::vector<std::string>>();
+  } else {
+    for (const auto& [label, _] : c.regions) http.prompts.push_back(label);
+    for (const auto& [label, _] : c.objects) http.prompts.push_back(label);
+  }
+  http.timeout_s = hj.value("timeout_s", http.timeout_s);
+  http.jpeg_quality = hj.value("jpeg_quality", http.jpeg_quality);
+  http.min_score = hj.value("min_score", http.min_score);
+  return http;
+}
+
+}  // namespace
+
 PerceptionConfig parse_config(const nlohmann::json& j, const std::string& source) {
   Reader reader(source);
   for (const auto& error : compiled_schema().validate(j)) reader.problem(error.pointer, error.message);
@@ -134,54 +190,11 @@ PerceptionConfig parse_config(const nlohmann::json& j, const std::string& source
     reader.problem("/" + backend, "missing, expected the settings of the \"" + backend + "\" backend");
   reader.finish();
 
-  if (j.contains("color")) {
-    const auto& cj = j["color"];
-    for (const auto& [label, lj] : cj["labels"].items()) {
-      ColorLabel l;
-      for (const auto& rj : lj["ranges"]) l.ranges.push_back(read_range(rj));
-      l.min_area_px = lj.value("min_area_px", l.min_area_px);
-      c.color.labels[label] = std::move(l);
-    }
-    c.color.morph_kernel_px = cj.value("morph_kernel_px", c.color.morph_kernel_px);
-    for (const auto& [label, l] : c.color.labels)
-      for (std::size_t i = 0; i < l.ranges.size(); ++i)
-        for (int k = 0; k < 3; ++k)
-          if (l.ranges[i].lo[k] > l.ranges[i].hi[k])
-            reader.problem("/color/labels/" + escape(label) + "/ranges/" + std::to_string(i) + "/lo/" + std::to_string(k),
-                           "found " + std::to_string(l.ranges[i].lo[k]) + " above hi " +
-                               std::to_string(l.ranges[i].hi[k]) + ", expected lo <= hi (split a wrapping hue into two ranges)");
-  }
-  if (j.contains("aruco")) {
-    const auto& aj = j["aruco"];
-    c.aruco.dictionary = aj.value("dictionary", c.aruco.dictionary);
-    for (const auto& [id, mj] : aj["markers"].items())
-      c.aruco.markers[std::stoi(id)] = ArucoMarker{mj["label"].get<std::string>(), mj.value("scale", 1.0)};
-    if (aj.contains("marker_length_m")) c.aruco.marker_length_m = aj["marker_length_m"].get<double>();
-    if (aj.contains("camera")) {
-      const auto& kj = aj["camera"];
-      c.aruco.camera = CameraIntrinsics{kj["fx"].get<double>(), kj["fy"].get<double>(), kj["cx"].get<double>(),
-                                        kj["cy"].get<double>(),
-                                        kj.value("distortion", std::vector<double>{})};
-    }
-    if (c.aruco.camera.has_value() != c.aruco.marker_length_m.has_value())
-      reader.problem(c.aruco.camera ? "/aruco/marker_length_m" : "/aruco/camera",
-                     "missing, expected both /aruco/camera and /aruco/marker_length_m for a pose (or neither)");
-  }
+  if (j.contains("color")) c.color = read_color(j["color"], reader);
+  if (j.contains("aruco")) c.aruco = read_aruco(j["aruco"], reader);
   c.regions = read_label_ids(j["regions"]);
   c.objects = read_label_ids(j["objects"]);
-  if (j.contains("http")) {
-    const auto& hj = j["http"];
-    c.http.url = hj["url"].get<std::string>();
-    if (hj.contains("prompts")) {
-      c.http.prompts = hj["prompts"].get<std::vector<std::string>>();
-    } else {
-      for (const auto& [label, _] : c.regions) c.http.prompts.push_back(label);
-      for (const auto& [label, _] : c.objects) c.http.prompts.push_back(label);
-    }
-    c.http.timeout_s = hj.value("timeout_s", c.http.timeout_s);
-    c.http.jpeg_quality = hj.value("jpeg_quality", c.http.jpeg_quality);
-    c.http.min_score = hj.value("min_score", c.http.min_score);
-  }
+  if (j.contains("http")) c.http = read_http(j["http"], c);
   if (j.contains("storage_region")) c.storage_region = j["storage_region"].get<std::string>();
   c.min_overlap = j.value("min_overlap", c.min_overlap);
   c.proximity_max_px = j.value("proximity_max_px", c.proximity_max_px);

@@ -164,6 +164,44 @@ void SceneTracker::adopt_region_mask(RegionState& region, Detection detection,
   region.contours = std::move(contours);
 }
 
+namespace {
+
+// On first sight, the storage region is the detection holding the most object centroids
+// (then the largest, then the leftmost).
+std::size_t storage_candidate(const std::vector<Detection>& detections, const std::vector<cv::Point2d>& object_centroids) {
+  std::size_t best = 0;
+  std::tuple<int, double, double> best_key{-1, 0.0, 0.0};
+  for (std::size_t d = 0; d < detections.size(); ++d) {
+    int count = 0;
+    for (const auto& c : object_centroids)
+      if (detections[d].mask.contains(cv::Point(cvRound(c.x), cvRound(c.y)))) ++count;
+    const std::tuple<int, double, double> key{count, detections[d].area, -detections[d].centroid.x};
+    if (key > best_key) {
+      best_key = key;
+      best = d;
+    }
+  }
+  return best;
+}
+
+// The known region whose box overlaps the fragment's, nearest by centroid; regions.size() when none.
+template <class Region>
+std::size_t nearest_overlapping(const std::vector<Region*>& regions, const Detection& fragment) {
+  std::size_t target = regions.size();
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t t = 0; t < regions.size(); ++t) {
+    if (!regions[t]->initialized || (regions[t]->mask.box & fragment.mask.box).area() <= 0) continue;
+    const double dist = distance(regions[t]->centroid, fragment.centroid);
+    if (dist < best) {
+      best = dist;
+      target = t;
+    }
+  }
+  return target;
+}
+
+}  // namespace
+
 void SceneTracker::update_regions(const std::vector<std::string>& ids,
                                   std::vector<Detection> detections, const std::vector<cv::Point2d>& object_centroids) {
   std::vector<RegionState*> regions;
@@ -208,18 +246,7 @@ void SceneTracker::update_regions(const std::vector<std::string>& ids,
     const std::string storage = config_.storage_region.value_or("");
     const auto storage_at = std::find(ids.begin(), ids.end(), storage);
     if (storage_at != ids.end()) {
-      std::size_t best = 0;
-      std::tuple<int, double, double> best_key{-1, 0.0, 0.0};
-      for (std::size_t d = 0; d < detections.size(); ++d) {
-        int count = 0;
-        for (const auto& c : object_centroids)
-          if (detections[d].mask.contains(cv::Point(cvRound(c.x), cvRound(c.y)))) ++count;
-        const std::tuple<int, double, double> key{count, detections[d].area, -detections[d].centroid.x};
-        if (key > best_key) {
-          best_key = key;
-          best = d;
-        }
-      }
+      const std::size_t best = storage_candidate(detections, object_centroids);
       const std::size_t t = static_cast<std::size_t>(storage_at - ids.begin());
       used[best] = true;
       choose(t, best);
@@ -239,16 +266,7 @@ void SceneTracker::update_regions(const std::vector<std::string>& ids,
   }
   for (; next < leftover.size(); ++next) {
     const Detection& fragment = detections[leftover[next]];
-    std::size_t target = regions.size();
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t t = 0; t < regions.size(); ++t) {
-      if (!regions[t]->initialized || (regions[t]->mask.box & fragment.mask.box).area() <= 0) continue;
-      const double dist = distance(regions[t]->centroid, fragment.centroid);
-      if (dist < best) {
-        best = dist;
-        target = t;
-      }
-    }
+    const std::size_t target = nearest_overlapping(regions, fragment);
     if (target == regions.size()) {
       ++state_.unassigned_detections;
       continue;

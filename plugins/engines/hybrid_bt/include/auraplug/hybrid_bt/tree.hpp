@@ -1,4 +1,4 @@
-// aura/hybrid_bt/tree.hpp -- the behaviour tree compiled from a task (paper §3.5.2).
+// auraplug/hybrid_bt/tree.hpp -- the behaviour tree compiled from a task (paper §3.5.2).
 //
 // compile_tree() turns a loaded task and the engine config into a priority selector:
 //   1 safety     one leaf per profile safety rule (ABORT or the rule's decision)
@@ -23,8 +23,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/hybrid_bt/config.hpp"
-#include "aura/hybrid_bt/decision.hpp"
+#include "auraplug/hybrid_bt/config.hpp"
+#include "auraplug/hybrid_bt/decision.hpp"
 #include "aura/task/task.hpp"
 
 namespace aura::hybrid_bt {
@@ -86,6 +86,8 @@ struct CompiledTree {
   bool has_timers = false;
 
   const SkillLeaf* find_skill(std::string_view id) const;
+  // A skill id, or an abstract action the profile's action_mapping maps to a skill id.
+  const SkillLeaf* find_action(std::string_view name) const;
   std::size_t node_count() const;  // every node of the printed tree
   // The nodes a tick that stopped at `path` ticked: the root, every branch it entered and
   // the leaves each of them reached.

@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string>
 
-#include "aura/hybrid_bt/config.hpp"
+#include "auraplug/hybrid_bt/config.hpp"
 #include "aura/json/diagnostic.hpp"
 #include "engine_support.hpp"
 

@@ -1,4 +1,4 @@
-// aura/hybrid_bt/trace_writer.hpp -- the decision trace, rendered from the checks' values.
+// auraplug/hybrid_bt/trace_writer.hpp -- the decision trace, rendered from the checks' values.
 //
 // The engine ticks the tree and hands each visited leaf's value (gates.hpp) to a
 // TraceWriter, which appends that leaf's one line to the decision's trace: its label, ✓
@@ -14,9 +14,9 @@
 #include <string_view>
 #include <vector>
 
-#include "aura/hybrid_bt/gates.hpp"
-#include "aura/hybrid_bt/model_prompt.hpp"
-#include "aura/hybrid_bt/tree.hpp"
+#include "auraplug/hybrid_bt/gates.hpp"
+#include "auraplug/hybrid_bt/model_prompt.hpp"
+#include "auraplug/hybrid_bt/tree.hpp"
 #include "aura/task/expression.hpp"
 
 namespace aura::hybrid_bt {

@@ -1,4 +1,4 @@
-// aura/hybrid_bt/gates.hpp -- the checks the tree's leaves make, as values.
+// auraplug/hybrid_bt/gates.hpp -- the checks the tree's leaves make, as values.
 //
 // A check reads a few facts of the snapshot and says whether it passed; it returns them as
 // a value (which field, its value, pass or fail, why) and renders nothing. The engine acts
@@ -18,8 +18,8 @@
 #include <string_view>
 #include <vector>
 
-#include "aura/hybrid_bt/snapshot_view.hpp"
-#include "aura/hybrid_bt/tree.hpp"
+#include "auraplug/hybrid_bt/snapshot_view.hpp"
+#include "auraplug/hybrid_bt/tree.hpp"
 #include "aura/task/expression.hpp"
 
 namespace aura::hybrid_bt {

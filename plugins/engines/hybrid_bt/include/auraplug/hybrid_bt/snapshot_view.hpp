@@ -1,4 +1,4 @@
-// aura/hybrid_bt/snapshot_view.hpp -- the engine reads the world snapshot through the
+// auraplug/hybrid_bt/snapshot_view.hpp -- the engine reads the world snapshot through the
 // in-tree plugins' SnapshotView (auraplug/support/snapshot_view.hpp), the one the
 // affordance monitor reads it with, so both see one world.
 #pragma once

@@ -1,4 +1,4 @@
-// aura/hybrid_bt/model_prompt.hpp -- the model path of the engine: the request sent to the
+// auraplug/hybrid_bt/model_prompt.hpp -- the model path of the engine: the request sent to the
 // host's model service and the checking of its answer (docs/decision-engine.md, "Model").
 //
 // The request is an OpenAI-style chat body: a system message with the SOP, the decision
@@ -22,9 +22,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/hybrid_bt/decision.hpp"
-#include "aura/hybrid_bt/snapshot_view.hpp"
-#include "aura/hybrid_bt/tree.hpp"
+#include "auraplug/hybrid_bt/decision.hpp"
+#include "auraplug/hybrid_bt/snapshot_view.hpp"
+#include "auraplug/hybrid_bt/tree.hpp"
 
 namespace aura::hybrid_bt {
 

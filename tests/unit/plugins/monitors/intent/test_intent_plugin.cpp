@@ -10,7 +10,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "../model/fake_openai_server.hpp"
+#include "fake_openai_server.hpp"
 #include "aura/model/model_service.hpp"
 #include "aura/plugin/host_services.hpp"
 #include "aura/plugin/instance.hpp"

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "aura/hybrid_bt/model_prompt.hpp"
+#include "auraplug/hybrid_bt/model_prompt.hpp"
 #include "engine_support.hpp"
 
 using aura::hybrid_bt::DecisionType;
@@ -181,6 +181,23 @@ TEST_CASE("llm-only: every decision from the model, restricted to the catalog", 
   const auto abort = engine.decide(engine_test::snapshot({{{"state", {{"ppe_compliant", false}}}}}));
   CHECK(abort.type == DecisionType::abort);
   CHECK(model.requests.size() == 3);
+}
+
+TEST_CASE("an answer naming an abstract action runs the skill action_mapping maps it to", "[engine][model]") {
+  engine_test::FakeModel model;
+  model.reply = [](const json&) { return answer("EXECUTE_ACTION", "bring_resin"); };
+  Engine engine(engine_test::tree(Mode::llm_only), model.chat());
+  const auto chosen = engine.decide(engine_test::snapshot({steps_done({"start", "place_cup_on_scale"})}));
+  CHECK(chosen.type == DecisionType::execute_action);
+  CHECK(chosen.action == "move_resin_to_workplace");
+  INFO(json(chosen.trace).dump(1));
+  CHECK(trace_has(chosen, "move_resin_to_workplace (the answer's \"bring_resin\", through action_mapping)"));
+
+  // A name that is neither a skill nor a mapped action is still refused.
+  model.reply = [](const json&) { return answer("EXECUTE_ACTION", "bring_coffee"); };
+  const auto refused = engine.decide(engine_test::snapshot({steps_done({"start", "place_cup_on_scale"})}));
+  CHECK(refused.type == DecisionType::wait);
+  CHECK(refused.message == "model answer refused: \"bring_coffee\" is not in the skill catalog");
 }
 
 TEST_CASE("parse_model_answer reads choices[0].message.content", "[engine][model]") {

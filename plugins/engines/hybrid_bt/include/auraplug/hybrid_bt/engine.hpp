@@ -1,4 +1,4 @@
-// aura/hybrid_bt/engine.hpp -- ticking the compiled tree on a world snapshot.
+// auraplug/hybrid_bt/engine.hpp -- ticking the compiled tree on a world snapshot.
 //
 // Engine::decide() walks the priority selector of tree.hpp over one snapshot and returns a
 // Decision with its trace. The principles of paper §3.5.3 are enforced by the gates every
@@ -36,8 +36,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/hybrid_bt/decision.hpp"
-#include "aura/hybrid_bt/tree.hpp"
+#include "auraplug/hybrid_bt/decision.hpp"
+#include "auraplug/hybrid_bt/tree.hpp"
 
 namespace aura::hybrid_bt {
 

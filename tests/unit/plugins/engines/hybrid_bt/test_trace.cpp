@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "aura/hybrid_bt/gates.hpp"
-#include "aura/hybrid_bt/trace_writer.hpp"
+#include "auraplug/hybrid_bt/gates.hpp"
+#include "auraplug/hybrid_bt/trace_writer.hpp"
 #include "engine_support.hpp"
 
 using aura::hybrid_bt::Gate;

@@ -1,4 +1,4 @@
-// aura/hybrid_bt/decision.hpp -- what the engine answers on every tick (paper §3.5.2).
+// auraplug/hybrid_bt/decision.hpp -- what the engine answers on every tick (paper §3.5.2).
 //
 // A Decision is a value: its type, the skill it runs (EXECUTE_ACTION only), the target
 // (the skill's parameters), a confidence in [0, 1], the text to say (SPEAK / ASK_HUMAN /

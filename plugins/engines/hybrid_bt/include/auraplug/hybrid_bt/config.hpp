@@ -1,4 +1,4 @@
-// aura/hybrid_bt/config.hpp -- the engine's configuration (workflow_config.decision_engine).
+// auraplug/hybrid_bt/config.hpp -- the engine's configuration (workflow_config.decision_engine).
 //
 // The host merges workflow_config.decision_engine.mode into the config as "mode"; every
 // other key is the engine's own (docs/decision-engine.md, "Configuration"):

@@ -1,0 +1,1 @@
+aura_add_test(test_monitors_performance SOURCES test_performance.cpp LIBRARIES aura_performance_core)
