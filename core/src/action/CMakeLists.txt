@@ -3,6 +3,7 @@
 add_library(aura_action STATIC
   arm_model.cpp
   check.cpp
+  collision.cpp
   interpreter.cpp
   kinematics.cpp
   named_positions.cpp
@@ -17,4 +18,5 @@ add_library(aura_action STATIC
   urscript.cpp)
 target_include_directories(aura_action PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
 target_link_libraries(aura_action PUBLIC aura_json Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(aura_action PRIVATE fcl)
 target_link_libraries(aura_core INTERFACE aura_action)

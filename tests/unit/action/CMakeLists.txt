@@ -20,3 +20,8 @@ if(AURA_BUILD_TESTS)
   add_executable(fake_ur_controller fake_ur_controller_main.cpp fake_ur_controller.cpp)
   target_link_libraries(fake_ur_controller PRIVATE aura_action)
 endif()
+
+# Collision checking with FCL (core/src/action/collision.cpp).
+aura_add_test(test_collision
+  SOURCES test_collision.cpp
+  LIBRARIES aura_action)
