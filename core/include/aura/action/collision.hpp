@@ -21,9 +21,8 @@
 // held object), so a joint step dq moves no arm point more than sweep(dq) = sum_j L_j |dq_j|.
 // From a sample of clearance c the next sample is where sweep reaches
 // max(resolution, (c - margin) / 2) (conservative advancement: two arm bodies close at most
-// twice as fast as one point moves). Hence: a segment whose samples all clear `margin` is
-// free of collision wherever the clearance exceeds margin + resolution, and it takes at
-// most segment_steps() + 1 = ceil(sweep(q1 - q0) / resolution) + 1 samples (fewer in open
+// twice as fast as one point moves). Hence a segment reported free keeps a clearance of at
+// least margin - resolution everywhere between its samples, and the check takes at most segment_steps() + 1 = ceil(sweep(q1 - q0) / resolution) + 1 samples (fewer in open
 // space). Default resolution 0.01 m.
 //
 // Not a certified safety function: an approximation for refusing programs that would hit
