@@ -4,8 +4,10 @@ add_library(aura_action STATIC
   arm_model.cpp
   check.cpp
   collision.cpp
+  collision_scene.cpp
   interpreter.cpp
   kinematics.cpp
+  motion_check.cpp
   named_positions.cpp
   program.cpp
   program_args.cpp

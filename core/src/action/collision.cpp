@@ -150,9 +150,14 @@ struct CollisionChecker::Impl {
   void place(const Joints& q, std::vector<fcl::CollisionObjectd>& bodies) const {
     const ArmCapsules caps = ur5::capsules(q, scene.tool);
     bodies.clear();
-    for (const Capsule& c : caps)
+    for (Capsule c : caps) {
+      if (c.name == "tool") {  // the rounded end at the fingertips
+        const double length = (c.b - c.a).norm();
+        if (length > c.radius) c.b = c.a + (c.b - c.a) * ((length - c.radius) / length);
+      }
       bodies.emplace_back(std::make_shared<fcl::Capsuled>(c.radius, std::max((c.b - c.a).norm(), 1e-9)),
                           capsule_transform(c.a, c.b));
+    }
     if (scene.held) {
       const Eigen::Isometry3d flange = ur5::forward(q);
       fcl::Transform3d t = flange;
@@ -226,30 +231,54 @@ int CollisionChecker::segment_steps(const Joints& q0, const Joints& q1) const {
 }
 
 SegmentReport CollisionChecker::check_segment(const Joints& q0, const Joints& q1) const {
+  return check_path({q0, q1});
+}
+
+SegmentReport CollisionChecker::check_path(const std::vector<Joints>& waypoints) const {
   // Conservative advancement: from a sample of clearance c, the next sample is where no
   // arm point has moved more than max(resolution, (c - margin) / 2) -- two arm bodies
-  // approach each other at most twice as fast as any point moves.
+  // approach each other at most twice as fast as any point moves. The advance carries on
+  // across waypoints; the last waypoint is always checked.
   SegmentReport out;
   out.closest.clearance = std::numeric_limits<double>::infinity();
+  if (waypoints.empty()) return out;
   const double resolution = std::max(impl_->options.resolution, 1e-4);
-  const double total = impl_->sweep(q1 - q0);
-  double t = 0.0;
-  while (true) {
-    const Joints q = q0 + t * (q1 - q0);
+  const std::size_t n = waypoints.size();
+  const double pieces = static_cast<double>(std::max<std::size_t>(n - 1, 1));
+  double last_clearance = 0.0;
+  auto sample = [&](const Joints& q, double fraction) {
     const CollisionReport r = impl_->check(q);
     ++out.samples;
+    last_clearance = r.clearance;
     if (r.clearance < out.closest.clearance || r.collides) {
       out.closest = r;
-      out.t = t;
+      out.t = fraction;
       out.q = q;
     }
-    if (r.collides) {
-      out.collides = true;
+    out.collides = r.collides;
+    return r.collides;
+  };
+  if (sample(waypoints[0], 0.0) || n == 1) return out;
+  std::size_t k = 0;  // current piece, waypoints[k] .. waypoints[k + 1]
+  double t = 0.0;     // position in it
+  while (true) {
+    double advance = std::max(resolution, 0.5 * (last_clearance - impl_->options.margin));
+    while (k + 1 < n) {
+      const double total = impl_->sweep(waypoints[k + 1] - waypoints[k]);
+      const double left = (1.0 - t) * total;
+      if (advance < left) {
+        t += advance / total;
+        break;
+      }
+      advance -= left;
+      ++k;
+      t = 0.0;
+    }
+    if (k + 1 >= n) {
+      sample(waypoints.back(), 1.0);
       return out;
     }
-    if (t >= 1.0 || total <= 0.0) return out;
-    const double advance = std::max(resolution, 0.5 * (r.clearance - impl_->options.margin));
-    t = std::min(1.0, t + advance / total);
+    if (sample(waypoints[k] + t * (waypoints[k + 1] - waypoints[k]), (static_cast<double>(k) + t) / pieces)) return out;
   }
 }
 

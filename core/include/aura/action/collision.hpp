@@ -3,7 +3,9 @@
 //
 // CollisionScene is a value: named boxes, cylinders and planes in the robot base frame, the
 // tool volume on the flange, and optionally a held object attached to the flange. The arm's
-// bodies are the capsules of arm_model.hpp (ur5::capsules) and their names.
+// bodies are the capsules of arm_model.hpp (ur5::capsules) and their names, except that the
+// tool capsule is shortened by its radius so that its rounded end is at the fingertips
+// (tool.length from the flange), not a radius beyond them.
 //
 // CollisionChecker is built once from a scene (the static objects become FCL objects then)
 // and answers, for a joint configuration q:
@@ -129,6 +131,9 @@ class CollisionChecker {
   CollisionReport check(const Joints& q) const;
   // Stops at the first colliding sample.
   SegmentReport check_segment(const Joints& q0, const Joints& q1) const;
+  // The polyline through `waypoints` (at least one), each piece as check_segment checks it;
+  // t is the fraction of the pieces (piece k of n spans [k/n, (k+1)/n]).
+  SegmentReport check_path(const std::vector<Joints>& waypoints) const;
   // The number of steps check_segment takes for q0 -> q1 (>= 1; samples = steps + 1).
   int segment_steps(const Joints& q0, const Joints& q1) const;
 
