@@ -15,6 +15,7 @@ add_library(aura_action STATIC
   robotiq.cpp
   rtde.cpp
   sim_robot.cpp
+  task_motion_check.cpp
   ur_backend.cpp
   ur_io.cpp
   urscript.cpp)

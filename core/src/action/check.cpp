@@ -4,6 +4,7 @@
 #include <set>
 
 #include "aura/action/program.hpp"
+#include "aura/action/task_motion_check.hpp"
 
 namespace aura::action {
 
@@ -51,12 +52,21 @@ std::vector<Diagnostic> check_program(const std::filesystem::path& task_dir,
   }
   if (runs.empty()) runs.emplace_back(std::nullopt);
 
+  // Every motion of each parsed run against the task's collision scene (motion_check.hpp).
+  std::optional<TaskMotionChecker> motions;
+  try {
+    motions.emplace(task_dir, positions);
+  } catch (const DiagnosticError& e) {
+    out.insert(out.end(), e.diagnostics().begin(), e.diagnostics().end());
+  }
   std::set<std::string> seen;
   for (const auto& parameters : runs) {
     ParseOptions options;
     options.positions = &positions;
     options.parameters = parameters;
-    for (Diagnostic& d : load_program(file, options).diagnostics)
+    ParseResult parsed = load_program(file, options);
+    if (parsed.program && motions) parsed.diagnostics = motions->check(*parsed.program).diagnostics;
+    for (Diagnostic& d : parsed.diagnostics)
       if (seen.insert(d.to_string()).second) out.push_back(std::move(d));
   }
   return out;

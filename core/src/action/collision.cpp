@@ -81,6 +81,19 @@ struct SceneObject {
   fcl::CollisionObjectd object;
 };
 
+// A checked pair: arm body `a` (ArmLink index, or kHeld) against arm body `b` or, when
+// `scene`, scene object `b`.
+struct Pair {
+  std::size_t a = 0;
+  std::size_t b = 0;
+  bool scene = false;
+};
+
+constexpr std::size_t kHeld = kArmCapsuleCount;
+
+// How many joints (from the base) move body i: joint k moves every body after it.
+constexpr std::size_t joints_moving(std::size_t body) { return std::min<std::size_t>(body, 6); }
+
 }  // namespace
 
 std::vector<std::string> CollisionScene::object_names() const {
@@ -95,9 +108,12 @@ struct CollisionChecker::Impl {
   CollisionScene scene;
   CollisionOptions options;
   std::vector<SceneObject> objects;
-  // allowed_[body][object]: body is an arm link index or kArmCapsuleCount (held object).
-  std::vector<std::array<bool, kArmCapsuleCount + 1>> allowed;
+  std::vector<Pair> pairs;
+  std::array<double, kArmCapsuleCount> lengths{};  // capsule segment lengths (constant)
   std::array<double, 6> lever{};
+
+  // The arm's bodies as FCL objects, placed by place(); one set per query (thread-safety).
+  using Bodies = std::vector<fcl::CollisionObjectd>;
 
   bool is_allowed(std::string_view a, std::string_view b) const {
     for (const auto& [x, y] : scene.allowed)
@@ -111,6 +127,8 @@ struct CollisionChecker::Impl {
     return body < kArmCapsuleCount ? kNames[body] : std::string_view(scene.held->name);
   }
 
+  std::string_view other_name(const Pair& p) const { return p.scene ? std::string_view(objects[p.b].name) : body_name(p.b); }
+
   void build() {
     objects.clear();
     for (const auto& b : scene.boxes)
@@ -123,16 +141,28 @@ struct CollisionChecker::Impl {
       auto slab = std::make_shared<fcl::Boxd>(kPlaneSlabWidth, kPlaneSlabWidth, kPlaneSlabThickness);
       objects.push_back({p.name, fcl::CollisionObjectd(slab, plane_slab_transform(p, n))});
     }
-    refresh_allowed();
+    for (auto& o : objects) o.object.computeAABB();
+    refresh();
   }
 
-  void refresh_allowed() {
-    allowed.assign(objects.size(), {});
-    for (std::size_t o = 0; o < objects.size(); ++o) {
-      for (std::size_t body = 0; body <= kArmCapsuleCount; ++body) {
-        if (body == kArmCapsuleCount && !scene.held) continue;
-        allowed[o][body] = body == kBase || is_allowed(body_name(body), objects[o].name);
+  // The pairs to check and the levers, after the scene or the held object changed.
+  void refresh() {
+    pairs.clear();
+    const std::size_t bodies = scene.held ? kArmCapsuleCount + 1 : kArmCapsuleCount;
+    for (std::size_t i = 0; i < bodies; ++i) {
+      for (std::size_t j = i + 1; j < bodies; ++j) {
+        const bool checked = j == kHeld ? i < static_cast<std::size_t>(ArmLink::wrist_2) : self_pair_checked(i, j);
+        if (checked && !is_allowed(body_name(i), body_name(j))) pairs.push_back({i, j, false});
       }
+      if (i == kBase) continue;  // bolted to its mount
+      for (std::size_t o = 0; o < objects.size(); ++o)
+        if (!is_allowed(body_name(i), objects[o].name)) pairs.push_back({i, o, true});
+    }
+    const ArmCapsules caps = ur5::capsules(Joints::Zero(), scene.tool);
+    for (std::size_t i = 0; i < kArmCapsuleCount; ++i) {
+      double length = (caps[i].b - caps[i].a).norm();
+      if (i == static_cast<std::size_t>(ArmLink::tool) && length > caps[i].radius) length -= caps[i].radius;
+      lengths[i] = std::max(length, 1e-9);
     }
     // Joint j's lever: a bound on the distance from its axis to any body it carries, summed
     // along the chain (DH lengths and the shoulder/elbow offsets, rounded up).
@@ -146,54 +176,60 @@ struct CollisionChecker::Impl {
     lever[0] = lever[1];
   }
 
-  // Places the arm's bodies (and the held object) at q; fills `bodies` in ArmLink order.
-  void place(const Joints& q, std::vector<fcl::CollisionObjectd>& bodies) const {
+  Bodies make_bodies() const {
+    Bodies out;
+    const ArmCapsules caps = ur5::capsules(Joints::Zero(), scene.tool);
+    for (std::size_t i = 0; i < kArmCapsuleCount; ++i)
+      out.emplace_back(std::make_shared<fcl::Capsuled>(caps[i].radius, lengths[i]));
+    if (scene.held) out.emplace_back(std::make_shared<fcl::Boxd>(scene.held->size));
+    return out;
+  }
+
+  // Places the arm's bodies (and the held object) at q.
+  void place(const Joints& q, Bodies& bodies) const {
     const ArmCapsules caps = ur5::capsules(q, scene.tool);
-    bodies.clear();
-    for (Capsule c : caps) {
-      if (c.name == "tool") {  // the rounded end at the fingertips
-        const double length = (c.b - c.a).norm();
-        if (length > c.radius) c.b = c.a + (c.b - c.a) * ((length - c.radius) / length);
-      }
-      bodies.emplace_back(std::make_shared<fcl::Capsuled>(c.radius, std::max((c.b - c.a).norm(), 1e-9)),
-                          capsule_transform(c.a, c.b));
+    for (std::size_t i = 0; i < kArmCapsuleCount; ++i) {
+      const Eigen::Vector3d axis = caps[i].b - caps[i].a;
+      const double n = axis.norm();
+      const Eigen::Vector3d dir = n > 1e-12 ? Eigen::Vector3d(axis / n) : Eigen::Vector3d::UnitZ();
+      bodies[i].setTransform(capsule_transform(caps[i].a, caps[i].a + lengths[i] * dir));
+      bodies[i].computeAABB();
     }
     if (scene.held) {
       const Eigen::Isometry3d flange = ur5::forward(q);
       fcl::Transform3d t = flange;
       t.translation() = flange * scene.held->offset;
-      bodies.emplace_back(std::make_shared<fcl::Boxd>(scene.held->size), t);
+      bodies[kHeld].setTransform(t);
+      bodies[kHeld].computeAABB();
     }
   }
 
+  double pair_clearance(const Bodies& bodies, const Pair& p) const {
+    return clearance(bodies[p.a], p.scene ? objects[p.b].object : bodies[p.b]);
+  }
+
+  CollisionReport report(const Pair& p, double c) const {
+    return CollisionReport{c < options.margin, std::string(body_name(p.a)), std::string(other_name(p)), c};
+  }
+
   CollisionReport check(const Joints& q) const {
-    std::vector<fcl::CollisionObjectd> bodies;
+    Bodies bodies = make_bodies();
     place(q, bodies);
     CollisionReport best;
     best.clearance = std::numeric_limits<double>::infinity();
-    auto consider = [&](std::size_t body, std::string_view other, double c) {
-      if (c < best.clearance) {
-        best.clearance = c;
-        best.body_a = std::string(body_name(body));
-        best.body_b = std::string(other);
-      }
-    };
-    const std::size_t held_index = kArmCapsuleCount;
-    for (std::size_t i = 0; i < bodies.size(); ++i) {
-      for (std::size_t j = i + 1; j < bodies.size(); ++j) {
-        if (j == held_index) {
-          if (i >= static_cast<std::size_t>(ArmLink::wrist_2)) continue;
-        } else if (!self_pair_checked(i, j)) {
-          continue;
-        }
-        if (is_allowed(body_name(i), body_name(j))) continue;
-        consider(i, body_name(j), clearance(bodies[i], bodies[j]));
-      }
-      for (std::size_t o = 0; o < objects.size(); ++o)
-        if (!allowed[o][i]) consider(i, objects[o].name, clearance(bodies[i], objects[o].object));
+    for (const Pair& p : pairs) {
+      const double c = pair_clearance(bodies, p);
+      if (c < best.clearance) best = report(p, c);
     }
     best.collides = best.clearance < options.margin;
     return best;
+  }
+
+  // Upper bound on how far body i moves per unit of dq.
+  double body_rate(std::size_t body, const Joints& dq) const {
+    double s = 0.0;
+    for (std::size_t j = 0; j < joints_moving(body); ++j) s += lever[j] * std::abs(dq[static_cast<Eigen::Index>(j)]);
+    return s;
   }
 
   // The largest displacement of any arm point over joint step dq.
@@ -202,7 +238,84 @@ struct CollisionChecker::Impl {
     for (int j = 0; j < 6; ++j) s += lever[static_cast<std::size_t>(j)] * std::abs(dq[j]);
     return s;
   }
+
+  SegmentReport check_path(const std::vector<Joints>& waypoints) const;
 };
+
+// Conservative advancement, pair by pair. Each pair keeps the clearance it had when last
+// measured; the bodies' motion since (body_rate along the path) lowers that bound. A pair
+// is measured again only when its bound comes within 2 * resolution of the margin, and the
+// next sample is where some pair's bound could reach the margin -- but at least where the
+// fastest point has moved `resolution`. Across a waypoint the advance carries over; the
+// last waypoint is always a sample.
+SegmentReport CollisionChecker::Impl::check_path(const std::vector<Joints>& waypoints) const {
+  SegmentReport out;
+  out.closest.clearance = std::numeric_limits<double>::infinity();
+  if (waypoints.empty()) return out;
+  const double resolution = std::max(options.resolution, 1e-4);
+  const std::size_t n = waypoints.size();
+  const double pieces = static_cast<double>(std::max<std::size_t>(n - 1, 1));
+  Bodies bodies = make_bodies();
+  std::vector<double> bound(pairs.size(), -std::numeric_limits<double>::infinity());
+  std::array<double, kArmCapsuleCount + 1> moved{};  // each body's travel bound since the start
+  std::vector<std::array<double, 2>> moved_at(pairs.size());  // bodies' travel at the pair's last measurement
+  std::vector<double> measured(pairs.size(), 0.0);
+
+  auto sample = [&](const Joints& q, double fraction) {
+    place(q, bodies);
+    ++out.samples;
+    CollisionReport best;
+    best.clearance = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      const Pair& p = pairs[i];
+      const double travel = (moved[p.a] - moved_at[i][0]) + (p.scene ? 0.0 : moved[p.b] - moved_at[i][1]);
+      bound[i] = measured[i] - travel;
+      if (out.samples == 1 || bound[i] < options.margin + 2.0 * resolution) {
+        measured[i] = pair_clearance(bodies, p);
+        moved_at[i] = {moved[p.a], p.scene ? 0.0 : moved[p.b]};
+        bound[i] = measured[i];
+      }
+      if (bound[i] < best.clearance) best = report(p, bound[i]);
+    }
+    best.collides = best.clearance < options.margin;
+    if (best.clearance < out.closest.clearance || best.collides) {
+      out.closest = best;
+      out.t = fraction;
+      out.q = q;
+    }
+    out.collides = best.collides;
+    return best.collides;
+  };
+  if (sample(waypoints[0], 0.0) || n == 1) return out;
+  std::size_t k = 0;  // current piece, waypoints[k] .. waypoints[k + 1]
+  double t = 0.0;     // position in it
+  while (true) {
+    // How far (in units of the fastest point's travel) before some pair could reach the margin.
+    double slack = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < pairs.size(); ++i) slack = std::min(slack, 0.5 * (bound[i] - options.margin));
+    double advance = std::max(resolution, slack);
+    while (k + 1 < n) {
+      const Joints dq = waypoints[k + 1] - waypoints[k];
+      const double total = sweep(dq);
+      const double left = (1.0 - t) * total;
+      const double step = std::min(advance, left);
+      if (total > 0.0)
+        for (std::size_t b = 0; b < moved.size(); ++b) moved[b] += body_rate(std::min(b, kHeld), dq) * (step / total);
+      if (advance < left) {
+        t += advance / total;
+        break;
+      }
+      advance -= left;
+      ++k;
+      t = 0.0;
+    }
+    if (k + 1 >= n) {
+      sample(waypoints.back(), 1.0);
+      return out;
+    }
+    if (sample(waypoints[k] + t * (waypoints[k + 1] - waypoints[k]), (static_cast<double>(k) + t) / pieces)) return out;
+  }
+}
 
 CollisionChecker::CollisionChecker(CollisionScene scene, CollisionOptions options)
     : impl_(std::make_unique<Impl>()) {
@@ -220,7 +333,7 @@ const CollisionOptions& CollisionChecker::options() const { return impl_->option
 
 void CollisionChecker::set_held(std::optional<HeldObject> held) {
   impl_->scene.held = std::move(held);
-  impl_->refresh_allowed();
+  impl_->refresh();
 }
 
 CollisionReport CollisionChecker::check(const Joints& q) const { return impl_->check(q); }
@@ -231,55 +344,11 @@ int CollisionChecker::segment_steps(const Joints& q0, const Joints& q1) const {
 }
 
 SegmentReport CollisionChecker::check_segment(const Joints& q0, const Joints& q1) const {
-  return check_path({q0, q1});
+  return impl_->check_path({q0, q1});
 }
 
 SegmentReport CollisionChecker::check_path(const std::vector<Joints>& waypoints) const {
-  // Conservative advancement: from a sample of clearance c, the next sample is where no
-  // arm point has moved more than max(resolution, (c - margin) / 2) -- two arm bodies
-  // approach each other at most twice as fast as any point moves. The advance carries on
-  // across waypoints; the last waypoint is always checked.
-  SegmentReport out;
-  out.closest.clearance = std::numeric_limits<double>::infinity();
-  if (waypoints.empty()) return out;
-  const double resolution = std::max(impl_->options.resolution, 1e-4);
-  const std::size_t n = waypoints.size();
-  const double pieces = static_cast<double>(std::max<std::size_t>(n - 1, 1));
-  double last_clearance = 0.0;
-  auto sample = [&](const Joints& q, double fraction) {
-    const CollisionReport r = impl_->check(q);
-    ++out.samples;
-    last_clearance = r.clearance;
-    if (r.clearance < out.closest.clearance || r.collides) {
-      out.closest = r;
-      out.t = fraction;
-      out.q = q;
-    }
-    out.collides = r.collides;
-    return r.collides;
-  };
-  if (sample(waypoints[0], 0.0) || n == 1) return out;
-  std::size_t k = 0;  // current piece, waypoints[k] .. waypoints[k + 1]
-  double t = 0.0;     // position in it
-  while (true) {
-    double advance = std::max(resolution, 0.5 * (last_clearance - impl_->options.margin));
-    while (k + 1 < n) {
-      const double total = impl_->sweep(waypoints[k + 1] - waypoints[k]);
-      const double left = (1.0 - t) * total;
-      if (advance < left) {
-        t += advance / total;
-        break;
-      }
-      advance -= left;
-      ++k;
-      t = 0.0;
-    }
-    if (k + 1 >= n) {
-      sample(waypoints.back(), 1.0);
-      return out;
-    }
-    if (sample(waypoints[k] + t * (waypoints[k + 1] - waypoints[k]), (static_cast<double>(k) + t) / pieces)) return out;
-  }
+  return impl_->check_path(waypoints);
 }
 
 }  // namespace aura::action

@@ -229,11 +229,15 @@ class Checker {
     return path.back();
   }
 
+  // A template check's {key} token: the position is chosen at run time.
+  static bool unresolved(const std::string& name) { return name.find('{') != std::string::npos; }
+
   template <class Op>
   std::optional<Joints> motion(const Step& s, const Op& op, const PathState& st) {
     if constexpr (std::is_same_v<Op, MoveJoints>) {
       return joint_move(s, op.target, st);
     } else if constexpr (std::is_same_v<Op, MoveNamedJoints>) {
+      if (unresolved(op.name)) return std::nullopt;
       const auto q = joints_of(op.name, st.q);
       if (!q) {
         report(s, positions_.contains(op.name) ? "pose of '" + op.name + "' out of reach: no IK solution within the joint limits"
@@ -244,6 +248,7 @@ class Checker {
     } else if constexpr (std::is_same_v<Op, MovePose>) {
       return linear_move(s, op.target, st);
     } else if constexpr (std::is_same_v<Op, MoveNamedPose>) {
+      if (unresolved(op.name)) return std::nullopt;
       const NamedPosition* p = positions_.find(op.name);
       if (!p) {
         report(s, "unknown named position '" + op.name + "'");
@@ -251,6 +256,7 @@ class Checker {
       }
       return linear_move(s, positions_.pose_of(*p), st);
     } else {  // MoveRelative
+      if (unresolved(op.reference)) return std::nullopt;
       const NamedPosition* p = positions_.find(op.reference);
       const auto q_ref = joints_of(op.reference, st.q);
       if (!p || !q_ref) {

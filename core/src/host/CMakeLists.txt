@@ -5,6 +5,7 @@ add_library(aura_host STATIC
   host_commands.cpp
   host_run.cpp
   task_check.cpp
+  task_motions.cpp
   task_report.cpp)
 target_include_directories(aura_host PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
 target_link_libraries(aura_host

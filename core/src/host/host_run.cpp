@@ -22,6 +22,7 @@
 #include "aura/eval/plot.hpp"
 #include "aura/eval/track.hpp"
 #include "aura/host/task_check.hpp"
+#include "aura/host/task_motions.hpp"
 #include "aura/host/task_report.hpp"
 #include "aura/model/chat_client.hpp"
 #include "aura/model/endpoint_config.hpp"
@@ -279,6 +280,11 @@ std::vector<std::string> task_errors(const task::Task& task, const HostRunOption
   std::vector<std::string> errors;
   for (const auto& d : check_task_programs(task)) errors.push_back(d.to_string());
   out << "  programs: " << (errors.empty() ? "all parse" : std::to_string(errors.size()) + " error(s)") << "\n";
+  if (errors.empty()) {
+    const TaskMotionReport motions = check_task_motions(task);
+    for (const auto& d : motions.diagnostics) errors.push_back(d.to_string());
+    out << "  motions: " << describe(motions) << "\n";
+  }
   const std::size_t before = errors.size();
   for (const auto& d : check_twin_script(task)) errors.push_back(d.to_string());
   if (std::filesystem::exists(task.dir / "twin.json"))

@@ -15,6 +15,14 @@
 // "robot_safety_cleared") and log lines. During a safety stop start() is refused (AURA_BUSY)
 // until an operator clears it.
 //
+// Motion check (docs/robot.md, "Collision checking"): at load, the task's collision scene is
+// built (collision_scene.json and/or the twin's regions) and the named positions checked
+// against it and the joint limits (a failure refuses the plugin); every start() checks each
+// motion of the program from the arm's joints and gripper as they are then (a closed
+// gripper carries the held-object volume), and refuses the skill with the problems --
+// program, file:line:column, segment, the two bodies and the clearance -- before the robot
+// moves.
+//
 // Maintenance (maintain, ABI 1.3): {"action": "clear_protective_stop"} clears a protective
 // stop of the UR controller through its dashboard server (UrBackend::clear_protective_stop)
 // and answers what it did, the resulting safety and robot mode, and the run the stop
@@ -43,6 +51,7 @@
 
 #include "aura/action/interpreter.hpp"
 #include "aura/action/sim_robot.hpp"
+#include "aura/action/task_motion_check.hpp"
 #include "aura/action/ur_backend.hpp"
 #include "aura/task/skill_resolver.hpp"
 #include "config.hpp"
@@ -84,6 +93,19 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
         positions_ = act::NamedPositions::from_json(task["named_positions"], (fs::path(task_dir_) / "named_positions.json").string());
     } catch (const aura::DiagnosticError& e) {
       throw Error(AURA_INVALID_ARGUMENT, std::string("prog: named positions: ") + e.what());
+    }
+    // The collision scene every program is checked against before it moves the robot; the
+    // named positions are checked against it here, once.
+    try {
+      act::MotionCheckOptions mo;
+      mo.limits = config_.sim.limits;
+      mo.speed_scale = config_.speed_scale;
+      mo.linear_velocity = config_.sim.linear_velocity;
+      motions_ = std::make_unique<act::TaskMotionChecker>(fs::path(task_dir_), positions_, mo);
+      if (const auto bad = motions_->check_positions((fs::path(task_dir_) / "named_positions.json").string()); !bad.empty())
+        throw aura::DiagnosticError(bad);
+    } catch (const aura::DiagnosticError& e) {
+      throw Error(AURA_INVALID_ARGUMENT, std::string("prog: collision check: ") + e.what());
     }
     if (!config_.initial_position.empty()) {
       const act::NamedPosition* p = positions_.find(config_.initial_position);
@@ -185,6 +207,11 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     }
     if (!parsed.ok()) throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "': the program is refused:\n" + aura::join_diagnostics(parsed.diagnostics));
 
+    // Every motion from where the arm is now, with what it holds (docs/robot.md).
+    const act::RobotState& now = robot_->state();
+    if (const auto check = motions_->check(*parsed.program, now.joints, now.gripper); !check.diagnostics.empty())
+      throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "': the motion check refuses the program before the robot moves:\n" +
+                                             aura::join_diagnostics(check.diagnostics));
     act::InterpreterOptions io;
     io.speed_scale = config_.speed_scale;
     io.limits = config_.sim.limits;
@@ -452,6 +479,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   std::string task_dir_;
   json skills_ = json::array();
   act::NamedPositions positions_;
+  std::unique_ptr<act::TaskMotionChecker> motions_;  // refers to positions_
   std::unique_ptr<act::RobotBackend> robot_;
   act::UrBackend* ur_ = nullptr;  // robot_ when it is the real controller
   std::uint64_t interrupted_run_ = 0;  // the run the last safety stop ended, until it is cleared

@@ -4,8 +4,10 @@
 // run it: with the parameters of every skill in DIR/robot_skills.json whose "program" is
 // FILE and that fixes all its parameters; otherwise (no such skill, or parameters chosen at
 // run time through "parameter_kinds") as a template, where {key} tokens stay unresolved and
-// the arguments holding them are checked for syntax only. Returns every diagnostic (empty =
-// the program is valid); never throws for bad input.
+// the arguments holding them are checked for syntax only. Each run that parses then has its
+// motions checked (task_motion_check.hpp: reach, limits, collisions with the task's
+// collision scene; motions to unresolved {key} positions are not). Returns every
+// diagnostic (empty = the program is valid); never throws for bad input.
 #pragma once
 
 #include <filesystem>

@@ -74,7 +74,7 @@ struct ScenePlane {
 struct HeldObject {
   std::string name = "held_object";
   Eigen::Vector3d size = Eigen::Vector3d::Constant(0.05);
-  Eigen::Vector3d offset = Eigen::Vector3d(0.0, 0.0, 0.2);
+  Eigen::Vector3d offset = Eigen::Vector3d(0.0, 0.0, 0.13);  // between the fingers, 5 mm above their tips
 };
 
 struct CollisionScene {
