@@ -235,10 +235,11 @@ std::vector<SceneBox> support_slabs(const std::vector<SupportRegion>& regions, c
     b.size = Eigen::Vector3d(regions[i].size.x(), regions[i].size.y(), options.slab_thickness);
     out.push_back(b);
   }
-  // The floor: the lowest surface, as a box far wider than the reach (named "floor").
+  // The floor: the lowest surface, but never above the base's mounting plane (z = 0), as a
+  // box far wider than the reach (named "floor").
   SceneBox floor;
   floor.name = "floor";
-  floor.pose.translation() = Eigen::Vector3d(0.0, 0.0, lowest - 0.5 * kLarge * 0.1);
+  floor.pose.translation() = Eigen::Vector3d(0.0, 0.0, std::min(lowest, 0.0) - 0.5 * kLarge * 0.1);
   floor.size = Eigen::Vector3d(kLarge, kLarge, kLarge * 0.1);
   out.push_back(floor);
   return out;

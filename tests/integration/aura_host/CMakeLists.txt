@@ -88,3 +88,19 @@ add_test(NAME aura_host_stdin_operator_commands
          COMMAND sh -c "printf '/reboot\\n/recover\\n' | \"$<TARGET_FILE:aura-host>\" --task ${task} --source pattern:64x48@10:3 --live --stdin --set workflow_config.monitors.perception.enabled=false 2>&1")
 set_tests_properties(aura_host_stdin_operator_commands PROPERTIES
   PASS_REGULAR_EXPRESSION "unknown operator command '/reboot'.*stdin: /recover: prog: nothing to clear: the simulated twin")
+
+# Every motion is checked at --check (issue #20): a shelf board between two taught positions;
+# the joint move through it is refused with the program, line, segment, the two bodies and
+# the clearance, the move over it passes. --check-program says the same of the one file.
+aura_host_expect_test(aura_host_check_shelf_in_the_way 1 "--task|${fixtures}/shelf_in_the_way|--check"
+  "shelf_in_the_way/programs/sweep_through.prog:4:1: program sweep_through, segment 2 (movej(right_of_shelf)): wrist_2 collides with shelf (clearance -0.00"
+  "  motions: 1 error(s): 5 motion(s) in 2 run(s) against collision_scene.json"
+  "check failed: 1 error(s)")
+aura_host_expect_test(aura_host_check_program_shelf 1
+  "--task|${fixtures}/shelf_in_the_way|--check-program|${fixtures}/shelf_in_the_way/programs/sweep_through.prog"
+  "sweep_through.prog:4:1: program sweep_through, segment 2 (movej(right_of_shelf)): wrist_2 collides with shelf")
+aura_host_expect_test(aura_host_check_program_around_shelf 0
+  "--task|${fixtures}/shelf_in_the_way|--check-program|${fixtures}/shelf_in_the_way/programs/go_around.prog")
+# The shipped tasks' motion lines: every run clear of the scene derived from the twin.
+aura_host_expect_test(aura_host_check_motions_cuboid 0 "--task|${PROJECT_SOURCE_DIR}/tasks/cuboid_sorting|--check"
+  "  motions: all clear: " "against twin.json regions, least clearance 0.0")

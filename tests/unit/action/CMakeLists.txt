@@ -23,5 +23,5 @@ endif()
 
 # Collision checking with FCL (core/src/action/collision.cpp).
 aura_add_test(test_collision
-  SOURCES test_collision.cpp
+  SOURCES test_collision.cpp test_motion_check.cpp
   LIBRARIES aura_action)

@@ -10,7 +10,8 @@
 //    the robot base frame) when the task has a twin: each region becomes a support slab
 //    whose top lies `surface_gap_m` below the lowest fingertip of the named positions above
 //    it (the twin is flat; the taught positions say where its surfaces are), and a floor
-//    plane at the lowest surface catches everything between them;
+//    at the lowest surface (at most z = 0, the base's mounting plane) catches everything
+//    between them;
 //  - neither file: nullopt (nothing but self collision and limits to check).
 // Every problem is reported as a Diagnostic (file, JSON pointer, what was expected) in one
 // DiagnosticError. A plain value; not a certified safety function.
