@@ -40,15 +40,15 @@ struct TestHost {
   std::vector<std::string> finished_messages;
   aura_host_api api{};
 
-  TestHost() {
+  explicit TestHost(const fs::path& dir = kFixtures) {
     json named;
-    std::ifstream(kFixtures / "named_positions.json") >> named;
+    std::ifstream(dir / "named_positions.json") >> named;
     json skills = {{"skills",
                     {{{"id", "wait_a_bit"}, {"executor", "prog"}, {"x-inline-program", {"wait({seconds})"}},
                       {"parameters", {{"seconds", 0.5}}}},
                      {{"id", "nothing"}, {"executor", "prog"}},
                      {{"id", "brief_wait"}, {"instance_of", "wait_a_bit"}, {"parameters", {{"seconds", 0.2}}}}}}};
-    task = json{{"name", "fixture"}, {"task_dir", kFixtures.string()}, {"named_positions", named}, {"skills", skills}}.dump();
+    task = json{{"name", "fixture"}, {"task_dir", dir.string()}, {"named_positions", named}, {"skills", skills}}.dump();
     api.struct_size = sizeof(aura_host_api);
     api.abi_major = AURA_ABI_VERSION_MAJOR;
     api.abi_minor = AURA_ABI_VERSION_MINOR;
@@ -229,6 +229,32 @@ TEST_CASE("a program with errors is refused whole with file:line:column") {
   aura_status rc = AURA_OK;
   in.status(12345, &rc);
   CHECK(rc == AURA_NOT_FOUND);
+}
+
+TEST_CASE("the motion check refuses a program through the shelf before the robot moves") {
+  const fs::path dir = fs::path(AURA_SOURCE_DIR) / "tests/fixtures/tasks/shelf_in_the_way";
+  TestHost host(dir);
+  Instance in(host, R"({"evidence_rate_hz": 0, "initial_position": "left_of_shelf"})");
+  auto invocation = [&](const std::string& skill) {
+    return json{{"skill", skill},
+                {"program", (dir / "programs" / (skill + ".prog")).string()},
+                {"skill_definition", {{"id", skill}, {"executor", "prog"}, {"program", "programs/" + skill + ".prog"}}}};
+  };
+  std::uint64_t run = 0;
+  CHECK(in.start(invocation("sweep_through"), run) == AURA_INVALID_ARGUMENT);
+  CHECK_THAT(in.error(), Catch::Contains("the motion check refuses the program before the robot moves") &&
+                             Catch::Contains("sweep_through.prog:4:1: program sweep_through, segment 2 (movej(right_of_shelf)): "
+                                             "wrist_2 collides with shelf (clearance -0.00"));
+  CHECK(host.finished.empty());
+  // Over the board: checked from the arm's live joints, then run to success.
+  REQUIRE(in.start(invocation("go_around"), run) == AURA_OK);
+  CHECK(run_to_end(host, in, run).state == AURA_RUN_SUCCEEDED);
+  // Now at right_of_shelf: a one-line program back to the left is refused too -- its only
+  // motion is checked from the arm's live joints, which --check cannot know.
+  CHECK(in.start(json{{"skill", "back"}, {"program", nullptr},
+                      {"skill_definition", {{"id", "back"}, {"executor", "prog"}, {"x-inline-program", {"movej(left_of_shelf)"}}}}},
+                 run) == AURA_INVALID_ARGUMENT);
+  CHECK_THAT(in.error(), Catch::Contains("segment 1 (movej(left_of_shelf)): tool collides with shelf"));
 }
 
 TEST_CASE("a skill without a program file runs its x-inline-program") {
