@@ -3,8 +3,11 @@
 add_library(aura_action STATIC
   arm_model.cpp
   check.cpp
+  collision.cpp
+  collision_scene.cpp
   interpreter.cpp
   kinematics.cpp
+  motion_check.cpp
   named_positions.cpp
   program.cpp
   program_args.cpp
@@ -12,9 +15,11 @@ add_library(aura_action STATIC
   robotiq.cpp
   rtde.cpp
   sim_robot.cpp
+  task_motion_check.cpp
   ur_backend.cpp
   ur_io.cpp
   urscript.cpp)
 target_include_directories(aura_action PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
 target_link_libraries(aura_action PUBLIC aura_json Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(aura_action PRIVATE fcl)
 target_link_libraries(aura_core INTERFACE aura_action)
