@@ -8,6 +8,8 @@ add_library(aura_action STATIC
   interpreter.cpp
   kinematics.cpp
   motion_check.cpp
+  motion_guard.cpp
+  motion_plan.cpp
   named_positions.cpp
   program.cpp
   program_args.cpp
@@ -22,3 +24,12 @@ target_include_directories(aura_action PUBLIC ${PROJECT_SOURCE_DIR}/core/include
 target_link_libraries(aura_action PUBLIC aura_json Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 target_link_libraries(aura_action PRIVATE fcl)
 target_link_libraries(aura_core INTERFACE aura_action)
+
+# OMPL for joint-space planning (motion_plan.cpp only; its headers stay out of ours). Only
+# OMPL's own include folder, as a system one (OMPL_INCLUDE_DIRS also lists /usr/include),
+# and only libompl itself: it carries its Boost dependencies, whose -dev links OMPL_LIBRARIES
+# names but libompl-dev does not install.
+find_package(ompl 1.5 REQUIRED)
+find_library(AURA_OMPL_LIBRARY NAMES ompl PATHS ${OMPL_LIBRARY_DIR} NO_DEFAULT_PATH REQUIRED)
+target_include_directories(aura_action SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
+target_link_libraries(aura_action PRIVATE ${AURA_OMPL_LIBRARY} spdlog::spdlog)

@@ -87,8 +87,10 @@ void Interpreter::safety_interrupt(const std::string& reason) {
 }
 
 void Interpreter::record(const Step& step, double start_s, std::string result) {
-  ProgramEvent e{step.program, step.file, step.line, step.text, start_s, now_s(), std::move(result)};
-  events_.push_back(e);
+  ProgramEvent e{step.program, step.file, step.line, step.text, start_s, now_s(), std::move(result), std::move(step_path_)};
+  step_path_.clear();
+  waypoints_left_.clear();
+  events_.push_back(std::move(e));
   if (sink_) sink_(events_.back());
 }
 
@@ -123,6 +125,29 @@ bool Interpreter::evaluate(const Condition& c) const {
   return c.negated ? !value : value;
 }
 
+bool Interpreter::start_joint_move(const Step& step, const Joints& target, std::optional<bool> plan, double speed) {
+  waypoints_left_.clear();
+  step_path_.clear();
+  move_speed_ = speed;
+  if (!options_.joint_move) return true;
+  JointMove m = options_.joint_move(step, backend_.state().joints, target, plan);
+  if (!m.error.empty() || m.waypoints.empty()) {
+    step_active_ = true;
+    fail(m.error.empty() ? std::string("the motion guard gave no waypoints") : m.error);
+    return false;
+  }
+  waypoints_left_ = std::move(m.waypoints);
+  step_path_ = std::move(m.planned_path);
+  return true;
+}
+
+CommandId Interpreter::first_waypoint(const Joints& target, double speed) {
+  if (waypoints_left_.empty()) return backend_.move_joints(target, speed);
+  const Joints first = waypoints_left_.front();
+  waypoints_left_.erase(waypoints_left_.begin());
+  return backend_.move_joints(first, speed);
+}
+
 void Interpreter::process() {
   while (state_ == RunState::running) {
     if (pc_ >= program_.steps.size()) {
@@ -148,6 +173,12 @@ bool Interpreter::finish_current() {
       return false;
     }
     if (command_ && st.completed < *command_) return false;
+    if (!waypoints_left_.empty()) {  // a planned path: on to its next waypoint
+      const Joints next = waypoints_left_.front();
+      waypoints_left_.erase(waypoints_left_.begin());
+      command_ = backend_.move_joints(next, move_speed_);
+      return false;
+    }
   }
   if (restore_compliant_) {
     backend_.set_compliant(true);
@@ -180,7 +211,7 @@ void Interpreter::begin(std::size_t index) {
       [&](const auto& op) {
         using T = std::decay_t<decltype(op)>;
         if constexpr (std::is_same_v<T, MoveJoints>) {
-          start_motion([&] { return backend_.move_joints(op.target, speed); });
+          if (start_joint_move(s, op.target, op.plan, speed)) start_motion([&] { return first_waypoint(op.target, speed); });
         } else if constexpr (std::is_same_v<T, MoveNamedJoints>) {
           const auto q = joints_of(op.name);
           if (!q) {
@@ -188,7 +219,7 @@ void Interpreter::begin(std::size_t index) {
             return fail(positions_.contains(op.name) ? "no IK solution for '" + op.name + "' within the joint limits"
                                                      : "unknown named position '" + op.name + "'");
           }
-          start_motion([&] { return backend_.move_joints(*q, speed); });
+          if (start_joint_move(s, *q, op.plan, speed)) start_motion([&] { return first_waypoint(*q, speed); });
         } else if constexpr (std::is_same_v<T, MovePose>) {
           start_motion([&] { return backend_.move_linear(op.target, speed); });
         } else if constexpr (std::is_same_v<T, MoveNamedPose>) {
@@ -209,7 +240,7 @@ void Interpreter::begin(std::size_t index) {
           const auto r = ur5::regularized_ik(target, *q_ref);
           if (!r.converged || !options_.limits.contains(r.q))
             return fail("target out of reach on the reference's IK branch");
-          start_motion([&] { return backend_.move_joints(r.q, speed); });
+          if (start_joint_move(s, r.q, std::nullopt, speed)) start_motion([&] { return first_waypoint(r.q, speed); });
         } else if constexpr (std::is_same_v<T, Wait>) {
           // The parser bounds a wait; clamp again so no program built in code overflows.
           wait_left_ns_ = std::llround(std::clamp(op.seconds, 0.0, kMaxWaitSeconds) * 1e9);

@@ -126,6 +126,8 @@ class Parser {
   void setting(Context& ctx, const Invocation& in);  // wait, gripper, set_speed, compliant, stop
 
   void move_relative(Context& ctx, const std::vector<Arg>& args, int col, std::string text);
+  // movej's optional second argument `plan=true|false`; false after reporting a mistake.
+  bool plan_argument(const Context& ctx, const Arg& a, std::optional<bool>& plan);
 
   void open_if(Context& ctx, Span s);
 

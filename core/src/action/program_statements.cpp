@@ -93,14 +93,25 @@ std::optional<std::vector<Parser::Arg>> Parser::args_of(const Context& ctx, cons
 
 void Parser::motion(Context& ctx, const Invocation& in) {
   if (in.word == "movetojoint" || in.word == "movej") {
-    const auto args = args_of(ctx, in, 1, 1);
+    const auto args = args_of(ctx, in, 1, 2);
     if (!args) return;
     const Arg& a = (*args)[0];
+    std::optional<bool> plan;
+    if (args->size() == 2 && !plan_argument(ctx, (*args)[1], plan)) return;
     if (in.word == "movej" && !a.text.empty() && a.text.front() != '[') {
-      if (known_name(ctx, a, "joint position")) emit(ctx, MoveNamedJoints{a.text}, in.s.column, display(ctx, in.s));
+      if (!known_name(ctx, a, "joint position")) return;
+      MoveNamedJoints m;
+      m.name = a.text;
+      m.plan = plan;
+      emit(ctx, std::move(m), in.s.column, display(ctx, in.s));
       return;
     }
-    if (const auto q = joints(ctx, a)) emit(ctx, MoveJoints{*q}, in.s.column, display(ctx, in.s));
+    if (const auto q = joints(ctx, a)) {
+      MoveJoints m;
+      m.target = *q;
+      m.plan = plan;
+      emit(ctx, std::move(m), in.s.column, display(ctx, in.s));
+    }
     return;
   }
   if (in.word == "movetopose" || in.word == "movel") {
@@ -126,6 +137,23 @@ void Parser::motion(Context& ctx, const Invocation& in) {
     if (!args) return;
     return move_relative(ctx, *args, in.s.column, display(ctx, in.s));
   }
+}
+
+bool Parser::plan_argument(const Context& ctx, const Arg& a, std::optional<bool>& plan) {
+  const std::size_t eq = a.text.find('=');
+  const Span key = trim({std::string_view(a.text).substr(0, eq == std::string::npos ? 0 : eq), a.column});
+  const Span value = eq == std::string::npos ? Span{} : trim({std::string_view(a.text).substr(eq + 1), a.column + static_cast<int>(eq) + 1});
+  if (key.text != "plan") {
+    error(ctx, a.column, "found " + shown(a.text) + ", expected plan=true or plan=false as the second argument");
+    return false;
+  }
+  if (a.deferred) return true;  // plan={key} in a template: the value is checked when it is known
+  if (value.text != "true" && value.text != "false") {
+    error(ctx, value.column, "found " + shown(value.text) + " for plan, expected true or false");
+    return false;
+  }
+  plan = value.text == "true";
+  return true;
 }
 
 void Parser::setting(Context& ctx, const Invocation& in) {

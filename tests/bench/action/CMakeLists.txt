@@ -1,3 +1,11 @@
 aura_add_bench(bench_action
   SOURCES bench_action.cpp
   LIBRARIES aura_action)
+
+# One OMPL plan round the pillar of the planning test scene (target: median < 100 ms).
+aura_add_bench(bench_motion_plan
+  SOURCES bench_motion_plan.cpp
+  LIBRARIES aura_action)
+if(TARGET bench_motion_plan)
+  target_include_directories(bench_motion_plan PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/action)
+endif()

@@ -25,3 +25,8 @@ endif()
 aura_add_test(test_collision
   SOURCES test_collision.cpp
   LIBRARIES aura_action)
+
+# OMPL planning around FCL-checked obstacles, movej's plan= and planned paths in the interpreter.
+aura_add_test(test_motion_plan
+  SOURCES test_motion_plan.cpp
+  LIBRARIES aura_action)

@@ -39,12 +39,27 @@ struct ProgramEvent {
   double start_s = 0.0;     // host time, seconds
   double end_s = 0.0;
   std::string result;       // "ok", "true"/"false" (conditions), or why it failed
+  std::vector<Joints> path; // a planned joint move: its waypoints, start first; else empty
 };
+
+// What a joint-space move runs (motion_guard.hpp makes these): the waypoints after the
+// current joints (the target alone for a direct move, a planned path otherwise), or an
+// error that fails the step before the arm moves.
+struct JointMove {
+  std::vector<Joints> waypoints;
+  std::vector<Joints> planned_path;  // set when planned: the whole path, start first
+  std::string error;
+};
+// Called before each joint-space move (movej, movetojoint, moverelative) with the step, the
+// current joints, the target and the instruction's plan= argument (unset: not given).
+using JointMoveGuard =
+    std::function<JointMove(const Step& step, const Joints& from, const Joints& to, std::optional<bool> plan)>;
 
 struct InterpreterOptions {
   double speed_scale = 1.0;  // multiplies every set_speed
   JointLimits limits = JointLimits::ur5();
   double gripper_closed_threshold = 0.5;  // gripper_closed <=> closure > threshold
+  JointMoveGuard joint_move;  // unset: every joint move goes straight to its target
 };
 
 class Interpreter {
@@ -74,6 +89,9 @@ class Interpreter {
   void record(const Step& step, double start_s, std::string result);
   void fail(const std::string& why);
   bool evaluate(const Condition& c) const;
+  // Issues a joint move through options_.joint_move; false when the step failed.
+  bool start_joint_move(const Step& step, const Joints& target, std::optional<bool> plan, double speed);
+  CommandId first_waypoint(const Joints& target, double speed);  // issues the move's first leg
   std::optional<Joints> joints_of(const std::string& name) const;
   double now_s() const;
 
@@ -90,6 +108,9 @@ class Interpreter {
   bool restore_compliant_ = false;
   std::int64_t wait_left_ns_ = 0;
   double speed_ = 1.0;
+  std::vector<Joints> waypoints_left_;  // of the current joint move, after the one running
+  std::vector<Joints> step_path_;       // the current step's planned path (for its event)
+  double move_speed_ = 1.0;
   bool compliant_ = false;
   std::vector<std::pair<std::size_t, double>> open_calls_;  // EnterCall index, start
   std::vector<ProgramEvent> events_;

@@ -26,14 +26,18 @@
 
 namespace aura::action {
 
-// movetojoint([...]) and movej([...]): joint-space move to explicit joints.
+// movetojoint([...]) and movej([...]): joint-space move to explicit joints. `plan` is the
+// optional `plan=true|false` argument: may a colliding move be planned around the obstacles
+// (motion_guard.hpp)? Unset: the executor's default.
 struct MoveJoints {
   Joints target;
+  std::optional<bool> plan;
 };
 // movej(NAME): joint-space move to a named position (its joints, or the IK solution of its
 // pose closest to the current joints).
 struct MoveNamedJoints {
   std::string name;
+  std::optional<bool> plan;
 };
 // movetopose([...], [...]) and movel([...], [...]): straight-line Cartesian move.
 struct MovePose {
