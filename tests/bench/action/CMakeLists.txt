@@ -1,6 +1,9 @@
 aura_add_bench(bench_action
   SOURCES bench_action.cpp
   LIBRARIES aura_action)
+aura_add_bench(bench_motion_check
+  SOURCES bench_motion_check.cpp
+  LIBRARIES aura_action)
 
 # One OMPL plan round the pillar of the planning test scene (target: median < 100 ms).
 aura_add_bench(bench_motion_plan
