@@ -11,6 +11,7 @@ PACKAGES=(
   libopencv-dev libopencv-contrib-dev ffmpeg graphviz
   libpocketsphinx-dev pocketsphinx-en-us espeak-ng libasound2-dev
   chromium
+  json-schema-test-suite
 )
 
 missing=()

@@ -167,11 +167,26 @@ TEST_CASE("schema: $ref to $defs and definitions, including recursion") {
         std::vector<std::string>{"/children/0/id: found integer 7, expected string"});
 }
 
-TEST_CASE("schema: a $ref loop that never descends is stopped, not followed forever") {
-  const json schema = json::parse(R"({"$defs": {"a": {"$ref": "#/$defs/a"}}, "$ref": "#/$defs/a"})");
-  const auto errors = check(schema, 1);
-  REQUIRE(errors.size() == 1);
-  CHECK(errors[0].message.find("recursive $ref") != std::string::npos);
+TEST_CASE("schema: a $ref cycle that never descends into the instance is refused at compile") {
+  CHECK(compile_error(json::parse(R"({"$defs": {"a": {"$ref": "#/$defs/a"}}, "$ref": "#/$defs/a"})")) ==
+        "schema /$defs/a: $ref cycle that never descends into the instance (through /$defs/a)");
+  CHECK(compile_error(json::parse(R"({"anyOf": [{"$ref": "#/$defs/b"}], "$defs": {"b": {"not": {"$ref": "#"}}}})"))
+            .find("$ref cycle that never descends into the instance") != std::string::npos);
+  // Recursion through a property descends, so it ends with the instance.
+  CHECK(check(json::parse(R"({"properties": {"next": {"$ref": "#"}}, "required": ["v"]})"),
+              json::parse(R"({"v": 1, "next": {"v": 2, "next": {}}})")).size() == 1);
+}
+
+TEST_CASE("schema: $ref to the root and to any JSON pointer in the document, escaped and percent-encoded") {
+  const json schema = json::parse(R"({
+    "definitions": {"tilde~field": {"type": "integer"}, "slash/field": {"type": "string"},
+                    "percent%field": {"type": "boolean"}},
+    "properties": {"a": {"$ref": "#/definitions/tilde~0field"}, "b": {"$ref": "#/definitions/slash~1field"},
+                   "c": {"$ref": "#/definitions/percent%25field"}, "d": {"$ref": "#/properties/a"},
+                   "self": {"$ref": "#"}}})");
+  CHECK(check(schema, json::parse(R"({"a": 1, "b": "x", "c": true, "d": 2, "self": {"a": 3}})")).empty());
+  CHECK(lines(check(schema, json::parse(R"({"self": {"d": "no"}})"))) ==
+        std::vector<std::string>{"/self/d: found string \"no\", expected integer"});
 }
 
 TEST_CASE("schema: long strings are cut in messages, lengths count code points") {
@@ -186,9 +201,21 @@ TEST_CASE("schema: compile rejects malformed and unsupported keywords with their
   CHECK(compile_error(json::parse(R"({"properties": {"a": {"type": "strin"}}})")) ==
         "schema /properties/a/type: found string \"strin\", expected a type name (null, boolean, object, "
         "array, number, string, integer)");
-  CHECK(compile_error(json::parse(R"({"format": "uri"})")) == "schema /format: unsupported keyword \"format\"");
+  CHECK(compile_error(json::parse(R"({"format": "uri"})")) ==
+        "schema /format: unsupported keyword \"format\" (outside the supported subset)");
+  CHECK(compile_error(json::parse(R"({"properties": {"a": {"items": {"contains": {}}}}})")) ==
+        "schema /properties/a/items/contains: unsupported keyword \"contains\" (outside the supported subset)");
   CHECK(compile_error(json::parse(R"({"$ref": "other.json#/x"})")) ==
-        "schema /$ref: unsupported $ref \"other.json#/x\" (only \"#/$defs/...\" and \"#/definitions/...\")");
+        "schema /$ref: unsupported $ref \"other.json#/x\" (only references into this document, \"#\" or "
+        "\"#/json/pointer\"; remote references, $id and $anchor targets are outside the supported subset)");
+  CHECK(compile_error(json::parse(R"({"items": [{}]})")).rfind(
+            "schema /items: found an array, expected a schema: \"items\" as an array is the draft-7 tuple form", 0) == 0);
+  CHECK(compile_error(json::parse(R"({"$schema": "http://json-schema.org/draft-07/schema#"})")) ==
+        "schema /$schema: found \"http://json-schema.org/draft-07/schema#\", expected "
+        "\"https://json-schema.org/draft/2020-12/schema\" (the validator implements draft 2020-12; other drafts "
+        "differ in meaning)");
+  CHECK(compile_error(json::parse(R"({"$defs": {"x": {"$id": "x.json"}}})")) ==
+        "schema /$defs/x/$id: \"$id\" below the root (an embedded schema resource) is outside the supported subset");
   CHECK(compile_error(json::parse(R"({"$ref": "#/$defs/missing"})")) ==
         "schema /$ref: $ref \"#/$defs/missing\" points nowhere");
   CHECK(compile_error(json::parse(R"({"pattern": "(["})")).rfind("schema /pattern: invalid regular expression", 0) ==
@@ -196,7 +223,9 @@ TEST_CASE("schema: compile rejects malformed and unsupported keywords with their
   CHECK(compile_error(json::parse(R"({"minItems": -1})")) ==
         "schema /minItems: found integer -1, expected a non-negative integer");
   CHECK(compile_error(json::parse("42")) == "schema (root): found integer 42, expected a schema (object or boolean)");
-  CHECK(compile_error(json::parse(R"({"title": "t", "description": "d", "default": 1, "$schema": "x"})")) ==
+  CHECK(compile_error(json::parse(R"({"title": "t", "description": "d", "default": 1, "$comment": "c", "examples": [1],
+                                          "$id": "https://example.org/s.json",
+                                          "$schema": "https://json-schema.org/draft/2020-12/schema"})")) ==
         "(compiled)");
 }
 

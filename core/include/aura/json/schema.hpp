@@ -1,12 +1,15 @@
 // aura/json/schema.hpp -- validation of JSON documents against JSON Schema.
 //
-// Supports the subset of draft 2020-12 the project's schemas use: type (incl. arrays of
-// types, "integer"), enum, const, properties, required, additionalProperties (bool or
-// schema), patternProperties, propertyNames, items, prefixItems, minItems, maxItems,
-// uniqueItems, minimum, maximum, exclusiveMinimum, exclusiveMaximum, minLength,
-// maxLength, pattern, allOf, anyOf, oneOf, not, if/then/else, $ref to "#/$defs/..." or
-// "#/definitions/...", default/description/title/$schema/$id/examples (ignored).
-// An unsupported keyword in a schema is reported by compile(), never silently ignored.
+// Supports a subset of draft 2020-12 (docs/schemas.md lists it, with the conformance
+// figures against the official JSON Schema Test Suite): type (incl. arrays of types,
+// "integer"), enum, const, properties, required, additionalProperties (bool or schema),
+// patternProperties, propertyNames, prefixItems, items (one schema), minItems, maxItems,
+// uniqueItems, minimum, maximum, exclusiveMinimum, exclusiveMaximum, minLength, maxLength,
+// pattern, allOf, anyOf, oneOf, not, if/then/else, $ref to "#" or any JSON pointer in the
+// same document (applied together with its siblings), $defs, definitions; no effect:
+// default/description/title/examples/$comment, and $schema (2020-12 only) / $id at the root.
+// compile() refuses every other keyword, "items" as an array, remote $refs, $id/$schema
+// below the root and $ref cycles that never descend into the instance: never ignored.
 #pragma once
 
 #include <memory>
@@ -24,8 +27,8 @@ struct SchemaError {
 
 class Schema {
  public:
-  // Throws std::invalid_argument naming the schema pointer of a malformed or unsupported
-  // keyword.
+  // Throws std::invalid_argument "schema <pointer>: <what>" naming the schema pointer of a
+  // malformed or unsupported keyword.
   static Schema compile(const nlohmann::json& schema);
 
   // Every violation, in document order (empty = valid).
