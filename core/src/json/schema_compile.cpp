@@ -5,6 +5,7 @@
 // built, and a $ref cycle that never descends into the instance is refused (validating
 // against it could never finish).
 #include <functional>
+#include <limits>
 #include <stdexcept>
 
 #include "aura/json/diagnostic.hpp"
@@ -36,6 +37,7 @@ constexpr std::string_view kMetaSchema = "https://json-schema.org/draft/2020-12/
 
 std::size_t non_negative(const json& v, const std::string& pointer) {
   if (!is_integral(v) || v.get<double>() < 0) expected(v, pointer, "a non-negative integer");
+  if (v.is_number_float() && v.get<double>() >= 1e19) return std::numeric_limits<std::size_t>::max();  // 1e30: no bound
   return v.get<std::size_t>();
 }
 

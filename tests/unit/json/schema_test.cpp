@@ -195,6 +195,7 @@ TEST_CASE("schema: long strings are cut in messages, lengths count code points")
   REQUIRE(errors.size() == 1);
   CHECK(errors[0] == ": found string \"" + std::string(60, 'a') + "\"..., expected integer");
   CHECK(check(json::parse(R"({"maxLength": 2})"), "\xc3\xa9\xc3\xa9").empty());  // "éé"
+  CHECK(check(json::parse(R"({"maxLength": 1e30, "minItems": 2.0})"), "abc").empty());  // counts written as floats
 }
 
 TEST_CASE("schema: compile rejects malformed and unsupported keywords with their pointer") {
