@@ -11,6 +11,7 @@ add_library(aura_action STATIC
   program_statements.cpp
   robotiq.cpp
   rtde.cpp
+  separation.cpp
   sim_robot.cpp
   ur_backend.cpp
   ur_io.cpp

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace aura::action {
 
@@ -223,6 +225,12 @@ void SimulatedUr5::stop() {
   if (last) fail(last, "stopped");
 }
 
+void SimulatedUr5::set_speed_fraction(double fraction) {
+  if (!(fraction > 0.0 && fraction <= 1.0))
+    throw std::invalid_argument("sim: speed fraction " + std::to_string(fraction) + " outside (0, 1]");
+  speed_fraction_ = fraction;
+}
+
 void SimulatedUr5::finish_motion() {
   state_.completed = std::max(state_.completed, motion_->id);
   motion_.reset();
@@ -237,9 +245,9 @@ void SimulatedUr5::step() {
     bool done = false;
     switch (m.mode) {
       case Motion::Mode::run: {
-        m.profile_time += dt;
+        m.profile_time += dt * speed_fraction_;
         m.s = m.profile_start + m.profile.position(m.profile_time);
-        m.s_dot = m.profile.velocity(m.profile_time);
+        m.s_dot = m.profile.velocity(m.profile_time) * speed_fraction_;
         done = m.profile_time >= m.profile.duration;
         break;
       }

@@ -72,6 +72,7 @@ class RobotBackend {
   virtual void pause() = 0;
   virtual void resume() = 0;
   virtual void stop() = 0;
+  virtual void set_speed_fraction(double fraction) = 0;
 };
 
 }  // namespace aura::action

@@ -17,6 +17,9 @@
 //  - pause() decelerates s at the profile's own deceleration (within every joint's limit),
 //    resume() re-plans a trapezoid over the rest of the path. stop() freezes the arm within
 //    one period.
+//  - set_speed_fraction(f) runs the motion profile's clock at f times real time (so
+//    velocities scale by f and accelerations by f^2, like the UR speed slider); a change
+//    takes effect in the next period without a ramp. Braking and the gripper are not scaled.
 //  - The gripper moves at a constant rate: a full stroke takes gripper_stroke_time_s.
 #pragma once
 
@@ -64,6 +67,8 @@ class SimulatedUr5 final : public RobotBackend {
   void pause() override;
   void resume() override;
   void stop() override;
+  void set_speed_fraction(double fraction) override;
+  double speed_fraction() const { return speed_fraction_; }
 
   // Advances exactly one control period.
   void step();
@@ -82,6 +87,7 @@ class SimulatedUr5 final : public RobotBackend {
   std::unique_ptr<Motion> motion_;
   CommandId gripper_command_ = 0;
   double gripper_target_ = 0.0;
+  double speed_fraction_ = 1.0;
   std::function<void(const RobotState&)> observer_;
 };
 
