@@ -231,6 +231,15 @@ void UrBackend::stop() {
   if (last) fail(last, "stopped");
 }
 
+void UrBackend::set_speed_fraction(double fraction) {
+  if (!config_.speed_slider)
+    throw std::logic_error("ur: set_speed_fraction needs \"speed_slider\": true (the host must own the RTDE speed slider)");
+  if (!(fraction > 0.0 && fraction <= 1.0))
+    throw std::invalid_argument("ur: speed fraction " + urscript::number(fraction) + " outside (0, 1]");
+  std::lock_guard lock(io_->m);
+  io_->speed_fraction = fraction;
+}
+
 std::string UrBackend::dashboard(const std::string& command) {
   std::unique_lock lock(io_->m);
   if (io_->dash.fd < 0) throw std::runtime_error("ur: dashboard: not connected (" + io_->lost_reason + ")");

@@ -271,7 +271,9 @@ bool UrBackend::Io::rtde_handshake(int fd, std::string& error) {
     }
   }
   recipe = setup.recipe;
-  if (!(reply = exchange(rtde::setup_inputs({heartbeat_input(cfg)})))) return false;
+  std::vector<std::string> inputs = {heartbeat_input(cfg)};
+  if (cfg.speed_slider) inputs.insert(inputs.end(), {"speed_slider_mask", "speed_slider_fraction"});
+  if (!(reply = exchange(rtde::setup_inputs(inputs)))) return false;
   if (!setup_heartbeat(rtde::decode_setup_inputs(*reply), error)) return false;
   if (!(reply = exchange(rtde::encode(rtde::type::start)))) return false;
   if (!rtde::decode_accepted(*reply, rtde::type::start)) {
@@ -282,14 +284,27 @@ bool UrBackend::Io::rtde_handshake(int fd, std::string& error) {
 }
 
 bool UrBackend::Io::setup_heartbeat(const rtde::OutputSetup& setup, std::string& error) {
-  const std::string found = setup.types.size() == 1 ? setup.types[0] : std::to_string(setup.types.size()) + " types";
-  if (found == "INT32" && setup.recipe != 0) {
+  const std::vector<std::string> expected = cfg.speed_slider ? std::vector<std::string>{"INT32", "UINT32", "DOUBLE"}
+                                                             : std::vector<std::string>{"INT32"};
+  if (setup.types == expected && setup.recipe != 0) {
     input_recipe = setup.recipe;
     return true;
   }
-  error = "RTDE: the heartbeat input '" + heartbeat_input(cfg) + "' was refused (" + found + ", expected INT32)";
-  if (found == "IN_USE") error += ": another RTDE client or a fieldbus adapter writes it; choose another heartbeat_register";
-  if (found == "NOT_FOUND") error += ": this controller version does not offer it; choose a heartbeat_register in 0..23";
+  const std::string found = setup.types.size() == 1 ? setup.types[0] : std::to_string(setup.types.size()) + " types";
+  if (setup.types.size() == expected.size()) {
+    const char* names[] = {"", "speed_slider_mask", "speed_slider_fraction"};
+    for (std::size_t i = 1; i < expected.size(); ++i)
+      if (setup.types[i] != expected[i]) {
+        error = std::string("RTDE: the speed slider input '") + names[i] + "' was refused (" + setup.types[i] + ", expected " +
+                expected[i] + ")";
+        if (setup.types[i] == "IN_USE") error += ": another RTDE client owns the speed slider";
+        return false;
+      }
+  }
+  const std::string heartbeat_type = setup.types.empty() ? found : setup.types[0];
+  error = "RTDE: the heartbeat input '" + heartbeat_input(cfg) + "' was refused (" + heartbeat_type + ", expected INT32)";
+  if (heartbeat_type == "IN_USE") error += ": another RTDE client or a fieldbus adapter writes it; choose another heartbeat_register";
+  if (heartbeat_type == "NOT_FOUND") error += ": this controller version does not offer it; choose a heartbeat_register in 0..23";
   return false;
 }
 
@@ -298,7 +313,15 @@ bool UrBackend::Io::beat() {
   if (now < next_beat) return true;
   next_beat = std::max(next_beat + beat_period, now);
   heartbeat = heartbeat == std::numeric_limits<std::int32_t>::max() ? 0 : heartbeat + 1;
-  return send_all(rtde_fd, rtde::data(input_recipe, {rtde::FieldType::int32}, {{static_cast<double>(heartbeat)}}));
+  if (!cfg.speed_slider)
+    return send_all(rtde_fd, rtde::data(input_recipe, {rtde::FieldType::int32}, {{static_cast<double>(heartbeat)}}));
+  double fraction = 1.0;
+  {
+    std::lock_guard lock(m);
+    fraction = speed_fraction;
+  }
+  return send_all(rtde_fd, rtde::data(input_recipe, {rtde::FieldType::int32, rtde::FieldType::uint32, rtde::FieldType::float64},
+                                      {{static_cast<double>(heartbeat)}, {1.0}, {fraction}}));
 }
 
 bool UrBackend::Io::read_line_blocking(int fd, std::string& buffer, std::string& line, std::string& error) {

@@ -87,6 +87,7 @@ struct UrBackend::Io {
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg.rtde_frequency));
   Clock::time_point next_beat;     // I/O thread only
   std::int32_t heartbeat = 0;      // I/O thread only: the last value sent
+  double speed_fraction = 1.0;     // guarded by m: the speed slider's value (with speed_slider)
   rtde::ControllerVersion version;
   Clock::time_point last_package;
   bool connected = false;

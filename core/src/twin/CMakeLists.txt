@@ -2,6 +2,7 @@
 # renderer, the "twin" frame source and episode generation (docs/twin.md).
 add_library(aura_twin STATIC
   episode.cpp
+  human_keypoints.cpp
   renderer.cpp
   robot.cpp
   script.cpp

@@ -1,5 +1,7 @@
 #include "aura/twin/script.hpp"
 
+#include "human_keypoints.hpp"
+
 
 #include "aura/json/parse.hpp"
 #include "aura/json/text_file.hpp"
@@ -21,6 +23,23 @@ constexpr const char* kSchema = R"JSON({
     "tail_s": {"type": "number", "minimum": 0, "maximum": 60},
     "emit_poses": {"type": "boolean"},
     "emit_attributes": {"type": "boolean"},
+    "keypoints": {
+      "type": "object", "additionalProperties": false, "required": ["shoulder_z_m", "hand_z_m"],
+      "properties": {
+        "shoulder_z_m": {"type": "number", "minimum": -1, "maximum": 2},
+        "hand_z_m": {"type": "number", "minimum": -1, "maximum": 2},
+        "reaches": {"type": "array", "items": {
+          "type": "object", "additionalProperties": false,
+          "required": ["skill", "after_s", "approach_s", "hold_s", "hand", "to_m"],
+          "properties": {
+            "skill": {"type": "string", "minLength": 1},
+            "after_s": {"type": "number", "minimum": 0, "maximum": 600},
+            "approach_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 60},
+            "hold_s": {"type": "number", "minimum": 0, "maximum": 600},
+            "hand": {"enum": [0, 1]},
+            "to_m": {"type": "array", "items": {"type": "number", "minimum": -3, "maximum": 3}, "minItems": 3, "maxItems": 3}}}}
+      }
+    },
     "render": {
       "type": "object", "additionalProperties": false,
       "required": ["width", "height", "fps", "base_px", "px_per_m"],
@@ -334,6 +353,11 @@ Script parse_script(const nlohmann::json& doc, const std::string& file, const ta
   s.tail_s = doc.value("tail_s", s.tail_s);
   s.emit_poses = doc.value("emit_poses", false);
   s.emit_attributes = doc.value("emit_attributes", false);
+  if (doc.contains("keypoints")) {
+    s.keypoints = parse_keypoints_script(doc["keypoints"]);
+    for (std::size_t i = 0; i < s.keypoints->reaches.size(); ++i)
+      c.skill(s.keypoints->reaches[i].skill, "/keypoints/reaches/" + std::to_string(i) + "/skill");
+  }
   const auto& r = doc["render"];
   s.render = {r["width"], r["height"], r["fps"], vec2(r["base_px"]), r["px_per_m"]};
   s.work_region = doc["work_region"];

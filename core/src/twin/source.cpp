@@ -66,7 +66,7 @@ TwinSource::TwinSource(const task::Task& task, Script script, TwinOptions option
   info_.fps = twin_.fps();
   // Ground truth (step_state) and the simulator's sensor streams reach the world model only
   // as the evidence the replay and sim_poses monitors make of them.
-  info_.monitor_only_events = {"step_state", "object_poses", "object_attributes"};
+  info_.monitor_only_events = {"step_state", "object_poses", "object_attributes", "human_keypoints"};
 }
 
 std::optional<source::FrameSet> TwinSource::next() {

@@ -1,5 +1,7 @@
 #include "aura/twin/twin.hpp"
 
+#include "human_keypoints.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -95,9 +97,11 @@ struct Twin::Impl {
     double start = 0.0;
   };
   std::optional<ExpertRun> expert_running;
+  std::optional<HumanKeypoints> keypoints;  // the script's "keypoints" option
 
   Impl(const task::Task& t, Script s, TwinOptions o)
       : task(t), script(std::move(s)), options(o), render(script.render), robot(t) {
+    if (script.keypoints) keypoints.emplace(*script.keypoints, script.human);
     if (options.width) render.width = *options.width;
     if (options.height) render.height = *options.height;
     if (options.fps) render.fps = *options.fps;
@@ -245,6 +249,7 @@ struct Twin::Impl {
   }
 
   void on_robot_started(const std::string& skill) {
+    if (keypoints) keypoints->robot_started(skill, now);
     for (const auto& id : order) {
       const StepScript* s = script.step(id);
       if (s && s->by_skill == skill && status.at(id) == task::StepStatus::pending && deps_done(*task.dag.find(id)))
@@ -564,6 +569,7 @@ struct Twin::Impl {
     robot_tick();
     human_tick();
     animate_hands();
+    if (keypoints) events.push_back(keypoints->tick(now, scene.hands));
     emit_state_if_changed();
     emit_poses_if_moved();
     emit_attributes_if_changed();

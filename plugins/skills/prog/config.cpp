@@ -99,6 +99,10 @@ Config read_config(std::string_view text) {
                                                "and runs at its controller's rate)");
     c.ur = read_ur(config["backend"]["ur"], c.sim);
   }
+  if (config.contains("separation")) {
+    c.separation = config["separation"];
+    if (c.ur) c.ur->speed_slider = true;  // the separation monitor sets the speed slider
+  }
   return c;
 }
 

@@ -11,6 +11,8 @@
 #include "aura/action/sim_robot.hpp"
 #include "aura/action/ur_backend.hpp"
 
+#include <nlohmann/json.hpp>
+
 namespace prog {
 
 inline constexpr const char* kSchema = R"schema({
@@ -34,9 +36,37 @@ inline constexpr const char* kSchema = R"schema({
     "evidence_rate_hz": {"type": "number", "minimum": 0, "maximum": 125},
     "event_log": {"type": "string", "minLength": 1},
     "programs": {"type": "string", "minLength": 1},
-    "named_positions": {"type": "string", "minLength": 1}
+    "named_positions": {"type": "string", "minLength": 1},
+    "separation": {"$ref": "#/definitions/separation"}
   },
   "definitions": {
+    "separation": {
+      "description": "speed and separation monitoring (docs/robot.md); every field is required",
+      "type": "object", "additionalProperties": false,
+      "required": ["keypoints", "human_speed_mps", "reaction_time_s", "stopping_time_s", "stopping_distance_m",
+                   "intrusion_m", "human_uncertainty_m", "robot_uncertainty_m", "warning_margin_m", "min_speed_fraction",
+                   "fraction_step", "resume_margin_m", "auto_resume", "max_keypoint_age_s", "when_unobserved", "tool"],
+      "properties": {
+        "keypoints": {"type": "string", "pattern": "^[A-Za-z0-9_]+([.][A-Za-z0-9_]+)*$"},
+        "human_speed_mps": {"type": "number", "minimum": 0, "maximum": 5},
+        "reaction_time_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 5},
+        "stopping_time_s": {"type": "number", "minimum": 0, "maximum": 5},
+        "stopping_distance_m": {"type": "number", "minimum": 0, "maximum": 5},
+        "intrusion_m": {"type": "number", "minimum": 0, "maximum": 2},
+        "human_uncertainty_m": {"type": "number", "minimum": 0, "maximum": 2},
+        "robot_uncertainty_m": {"type": "number", "minimum": 0, "maximum": 2},
+        "warning_margin_m": {"type": "number", "exclusiveMinimum": 0, "maximum": 10},
+        "min_speed_fraction": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+        "fraction_step": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+        "resume_margin_m": {"type": "number", "minimum": 0, "maximum": 5},
+        "auto_resume": {"type": "boolean"},
+        "max_keypoint_age_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 10},
+        "when_unobserved": {"enum": ["stop", "full_speed"]},
+        "tool": {"type": "object", "additionalProperties": false, "required": ["length_m", "radius_m"],
+                 "properties": {"length_m": {"type": "number", "minimum": 0, "maximum": 1},
+                                "radius_m": {"type": "number", "minimum": 0, "maximum": 0.5}}}
+      }
+    },
     "port": {"type": "integer", "minimum": 1, "maximum": 65535},
     "byte": {"type": "integer", "minimum": 0, "maximum": 255},
     "seconds": {"type": "number", "exclusiveMinimum": 0, "maximum": 60},
@@ -79,6 +109,7 @@ struct Config {
   std::string event_log;
   std::string programs = "programs";
   std::string named_positions;
+  std::optional<nlohmann::json> separation;  // the "separation" block (separation_guard.hpp reads it)
 };
 
 Config read_config(std::string_view text);

@@ -21,6 +21,12 @@
 // interrupted; {"action": "robot_state"} only reports. The twin has no safety stops: it
 // answers that there is nothing to clear.
 //
+// Separation (config "separation", docs/robot.md): every control period the human keypoints
+// of the world model are measured against the arm's capsules (separation_guard.hpp); the
+// speed fraction goes to the backend, a protective stop pauses the program (auto_resume) or
+// interrupts it (an operator clears it with clear_protective_stop), and every change is a
+// world event (separation_speed / separation_stop / separation_resume) with extensions.separation.
+//
 // Evidence: {"extensions": {"robot": {"joints": [...], "gripper": g, "compliant": b, "moving": b,
 // "run": id, "program": name, "instruction": text, "line": n, "program_state": s,
 // "safety_mode" and "robot_mode" (UR backend only)}}} at
@@ -47,6 +53,7 @@
 #include "aura/task/skill_resolver.hpp"
 #include "config.hpp"
 #include "maintenance.hpp"
+#include "separation_guard.hpp"
 
 namespace {
 
@@ -110,6 +117,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     } else {
       robot_ = std::make_unique<act::SimulatedUr5>(config_.sim, host.now_ns());
     }
+    if (config_.separation) {
+      guard_.emplace(prog::read_separation(*config_.separation));
+      host.info("prog: speed and separation monitoring on, keypoints from " + guard_->config().keypoints);
+    }
     if (config_.live_thread) worker_ = std::thread([this] { live_loop(); });
   }
 
@@ -145,6 +156,9 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
                                    "; nothing starts until an operator clears it (aura-host: POST /api/robot/recover, or "
                                    "/recover on --stdin)");
     }
+    if (guard_ && guard_->latched())
+      throw Error(AURA_BUSY, "prog: a separation protective stop holds (" + guard_->describe().dump() +
+                                 "); nothing starts until an operator clears it (maintain clear_protective_stop)");
     const json inv = json::parse(invocation_json, nullptr, false);
     if (inv.is_discarded() || !inv.is_object()) throw Error(AURA_INVALID_ARGUMENT, "prog: the invocation is not a JSON object");
     if (!inv.contains("skill") || !inv["skill"].is_string())
@@ -229,6 +243,13 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
                                           "' (this executor knows clear_protective_stop and robot_state)");
     json answer = {{"action", action}, {"backend", ur_ ? "ur" : "sim"}, {"cleared", false}, {"done", json::array()},
                    {"interrupted_run", interrupted_run_ ? json(interrupted_run_) : json(nullptr)}};
+    if (guard_ && action == "clear_protective_stop" && guard_->latched()) {
+      if (!guard_->clear())
+        throw Error(AURA_BUSY, "prog: the separation stop cannot be cleared: " + guard_->describe().dump());
+      answer["cleared"] = true;
+      answer["done"].push_back("separation stop cleared");
+      host().info("prog: the separation protective stop was cleared by an operator");
+    }
     if (!ur_) {
       answer.update({{"safety_mode", "NORMAL"}, {"robot_mode", "RUNNING"},
                      {"message", "nothing to clear: the simulated twin has no protective or emergency stop"}});
@@ -297,7 +318,9 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
 
   void step_to(std::int64_t now) {
     const bool running = interpreter_ && !reported_;
-    if (running) {
+    if (guard_) {
+      step_guarded(now);
+    } else if (running) {
       interpreter_->advance_to(now);
       if (act::is_terminal(interpreter_->state())) finish();
     } else {
@@ -306,6 +329,52 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     report_backend_events(running);
     report_unavailable(now);
     maybe_emit();
+  }
+
+  // With separation monitoring: one control period at a time, the command applied after each.
+  void step_guarded(std::int64_t now) {
+    guard_->observe_world(host().read_world());
+    if (const std::string problem = guard_->take_problem(); !problem.empty()) host().warn("prog: " + problem);
+    const std::int64_t period = robot_->control_period_ns();
+    guard_apply();
+    while (robot_->state().time_ns + period <= now) {
+      const std::int64_t next = robot_->state().time_ns + period;
+      if (interpreter_ && !reported_) {
+        interpreter_->advance_to(next);
+        if (act::is_terminal(interpreter_->state())) finish();
+      } else {
+        robot_->sync(next);
+      }
+      guard_apply();
+    }
+  }
+
+  // Evaluates the separation at the arm's state and makes the backend and the program follow.
+  void guard_apply() {
+    const act::RobotState& s = robot_->state();
+    if (auto event = guard_->evaluate(static_cast<double>(s.time_ns) * 1e-9, s)) {
+      if (interpreter_ && !reported_) event->update({{"run", current_run_}, {"skill", current_skill_}});
+      host().info("prog: separation: " + event->dump());
+      emit_evidence(json{{"events", json::array({*event})}, {"extensions", {{"separation", guard_->describe()}}}});
+    }
+    const act::SeparationCommand& c = guard_->command();
+    const bool running = interpreter_ && !reported_;
+    if (c.mode == act::SeparationMode::protective_stop) {
+      if (running && guard_->latched() && !act::is_terminal(interpreter_->state())) {
+        interpreter_->safety_interrupt("separation protective stop: " + guard_->describe().dump());
+        finish();
+      } else if (running && interpreter_->state() == act::RunState::running) {
+        interpreter_->pause();
+        paused_by_guard_ = true;
+      }
+      return;
+    }
+    if (paused_by_guard_ && running && interpreter_->state() == act::RunState::paused) interpreter_->resume();
+    paused_by_guard_ = false;
+    if (c.fraction != applied_fraction_) {
+      robot_->set_speed_fraction(c.fraction);
+      applied_fraction_ = c.fraction;
+    }
   }
 
   void live_loop() {
@@ -458,6 +527,9 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   std::string unavailable_reason_;
   std::optional<std::int64_t> last_unavailable_ns_;
   std::unique_ptr<act::Interpreter> interpreter_;
+  std::optional<prog::SeparationGuard> guard_;
+  bool paused_by_guard_ = false;
+  double applied_fraction_ = 1.0;
   std::uint64_t current_run_ = 0, last_run_ = 0;
   std::string current_skill_;
   bool reported_ = false;

@@ -9,6 +9,12 @@ if(TARGET test_e2e_twin AND TARGET aura_plugins)
   add_dependencies(test_e2e_twin aura_plugins)
 endif()
 
+# Speed and separation monitoring: a person in the twin reaches into the arm's path.
+aura_add_test(test_e2e_separation SOURCES test_e2e_separation.cpp LIBRARIES aura_host aura_runtime aura_twin)
+if(TARGET test_e2e_separation AND TARGET aura_plugins)
+  add_dependencies(test_e2e_separation aura_plugins)
+endif()
+
 # The README's command itself (unpaced): the default run says what is simulated, ends at the
 # terminal step and scores against the twin's expert track.
 if(TARGET aura-host)

@@ -7,3 +7,12 @@ if(TARGET test_prog_executor)
   target_include_directories(test_prog_executor PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/action)
   add_dependencies(test_prog_executor aura_plugin_prog)
 endif()
+
+# Speed and separation monitoring through the plugin: the simulated arm and the fake controller.
+aura_add_test(test_prog_separation
+  SOURCES test_prog_separation.cpp ${PROJECT_SOURCE_DIR}/tests/unit/action/fake_ur_controller.cpp
+  LIBRARIES Aura::sdk aura_action nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+if(TARGET test_prog_separation)
+  target_include_directories(test_prog_separation PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/action)
+  add_dependencies(test_prog_separation aura_plugin_prog)
+endif()

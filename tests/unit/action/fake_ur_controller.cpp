@@ -89,6 +89,7 @@ double keyword(const std::string& s, const std::string& key, double fallback) {
 }
 
 constexpr int kRegisters = 48;
+constexpr int kMask = -2, kFraction = -3;  // the speed slider's inputs in a recipe
 
 // N of "input_int_register_N", or -1.
 int input_register(const std::string& name) {
@@ -139,7 +140,8 @@ struct FakeUrController::Impl {
     bool streaming = false;
     std::vector<rtde::FieldType> types;
     std::vector<std::string> names;
-    std::vector<int> inputs;  // the input recipe: register numbers (empty: none set up)
+    std::vector<int> inputs;  // the input recipe: register numbers, kMask, kFraction (empty: none set up)
+    std::vector<rtde::FieldType> input_types;
   };
 
   FakeUrOptions options;
@@ -168,6 +170,10 @@ struct FakeUrController::Impl {
   std::optional<Watch> watch;  // the running program's watchdog
   std::vector<RegisterWrite> writes;
   std::vector<WatchdogStop> stops;
+  std::uint32_t slider_mask = 0;
+  double slider_fraction = 1.0;
+  std::vector<SliderWrite> slider_log;
+  double slider() const { return slider_mask == 1 ? std::clamp(slider_fraction, 0.0, 1.0) : 1.0; }
 
   explicit Impl(FakeUrOptions o) : options(std::move(o)), q(options.initial) {
     for (int i = 0; i < 4; ++i) listeners[i] = listen_local(ports[i]);
@@ -192,7 +198,7 @@ struct FakeUrController::Impl {
           ::close(fd);
           continue;
         }
-        Client c{fd, static_cast<Kind>(i), {}, {}, false, {}, {}, {}};
+        Client c{fd, static_cast<Kind>(i), {}, {}, false, {}, {}, {}, {}};
         if (c.kind == Kind::dashboard) send_all(fd, "Connected: Universal Robots Dashboard Server\n");
         if (c.kind == Kind::rtde) send_all(fd, rtde::text_message({"fake controller ready", "FAKE", 3}));
         clients.push_back(std::move(c));
@@ -223,13 +229,19 @@ struct FakeUrController::Impl {
       case rtde::type::setup_inputs: {
         std::vector<std::string> types;
         c.inputs.clear();
+        c.input_types.clear();
         bool ok = true;
         for (const auto& name : rtde::decode_setup_inputs_request(p)) {
-          const int n = input_register(name);
+          const int n = name == "speed_slider_mask" ? kMask : name == "speed_slider_fraction" ? kFraction : input_register(name);
           const auto& used = options.registers_in_use;
-          types.push_back(n < 0 ? "NOT_FOUND" : std::find(used.begin(), used.end(), n) != used.end() ? "IN_USE" : "INT32");
-          ok = ok && types.back() == "INT32";
+          if (n == kMask || n == kFraction) {
+            types.push_back(options.slider_in_use ? "IN_USE" : n == kMask ? "UINT32" : "DOUBLE");
+          } else {
+            types.push_back(n < 0 ? "NOT_FOUND" : std::find(used.begin(), used.end(), n) != used.end() ? "IN_USE" : "INT32");
+          }
+          ok = ok && types.back() != "IN_USE" && types.back() != "NOT_FOUND";
           c.inputs.push_back(n);
+          c.input_types.push_back(n == kMask ? rtde::FieldType::uint32 : n == kFraction ? rtde::FieldType::float64 : rtde::FieldType::int32);
         }
         if (!ok) c.inputs.clear();
         send_all(c.fd, rtde::setup_inputs_reply(ok ? 1 : 0, types));
@@ -238,11 +250,24 @@ struct FakeUrController::Impl {
       case rtde::type::data_package: {
         // Only the input recipe set up (id 1) is applied; anything else the controller ignores.
         if (c.inputs.empty() || p.payload.empty() || p.payload[0] != 1) break;
-        const auto d = rtde::decode_data(p, std::vector<rtde::FieldType>(c.inputs.size(), rtde::FieldType::int32));
+        const auto d = rtde::decode_data(p, c.input_types);
         const auto now = FakeClock::now();
+        std::uint32_t mask = slider_mask;
+        double fraction = slider_fraction;
         for (std::size_t i = 0; i < c.inputs.size(); ++i) {
-          registers[c.inputs[i]] = static_cast<std::int32_t>(d.fields[i][0]);
-          writes.push_back({now, c.inputs[i], registers[c.inputs[i]]});
+          if (c.inputs[i] == kMask) {
+            mask = static_cast<std::uint32_t>(d.fields[i][0]);
+          } else if (c.inputs[i] == kFraction) {
+            fraction = d.fields[i][0];
+          } else {
+            registers[c.inputs[i]] = static_cast<std::int32_t>(d.fields[i][0]);
+            writes.push_back({now, c.inputs[i], registers[c.inputs[i]]});
+          }
+        }
+        if (mask != slider_mask || fraction != slider_fraction) {
+          slider_mask = mask;
+          slider_fraction = fraction;
+          slider_log.push_back({now, mask, fraction});
         }
         break;
       }
@@ -384,7 +409,7 @@ struct FakeUrController::Impl {
     if (target && safety == 1 && robot_mode == 7) {
       const Joints delta = *target - q;
       const double far = delta.cwiseAbs().maxCoeff();
-      const double reach = joint_speed * dt;
+      const double reach = joint_speed * slider() * dt;
       if (far <= reach) {
         q = *target;
         target.reset();
@@ -412,7 +437,7 @@ struct FakeUrController::Impl {
     if (name == "runtime_state") return {(target || force) ? 2.0 : 1.0};
     if (name == "robot_mode") return {static_cast<double>(robot_mode)};
     if (name == "safety_mode") return {static_cast<double>(safety)};
-    if (name == "speed_scaling") return {1.0};
+    if (name == "speed_scaling") return {slider()};
     return {};
   }
 
@@ -596,6 +621,10 @@ std::vector<std::string> FakeUrController::gripper_commands() const {
 std::vector<RegisterWrite> FakeUrController::register_writes() const {
   std::lock_guard lock(impl_->m);
   return impl_->writes;
+}
+std::vector<SliderWrite> FakeUrController::slider_writes() const {
+  std::lock_guard lock(impl_->m);
+  return impl_->slider_log;
 }
 std::vector<WatchdogStop> FakeUrController::watchdog_stops() const {
   std::lock_guard lock(impl_->m);

@@ -14,7 +14,8 @@
 // the timeout (wall-clock time, like the host's heartbeat; time_scale does not apply), the
 // arm stops where it is (velocities zero, force mode ended when the branch says so, the
 // program ended) and the stop is recorded. The statements before the watch loop are the
-// program's motion. Every input register write is recorded with its time.
+// program's motion. Every input register write is recorded with its time. The speed slider
+// inputs (speed_slider_mask UINT32, speed_slider_fraction DOUBLE) may join the input recipe.
 // Faults on request: a protective stop, an emergency stop, dropped connections (optionally
 // refusing new ones), input registers another client already uses (IN_USE). As the real
 // controller, the dashboard refuses `unlock protective stop` until unlock_delay_s after the
@@ -39,6 +40,7 @@ struct FakeUrOptions {
   double unlock_delay_s = 5.0;    // simulated s after a protective stop before it may be unlocked
   action::Joints initial = (action::Joints() << 0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0).finished();
   std::vector<int> registers_in_use;  // input_int_register_N another client writes: IN_USE
+  bool slider_in_use = false;         // the speed slider inputs answer IN_USE
 };
 
 using FakeClock = std::chrono::steady_clock;
@@ -47,6 +49,13 @@ struct RegisterWrite {
   FakeClock::time_point at;
   int register_index = 0;
   std::int32_t value = 0;
+};
+
+// A write of the speed slider inputs (speed_slider_mask, speed_slider_fraction).
+struct SliderWrite {
+  FakeClock::time_point at;
+  std::uint32_t mask = 0;
+  double fraction = 0.0;
 };
 
 struct WatchdogStop {
@@ -92,6 +101,9 @@ class FakeUrController {
   std::vector<std::string> gripper_commands() const;
   std::vector<RegisterWrite> register_writes() const;
   std::vector<WatchdogStop> watchdog_stops() const;
+  // Every write that changed the speed slider (mask or fraction), in order. While the mask
+  // is 1 the arm moves at the fraction of its scripted speed and speed_scaling reports it.
+  std::vector<SliderWrite> slider_writes() const;
 
  private:
   struct Impl;

@@ -5,7 +5,9 @@
 //  - RTDE (30004): protocol version 2, an output recipe (timestamp, actual_q, actual_qd,
 //    actual_TCP_pose, runtime_state, robot_mode, safety_mode, speed_scaling) streamed at
 //    `rtde_frequency`. The newest sample is the arm's state. One input recipe,
-//    input_int_register_<heartbeat_register>: the heartbeat.
+//    input_int_register_<heartbeat_register>: the heartbeat; with speed_slider also
+//    speed_slider_mask (1) and speed_slider_fraction, the pendant's speed slider, which
+//    set_speed_fraction() sets (sent with every heartbeat).
 //  - Secondary client interface (30002): each motion is one URScript program (urscript.hpp).
 //  - Dashboard server (29999): `stop`; on the operator's request `close safety popup`,
 //    `unlock protective stop`, `power on`, `brake release`.
@@ -73,6 +75,7 @@ struct UrConfig {
   double reply_timeout_s = 1.0;        // dashboard / gripper replies
   int heartbeat_register = 24;         // input_int_register_N (0..47) the host counts up
   double heartbeat_timeout_s = 0.3;    // s; at least 5 control periods, at most 2 s
+  bool speed_slider = false;           // the host owns the speed slider (set_speed_fraction)
 };
 
 // One row of the output recipe, as decoded.
@@ -133,6 +136,9 @@ class UrBackend final : public RobotBackend {
   void pause() override;
   void resume() override;
   void stop() override;
+  // Needs speed_slider (throws std::logic_error otherwise): the fraction goes out over RTDE
+  // within one control period. Throws std::invalid_argument outside (0, 1].
+  void set_speed_fraction(double fraction) override;
 
   // Operator requests through the dashboard server; each returns the controller's reply
   // line, or throws std::runtime_error when it is not connected or does not answer.

@@ -117,6 +117,25 @@ struct HumanLook {
   double arm_width_m = 0.05;
 };
 
+// The person reaches with one hand into the arm's path: `after_s` after the robot starts
+// `skill`, the hand moves from where it is to `to_m` (base frame, metres) in `approach_s`,
+// stays `hold_s`, and goes back in `approach_s`.
+struct ReachScript {
+  std::string skill;
+  double after_s = 0.0, approach_s = 1.0, hold_s = 1.0;
+  std::size_t hand = 0;
+  std::array<double, 3> to_m{};
+};
+
+// With "keypoints" the twin emits the operator's body keypoints in 3D every tick, as
+// {"t", "type": "human_keypoints", "frame": "robot_base", "names", "points"} (the sim_poses
+// monitor makes them evidence for speed and separation monitoring): shoulders at
+// shoulder_z_m, hands at hand_z_m, elbows halfway, the head above the shoulders' middle.
+struct KeypointsScript {
+  double shoulder_z_m = 0.3, hand_z_m = 0.05;
+  std::vector<ReachScript> reaches;
+};
+
 struct Script {
   std::string file;
   std::uint64_t seed = 1;
@@ -132,6 +151,7 @@ struct Script {
   double tail_s = 3.0;  // frames rendered after the terminal step
   bool emit_poses = false;  // also emit object_poses events (for the sim_poses monitor)
   bool emit_attributes = false;  // also emit object_attributes events (for the sim_poses monitor)
+  std::optional<KeypointsScript> keypoints;  // also emit human_keypoints events
 
   const StepScript* step(std::string_view id) const;
 };

@@ -2,7 +2,9 @@
 // streams them over ROS 2) as location and stacking evidence, and the object attributes
 // it knows (a kettle's lid) as attribute evidence. They arrive as source events of type
 // "object_poses" / "object_attributes" (the workspace twin, a recorded events.jsonl) and,
-// when "listen" is set, as UDP datagrams of the same JSON from any simulator bridge.
+// when "listen" is set, as UDP datagrams of the same JSON from any simulator bridge. A
+// person's 3D keypoints ("human_keypoints", human_keypoints.hpp) become
+// extensions.human_keypoints for speed and separation monitoring.
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -19,6 +21,7 @@
 #include <aura/plugin.hpp>
 #include <nlohmann/json.hpp>
 
+#include "auraplug/sim_poses/human_keypoints.hpp"
 #include "auraplug/sim_poses/pose_mapper.hpp"
 #include "auraplug/support/json.hpp"
 
@@ -104,7 +107,7 @@ class SimPosesMonitor final : public sdk::Monitor {
     const nlohmann::json event = nlohmann::json::parse(event_json, nullptr, false);
     if (!event.is_object()) return;
     const std::string type = event.value("type", std::string());
-    if (type == "object_poses" || type == "object_attributes") fold(event_json, "event");
+    if (type == "object_poses" || type == "object_attributes" || type == "human_keypoints") fold(event_json, "event");
   }
 
  private:
@@ -125,7 +128,8 @@ class SimPosesMonitor final : public sdk::Monitor {
     try {
       const nlohmann::json message = support::parse_or_throw(text, kName, kind);
       std::lock_guard lock(mutex_);
-      patch = mapper_.update(message);
+      if (message.value("type", std::string()) == "human_keypoints") patch = human_keypoints_patch(message, kind);
+      else patch = mapper_.update(message);
     } catch (const std::exception& e) {
       host().warn(std::string("sim_poses: dropped a ") + kind + ": " + e.what());
       return;
