@@ -16,6 +16,7 @@ add_library(aura_action STATIC
   program_statements.cpp
   robotiq.cpp
   rtde.cpp
+  separation.cpp
   sim_robot.cpp
   task_motion_check.cpp
   ur_backend.cpp

@@ -1,5 +1,5 @@
 aura_add_bench(bench_action
-  SOURCES bench_action.cpp
+  SOURCES bench_action.cpp bench_separation.cpp
   LIBRARIES aura_action)
 aura_add_bench(bench_motion_check
   SOURCES bench_motion_check.cpp
