@@ -17,34 +17,6 @@ const std::pair<const char*, unsigned> kTypeNames[] = {
 
 }  // namespace
 
-std::string escape_pointer_token(std::string_view token) {
-  std::string out;
-  for (char c : token) {
-    if (c == '~') {
-      out += "~0";
-    } else if (c == '/') {
-      out += "~1";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
-std::string child_pointer(const std::string& parent, std::string_view token) {
-  std::string out = parent;
-  out += '/';
-  out += escape_pointer_token(token);
-  return out;
-}
-
-std::string child_pointer(const std::string& parent, std::size_t index) {
-  std::string out = parent;
-  out += '/';
-  out += std::to_string(index);
-  return out;
-}
-
 std::string json_quoted(std::string_view s) { return json(std::string(s)).dump(); }
 
 std::string render_literal(const json& value) {

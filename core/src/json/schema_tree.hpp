@@ -19,15 +19,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "aura/json/pointer.hpp"
 #include "aura/json/schema.hpp"
 
 namespace aura::json::detail {
 
 // ------------------------------------------------------------------ helpers ----------
 
-std::string escape_pointer_token(std::string_view token);
-std::string child_pointer(const std::string& parent, std::string_view token);
-std::string child_pointer(const std::string& parent, std::size_t index);
+using json::child_pointer;  // aura/json/pointer.hpp
 std::string json_quoted(std::string_view s);
 std::string render_literal(const nlohmann::json& value);  // at most 60 characters
 std::string format_number(double v);
