@@ -39,7 +39,9 @@ std::vector<std::string> check(const SeparationParams& p) {
   need(out, finite(p.warning_margin_m) && p.warning_margin_m > 0, "warning_margin_m", p.warning_margin_m, "a distance > 0 m");
   need(out, p.min_speed_fraction > 0 && p.min_speed_fraction <= 1, "min_speed_fraction", p.min_speed_fraction,
        "a fraction in (0, 1]");
-  need(out, p.fraction_step > 0 && p.fraction_step <= 1, "fraction_step", p.fraction_step, "a fraction in (0, 1]");
+  need(out, p.fraction_step > 0 && p.fraction_step <= 1 &&
+                std::abs(1.0 / p.fraction_step - std::round(1.0 / p.fraction_step)) < 1e-6,
+       "fraction_step", p.fraction_step, "a fraction in (0, 1] that divides 1 (0.05, 0.1, 0.25, ...)");
   need(out, finite(p.resume_margin_m) && p.resume_margin_m >= 0, "resume_margin_m", p.resume_margin_m, "a distance >= 0 m");
   need(out, finite(p.max_keypoint_age_s) && p.max_keypoint_age_s > 0, "max_keypoint_age_s", p.max_keypoint_age_s,
        "a time > 0 s");
@@ -116,7 +118,14 @@ const SeparationCommand& SeparationMonitor::update(const SeparationInput& in) {
     const ArmCapsules arm = ur5::capsules(in.q, params_.tool);
     c.closest = closest_approach(in.keypoints, arm);
     c.robot_speed_mps = speed_toward(*c.closest, in.keypoints[c.closest->keypoint], in.q, in.qd, params_.tool);
-    c.protective_distance_m = protective_distance(params_, c.robot_speed_mps);
+    // S_p takes the speed the arm has at full speed (the measured one over the fraction in
+    // force): a slowed arm does not shrink S_p, so the fraction does not feed back on itself.
+    // While stopped the arm brakes: S_p keeps the largest full speed seen since the stop, so
+    // a resume is judged by the speed the arm will move at again.
+    const bool was_stopped = last_.mode == SeparationMode::protective_stop;
+    const double nominal = was_stopped ? std::max(held_speed_, c.robot_speed_mps) : c.robot_speed_mps / last_.fraction;
+    held_speed_ = nominal;
+    c.protective_distance_m = protective_distance(params_, nominal);
   }
   c.warning_distance_m = c.protective_distance_m + params_.warning_margin_m;
 
@@ -130,16 +139,23 @@ const SeparationCommand& SeparationMonitor::update(const SeparationInput& in) {
   } else if (c.closest->distance < c.protective_distance_m) {
     stop = true;
     c.reason = "inside the protective separation distance";
-  } else if (c.closest->distance < c.warning_distance_m) {
+  } else {
+    // The band's linear fraction (above 1 beyond the warning distance), in steps.
     const double raw = params_.min_speed_fraction + (1.0 - params_.min_speed_fraction) *
                                                         (c.closest->distance - c.protective_distance_m) /
                                                         params_.warning_margin_m;
-    const double stepped = std::floor(raw / params_.fraction_step + 1e-9) * params_.fraction_step;
-    c.fraction = std::clamp(stepped, params_.min_speed_fraction, 1.0);
+    // Whole steps, counted as integers so that the same step is always the same number.
+    const double step = params_.fraction_step;
+    const double top = std::floor(1.0 / step + 1e-9);
+    double n = std::min(top, std::floor(raw / step + 1e-9));
+    // Down at once; up only half a step past the boundary, so that a distance (and a robot
+    // speed that follows the fraction) hovering at a boundary does not flip it every period.
+    const double previous = std::floor(last_.fraction / step + 1e-9);
+    if (n > previous && last_.mode != SeparationMode::protective_stop && raw < (n + 0.5) * step)
+      n = std::max(previous, n - 1.0);
+    c.fraction = n >= top ? 1.0 : std::clamp(n * step, params_.min_speed_fraction, 1.0);
     c.mode = c.fraction < 1.0 ? SeparationMode::reduced : SeparationMode::full_speed;
-    c.reason = "inside the warning distance";
-  } else {
-    c.reason = "beyond the warning distance";
+    c.reason = c.closest->distance < c.warning_distance_m ? "inside the warning distance" : "beyond the warning distance";
   }
 
   // Hysteresis: a stop ends only beyond S_p + resume_margin, and by itself only with auto_resume.

@@ -135,7 +135,7 @@ std::optional<json> SeparationGuard::evaluate(double t, const act::RobotState& r
 json SeparationGuard::describe() const {
   const act::SeparationCommand& c = monitor_.last();
   json d = {{"mode", act::to_string(c.mode)},
-            {"fraction", c.fraction},
+            {"fraction", rounded(c.fraction)},
             {"observed", c.observed},
             {"reason", std::string(c.reason)},
             {"robot_speed_mps", rounded(c.robot_speed_mps)},

@@ -161,6 +161,21 @@ TEST_CASE("the speed is scaled inside the warning distance, stopped inside the p
   CHECK(c.mode == SeparationMode::full_speed);
 }
 
+TEST_CASE("the fraction falls at once but rises only half a step past its boundary") {
+  // With S_p 0.58 and the band 0.5 wide, a raw fraction r is at d = 0.58 + (r - 0.2) * 0.625.
+  Feed f{SeparationMonitor(params())};
+  const auto at_raw = [&](double r) -> const SeparationCommand& { return f.at(0.58 + (r - 0.2) * 0.625); };
+  CHECK(at_raw(0.61).fraction == Approx(0.6));
+  CHECK(at_raw(0.59).fraction == Approx(0.5));  // down: at once
+  CHECK(at_raw(0.62).fraction == Approx(0.5));  // up to 0.6 needs 0.65
+  CHECK_FALSE(f.monitor.last().changed);
+  CHECK(at_raw(0.66).fraction == Approx(0.6));
+  CHECK(at_raw(0.96).fraction == Approx(0.9));
+  CHECK(at_raw(1.02).mode == SeparationMode::reduced);  // beyond the warning distance, not yet 1.05
+  CHECK(f.monitor.last().fraction == Approx(0.9));
+  CHECK(at_raw(1.06).mode == SeparationMode::full_speed);
+}
+
 TEST_CASE("without auto_resume a stop holds until an operator clears it, and clearing needs the person gone") {
   SeparationParams p = params();
   p.auto_resume = false;

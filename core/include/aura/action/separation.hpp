@@ -9,10 +9,13 @@
 //       + C + Z_d + Z_r        intrusion distance, position uncertainty of person and robot
 // v_h is the configured human speed (ISO 13855: 1.6 m/s walking); v_r the measured speed of
 // the robot's closest point in the direction of the closest keypoint (>= 0: a robot moving
-// away adds nothing). The command, with d the closest distance keypoint -> capsule surface:
+// away adds nothing), divided by the speed fraction in force: the speed at full speed, so
+// that slowing down does not shrink S_p (conservative, and the fraction cannot oscillate
+// through its own effect on v_r); while stopped, the largest such speed since the stop. The command, with d the closest distance keypoint -> capsule surface:
 //   d <  S_p                          protective stop
 //   S_p <= d < S_p + warning_margin   speed fraction min + (1 - min) (d - S_p) / margin,
-//                                     rounded down to fraction_step (never below min)
+//                                     rounded down to fraction_step (never below min);
+//                                     a rise needs half a step more (hysteresis)
 //   otherwise                         full speed (1)
 // A stop holds until the person is back beyond S_p + resume_margin (hysteresis); then, with
 // auto_resume, the monitor resumes by itself, without it clear() (an operator) must. When
@@ -52,7 +55,7 @@ struct SeparationParams {
   double robot_uncertainty_m = 0.0;  // Z_r
   double warning_margin_m = 0.0;     // scaling band beyond S_p (> 0)
   double min_speed_fraction = 0.0;   // fraction at S_p, in (0, 1]
-  double fraction_step = 0.0;        // quantization of the fraction, in (0, 1]
+  double fraction_step = 0.0;        // quantization of the fraction, in (0, 1], dividing 1
   double resume_margin_m = 0.0;      // hysteresis beyond S_p before a stop ends (>= 0)
   bool auto_resume = false;
   double max_keypoint_age_s = 0.0;   // older keypoints count as unobserved (> 0)
@@ -125,6 +128,7 @@ class SeparationMonitor {
   bool stopped_ = false;
   bool latched_ = false;   // stopped, waiting for clear() (auto_resume false)
   bool clear_ok_ = false;  // the last update found the person beyond the resume distance
+  double held_speed_ = 0.0;  // the robot's full speed toward the person used for S_p (held while stopped)
 };
 
 }  // namespace aura::action
