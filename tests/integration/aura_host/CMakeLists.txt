@@ -29,6 +29,12 @@ add_test(NAME aura_host_set_unknown_monitor
 set_tests_properties(aura_host_set_unknown_monitor PROPERTIES
   PASS_REGULAR_EXPRESSION "found no \"gaze\" in workflow_config.monitors")
 
+# A separation block with its fields missing: each named with the profile's file and entry.
+add_test(NAME aura_host_check_bad_separation
+         COMMAND aura-host --task ${task} --check --set "workflow_config.skill_executors.prog.config.separation={}")
+set_tests_properties(aura_host_check_bad_separation PROPERTIES
+  PASS_REGULAR_EXPRESSION "task_profile.json: /workflow_config/skill_executors/0/config/separation: invalid config for plugin .prog.: missing required field .reaction_time_s.")
+
 add_test(NAME aura_host_run_pattern
          COMMAND aura-host --task ${task} --source pattern:64x48@10:3
                  --set workflow_config.monitors.perception.enabled=false
