@@ -3,6 +3,8 @@
 
 #include <atomic>
 #include <cstddef>
+#include <cstring>
+#include <optional>
 #include <utility>
 
 #include <spdlog/spdlog.h>
@@ -31,6 +33,16 @@ namespace {
 
 std::string copy(aura_string_view v) { return v.data ? std::string(v.data, v.size) : std::string(); }
 std::string_view borrow(aura_string_view v) { return v.data ? std::string_view(v.data, v.size) : std::string_view(); }
+
+// Where `v` holds a NUL byte, if it does. JSON text never contains one, and nlohmann's
+// parser takes the first NUL for the end of the input: a view "{...}\0rest" would parse as
+// its head, cut silently. Such a view is refused whole instead.
+std::optional<std::size_t> nul_at(aura_string_view v) {
+  if (!v.data || v.size == 0) return std::nullopt;
+  const void* at = std::memchr(v.data, '\0', v.size);
+  if (!at) return std::nullopt;
+  return static_cast<std::size_t>(static_cast<const char*>(at) - v.data);
+}
 
 // ------------------------------------------------------------ host services (C side) -
 // Every function is noexcept: nothing unwinds into a plugin.
@@ -63,6 +75,13 @@ aura_status host_emit_evidence(aura_host_context* ctx, aura_string_view patch_js
                      ctx->instance);
       }
       return AURA_STOPPED;
+    }
+    if (const auto nul = nul_at(patch_json)) {
+      ctx->invalid.fetch_add(1);
+      spdlog::warn("instance \"{}\" emitted evidence with a NUL byte at offset {} of {} (a string view's size must "
+                   "not count a terminator); refused with AURA_INVALID_ARGUMENT",
+                   ctx->instance, *nul, patch_json.size);
+      return AURA_INVALID_ARGUMENT;
     }
     nlohmann::json patch = nlohmann::json::parse(borrow(patch_json), nullptr, /*allow_exceptions=*/false);
     if (!patch.is_object()) {
@@ -105,6 +124,12 @@ aura_status host_model_chat(aura_host_context* ctx, aura_string_view request_jso
                             void* user) noexcept {
   if (!ctx || !callback) return AURA_INVALID_ARGUMENT;
   try {
+    if (const auto nul = nul_at(request_json)) {
+      spdlog::warn("instance \"{}\" sent a model request with a NUL byte at offset {}; refused with "
+                   "AURA_INVALID_ARGUMENT",
+                   ctx->instance, *nul);
+      return AURA_INVALID_ARGUMENT;
+    }
     std::string response;
     const aura_status s = ctx->services.model_chat(ctx->instance, borrow(request_json), response);
     if (s != AURA_OK) return s;
@@ -435,12 +460,16 @@ DecisionEngineInstance::DecisionEngineInstance(std::shared_ptr<const LoadedPlugi
 std::string DecisionEngineInstance::decide(std::string_view world_json) {
   const auto& api = library().decision_engine();
   std::string decision;
+  std::optional<std::size_t> nul;
   call("decide", [&](aura_instance* self) {
     aura_string_view out{nullptr, 0};
     const aura_status st = api.decide(self, aura_string_view{world_json.data(), world_json.size()}, &out);
-    if (st == AURA_OK) decision = copy(out);
+    if (st == AURA_OK && !(nul = nul_at(out))) decision = copy(out);
     return st;
   });
+  if (nul)
+    throw PluginCallError(AURA_INVALID_ARGUMENT, label(name(), plugin()) + ": decide answered a string with a NUL byte "
+                                                 "at offset " + std::to_string(*nul) + ", expected JSON text");
   return decision;
 }
 

@@ -14,6 +14,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <boost/asio/thread_pool.hpp>
@@ -49,6 +50,8 @@ class MonitorScheduler {
   void run_monitors(const FrameSet& frames, double t);
   // Submits the held-back evidence whose release time has come.
   void release_deferred(double t);
+  // The held-back evidence not yet released (at the end of the run: never committed).
+  std::vector<DeferredEvidence> take_deferred() { return std::exchange(deferred_, {}); }
   // Sets the world model's error when a monitor that must not degrade has.
   void check_degraded();
 

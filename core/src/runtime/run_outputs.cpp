@@ -55,6 +55,7 @@ void RunOutputs::write_all(File& file, const std::string& data) {
       return;
     }
     done += static_cast<std::size_t>(n);
+    file.bytes += static_cast<std::uint64_t>(n);
   }
 }
 
@@ -63,6 +64,23 @@ void RunOutputs::line(File& file, const nlohmann::json& row) {
   std::string text = row.dump();
   text += '\n';
   write_all(file, text);
+  sync_if_due();
+}
+
+void RunOutputs::evidence(const nlohmann::json& row) {
+  if (!dir_ || evidence_.failed) return;
+  std::string text = row.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  text += '\n';
+  if (evidence_.bytes + text.size() > evidence_max_bytes_) {
+    const std::string source = row.contains("source") && row["source"].is_string() ? row["source"].get<std::string>() : "";
+    if (not_logged_[source]++ == 0) {
+      spdlog::warn("{} reached its cap of {} bytes (workflow_config outputs.evidence_max_mb): evidence of '{}' is "
+                   "no longer logged, only counted in summary.json (it still reaches the world model)",
+                   evidence_.path.string(), evidence_max_bytes_, source);
+    }
+    return;
+  }
+  write_all(evidence_, text);
   sync_if_due();
 }
 

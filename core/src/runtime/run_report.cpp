@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <string>
 
+#include <spdlog/spdlog.h>
+
 #include "decision_pipeline.hpp"
 #include "monitor_scheduler.hpp"
 #include "skill_ledger.hpp"
@@ -25,7 +27,7 @@ nlohmann::json median_max(const std::vector<double>& v) { return {{"median", per
 RunReport::RunReport(const task::Task& task, const RunOptions& options, const FrameSource& source,
                      const world::WorldModel& world, const RunClock& clock, RunOutputs& outputs,
                      RuntimeControl& control, const SkillDispatcher& dispatcher, const MonitorScheduler& scheduler,
-                     const DecisionPipeline& decisions, const SafetyLog& safety)
+                     const DecisionPipeline& decisions, const SafetyLog& safety, const RuntimeServices& services)
     : task_(task),
       options_(options),
       source_(source),
@@ -36,7 +38,8 @@ RunReport::RunReport(const task::Task& task, const RunOptions& options, const Fr
       dispatcher_(dispatcher),
       scheduler_(scheduler),
       decisions_(decisions),
-      safety_(safety) {}
+      safety_(safety),
+      services_(services) {}
 
 void RunReport::write_snapshot(double t) {
   if (!options_.out_dir) return;
@@ -100,8 +103,46 @@ void RunReport::finish(RunResult& result, double last_t) {
   }
   outputs_.write_json("predicted_track.json", {{"duration", duration}, {"events", events}});
   result.summary = summary(result, duration);
+  result.summary["final"] = true;
   outputs_.write_json("summary.json", result.summary);
   outputs_.flush();
+}
+
+void RunReport::checkpoint(std::uint64_t cycles, double t) {
+  if (!options_.out_dir || checkpoint_failed_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (next_checkpoint_ != std::chrono::steady_clock::time_point{} && now < next_checkpoint_) return;
+  next_checkpoint_ = now + outputs_.sync_period();
+  RunResult partial;
+  partial.cycles = cycles;
+  nlohmann::json value = summary(partial, source_.info().duration_s.value_or(t));
+  value["stopped_by"] = nullptr;  // still running
+  value["final"] = false;
+  try {
+    outputs_.write_json("summary.json", value);
+  } catch (const std::exception& e) {
+    checkpoint_failed_ = true;  // the run goes on; finish() tries once more
+    spdlog::error("summary.json not updated during the run: {}", e.what());
+  }
+}
+
+// summary.json's "evidence": what the limits dropped and what came too late to count.
+nlohmann::json RunReport::evidence_summary() const {
+  nlohmann::json rate_limited = nlohmann::json::object(), not_logged = nlohmann::json::object(),
+                 late = nlohmann::json::object();
+  for (const auto& [name, n] : services_.rate_limited()) rate_limited[name] = n;
+  for (const auto& [name, n] : outputs_.evidence_not_logged()) not_logged[name] = n;
+  for (const auto& [name, n] : after_last_commit_) late[name] = n;
+  // Refused at the C ABI: not a JSON object, or a view holding a NUL byte.
+  nlohmann::json invalid = nlohmann::json::object();
+  for (const auto& runner : scheduler_.runners())
+    if (const auto n = runner->instance().emit_counters().invalid; n > 0) invalid[runner->name()] = n;
+  return {{"rate_limited", rate_limited},
+          {"invalid", invalid},
+          {"not_logged", not_logged},
+          {"after_last_commit", late},
+          {"log_bytes", outputs_.evidence_bytes()},
+          {"log_max_bytes", outputs_.evidence_max_bytes()}};
 }
 
 // summary.json's "monitors" (health per monitor); their latencies go to `timing`.
@@ -164,6 +205,7 @@ nlohmann::json RunReport::summary(const RunResult& result, double duration) cons
       {"monitors", monitors},
       {"degraded_monitors", degraded},
       {"evidence_sources", sources},
+      {"evidence", evidence_summary()},
       {"safety", safety_summary()},
       {"timing",
        {{"wall_s", std::chrono::duration<double>(clock_.wall_elapsed()).count()},

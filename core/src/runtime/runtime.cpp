@@ -4,6 +4,7 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <map>
 
 #include <spdlog/spdlog.h>
 
@@ -127,12 +128,24 @@ struct Runtime::State {
         scheduler(task, options, plugins, services, world, *source, clock, [this] { stop_for_signal(); }),
         decisions(task, options, plugins.decision_engine.get(), services, world, outputs, dispatcher, ledger, guard,
                   safety),
-        report(task, options, *source, world, clock, outputs, control, dispatcher, scheduler, decisions, safety) {
+        report(task, options, *source, world, clock, outputs, control, dispatcher, scheduler, decisions, safety,
+               services) {
+    configure_outputs();
     control.set_stop_handler([this](const std::string& origin, const std::string& reason) {
       const StopSent sent = estop.trigger(origin, reason);
       if (!sent.error.empty()) return CommandResult{false, "error", "the stop failed: " + sent.error};
       return CommandResult{true, "ok", sent.skill.empty() ? "the robot was idle" : "stopped '" + sent.skill + "'"};
     });
+  }
+
+  // The outputs' cadence and cap and the monitors' evidence rates (workflow_config); runs
+  // before the run.
+  void configure_outputs() {
+    const task::OutputsConfig& config = task.profile.workflow.outputs;
+    outputs.set_sync_period(std::chrono::milliseconds(static_cast<long>(config.sync_every_s * 1000.0)));
+    outputs.set_evidence_max_bytes(static_cast<std::uint64_t>(config.evidence_max_mb * 1024.0 * 1024.0));
+    for (const auto& use : task.profile.workflow.monitors)
+      if (use.enabled) services.limit_evidence_rate(use.name, use.max_evidence_hz);
   }
 
   static plugin::TaskPlugins all_loaded(plugin::TaskPlugins plugins) {
@@ -197,8 +210,16 @@ struct Runtime::State {
         result.stopped_by = "source_end";
         break;
       }
-      if (!scheduler.pace(*frames)) continue;
-      if (!cycle(*frames, ++cycles, result)) break;
+      try {
+        if (!scheduler.pace(*frames)) continue;
+        if (!cycle(*frames, ++cycles, result)) break;
+      } catch (const std::exception& e) {
+        // Whatever ends the run (a twin robot refusing a program, for one), its outputs
+        // are finalized below.
+        result.stopped_by = "error";
+        result.error = e.what();
+        break;
+      }
     }
     finish(result, cycles);
     return result;
@@ -252,6 +273,7 @@ struct Runtime::State {
     report.publish_status(t);
     report.cycle_time(std::chrono::steady_clock::now() - cycle_start);
     report.progress(t);
+    report.checkpoint(n, t);
     if (!world.error().empty()) {
       result.stopped_by = "error";
       result.error = world.error();
@@ -304,11 +326,26 @@ struct Runtime::State {
     control.set_stop_handler({});
     scheduler.stop();
     for (const auto& record : services.take_evidence_log()) outputs.evidence(record.to_json());
+    count_after_last_commit();
     result.hung_monitors = scheduler.hung_monitors();
     report.publish_status(last_t, true);
     for (auto& pending : control.take()) pending.promise.set_value({false, "stopped", "the run has ended"});
     result.cycles = cycles;
     report.finish(result, last_t);
+  }
+
+  // Evidence no commit will fold: queued in the world model since the last commit, and
+  // held back (latency mode) past the last cycle. Counted in summary.json's "evidence".
+  void count_after_last_commit() {
+    std::map<std::string, std::uint64_t> late;
+    for (const auto& [source_name, n] : world.queued_by_source()) late[source_name] += n;
+    for (const auto& held : scheduler.take_deferred()) ++late[held.record.source];
+    std::uint64_t total = 0;
+    for (const auto& [source_name, n] : late) total += n;
+    if (total > 0)
+      spdlog::info("{} evidence patch(es) came after the last commit and were not applied (summary.json: "
+                   "evidence.after_last_commit)", total);
+    report.set_after_last_commit(std::move(late));
   }
 
   // ---- commands from outside (RuntimeControl) ------------------------------------------

@@ -39,6 +39,7 @@ std::int64_t RuntimeServices::now_ns() { return clock_.now_ns(); }
 aura_status RuntimeServices::emit_evidence(const std::string& instance, nlohmann::json patch) {
   EvidenceRecord record{instance, clock_.now_s(), 0, std::move(patch)};
   std::unique_lock lock(mutex_);
+  if (!within_rate(instance, record.t)) return AURA_BUSY;
   record.sequence = ++sequence_[instance];
   if (auto it = deferring_.find(instance); it != deferring_.end()) {
     record.t = it->second;
@@ -141,6 +142,51 @@ std::vector<EvidenceRecord> RuntimeServices::take_evidence_log() {
   std::stable_sort(out.begin(), out.end(), [](const EvidenceRecord& a, const EvidenceRecord& b) {
     return std::tie(a.t, a.source, a.sequence) < std::tie(b.t, b.source, b.sequence);
   });
+  return out;
+}
+
+bool RuntimeServices::RateLimit::take(double t) {
+  const double capacity = std::max(per_s, 1.0);  // one second's worth, at least one patch
+  if (!started) {
+    started = true;
+    tokens = capacity;
+    last_t = t;
+  }
+  if (t > last_t) {
+    tokens = std::min(capacity, tokens + (t - last_t) * per_s);
+    last_t = t;
+  }
+  if (tokens >= 1.0) {
+    tokens -= 1.0;
+    return true;
+  }
+  ++refused;
+  return false;
+}
+
+bool RuntimeServices::within_rate(const std::string& instance, double t) {
+  const auto it = rate_limits_.find(instance);
+  if (it == rate_limits_.end() || it->second.per_s <= 0) return true;
+  if (it->second.take(t)) return true;
+  if (it->second.refused == 1) {
+    spdlog::warn("[{}] evidence over the limit of {} patches a second (workflow_config max_evidence_hz) is refused "
+                 "with AURA_BUSY; further refusals are counted in summary.json, not logged",
+                 instance, it->second.per_s);
+  }
+  return false;
+}
+
+void RuntimeServices::limit_evidence_rate(const std::string& instance, double per_s) {
+  std::lock_guard lock(mutex_);
+  RateLimit limit;
+  limit.per_s = std::max(per_s, 0.0);
+  rate_limits_[instance] = limit;
+}
+
+std::map<std::string, std::uint64_t> RuntimeServices::rate_limited() const {
+  std::lock_guard lock(mutex_);
+  std::map<std::string, std::uint64_t> out;
+  for (const auto& [name, limit] : rate_limits_) out[name] = limit.refused;
   return out;
 }
 

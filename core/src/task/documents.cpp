@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cmath>
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 namespace aura::task::detail {
@@ -236,6 +237,12 @@ std::optional<Document> parse_yaml_document(std::string_view text, const std::st
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp says "bad file" when its own recursion guard trips (block nesting).
+    out.push_back(Diagnostic{file, "", e.mark.line + 1, e.mark.column + 1,
+                             "found nesting deeper than " + std::to_string(kMaxYamlDepth) +
+                                 " levels, expected a flatter document"});
+    return std::nullopt;
   } catch (const YAML::Exception& e) {
     out.push_back(Diagnostic{file, "", e.mark.line + 1, e.mark.column + 1, "invalid YAML: " + e.msg + ", expected well-formed YAML (check the indentation and quoting)"});
     return std::nullopt;

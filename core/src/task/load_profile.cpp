@@ -8,6 +8,8 @@ bool Loader::fields_known() const {
   return !task_.files.dag.empty() && !task_.files.state_schema.empty() && !task_.files.scene.empty();
 }
 
+bool Loader::skills_known() const { return !task_.files.skills.empty(); }
+
 Expression Loader::parse_condition(const Document& doc, const std::string& at, const json& value, bool* ok) {
   return parse_condition_of(doc, task_, at, value, diags_, ok, fields_known());
 }
@@ -106,7 +108,7 @@ void Loader::check_profile_references(const Document& doc) {
         error(doc, at, "found an " + on + " rule without \"match\", expected the " + on + " it reacts to");
       if (rule.decision == "EXECUTE_ACTION") {
         if (!rule.skill) error(doc, at, "found EXECUTE_ACTION without \"skill\", expected the skill id to run");
-        else if (!task_.find_skill(*rule.skill))
+        else if (skills_known() && !task_.find_skill(*rule.skill))
           error(doc, child(at, "skill"), "found the skill " + quote_text(*rule.skill) + ", expected a skill id: " + join(skill_ids()));
       } else if (rule.skill) {
         error(doc, child(at, "skill"), "found \"skill\" with decision " + rule.decision + ", expected it only with EXECUTE_ACTION");
@@ -124,7 +126,7 @@ void Loader::check_profile_references(const Document& doc) {
   }
   if (const json* mapping = member(j, "action_mapping"); mapping && mapping->is_object())
     for (const auto& [action, skill] : mapping->items())
-      if (skill.is_string() && !task_.find_skill(skill.get<std::string>()))
+      if (skill.is_string() && skills_known() && !task_.find_skill(skill.get<std::string>()))
         error(doc, child("/action_mapping", action),
               "found the skill " + quote_text(skill.get<std::string>()) + ", expected a skill id: " + join(skill_ids()));
   if (const auto& engine = profile.workflow.decision_engine;

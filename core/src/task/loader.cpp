@@ -60,6 +60,10 @@ std::optional<Document> Loader::read(const std::string& name, std::string_view s
     apply_overrides(document->json, parse_overrides(overrides_, diags_), diags_);
   }
   validate(*document, schema);
+  // Every task file is an object: with another root nothing in it can be built, and the
+  // files that refer to it would only repeat the mistake as errors of their own (a DAG
+  // with no nodes: every step a skill names "unknown"). The schema's message says it once.
+  if (!document->json.is_object()) return std::nullopt;
   record_path(schema, std::filesystem::absolute(path, ec));
   return document;
 }

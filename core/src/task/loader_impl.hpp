@@ -85,6 +85,9 @@ class Loader {
   // Binding needs every field: when the DAG, state schema or scene could not be read, only
   // the syntax is checked (the unreadable file is the one mistake to report).
   bool fields_known() const;
+  // Likewise skill references: when robot_skills.json could not be read, the profile's
+  // skill names are not checked against it (every one would be "unknown").
+  bool skills_known() const;
 
   Expression parse_condition(const Document& doc, const std::string& at, const json& value, bool* ok = nullptr);
 

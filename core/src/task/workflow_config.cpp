@@ -31,7 +31,8 @@ const char* const kSchemaText = R"({
         "gate": {"type": "string", "minLength": 1},
         "fatal_when_degraded": {"type": "boolean"},
         "step_states": {"type": "boolean"},
-        "writes": {"type": "array", "uniqueItems": true, "items": {"type": "string", "minLength": 1}}
+        "writes": {"type": "array", "uniqueItems": true, "items": {"type": "string", "minLength": 1}},
+        "max_evidence_hz": {"type": "number", "minimum": 0, "maximum": 1000000}
       },
       "patternProperties": {"^x-": true},
       "required": ["plugin"],
@@ -78,6 +79,15 @@ const char* const kSchemaText = R"({
       },
       "patternProperties": {"^x-": true},
       "additionalProperties": false
+    },
+    "outputs": {
+      "type": "object",
+      "properties": {
+        "sync_every_s": {"type": "number", "minimum": 0.01, "maximum": 3600},
+        "evidence_max_mb": {"type": "number", "exclusiveMinimum": 0, "maximum": 1048576}
+      },
+      "patternProperties": {"^x-": true},
+      "additionalProperties": false
     }
   },
   "patternProperties": {"^x-": true},
@@ -106,6 +116,7 @@ PluginUse parse_use(Kind kind, const json& entry, const std::string& pointer) {
     use.fatal_when_degraded = entry.value("fatal_when_degraded", false);
     use.step_states = entry.value("step_states", false);
     if (auto it = entry.find("writes"); it != entry.end()) use.writes = it->get<std::vector<std::string>>();
+    use.max_evidence_hz = entry.value("max_evidence_hz", kDefaultMaxEvidenceHz);
   }
   if (kind == Kind::decision_engine) use.mode = entry.value("mode", std::string("hybrid"));
   return use;
@@ -167,6 +178,10 @@ WorkflowConfig parse_workflow_config(const nlohmann::json& value, const std::str
     if (auto w = it->find("watchdog_s"); w != it->end() && w->is_number()) config.loop.watchdog_s = w->get<double>();
     if (auto d = it->find("monitor_deadline_s"); d != it->end() && d->is_number())
       config.loop.monitor_deadline_s = d->get<double>();
+  }
+  if (auto it = value.find("outputs"); it != value.end()) {
+    config.outputs.sync_every_s = it->value("sync_every_s", config.outputs.sync_every_s);
+    config.outputs.evidence_max_mb = it->value("evidence_max_mb", config.outputs.evidence_max_mb);
   }
 
   std::map<std::string, std::string> first_use;  // instance name -> pointer of its first use

@@ -205,6 +205,13 @@ std::size_t WorldModel::queued() const {
   return queue_.size();
 }
 
+std::map<std::string, std::size_t> WorldModel::queued_by_source() const {
+  std::lock_guard lock(queue_mutex_);
+  std::map<std::string, std::size_t> out;
+  for (const auto& pending : queue_) ++out[pending.evidence.source];
+  return out;
+}
+
 // ---- writer thread -------------------------------------------------------------------------
 
 ApplyResult WorldModel::apply_pending(Pending&& pending) {

@@ -153,7 +153,10 @@ typedef struct aura_host_api {
    * The host copies it and applies it later through its single writer; validation errors
    * are logged and counted per source, not returned here.
    * Returns AURA_OK when queued, AURA_STOPPED after the monitor's stop returned,
-   * AURA_INVALID_ARGUMENT when `patch_json` is not a JSON object.
+   * AURA_INVALID_ARGUMENT when `patch_json` is not a JSON object (a view holding a NUL
+   * byte included: it is refused whole, never cut at the NUL), AURA_BUSY when the monitor
+   * is over its evidence rate (workflow_config "max_evidence_hz"; the patch is dropped and
+   * counted in the run's summary.json).
    * OWNERSHIP: borrowed for the call. THREAD: any thread, until stop/destroy returns. */
   aura_status (*emit_evidence)(aura_host_context *ctx, aura_string_view patch_json);
 

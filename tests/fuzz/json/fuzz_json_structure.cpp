@@ -1,9 +1,12 @@
 // Fuzzes aura::json::parse_text under small limits. A finding is a crash, a sanitizer
 // report, an exception, a refusal without a diagnostic, or an accepted document that breaks
 // a limit (deeper than max_depth or with more values than max_elements) or that lost a
-// duplicate key (the parsed document has fewer members than the text has keys).
+// duplicate key (the parsed document has fewer members than the text has keys). The
+// refusal's text must be printable: printable_text() changes nothing in it a second time
+// (no raw invalid UTF-8, NUL or ESC reaches a terminal), and escapes every NUL of the input.
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -55,8 +58,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   std::vector<aura::Diagnostic> out;
   const auto parsed = aura::json::parse_text(text, "fuzz.json", out, kLimits);
+  const std::string printable = aura::printable_text(text);
+  if (aura::printable_text(printable) != printable) __builtin_trap();  // idempotent: the output is clean
+  if (printable.find('\0') != std::string::npos) __builtin_trap();
   if (!parsed) {
     if (out.empty()) __builtin_trap();  // a refusal always says why
+    for (const auto& d : out) {
+      const std::string line = d.to_string();
+      if (aura::printable_text(line) != line) __builtin_trap();
+    }
     return 0;
   }
   const Shape shape = shape_of(*parsed);

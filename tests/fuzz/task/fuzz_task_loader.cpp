@@ -1,7 +1,9 @@
 // Fuzzes load_task(): the first input byte picks one file of a copy of tasks/hand_layup
 // (or the YAML profile of tasks/tea_preparation), the rest of the input becomes that
 // file's content. Anything but a Task or a DiagnosticError (a crash, a sanitizer report,
-// another exception) is a finding.
+// another exception) is a finding, and so is a message that misleads: one that is not
+// valid UTF-8 (invalid bytes must be shown escaped), or yaml-cpp's "bad file" for what is
+// a nesting limit.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -9,6 +11,7 @@
 #include <string>
 #include <unistd.h>
 
+#include "aura/json/diagnostic.hpp"
 #include "aura/task/loader.hpp"
 
 namespace {
@@ -62,6 +65,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     (void)aura::task::to_read_task_json(task).dump();
   } catch (const aura::DiagnosticError& e) {
     if (e.diagnostics().empty()) __builtin_trap();  // a DiagnosticError always says why
+    const std::string what = e.what();
+    if (aura::printable_text(what) != what) __builtin_trap();  // raw invalid UTF-8 reached the user
+    if (what.find("bad file") != std::string::npos) __builtin_trap();
   }
   write(file, original);
   return 0;

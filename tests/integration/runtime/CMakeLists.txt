@@ -2,7 +2,7 @@
 set(RUNTIME_TEST_PLUGIN_DIR ${PROJECT_BINARY_DIR}/fixtures/runtime_plugins)
 set(runtime_test_plugins)
 foreach(pair rt_counting:CountingMonitor rt_sleepy:SleepyMonitor rt_failing:FailingMonitor
-             rt_hazard:HazardMonitor rt_hanging:HangingMonitor
+             rt_hazard:HazardMonitor rt_hanging:HangingMonitor rt_flood:FloodMonitor
              rt_engine:TestEngine rt_executor:TimedExecutor)
   string(REPLACE ":" ";" parts ${pair})
   list(GET parts 0 name)
@@ -37,7 +37,17 @@ endif()
 
 aura_add_test(test_run_end SOURCES test_run_end.cpp LIBRARIES nlohmann_json::nlohmann_json)
 if(TARGET test_run_end)
-  add_dependencies(test_run_end aura-host aura_plugins)
-  target_compile_definitions(test_run_end PRIVATE AURA_HOST_EXE="$<TARGET_FILE:aura-host>")
+  add_dependencies(test_run_end aura-host aura_plugins ${runtime_test_plugins})
+  target_compile_definitions(test_run_end PRIVATE AURA_HOST_EXE="$<TARGET_FILE:aura-host>"
+    RUNTIME_TEST_PLUGIN_DIR="${RUNTIME_TEST_PLUGIN_DIR}")
   set_tests_properties(test_run_end PROPERTIES TIMEOUT 300)
+endif()
+
+aura_add_test(test_evidence_limits SOURCES test_evidence_limits.cpp LIBRARIES aura_runtime)
+if(TARGET test_evidence_limits)
+  add_dependencies(test_evidence_limits ${runtime_test_plugins})
+  target_compile_definitions(test_evidence_limits PRIVATE
+    RUNTIME_TEST_PLUGIN_DIR="${RUNTIME_TEST_PLUGIN_DIR}"
+    RUNTIME_TEST_TASK_DIR="${CMAKE_CURRENT_SOURCE_DIR}/task")
+  set_tests_properties(test_evidence_limits PROPERTIES TIMEOUT 300)
 endif()

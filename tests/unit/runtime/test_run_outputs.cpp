@@ -74,3 +74,28 @@ TEST_CASE("without a directory nothing is written", "[runtime][outputs]") {
   outputs.flush();
   CHECK_FALSE(outputs.dir().has_value());
 }
+
+TEST_CASE("evidence.jsonl stops at its cap and counts what it left out per source", "[runtime][outputs]") {
+  aura::test::TempDir dir;
+  std::uint64_t size = 0;
+  {
+    RunOutputs outputs(dir.path());
+    outputs.set_evidence_max_bytes(4096);
+    for (int i = 0; i < 200; ++i) {
+      outputs.evidence({{"t", i * 0.1}, {"source", i % 4 == 0 ? "camera" : "imu"}, {"patch", {{"i", i}}}});
+      outputs.decision({{"cycle", i}});  // the other files have no cap
+    }
+    size = outputs.evidence_bytes();
+    CHECK(size <= 4096);
+    CHECK(size > 4096 - 100);  // filled up to less than a row short
+    const auto& dropped = outputs.evidence_not_logged();
+    std::size_t lines = 0;
+    std::istringstream log(read(dir.path() / "evidence.jsonl"));
+    for (std::string line; std::getline(log, line);) ++lines;
+    CHECK(lines + dropped.at("camera") + dropped.at("imu") == 200);
+    CHECK(dropped.at("imu") > dropped.at("camera"));
+  }
+  CHECK(std::filesystem::file_size(dir.path() / "evidence.jsonl") == size);
+  const std::string decisions = read(dir.path() / "decisions.jsonl");
+  CHECK(std::count(decisions.begin(), decisions.end(), '\n') == 200);
+}

@@ -85,7 +85,7 @@ TEST_CASE("workflow_config: mistakes are reported with file and pointer, all at 
             "string matching \"^[a-z0-9_]+$\"",
             "t/task_profile.json: /workflow_config/loop/rate_hz: found integer 0, expected more than 0",
             "t/task_profile.json: /workflow_config/monitors/0/colour: unknown field \"colour\" (allowed: config, "
-            "enabled, every_n_frames, every_s, fatal_when_degraded, gate, name, plugin, priority, slow, step_states, "
+            "enabled, every_n_frames, every_s, fatal_when_degraded, gate, max_evidence_hz, name, plugin, priority, slow, step_states, "
             "writes, names matching \"^x-\")",
             "t/task_profile.json: /workflow_config/monitors/0/slow: found string \"yes\", expected boolean",
             "t/task_profile.json: /workflow_config/monitors/1: missing required field \"plugin\"",
@@ -113,4 +113,38 @@ TEST_CASE("workflow_config: not an object") {
   std::vector<Diagnostic> diagnostics;
   parse_workflow_config(json::array(), "p.json", "/workflow_config", diagnostics);
   CHECK(messages(diagnostics) == std::vector<std::string>{"p.json: /workflow_config: found array, expected object"});
+}
+
+TEST_CASE("workflow_config: the evidence rate and the outputs' limits, with their defaults") {
+  std::vector<Diagnostic> diagnostics;
+  const auto defaults = parse_workflow_config(json::parse(R"({"monitors": [{"plugin": "a"}]})"), "p.json",
+                                              "/workflow_config", diagnostics);
+  REQUIRE(diagnostics.empty());
+  CHECK(defaults.monitors[0].max_evidence_hz == aura::task::kDefaultMaxEvidenceHz);
+  CHECK(aura::task::kDefaultMaxEvidenceHz == 1000.0);
+  CHECK(defaults.outputs.sync_every_s == 1.0);
+  CHECK(defaults.outputs.evidence_max_mb == 512.0);
+
+  const auto set = parse_workflow_config(
+      json::parse(R"({"monitors": [{"plugin": "a", "max_evidence_hz": 0}, {"plugin": "b", "max_evidence_hz": 50.5}],
+                     "outputs": {"sync_every_s": 0.25, "evidence_max_mb": 8}})"),
+      "p.json", "/workflow_config", diagnostics);
+  REQUIRE(diagnostics.empty());
+  CHECK(set.monitors[0].max_evidence_hz == 0.0);  // no limit
+  CHECK(set.monitors[1].max_evidence_hz == 50.5);
+  CHECK(set.outputs.sync_every_s == 0.25);
+  CHECK(set.outputs.evidence_max_mb == 8.0);
+
+  for (const char* bad : {R"({"monitors": [{"plugin": "a", "max_evidence_hz": -1}]})",
+                          R"({"monitors": [{"plugin": "a", "max_evidence_hz": "fast"}]})",
+                          R"({"outputs": {"sync_every_s": 0}})", R"({"outputs": {"evidence_max_mb": 0}})",
+                          R"({"outputs": {"evidence_max_gb": 1}})"}) {
+    INFO(bad);
+    std::vector<Diagnostic> refused;
+    parse_workflow_config(json::parse(bad), "p.json", "/workflow_config", refused);
+    REQUIRE(refused.size() == 1);
+    const std::string text = refused[0].to_string();
+    CHECK((text.find("/workflow_config/monitors/0/max_evidence_hz") != std::string::npos ||
+           text.find("/workflow_config/outputs") != std::string::npos));
+  }
 }

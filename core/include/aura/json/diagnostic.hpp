@@ -22,9 +22,14 @@ struct Diagnostic {
   int column = 0;       // 1-based, 0 = unknown
   std::string message;  // "found X, expected Y"
 
-  // "file:line:column: message" or "file: /pointer: message".
+  // "file:line:column: message" or "file: /pointer: message", through printable_text: a
+  // name with invalid UTF-8 is shown escaped ("step_\xC3"), never cut or garbled.
   std::string to_string() const;
 };
+
+// `text` with every byte that is not part of well-formed UTF-8, and NUL, ESC and DEL, as
+// \xHH; everything else as it is.
+std::string printable_text(std::string_view text);
 
 // Every diagnostic's to_string() on a line of its own, each after `indent`, the lines
 // joined by '\n' (no trailing one). DiagnosticError::what() is join_diagnostics(d).

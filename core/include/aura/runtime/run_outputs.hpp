@@ -14,11 +14,16 @@
 // written to FILE.tmp, synced and renamed over FILE: a reader sees the old or the new one.
 // A write that fails (disk full) is logged once per file and the run goes on: a robot's
 // supervisor does not stop for its log.
+// Growth: evidence.jsonl stops at `evidence_max_bytes` (workflow_config outputs.
+// evidence_max_mb); a row that would pass it is not written, counted per source
+// (evidence_not_logged()) and logged once per source.
 // THREAD: cycle thread only.
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -37,10 +42,18 @@ class RunOutputs {
   RunOutputs& operator=(const RunOutputs&) = delete;
 
   void decision(const nlohmann::json& row) { line(decisions_, row); }
-  void evidence(const nlohmann::json& row) { line(evidence_, row); }
+  void evidence(const nlohmann::json& row);
   void snapshot(const nlohmann::json& row) { line(snapshots_, row); }
   void write_json(const std::string& file, const nlohmann::json& value);
   void flush();  // fdatasync every JSONL file now
+
+  void set_sync_period(std::chrono::milliseconds period) { sync_period_ = period; }
+  std::chrono::milliseconds sync_period() const { return sync_period_; }
+  void set_evidence_max_bytes(std::uint64_t max) { evidence_max_bytes_ = max; }
+  std::uint64_t evidence_max_bytes() const { return evidence_max_bytes_; }
+  std::uint64_t evidence_bytes() const { return evidence_.bytes; }
+  // Rows of each source left out of evidence.jsonl because it reached its cap.
+  const std::map<std::string, std::uint64_t>& evidence_not_logged() const { return not_logged_; }
 
   const std::optional<std::filesystem::path>& dir() const { return dir_; }
 
@@ -49,6 +62,7 @@ class RunOutputs {
     std::filesystem::path path;
     int fd = -1;
     bool failed = false;  // a write failed and was logged
+    std::uint64_t bytes = 0;  // written so far
   };
 
   void line(File& file, const nlohmann::json& row);
@@ -60,6 +74,8 @@ class RunOutputs {
   std::chrono::milliseconds sync_period_;
   std::chrono::steady_clock::time_point last_sync_;
   File decisions_, evidence_, snapshots_;
+  std::uint64_t evidence_max_bytes_ = std::uint64_t{512} << 20;
+  std::map<std::string, std::uint64_t> not_logged_;
 };
 
 }  // namespace aura::runtime

@@ -7,6 +7,10 @@
 // description (task dir, output dir, clock, source), model_chat the model
 // service when one is configured (AURA_NOT_SUPPORTED otherwise). Run completions are
 // remembered so the dispatcher polls the run at once.
+// RATE LIMIT. An instance given limit_evidence_rate() gets a token bucket of `per_s`
+// patches a second of host time (media time offline, so offline runs stay deterministic),
+// holding one second's worth (at least one); a patch over it is refused with AURA_BUSY before it reaches
+// the world model or the log, counted (rate_limited()) and logged once per instance.
 // THREAD: every member is safe from any thread.
 #pragma once
 
@@ -91,8 +95,25 @@ class RuntimeServices final : public plugin::HostServices {
   // Instances that reported a finished run since the last call.
   std::set<std::string> take_finished_runs();
 
+  // Caps `instance`'s evidence at `per_s` patches a second (0: no cap). Before the run.
+  void limit_evidence_rate(const std::string& instance, double per_s);
+  // Patches refused by the rate limit so far, per instance (instances with a limit only).
+  std::map<std::string, std::uint64_t> rate_limited() const;
+
  private:
   void submit(EvidenceRecord record);
+
+  struct RateLimit {
+    double per_s = 0.0;
+    double tokens = 0.0;
+    double last_t = 0.0;
+    bool started = false;
+    std::uint64_t refused = 0;
+    // True when a patch at host time `t` fits; refills at per_s, at most per_s tokens.
+    bool take(double t);
+  };
+  // False (and counted, logged once) when `instance` is over its rate. Under mutex_.
+  bool within_rate(const std::string& instance, double t);
 
   world::WorldModel& world_;
   const RunClock& clock_;
@@ -105,6 +126,7 @@ class RuntimeServices final : public plugin::HostServices {
   std::map<std::string, std::vector<DeferredEvidence>> deferred_;
   std::vector<EvidenceRecord> log_;
   std::set<std::string> finished_runs_;
+  std::map<std::string, RateLimit> rate_limits_;
   ModelChatFn model_chat_;
 
   std::mutex snapshot_mutex_;

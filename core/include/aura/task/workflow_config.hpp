@@ -9,7 +9,8 @@
 //     ],
 //     "decision_engine": {"plugin": "hybrid_bt", "mode": "hybrid", "config": {...}},
 //     "skill_executors": [{"name": "prog", "plugin": "prog", "config": {...}}],
-//     "loop": {"rate_hz": 30, "max_cycles": 0}
+//     "loop": {"rate_hz": 30, "max_cycles": 0},
+//     "outputs": {"sync_every_s": 1.0, "evidence_max_mb": 512}
 //   }
 //
 // "name" (the instance name, unique in the task) defaults to "plugin". "enabled" defaults
@@ -28,6 +29,9 @@ namespace aura::task {
 
 enum class Kind { monitor, skill_executor, decision_engine };
 const char* to_string(Kind kind);
+
+// The default of a monitor's "max_evidence_hz".
+inline constexpr double kDefaultMaxEvidenceHz = 1000.0;
 
 struct PluginUse {
   Kind kind = Kind::monitor;
@@ -50,6 +54,10 @@ struct PluginUse {
   // "writes": the fields the monitor says it writes (aura-host --check warns when two
   // monitors write one field that neither owns). Empty when not declared.
   std::vector<std::string> writes = {};
+  // "max_evidence_hz": the most evidence patches a second (host time: media time offline)
+  // the host takes from this monitor, with a burst of one second's worth; the rest is
+  // refused with AURA_BUSY and counted in summary.json. 0 = no limit.
+  double max_evidence_hz = kDefaultMaxEvidenceHz;
 
   std::string mode;  // decision engine: "hybrid" | "bt-only" | "llm-only"
 };
@@ -66,11 +74,21 @@ struct LoopConfig {
   std::optional<double> monitor_deadline_s;
 };
 
+// What the run writes to --out (docs/configuration.md, "outputs").
+struct OutputsConfig {
+  // The JSONL files are fdatasync'ed and summary.json rewritten at most this often.
+  double sync_every_s = 1.0;
+  // evidence.jsonl stops growing at this size; later evidence still reaches the world
+  // model but is not logged, and is counted per source in summary.json.
+  double evidence_max_mb = 512.0;
+};
+
 struct WorkflowConfig {
   std::vector<PluginUse> monitors;
   std::optional<PluginUse> decision_engine;
   std::vector<PluginUse> skill_executors;
   LoopConfig loop;
+  OutputsConfig outputs;
 
   // Every use, monitors first, then executors, then the engine.
   std::vector<const PluginUse*> all() const;

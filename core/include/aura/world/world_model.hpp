@@ -133,6 +133,9 @@ class WorldModel {
   const SnapshotHistory& history() const { return history_; }
   std::map<std::string, SourceStats> source_stats() const;
   std::size_t queued() const;
+  // The queued patches per source: what the next commit would fold (at the end of a run,
+  // what was emitted after the last commit).
+  std::map<std::string, std::size_t> queued_by_source() const;
   const FieldTable& fields() const { return fields_; }  // immutable
   const WorldSpec& spec() const { return spec_; }       // immutable
 

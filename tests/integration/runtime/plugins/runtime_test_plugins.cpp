@@ -138,6 +138,44 @@ class HangingMonitor : public aura::sdk::Monitor {
   std::int64_t seen_ = 0;
 };
 
+// A 10 kHz sensor stand-in: emits `per_frame` patches on every frame (334 at 30 fps is
+// 10 kHz) and takes AURA_BUSY (over its rate) as the host's answer, not as a failure. With
+// "nul": true its first call also emits a view whose size counts a NUL and a tail, and
+// reports the status it got as extensions.flood.nul_status.
+class FloodMonitor : public aura::sdk::Monitor {
+ public:
+  static constexpr const char* kName = "rt_flood";
+  static constexpr const char* kVersion = "1.0.0";
+  static constexpr const char* kDescription = "emits evidence at a high rate (runtime test)";
+  static constexpr const char* kConfigSchema =
+      R"({"type": "object", "properties": {"per_frame": {"type": "integer", "minimum": 0},
+          "nul": {"type": "boolean"}}, "additionalProperties": false})";
+  FloodMonitor(aura::sdk::Host host, std::string_view config)
+      : Monitor(host),
+        per_frame_(static_cast<std::int64_t>(config_number(config, "per_frame", 334))),
+        nul_(nlohmann::json::parse(config).value("nul", false)) {}
+  void on_frame(const aura::sdk::Frame&) override {
+    if (nul_ && frames_ == 0) {
+      static constexpr char kText[] = "{\"extensions\": {\"flood\": {\"head\": 1}}}\0{\"tail\": 2}";
+      const aura_status status = host().emit_evidence(std::string_view(kText, sizeof kText - 1));
+      aura::sdk::check(host().emit_evidence("{\"extensions\": {\"flood\": {\"nul_status\": " +
+                                            std::to_string(status) + "}}}"),
+                       "emit_evidence");
+    }
+    ++frames_;
+    for (std::int64_t i = 0; i < per_frame_; ++i) {
+      const aura_status status = host().emit_evidence("{\"extensions\": {\"flood\": {\"frame\": " +
+                                                      std::to_string(frames_) + ", \"i\": " + std::to_string(i) + "}}}");
+      if (status != AURA_OK && status != AURA_BUSY) aura::sdk::check(status, "emit_evidence");
+    }
+  }
+
+ private:
+  std::int64_t per_frame_;
+  bool nul_;
+  std::int64_t frames_ = 0;
+};
+
 // Throws from every on_frame.
 class FailingMonitor : public aura::sdk::Monitor {
  public:
