@@ -10,8 +10,7 @@ add_library(aura_plugin_support STATIC
   src/output_log.cpp
   src/frame.cpp
   src/task.cpp
-  src/task_model.cpp
-  src/snapshot_view.cpp)
+  src/task_model.cpp)
 target_include_directories(aura_plugin_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(aura_plugin_support PUBLIC Aura::sdk aura_json aura_task aura_opencv nlohmann_json::nlohmann_json)
 set_target_properties(aura_plugin_support PROPERTIES POSITION_INDEPENDENT_CODE ON)

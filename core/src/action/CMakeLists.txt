@@ -5,6 +5,7 @@ add_library(aura_action STATIC
   check.cpp
   interpreter.cpp
   kinematics.cpp
+  motion_bounds.cpp
   named_positions.cpp
   program.cpp
   program_args.cpp

@@ -49,6 +49,7 @@ void Interpreter::advance_to(std::int64_t now_ns) {
     if (state_ == RunState::running && step_active_ && pc_ < program_.steps.size() &&
         holds<Wait>(program_.steps[pc_]))
       wait_left_ns_ -= period;
+    if (state_ == RunState::running && step_active_) deadline_.tick(period);
     process();
   }
 }
@@ -147,8 +148,15 @@ bool Interpreter::finish_current() {
       fail(st.fault);
       return false;
     }
-    if (command_ && st.completed < *command_) return false;
+    if (command_ && st.completed < *command_) {
+      if (deadline_.expired()) {
+        backend_.stop();
+        fail(deadline_.expired_text());
+      }
+      return false;
+    }
   }
+  deadline_.disarm();
   if (restore_compliant_) {
     backend_.set_compliant(true);
     restore_compliant_ = false;
@@ -164,7 +172,16 @@ void Interpreter::begin(std::size_t index) {
   const Step& s = program_.steps[index];
   step_start_s_ = now_s();
   const double speed = std::clamp(speed_ * options_.speed_scale, 1e-6, 1.0);
-  auto start_motion = [&](auto issue) {
+  const RobotState& now = backend_.state();
+  // Arms the command's timeout; false (the run failed) when it would be too long.
+  auto timed = [&](double planned_s) {
+    step_active_ = true;
+    const std::string refused = deadline_.arm(planned_s, options_.motion_timeout);
+    if (!refused.empty()) fail(refused);
+    return refused.empty();
+  };
+  auto start_motion = [&](double planned_s, auto issue) {
+    if (!timed(planned_s)) return;
     if (compliant_) {
       backend_.set_compliant(false);
       restore_compliant_ = true;
@@ -180,7 +197,8 @@ void Interpreter::begin(std::size_t index) {
       [&](const auto& op) {
         using T = std::decay_t<decltype(op)>;
         if constexpr (std::is_same_v<T, MoveJoints>) {
-          start_motion([&] { return backend_.move_joints(op.target, speed); });
+          start_motion(planned_joint_move_s(now.joints, op.target, speed, options_.limits),
+                       [&] { return backend_.move_joints(op.target, speed); });
         } else if constexpr (std::is_same_v<T, MoveNamedJoints>) {
           const auto q = joints_of(op.name);
           if (!q) {
@@ -188,9 +206,11 @@ void Interpreter::begin(std::size_t index) {
             return fail(positions_.contains(op.name) ? "no IK solution for '" + op.name + "' within the joint limits"
                                                      : "unknown named position '" + op.name + "'");
           }
-          start_motion([&] { return backend_.move_joints(*q, speed); });
+          start_motion(planned_joint_move_s(now.joints, *q, speed, options_.limits),
+                       [&] { return backend_.move_joints(*q, speed); });
         } else if constexpr (std::is_same_v<T, MovePose>) {
-          start_motion([&] { return backend_.move_linear(op.target, speed); });
+          start_motion(planned_linear_move_s(now.joints, op.target, speed, options_.limits, options_.motion_timeout),
+                       [&] { return backend_.move_linear(op.target, speed); });
         } else if constexpr (std::is_same_v<T, MoveNamedPose>) {
           const NamedPosition* p = positions_.find(op.name);
           if (!p) {
@@ -198,7 +218,8 @@ void Interpreter::begin(std::size_t index) {
             return fail("unknown named position '" + op.name + "'");
           }
           const Pose target = positions_.pose_of(*p);
-          start_motion([&] { return backend_.move_linear(target, speed); });
+          start_motion(planned_linear_move_s(now.joints, target, speed, options_.limits, options_.motion_timeout),
+                       [&] { return backend_.move_linear(target, speed); });
         } else if constexpr (std::is_same_v<T, MoveRelative>) {
           step_active_ = true;
           const NamedPosition* p = positions_.find(op.reference);
@@ -209,15 +230,16 @@ void Interpreter::begin(std::size_t index) {
           const auto r = ur5::regularized_ik(target, *q_ref);
           if (!r.converged || !options_.limits.contains(r.q))
             return fail("target out of reach on the reference's IK branch");
-          start_motion([&] { return backend_.move_joints(r.q, speed); });
+          start_motion(planned_joint_move_s(now.joints, r.q, speed, options_.limits),
+                       [&] { return backend_.move_joints(r.q, speed); });
         } else if constexpr (std::is_same_v<T, Wait>) {
           // The parser bounds a wait; clamp again so no program built in code overflows.
-          wait_left_ns_ = std::llround(std::clamp(op.seconds, 0.0, kMaxWaitSeconds) * 1e9);
+          wait_left_ns_ = checked_ns(std::min(op.seconds, kMaxWaitSeconds), kMaxWaitSeconds).value_or(0);
           step_active_ = true;
           command_.reset();
         } else if constexpr (std::is_same_v<T, SetGripper>) {
-          command_ = backend_.set_gripper(op.position);
-          step_active_ = true;
+          if (timed(planned_gripper_s(now.gripper, op.position, options_.motion_timeout)))
+            command_ = backend_.set_gripper(op.position);
         } else if constexpr (std::is_same_v<T, SetSpeed>) {
           speed_ = op.fraction;
           instant();

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "aura/action/motion_bounds.hpp"
 
 namespace aura::action {
 
@@ -70,6 +73,10 @@ struct SimulatedUr5::Motion {
 };
 
 SimulatedUr5::SimulatedUr5(SimConfig config, std::int64_t start_time_ns) : config_(std::move(config)) {
+  if (const std::string problem = motion_limits_problem(config_.limits, config_.linear_velocity,
+                                                        config_.linear_acceleration, config_.angular_velocity);
+      !problem.empty())
+    throw std::invalid_argument("sim: " + problem);
   state_.time_ns = start_time_ns;
   state_.joints = config_.initial_joints;
   state_.gripper = std::clamp(config_.initial_gripper, 0.0, 1.0);

@@ -1,6 +1,7 @@
 // UrBackend (aura/action/ur_backend.hpp): commands become URScript programs sent through
 // the I/O thread (ur_io.hpp); sync() reads its samples and events and settles motions.
 #include "aura/action/ur_backend.hpp"
+#include "aura/action/motion_bounds.hpp"
 
 #include <algorithm>
 #include <array>
@@ -76,6 +77,14 @@ UrBackend::UrBackend(UrConfig config, std::int64_t start_time_ns) : config_(std:
                                 urscript::number(config_.rtde_frequency) + " Hz), found " +
                                 (std::isfinite(config_.heartbeat_timeout_s) ? urscript::number(config_.heartbeat_timeout_s)
                                                                             : std::string("a non-finite number")));
+  // The limits every movej / movel and stopj is sent with (motion_bounds.hpp).
+  const auto& l = config_.limits;
+  JointLimits joints = JointLimits::ur5();
+  joints.max_velocity.setConstant(l.joint_velocity);
+  joints.max_acceleration.setConstant(l.joint_acceleration);
+  std::string problem = motion_limits_problem(joints, l.linear_velocity, l.linear_acceleration);
+  if (problem.empty()) problem = stop_deceleration_problem(config_.stop_deceleration);
+  if (!problem.empty()) throw std::invalid_argument("ur: " + problem);
   state_.time_ns = start_time_ns;
   state_.available = false;
   io_ = std::make_unique<Io>(config_);

@@ -19,6 +19,7 @@ namespace {
 using nlohmann::json;
 
 constexpr std::size_t kMaxUtteranceChars = 2000;
+constexpr std::size_t kMaxReasonChars = 500;
 
 // JSON text; invalid UTF-8 (say, from a percent-decoded path) becomes U+FFFD, never a throw.
 std::string text_of(const json& value) { return value.dump(-1, ' ', false, json::error_handler_t::replace); }
@@ -128,6 +129,32 @@ const json& member(const json& object, const char* key) {
   return it == object.end() ? kNull : *it;
 }
 
+// An execute body's "force" and "reason": the reason when forced, nullopt when not, or the
+// 400 / 413 reply. A forced request needs a reason of printable text (it goes to the log).
+std::variant<std::optional<std::string>, Reply> force_of(const json& body) {
+  const json& force = member(body, "force");
+  const json& reason = member(body, "reason");
+  if (!force.is_null() && !force.is_boolean())
+    return error_reply(400, "malformed_body", "\"force\" must be true or false, found " + text_of(force));
+  if (!force.is_boolean() || !force.get<bool>()) {
+    if (!reason.is_null())
+      return error_reply(400, "malformed_body", "\"reason\" is read only with \"force\": true (it says why the gates are skipped)");
+    return std::optional<std::string>();
+  }
+  if (!reason.is_string() || trim(reason.get_ref<const std::string&>()).empty())
+    return error_reply(400, "malformed_body",
+                       "\"force\": true needs a non-empty \"reason\" string (it is logged and recorded in the decision), found " +
+                           (reason.is_null() ? std::string("none") : text_of(reason)));
+  const std::string& text = reason.get_ref<const std::string&>();
+  if (text.size() > kMaxReasonChars)
+    return error_reply(413, "payload_too_large", "\"reason\" is " + std::to_string(text.size()) + " bytes; at most " +
+                                                     std::to_string(kMaxReasonChars) + " are accepted");
+  for (const char c : text)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      return error_reply(400, "malformed_body", "\"reason\" must be one line of text, found a control character");
+  return std::optional<std::string>(text);
+}
+
 // The snapshot's JSON, or {} before the first one (no copy either way).
 const json& snapshot_json(const std::shared_ptr<const world::Snapshot>& snapshot) {
   static const json kEmpty = json::object();
@@ -181,7 +208,7 @@ Reply command_reply(const runtime::CommandResult& result) {
   if (result.ok) return json_reply({{"ok", true}, {"code", result.code}, {"message", result.message}});
   unsigned status = 422;
   if (result.code == "unknown_skill" || result.code == "unknown_monitor") status = 404;
-  else if (result.code == "robot_busy" || result.code == "safety" || result.code == "stopped" ||
+  else if (result.code == "robot_busy" || result.code == "safety" || result.code == "stopped" || result.code == "refused" ||
            result.code == "recovery_refused")
     status = 409;
   else if (result.code == "not_supported") status = 501;
@@ -287,7 +314,7 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
   runtime::Command command;
   switch (kind) {
     case PostKind::execute: {
-      if (auto bad = only_keys(body, {"parameters"})) return *bad;
+      if (auto bad = only_keys(body, {"parameters", "force", "reason"})) return *bad;
       const std::string& id = parts[2];
       if (!sources_.task.find_skill(id)) return error_reply(404, "unknown_skill", "no skill '" + id + "' in this task");
       const json parameters = body.value("parameters", json::object());
@@ -295,7 +322,10 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
         return error_reply(400, "malformed_body",
                            std::string("\"parameters\" must be a JSON object, found ") + parameters.type_name());
       if (auto bad = unknown_parameter(*sources_.task.find_skill(id), parameters)) return *bad;
-      command = runtime::ExecuteSkill{id, parameters};
+      auto forced = force_of(body);
+      if (auto* bad = std::get_if<Reply>(&forced)) return std::move(*bad);
+      command = runtime::ExecuteSkill{id, parameters, std::get<std::optional<std::string>>(forced).has_value(),
+                                      std::get<std::optional<std::string>>(forced).value_or("")};
       break;
     }
     case PostKind::stop:

@@ -4,6 +4,7 @@ add_library(aura_runtime STATIC
   cycle_watchdog.cpp
   decision_pipeline.cpp
   emergency_stop.cpp
+  manual_gates.cpp
   monitor_runner.cpp
   monitor_scheduler.cpp
   operator_commands.cpp

@@ -198,21 +198,43 @@ std::optional<std::string> DecisionPipeline::safety_violation() const {
 }
 
 CommandResult DecisionPipeline::execute(const ExecuteSkill& c, double t) {
-  if (!task_.find_skill(c.skill)) return {false, "unknown_skill", "no skill '" + c.skill + "' in this task"};
+  const task::Skill* skill = task_.find_skill(c.skill);
+  if (!skill) return {false, "unknown_skill", "no skill '" + c.skill + "' in this task"};
+  // Never forced: a safety rule, a busy robot.
   if (auto violation = safety_violation()) return {false, "safety", "refused by safety rule " + *violation};
   if (dispatcher_.busy()) return {false, "robot_busy", "the robot is running '" + dispatcher_.current()->skill + "'"};
+  static const nlohmann::json kNoSnapshot = nlohmann::json::object();
+  const auto snapshot = world_.snapshot();
+  const ManualVerdict verdict = manual_.check(*skill, c.parameters, snapshot ? snapshot->json() : kNoSnapshot);
+  if (verdict.refusal && !(c.force && verdict.can_force())) {
+    spdlog::info("manual trigger of '{}' refused: {}", c.skill, verdict.refusal->message);
+    return *verdict.refusal;
+  }
   Decision d;
   d.type = DecisionType::execute_action;
   d.action = c.skill;
   d.parameters = c.parameters;
-  d.trace = nlohmann::json::array({"manual: operator request; safety rules clear; robot idle"});
   d.extra = {{"origin", "operator"}};
+  if (c.force) {
+    const std::string overridden = verdict.refusal ? verdict.refusal->message : std::string("nothing (the gates passed)");
+    spdlog::warn("manual trigger of '{}' forced by the operator, reason \"{}\"; overriding: {}", c.skill, c.reason,
+                 overridden);
+    d.trace = nlohmann::json::array({"manual: operator request, forced: " + c.reason, "safety rules clear; robot idle",
+                                     verdict.refusal ? "gates overridden: " + verdict.refusal->message : verdict.passed});
+    d.extra["forced"] = true;
+    d.extra["force_reason"] = c.reason;
+    if (verdict.refusal) d.extra["overridden"] = verdict.refusal->message;
+  } else {
+    d.trace = nlohmann::json::array({"manual: operator request", "safety rules clear; robot idle", verdict.passed});
+  }
   record(d, decision::to_row(d, t, world_.cycle()));
   act(d, t);
   if (!dispatcher_.busy())
     return {false, "rejected",
             dispatcher_.last_refusal().empty() ? "the skill did not start (see the log)" : dispatcher_.last_refusal()};
-  return {true, "ok", "started '" + c.skill + "'"};
+  std::string started = "started '";
+  started.append(c.skill).append(c.force ? "' (forced)" : "'");
+  return {true, "ok", std::move(started)};
 }
 
 }  // namespace aura::runtime

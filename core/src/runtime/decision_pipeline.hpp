@@ -29,6 +29,7 @@
 #include "aura/runtime/skill_dispatcher.hpp"
 #include "aura/task/task.hpp"
 #include "aura/world/world_model.hpp"
+#include "manual_gates.hpp"
 #include "run_report.hpp"
 #include "skill_ledger.hpp"
 
@@ -48,14 +49,17 @@ class DecisionPipeline {
         dispatcher_(dispatcher),
         ledger_(ledger),
         guard_(guard),
-        safety_(safety) {}
+        safety_(safety),
+        manual_(task) {}
 
   // Asks the engine (none: nothing happens), records and acts on its decision.
   void decide(double t, const char* trigger);
   // Every safety rule after a commit; true when an ABORT rule stopped the robot (the
   // engine is not asked in this cycle).
   bool enforce_safety(double t);
-  // An operator's skill request (RuntimeControl): checked like an engine's EXECUTE_ACTION.
+  // An operator's skill request (RuntimeControl): the safety rules, the robot idle, then the
+  // engine's gates (manual_gates.hpp) unless forced with a reason; then started like an
+  // engine's EXECUTE_ACTION and recorded with origin "operator" (and forced / force_reason).
   CommandResult execute(const ExecuteSkill& c, double t);
   // "<rule id>: <message>" of the first safety rule that holds now.
   std::optional<std::string> safety_violation() const;
@@ -82,6 +86,7 @@ class DecisionPipeline {
   SkillLedger& ledger_;
   SafetyGuard& guard_;
   SafetyLog& safety_;
+  ManualGates manual_;
   std::uint64_t ticks_ = 0;
   std::array<std::uint64_t, decision::kDecisionTypes.size()> by_type_{};
   std::deque<nlohmann::json> recent_;  // the last 200 rows, for the published status

@@ -35,7 +35,9 @@ add_library(aura_task STATIC
   owners.cpp
   report.cpp
   schemas.cpp
+  skill_gates.cpp
   skill_resolver.cpp
+  snapshot_view.cpp
   task.cpp
   value.cpp
   workflow_config.cpp)

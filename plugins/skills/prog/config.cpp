@@ -83,6 +83,10 @@ Config read_config(std::string_view text) {
   c.sim.linear_velocity = config.value("linear_velocity", 0.25);
   c.sim.linear_acceleration = config.value("linear_acceleration", 1.2);
   c.sim.gripper_stroke_time_s = config.value("gripper_stroke_time_s", 0.7);
+  if (const auto timeout = config.find("motion_timeout"); timeout != config.end()) {
+    c.motion_timeout_factor = timeout->value("factor", c.motion_timeout_factor);
+    c.motion_timeout_margin_s = timeout->value("margin_s", c.motion_timeout_margin_s);
+  }
   if (config.contains("initial_joints"))
     for (int i = 0; i < 6; ++i) c.sim.initial_joints[i] = config["initial_joints"][static_cast<std::size_t>(i)].get<double>();
   c.initial_position = config.value("initial_position", "");

@@ -21,12 +21,16 @@ inline constexpr const char* kSchema = R"schema({
                 "oneOf": [{"enum": ["sim"]},
                           {"type": "object", "additionalProperties": false, "required": ["ur"],
                            "properties": {"ur": {"$ref": "#/definitions/ur"}}}]},
-    "speed_scale": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+    "speed_scale": {"type": "number", "minimum": 0.01, "maximum": 1},
     "control_period_s": {"type": "number", "minimum": 0.001, "maximum": 0.1},
-    "joint_velocity": {"type": "number", "exclusiveMinimum": 0, "maximum": 3.15},
-    "joint_acceleration": {"type": "number", "exclusiveMinimum": 0, "maximum": 40},
-    "linear_velocity": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
-    "linear_acceleration": {"type": "number", "exclusiveMinimum": 0, "maximum": 10},
+    "joint_velocity": {"type": "number", "minimum": 0.01, "maximum": 3.15},
+    "joint_acceleration": {"type": "number", "minimum": 0.01, "maximum": 40},
+    "linear_velocity": {"type": "number", "minimum": 0.001, "maximum": 1},
+    "linear_acceleration": {"type": "number", "minimum": 0.01, "maximum": 10},
+    "motion_timeout": {"description": "every motion times out after its planned duration x factor + margin_s",
+                       "type": "object", "additionalProperties": false, "properties": {
+                         "factor": {"type": "number", "minimum": 1, "maximum": 100},
+                         "margin_s": {"type": "number", "minimum": 0, "maximum": 600}}},
     "gripper_stroke_time_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 10},
     "initial_position": {"type": "string", "minLength": 1},
     "initial_joints": {"type": "array", "items": {"type": "number"}, "minItems": 6, "maxItems": 6},
@@ -52,7 +56,7 @@ inline constexpr const char* kSchema = R"schema({
         "rtde_frequency": {"type": "number", "exclusiveMinimum": 0, "maximum": 500},
         "joint_tolerance": {"$ref": "#/definitions/positive"}, "position_tolerance": {"$ref": "#/definitions/positive"},
         "orientation_tolerance": {"$ref": "#/definitions/positive"}, "still_velocity": {"$ref": "#/definitions/positive"},
-        "stop_deceleration": {"$ref": "#/definitions/positive"},
+        "stop_deceleration": {"type": "number", "minimum": 0.1, "maximum": 40},
         "gripper_speed": {"$ref": "#/definitions/byte"}, "gripper_force": {"$ref": "#/definitions/byte"},
         "connect_timeout_s": {"$ref": "#/definitions/seconds"}, "reconnect_interval_s": {"$ref": "#/definitions/seconds"},
         "stream_timeout_s": {"$ref": "#/definitions/seconds"}, "reply_timeout_s": {"$ref": "#/definitions/seconds"},
@@ -72,6 +76,7 @@ inline constexpr const char* kSchema = R"schema({
 struct Config {
   double speed_scale = 1.0;
   aura::action::SimConfig sim;
+  double motion_timeout_factor = 3.0, motion_timeout_margin_s = 5.0;
   std::optional<aura::action::UrConfig> ur;  // set: the real controller instead of the twin
   std::string initial_position;
   bool live_thread = false;

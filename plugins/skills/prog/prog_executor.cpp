@@ -188,6 +188,8 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     act::InterpreterOptions io;
     io.speed_scale = config_.speed_scale;
     io.limits = config_.sim.limits;
+    io.motion_timeout = {config_.motion_timeout_factor, config_.motion_timeout_margin_s, config_.sim.linear_velocity,
+                         config_.sim.linear_acceleration, config_.sim.angular_velocity, config_.sim.gripper_stroke_time_s};
     interpreter_ = std::make_unique<act::Interpreter>(std::move(*parsed.program), *robot_, positions_, io);
     current_run_ = ++last_run_;
     current_skill_ = skill;

@@ -6,7 +6,7 @@
 //   1. the DAG shows every step with its state, and advances when a skill's effects
 //      complete a step (return_resin_to_storage completes "return_resin_bottle");
 //   2. a decision appears in the log with its trace (an utterance fires a reactive rule);
-//   3. a manual skill trigger (the Run button) reaches the simulated robot;
+//   3. a manual skill trigger (the Run button) the gates refuse says why; forced, it reaches the simulated robot;
 //   4. the Stop button halts it; a wrong token is refused.
 // B. the default source, the workspace twin (a simulated operator doing the task, 4x real
 //   time): the DAG advances by itself, the engine's own decision appears with its trace,
@@ -171,8 +171,17 @@ await scenario("pattern", patternArgs, async (page) => {
     if (status !== "pending") throw new Error(`return_resin_bottle is ${status} before the skill ran`);
   });
 
-  await step("a manual trigger reaches the robot, and the DAG advances when its effects land", async () => {
+  await step("a manual trigger the engine's gates refuse says why, and starts nothing", async () => {
     await page.click('#skills button[data-skill="return_resin_to_storage"]');
+    await page.waitForFunction(() => /^refused: .*trigger consolidate_laminate/.test(document.querySelector("#message").textContent));
+    const status = await page.getAttribute("#robot-status", "data-status");
+    if (status !== "idle") throw new Error(`robot is ${status} after a refused trigger`);
+  });
+
+  await step("a forced manual trigger reaches the robot, and the DAG advances when its effects land", async () => {
+    await page.fill("#force-reason", "e2e: return the resin early");
+    await page.click('#skills button[data-skill="return_resin_to_storage"]');
+    await page.fill("#force-reason", "");
     await page.waitForSelector('#robot-status[data-status="busy"]');
     await page.waitForFunction(() => document.querySelector("#robot-skill").textContent === "return_resin_to_storage");
     await page.waitForSelector('#robot-status[data-status="idle"]', { timeout: 60000 });
@@ -286,6 +295,7 @@ if (fakeUr) {
     await scenario("ur", urArgs, async (page) => {
       await step("a protective stop mid-motion ends the run and shows on the dashboard", async () => {
         await page.waitForSelector('#robot-safety[data-mode="NORMAL"]');
+        await page.fill("#force-reason", "e2e: move mid-task for the stop");  // past the engine's gates
         await page.click('#skills button[data-skill="return_resin_to_storage"]');
         await page.waitForSelector('#robot-status[data-status="busy"]');
         const answer = await fake.send("protective_stop_when_moving");

@@ -11,6 +11,13 @@ if(TARGET test_api_server)
   endif()
 endif()
 
+# Manual skill triggers: the engine's gates, force with a reason, bounded parameters.
+aura_add_test(test_api_triggers SOURCES test_api_triggers.cpp LIBRARIES aura_api)
+if(TARGET test_api_triggers)
+  add_dependencies(test_api_triggers aura_plugins)
+  set_tests_properties(test_api_triggers PROPERTIES TIMEOUT 120)
+endif()
+
 # The API's hardening: Host check, reads behind the token, framing, limits, accept back-off.
 aura_add_test(test_api_limits SOURCES test_api_limits.cpp LIBRARIES aura_api)
 if(TARGET test_api_limits)

@@ -284,8 +284,11 @@ TEST_CASE("commands from another thread reach the cycle: trigger, busy, stop, di
   const CommandResult unknown = control.submit(aura::runtime::ExecuteSkill{"juggle", json::object()}).get();
   CHECK_FALSE(unknown.ok);
   CHECK(unknown.code == "unknown_skill");
-  const CommandResult started = control.submit(aura::runtime::ExecuteSkill{"wave", {{"hand", "left"}}}).get();
+  // Forced: wave waits for the step "observe" (the engine's gates), which this test does not.
+  const CommandResult started =
+      control.submit(aura::runtime::ExecuteSkill{"wave", {{"hand", "left"}}, true, "runtime test: at once"}).get();
   CHECK(started.ok);
+  CHECK(started.message == "started 'wave' (forced)");
   const CommandResult busy = control.submit(aura::runtime::ExecuteSkill{"wave", json::object()}).get();
   CHECK(busy.code == "robot_busy");
   const CommandResult stopped = control.submit(aura::runtime::StopRobot{}).get();

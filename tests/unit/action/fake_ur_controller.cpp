@@ -381,7 +381,7 @@ struct FakeUrController::Impl {
 
   void step(double dt) {
     const Joints before = q;
-    if (target && safety == 1 && robot_mode == 7) {
+    if (target && safety == 1 && robot_mode == 7 && !options.never_arrive) {
       const Joints delta = *target - q;
       const double far = delta.cwiseAbs().maxCoeff();
       const double reach = joint_speed * dt;

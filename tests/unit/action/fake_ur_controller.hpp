@@ -39,6 +39,9 @@ struct FakeUrOptions {
   double unlock_delay_s = 5.0;    // simulated s after a protective stop before it may be unlocked
   action::Joints initial = (action::Joints() << 0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0).finished();
   std::vector<int> registers_in_use;  // input_int_register_N another client writes: IN_USE
+  // A stalled arm: a motion program runs (runtime_state PLAYING) but the joints never move,
+  // so the arm never reports arrival (what a motion timeout is for).
+  bool never_arrive = false;
 };
 
 using FakeClock = std::chrono::steady_clock;

@@ -12,6 +12,9 @@
 // stop and safety_interrupt act on the backend immediately, so the arm is at rest at the
 // next control period whether it was moving or between motions.
 //
+// Every motion and gripper command has a timeout derived from its length and speed
+// (motion_bounds.hpp); one that runs out stops the backend and fails the run.
+//
 // compliant(on) turns force mode on; every motion turns it off before it starts and back on
 // when it ends. Every instruction that ran is recorded as a ProgramEvent.
 #pragma once
@@ -21,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "aura/action/motion_bounds.hpp"
 #include "aura/action/named_positions.hpp"
 #include "aura/action/program.hpp"
 #include "aura/action/robot_backend.hpp"
@@ -45,6 +49,8 @@ struct InterpreterOptions {
   double speed_scale = 1.0;  // multiplies every set_speed
   JointLimits limits = JointLimits::ur5();
   double gripper_closed_threshold = 0.5;  // gripper_closed <=> closure > threshold
+  // Every motion's timeout (motion_bounds.hpp): planned duration x factor + margin.
+  MotionTimeout motion_timeout;
 };
 
 class Interpreter {
@@ -89,6 +95,7 @@ class Interpreter {
   std::optional<CommandId> command_;
   bool restore_compliant_ = false;
   std::int64_t wait_left_ns_ = 0;
+  MotionDeadline deadline_;  // of the running motion or gripper command
   double speed_ = 1.0;
   bool compliant_ = false;
   std::vector<std::pair<std::size_t, double>> open_calls_;  // EnterCall index, start

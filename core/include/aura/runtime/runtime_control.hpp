@@ -5,7 +5,9 @@
 // not queue: stop_now() reaches the executor (and so the backend) at once, whatever the
 // cycle is doing, and the cycle records it when it next commits. Manual
 // skill triggers take the same path as the engine's EXECUTE_ACTION, after the same checks:
-// the task's safety rules must not hold, the robot must be idle, and the skill must exist.
+// the skill must exist, the task's safety rules must not hold, the robot must be idle, and
+// the engine's gates must pass (preconditions, no repetition, trigger steps, human
+// priority) unless the request is forced with a reason.
 // THREAD: every member is safe from any thread.
 #pragma once
 
@@ -31,8 +33,16 @@ struct CommandResult {
 };
 
 struct ExecuteSkill {
+  ExecuteSkill() = default;
+  ExecuteSkill(std::string skill_id, nlohmann::json skill_parameters = nlohmann::json::object(), bool forced = false,
+               std::string why = {})
+      : skill(std::move(skill_id)), parameters(std::move(skill_parameters)), force(forced), reason(std::move(why)) {}
   std::string skill;
   nlohmann::json parameters = nlohmann::json::object();
+  // Skips the engine's gates (never the safety rules or a busy robot); `reason` (non-empty)
+  // is logged and recorded in the decision.
+  bool force = false;
+  std::string reason;
 };
 struct StopRobot {};
 // Typed text (POST /api/utterance: source "api" unless the client names one; aura-host

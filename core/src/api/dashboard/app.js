@@ -275,7 +275,11 @@ async function refreshSkills() {
   const rows = answer.skills.map((k) => {
     const tr = el("tr", { "data-skill": k.id });
     const run = el("button", { "data-skill": k.id, title: `POST /api/skills/${k.id}/execute` }, "Run");
-    run.addEventListener("click", () => act(`/api/skills/${encodeURIComponent(k.id)}/execute`));
+    run.addEventListener("click", () => {
+      // A reason in the field forces the trigger past the engine's gates (docs/api.md).
+      const reason = $("#force-reason").value.trim();
+      act(`/api/skills/${encodeURIComponent(k.id)}/execute`, reason ? { force: true, reason } : undefined);
+    });
     tr.append(el("td", { title: k.description || "" }, k.id), el("td", {}, k.category || ""),
               el("td", { class: "skill-status" }, `${k.run_status.status} (${k.run_status.runs})`), el("td", {}, ""));
     tr.lastChild.appendChild(run);

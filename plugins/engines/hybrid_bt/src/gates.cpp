@@ -45,65 +45,16 @@ std::string_view event_string(const nlohmann::json& event, std::string_view key)
   return it->get_ref<const std::string&>();
 }
 
+task::GatePolicy Gates::policy() const {
+  return {tree_.config.max_attempts, tree_.config.held_objects_block, tree_.active_work ? &*tree_.active_work : nullptr,
+          &tree_.human_agents};
+}
+
 GateResult Gates::skill(const SkillLeaf& leaf, bool check_robot, bool asked) {
   GateResult out;
+  static_cast<task::SkillGates&>(out) = task::check_skill_gates(*leaf.skill, leaf.instances, leaf.touched_objects, policy(),
+                                                                view_, check_robot, asked, active_work_);
   out.leaf = &leaf;
-  out.robot_checked = check_robot;
-  const task::Skill& skill = *leaf.skill;
-  const bool templated = is_template(skill);
-  out.run = view_.skill_run(skill.id);
-  if (out.run.status == "running") {
-    out.failed = Gate::running;
-    return out;
-  }
-  if (!templated && (out.run.status == "succeeded" || out.run.attempts() >= tree_.config.max_attempts)) {
-    out.failed = Gate::already_ran;
-    return out;
-  }
-  if (templated && !skill.parameters.empty()) {
-    out.argument_failures = view_.argument_failures(skill.id, skill.parameters);
-    if (out.argument_failures >= tree_.config.max_attempts) {
-      out.failed = Gate::argument_failures;
-      return out;
-    }
-  }
-  for (const std::string& step : skill.trigger_after_steps) {
-    const std::string_view status = view_.step(step);
-    if (status != "completed") {
-      out.step = step;
-      out.step_status = status;
-      out.failed = Gate::trigger;
-      return out;
-    }
-  }
-  if (check_robot) {
-    out.robot = view_.robot_status();
-    if (out.robot != "idle") {
-      out.failed = Gate::robot;
-      return out;
-    }
-  }
-  if (!leaf.instances.empty()) {
-    for (const auto& instance : leaf.instances) {
-      if (exhausted(instance)) ++out.instances_exhausted;
-      else if (instance.preconditions.evaluate(view_).holds) ++out.instances_meeting;
-    }
-    if (out.instances_meeting == 0) {
-      out.failed = Gate::instances;
-      return out;
-    }
-  }
-  if (!skill.preconditions.always_true()) {
-    out.preconditions = skill.preconditions.evaluate(view_);
-    if (!out.preconditions.holds) {
-      out.failed = Gate::preconditions;
-      return out;
-    }
-  }
-  if (!asked) {
-    out.human = human_activity(leaf);
-    if (out.human.active) out.failed = Gate::human;
-  }
   return out;
 }
 
@@ -112,39 +63,6 @@ std::vector<std::size_t> Gates::feasible(bool asked) {
   for (std::size_t i = 0; i < tree_.skills.size(); ++i)
     if (skill(tree_.skills[i], /*check_robot=*/true, asked).passed()) out.push_back(i);
   return out;
-}
-
-// "Actively working" (docs/decision-engine.md): a human holds an object the skill
-// touches, or the config's active_work condition holds.
-HumanActivity Gates::human_activity(const SkillLeaf& leaf) {
-  HumanActivity out;
-  if (tree_.config.held_objects_block) {
-    for (const auto& object : leaf.touched_objects) {
-      for (const std::string_view attribute : {std::string_view("location"), std::string_view("held_by")}) {
-        const std::string_view value = view_.object_string(object, attribute);
-        if (!value.empty() && std::find(tree_.human_agents.begin(), tree_.human_agents.end(), value) != tree_.human_agents.end()) {
-          out.active = true;
-          out.object = object;
-          out.attribute = attribute;
-          out.holder = value;
-          return out;
-        }
-      }
-    }
-  }
-  if (tree_.active_work) {
-    if (!active_work_) active_work_ = tree_.active_work->evaluate(view_);
-    if (active_work_->holds) {
-      out.active = true;
-      out.active_work = &*active_work_;
-    }
-  }
-  return out;
-}
-
-// A bound template whose arguments have failed max_attempts runs: it is not tried again.
-bool Gates::exhausted(const task::Skill& instance) const {
-  return view_.argument_failures(instance.id, instance.parameters) >= tree_.config.max_attempts;
 }
 
 TimerCheck Gates::timer(const task::ReactiveRule& rule, const std::map<std::string, double>& timers) const {

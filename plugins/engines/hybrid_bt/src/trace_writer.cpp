@@ -49,16 +49,6 @@ void append_passed(std::string& out, const GateResult& gates) {
   }
 }
 
-void append_human(std::string& out, const CompiledTree& tree, const HumanActivity& human) {
-  if (!human.active_work) {
-    put(out, human.object, ".", human.attribute, " == ", human.holder);
-    return;
-  }
-  put(out, tree.active_work->text(), " (");
-  append_facts(out, human.active_work->facts);
-  out += ")";
-}
-
 void append_timer(std::string& out, const TimerCheck& timer) {
   switch (timer.state) {
     case TimerCheck::State::due: out += "timer due (t "; break;
@@ -139,19 +129,6 @@ void append_number(std::string& out, double value) {
   out += buffer;
 }
 
-void append_facts(std::string& out, const std::vector<task::Fact>& facts) {
-  for (std::size_t i = 0; i < facts.size(); ++i) {
-    if (i) out += "; ";
-    out += facts[i].field;
-    if (facts[i].value) {
-      out += " == ";
-      out += task::format_value(*facts[i].value);
-    } else {
-      out += " unknown";
-    }
-  }
-}
-
 void append_skill_ids(std::string& out, const CompiledTree& tree, const std::vector<std::size_t>& indices) {
   for (std::size_t i = 0; i < indices.size(); ++i) {
     if (i) out += ", ";
@@ -160,34 +137,11 @@ void append_skill_ids(std::string& out, const CompiledTree& tree, const std::vec
 }
 
 void append_gates(std::string& out, const CompiledTree& tree, const GateResult& gates) {
-  const std::int64_t max_attempts = tree.config.max_attempts;
   if (gates.passed()) return append_passed(out, gates);
   out += kFail;
-  switch (gates.failed) {
-    case Gate::none: break;
-    case Gate::running: out += "running"; break;
-    case Gate::already_ran:
-      put(out, "already ran (", gates.run.status, ", ", std::to_string(gates.run.runs), " run", gates.run.runs == 1 ? "" : "s", ")");
-      break;
-    case Gate::argument_failures:
-      put(out, "failed ", std::to_string(gates.argument_failures), " of max_attempts ", std::to_string(max_attempts),
-          " runs with these arguments");
-      break;
-    case Gate::trigger: put(out, "trigger ", gates.step, " ", or_unknown(gates.step_status)); break;
-    case Gate::robot: put(out, "robot.status == ", or_unknown(gates.robot)); break;
-    case Gate::instances:
-      put(out, "preconditions: no arguments (of ", std::to_string(gates.leaf->instances.size()), ") meet them");
-      if (gates.instances_exhausted) put(out, " (", std::to_string(gates.instances_exhausted), " failed max_attempts times)");
-      break;
-    case Gate::preconditions:
-      out += "preconditions: ";
-      append_facts(out, gates.preconditions.facts);
-      break;
-    case Gate::human:
-      out += "human active: ";
-      append_human(out, tree, gates.human);
-      break;
-  }
+  const task::GatePolicy policy{tree.config.max_attempts, tree.config.held_objects_block,
+                                tree.active_work ? &*tree.active_work : nullptr, &tree.human_agents};
+  task::append_gate_failure(out, gates, policy);
 }
 
 std::string& TraceWriter::line(std::string_view label) {

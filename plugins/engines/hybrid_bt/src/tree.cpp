@@ -137,27 +137,11 @@ std::size_t CompiledTree::nodes_visited(const TickPath& path) const {
   return count + 1;  // the idle leaf
 }
 
-std::vector<std::string> touched_objects(const task::Task& task, const task::Skill& skill) {
-  std::set<std::string> out;
-  for (const auto& [name, value] : skill.parameters) {
-    if (const auto* text = std::get_if<std::string>(&value); text && task.scene.find_object(*text)) out.insert(*text);
-  }
-  for (const auto& effect : skill.effects) {
-    const auto dot = effect.field.find('.');
-    if (dot == std::string::npos) continue;
-    std::string head = effect.field.substr(0, dot);
-    if (task.scene.find_object(head)) out.insert(std::move(head));
-  }
-  return {out.begin(), out.end()};
-}
-
 nlohmann::json bound_arguments(const task::Skill& skill) {
   nlohmann::json out = nlohmann::json::object();
   for (const auto& [name, value] : skill.parameters) out[name] = task::to_json(value);
   return out;
 }
-
-bool is_template(const task::Skill& skill) { return !skill.parameter_kinds.empty() && !skill.instance_of; }
 
 namespace {
 
@@ -263,8 +247,7 @@ CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineCo
 
   add_skill_leaves(tree);
   add_reactive_leaves(tree, problems);
-  for (const auto& agent : task->scene.agents)
-    if (agent.kind == task::AgentKind::human) tree.human_agents.push_back(agent.id);
+  tree.human_agents = task::human_agents(*task);
   tree.terminal_steps = task->dag.terminal;
 
   bind_config(tree, problems);

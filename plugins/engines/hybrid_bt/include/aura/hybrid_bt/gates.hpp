@@ -21,45 +21,17 @@
 #include "aura/hybrid_bt/snapshot_view.hpp"
 #include "aura/hybrid_bt/tree.hpp"
 #include "aura/task/expression.hpp"
+#include "aura/task/skill_gates.hpp"
 
 namespace aura::hybrid_bt {
 
-// Human priority: why the human counts as actively working with a skill.
-struct HumanActivity {
-  bool active = false;
-  std::string_view object;     // a touched object a human holds ("" when active_work decided)
-  std::string_view attribute;  // "location" or "held_by"
-  std::string_view holder;     // the human agent it names
-  const task::Evaluation* active_work = nullptr;  // the config's condition, when it holds
-};
+// The skill gates are the core's (aura/task/skill_gates.hpp), which the runtime's manual
+// triggers check too; a GateResult adds the leaf it was checked for.
+using task::Gate;
+using task::HumanActivity;
 
-// The gates in the order they are checked; none = every gate passed.
-enum class Gate : std::uint8_t {
-  none,
-  running,            // no repetition: the skill is running
-  already_ran,        // no repetition: succeeded, or max_attempts runs used (not templates)
-  argument_failures,  // a bound template failed max_attempts runs with these arguments
-  trigger,            // DAG dependencies: a trigger_after_steps step is not completed
-  robot,              // the robot is not idle
-  instances,          // a template: no argument set meets the preconditions
-  preconditions,      // the skill's preconditions do not hold
-  human,              // human priority: the human is actively working
-};
-
-struct GateResult {
+struct GateResult : task::SkillGates {
   const SkillLeaf* leaf = nullptr;
-  Gate failed = Gate::none;          // the first gate that failed
-  bool robot_checked = false;        // the robot-idle gate was part of the check
-  SkillRun run;                      // the skill's runs (no repetition)
-  std::int64_t argument_failures = 0;
-  std::string_view step;             // trigger: the first step not completed
-  std::string_view step_status;      // its status; "" = unknown
-  std::string_view robot;            // robot.status; "" = unknown
-  std::size_t instances_meeting = 0;    // argument sets whose preconditions hold
-  std::size_t instances_exhausted = 0;  // argument sets that failed max_attempts runs
-  task::Evaluation preconditions;    // read when the skill has preconditions
-  HumanActivity human;
-  bool passed() const { return failed == Gate::none; }
 };
 
 // A timer rule: due, or when it will be (every_s: next_at; after_s: due_at, fired_once).
@@ -136,8 +108,7 @@ class Gates {
   IdleCheck idle() const;
 
  private:
-  HumanActivity human_activity(const SkillLeaf& leaf);
-  bool exhausted(const task::Skill& instance) const;
+  task::GatePolicy policy() const;
   TimerCheck timer(const task::ReactiveRule& rule, const std::map<std::string, double>& timers) const;
   std::optional<std::size_t> matching_event(const ReactiveLeaf& leaf) const;
 

@@ -24,7 +24,7 @@ namespace aura::hybrid_bt {
 // "%.2f" of `value`, appended.
 void append_number(std::string& out, double value);
 // "field == value; field unknown; ...".
-void append_facts(std::string& out, const std::vector<task::Fact>& facts);
+using task::append_facts;  // aura/task/skill_gates.hpp
 // "a, b": the ids of tree.skills[indices].
 void append_skill_ids(std::string& out, const CompiledTree& tree, const std::vector<std::size_t>& indices);
 // " ✓ facts" when every gate passed, else " ✗ " and why the first failed gate failed.

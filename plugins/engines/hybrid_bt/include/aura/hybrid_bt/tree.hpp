@@ -25,6 +25,7 @@
 
 #include "aura/hybrid_bt/config.hpp"
 #include "aura/hybrid_bt/decision.hpp"
+#include "aura/task/skill_gates.hpp"
 #include "aura/task/task.hpp"
 
 namespace aura::hybrid_bt {
@@ -93,14 +94,14 @@ struct CompiledTree {
 };
 
 // A template skill: it declares parameter_kinds and is no instance; the model may run it
-// with arguments it chooses (the engine instantiates and checks them).
-bool is_template(const task::Skill& skill);
+// with arguments it chooses (the engine instantiates and checks them). (aura/task/skill_gates.hpp)
+using task::is_template;
 
 // A skill's bound arguments as the runtime records them: {name: value}, {} when none.
 nlohmann::json bound_arguments(const task::Skill& skill);
 
 // The scene objects a skill touches: those its parameters name and those its effects write.
-std::vector<std::string> touched_objects(const task::Task& task, const task::Skill& skill);
+using task::touched_objects;
 
 // Throws aura::DiagnosticError when the config does not fit the task (an active_work
 // condition that does not parse or bind, a confidence field that is no numeric variable).

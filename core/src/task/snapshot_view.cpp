@@ -1,8 +1,8 @@
-#include "auraplug/support/snapshot_view.hpp"
+#include "aura/task/snapshot_view.hpp"
 
 #include <algorithm>
 
-namespace aura::support {
+namespace aura::task {
 
 namespace {
 
@@ -39,7 +39,7 @@ SnapshotView::SnapshotView(const nlohmann::json& snapshot) : snapshot_(snapshot)
   skills_ = object_member(object_member(&snapshot_, "extensions"), "skills");
 }
 
-std::optional<task::Value> SnapshotView::lookup(std::string_view field) const {
+std::optional<Value> SnapshotView::lookup(std::string_view field) const {
   const auto dot = field.find('.');
   const nlohmann::json* value = nullptr;
   if (dot == std::string_view::npos) {
@@ -58,7 +58,7 @@ std::optional<task::Value> SnapshotView::lookup(std::string_view field) const {
     }
   }
   if (!value) return std::nullopt;
-  return task::value_from_json(*value);
+  return value_from_json(*value);
 }
 
 std::string_view SnapshotView::robot_status() const { return string_of(object_member(robot_, "status")); }
@@ -82,11 +82,11 @@ SkillRun SnapshotView::skill_run(std::string_view skill) const {
 }
 
 std::int64_t SnapshotView::argument_failures(std::string_view skill,
-                                             const std::map<std::string, task::Value>& arguments) const {
+                                             const std::map<std::string, Value>& arguments) const {
   const auto* instances = object_member(object_member(skills_, skill), "instances");
   if (!instances || !instances->is_array() || instances->empty()) return 0;
   nlohmann::json parameters = nlohmann::json::object();
-  for (const auto& [name, value] : arguments) parameters[name] = task::to_json(value);
+  for (const auto& [name, value] : arguments) parameters[name] = to_json(value);
   for (const auto& instance : *instances) {
     const auto* arguments = object_member(&instance, "parameters");
     if (!arguments || *arguments != parameters) continue;
@@ -129,4 +129,4 @@ bool SnapshotView::complete() const {
   return complete && complete->is_boolean() && complete->get<bool>();
 }
 
-}  // namespace aura::support
+}  // namespace aura::task
