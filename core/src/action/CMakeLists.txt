@@ -10,6 +10,7 @@ add_library(aura_action STATIC
   motion_check.cpp
   motion_guard.cpp
   motion_plan.cpp
+  motion_bounds.cpp
   named_positions.cpp
   program.cpp
   program_args.cpp

@@ -49,6 +49,7 @@ void Interpreter::advance_to(std::int64_t now_ns) {
     if (state_ == RunState::running && step_active_ && pc_ < program_.steps.size() &&
         holds<Wait>(program_.steps[pc_]))
       wait_left_ns_ -= period;
+    if (state_ == RunState::running && step_active_) deadline_.tick(period);
     process();
   }
 }
@@ -125,6 +126,20 @@ bool Interpreter::evaluate(const Condition& c) const {
   return c.negated ? !value : value;
 }
 
+void Interpreter::process() {
+  while (state_ == RunState::running) {
+    if (pc_ >= program_.steps.size()) {
+      state_ = RunState::succeeded;
+      return;
+    }
+    if (!step_active_) {
+      begin(pc_);
+      continue;
+    }
+    if (!finish_current()) return;
+  }
+}
+
 bool Interpreter::start_joint_move(const Step& step, const Joints& target, std::optional<bool> plan, double speed) {
   waypoints_left_.clear();
   step_path_.clear();
@@ -148,20 +163,6 @@ CommandId Interpreter::first_waypoint(const Joints& target, double speed) {
   return backend_.move_joints(first, speed);
 }
 
-void Interpreter::process() {
-  while (state_ == RunState::running) {
-    if (pc_ >= program_.steps.size()) {
-      state_ = RunState::succeeded;
-      return;
-    }
-    if (!step_active_) {
-      begin(pc_);
-      continue;
-    }
-    if (!finish_current()) return;
-  }
-}
-
 bool Interpreter::finish_current() {
   const Step& s = program_.steps[pc_];
   if (holds<Wait>(s)) {
@@ -172,7 +173,13 @@ bool Interpreter::finish_current() {
       fail(st.fault);
       return false;
     }
-    if (command_ && st.completed < *command_) return false;
+    if (command_ && st.completed < *command_) {
+      if (deadline_.expired()) {
+        backend_.stop();
+        fail(deadline_.expired_text());
+      }
+      return false;
+    }
     if (!waypoints_left_.empty()) {  // a planned path: on to its next waypoint
       const Joints next = waypoints_left_.front();
       waypoints_left_.erase(waypoints_left_.begin());
@@ -180,6 +187,7 @@ bool Interpreter::finish_current() {
       return false;
     }
   }
+  deadline_.disarm();
   if (restore_compliant_) {
     backend_.set_compliant(true);
     restore_compliant_ = false;
@@ -195,13 +203,33 @@ void Interpreter::begin(std::size_t index) {
   const Step& s = program_.steps[index];
   step_start_s_ = now_s();
   const double speed = std::clamp(speed_ * options_.speed_scale, 1e-6, 1.0);
-  auto start_motion = [&](auto issue) {
+  const RobotState& now = backend_.state();
+  // Arms the command's timeout; false (the run failed) when it would be too long.
+  auto timed = [&](double planned_s) {
+    step_active_ = true;
+    const std::string refused = deadline_.arm(planned_s, options_.motion_timeout);
+    if (!refused.empty()) fail(refused);
+    return refused.empty();
+  };
+  auto start_motion = [&](double planned_s, auto issue) {
+    if (!timed(planned_s)) return;
     if (compliant_) {
       backend_.set_compliant(false);
       restore_compliant_ = true;
     }
     command_ = issue();
     step_active_ = true;
+  };
+  // A joint move's planned duration: along the motion guard's waypoints, or straight to the target.
+  auto joint_path_s = [&](const Joints& target) {
+    if (waypoints_left_.empty()) return planned_joint_move_s(now.joints, target, speed, options_.limits);
+    double total = 0.0;
+    Joints from = now.joints;
+    for (const Joints& w : waypoints_left_) {
+      total += planned_joint_move_s(from, w, speed, options_.limits);
+      from = w;
+    }
+    return total;
   };
   auto instant = [&](std::string result = "ok") {
     record(s, step_start_s_, std::move(result));
@@ -211,7 +239,8 @@ void Interpreter::begin(std::size_t index) {
       [&](const auto& op) {
         using T = std::decay_t<decltype(op)>;
         if constexpr (std::is_same_v<T, MoveJoints>) {
-          if (start_joint_move(s, op.target, op.plan, speed)) start_motion([&] { return first_waypoint(op.target, speed); });
+          if (start_joint_move(s, op.target, op.plan, speed))
+            start_motion(joint_path_s(op.target), [&] { return first_waypoint(op.target, speed); });
         } else if constexpr (std::is_same_v<T, MoveNamedJoints>) {
           const auto q = joints_of(op.name);
           if (!q) {
@@ -219,9 +248,11 @@ void Interpreter::begin(std::size_t index) {
             return fail(positions_.contains(op.name) ? "no IK solution for '" + op.name + "' within the joint limits"
                                                      : "unknown named position '" + op.name + "'");
           }
-          if (start_joint_move(s, *q, op.plan, speed)) start_motion([&] { return first_waypoint(*q, speed); });
+          if (start_joint_move(s, *q, op.plan, speed))
+            start_motion(joint_path_s(*q), [&] { return first_waypoint(*q, speed); });
         } else if constexpr (std::is_same_v<T, MovePose>) {
-          start_motion([&] { return backend_.move_linear(op.target, speed); });
+          start_motion(planned_linear_move_s(now.joints, op.target, speed, options_.limits, options_.motion_timeout),
+                       [&] { return backend_.move_linear(op.target, speed); });
         } else if constexpr (std::is_same_v<T, MoveNamedPose>) {
           const NamedPosition* p = positions_.find(op.name);
           if (!p) {
@@ -229,7 +260,8 @@ void Interpreter::begin(std::size_t index) {
             return fail("unknown named position '" + op.name + "'");
           }
           const Pose target = positions_.pose_of(*p);
-          start_motion([&] { return backend_.move_linear(target, speed); });
+          start_motion(planned_linear_move_s(now.joints, target, speed, options_.limits, options_.motion_timeout),
+                       [&] { return backend_.move_linear(target, speed); });
         } else if constexpr (std::is_same_v<T, MoveRelative>) {
           step_active_ = true;
           const NamedPosition* p = positions_.find(op.reference);
@@ -240,15 +272,16 @@ void Interpreter::begin(std::size_t index) {
           const auto r = ur5::regularized_ik(target, *q_ref);
           if (!r.converged || !options_.limits.contains(r.q))
             return fail("target out of reach on the reference's IK branch");
-          if (start_joint_move(s, r.q, std::nullopt, speed)) start_motion([&] { return first_waypoint(r.q, speed); });
+          if (start_joint_move(s, r.q, std::nullopt, speed))
+            start_motion(joint_path_s(r.q), [&] { return first_waypoint(r.q, speed); });
         } else if constexpr (std::is_same_v<T, Wait>) {
           // The parser bounds a wait; clamp again so no program built in code overflows.
-          wait_left_ns_ = std::llround(std::clamp(op.seconds, 0.0, kMaxWaitSeconds) * 1e9);
+          wait_left_ns_ = checked_ns(std::min(op.seconds, kMaxWaitSeconds), kMaxWaitSeconds).value_or(0);
           step_active_ = true;
           command_.reset();
         } else if constexpr (std::is_same_v<T, SetGripper>) {
-          command_ = backend_.set_gripper(op.position);
-          step_active_ = true;
+          if (timed(planned_gripper_s(now.gripper, op.position, options_.motion_timeout)))
+            command_ = backend_.set_gripper(op.position);
         } else if constexpr (std::is_same_v<T, SetSpeed>) {
           speed_ = op.fraction;
           instant();

@@ -12,6 +12,9 @@
 // stop and safety_interrupt act on the backend immediately, so the arm is at rest at the
 // next control period whether it was moving or between motions.
 //
+// Every motion and gripper command has a timeout derived from its length and speed
+// (motion_bounds.hpp); one that runs out stops the backend and fails the run.
+//
 // compliant(on) turns force mode on; every motion turns it off before it starts and back on
 // when it ends. Every instruction that ran is recorded as a ProgramEvent.
 #pragma once
@@ -21,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "aura/action/motion_bounds.hpp"
 #include "aura/action/named_positions.hpp"
 #include "aura/action/program.hpp"
 #include "aura/action/robot_backend.hpp"
@@ -60,6 +64,8 @@ struct InterpreterOptions {
   JointLimits limits = JointLimits::ur5();
   double gripper_closed_threshold = 0.5;  // gripper_closed <=> closure > threshold
   JointMoveGuard joint_move;  // unset: every joint move goes straight to its target
+  // Every motion's timeout (motion_bounds.hpp): planned duration x factor + margin.
+  MotionTimeout motion_timeout;
 };
 
 class Interpreter {
@@ -107,6 +113,7 @@ class Interpreter {
   std::optional<CommandId> command_;
   bool restore_compliant_ = false;
   std::int64_t wait_left_ns_ = 0;
+  MotionDeadline deadline_;  // of the running motion or gripper command
   double speed_ = 1.0;
   std::vector<Joints> waypoints_left_;  // of the current joint move, after the one running
   std::vector<Joints> step_path_;       // the current step's planned path (for its event)
