@@ -12,7 +12,7 @@
 #include <sstream>
 #include <string>
 
-#include "aura/hybrid_bt/model_prompt.hpp"
+#include "auraplug/hybrid_bt/model_prompt.hpp"
 #include "aura/json/schema.hpp"
 #include "aura/plugin/library.hpp"
 #include "aura/task/workflow_config.hpp"
