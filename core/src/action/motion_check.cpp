@@ -1,5 +1,7 @@
 #include "aura/action/motion_check.hpp"
 
+#include "aura/action/motion_guard.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -159,17 +161,29 @@ class Checker {
     return false;
   }
 
-  // A joint-space move to q1 (movej, moverelative).
-  std::optional<Joints> joint_move(const Step& s, const Joints& q1, const PathState& st) {
+  // A joint-space move to q1 (movej, moverelative); `plan` is its plan= argument.
+  std::optional<Joints> joint_move(const Step& s, const Joints& q1, const PathState& st, std::optional<bool> plan = std::nullopt) {
     if (!q1.allFinite() || !options_.limits.contains(q1)) {
       report(s, "target outside the joint limits");
       return std::nullopt;
     }
-    if (st.q)
+    if (st.q && plan.value_or(options_.plan_by_default) && checker_.check_segment(*st.q, q1).collides)
+      planned(s, *st.q, q1);
+    else if (st.q)
       collisions(s, {*st.q, q1});
     else
       collisions(s, {q1});
     return q1;
+  }
+
+  // The straight move collides and may be planned: it passes when OMPL finds a path.
+  void planned(const Step& s, const Joints& q0, const Joints& q1) {
+    const PlanResult r = plan_joint_path(q0, q1, planning_checks(checker_), plan_options_for(checker_, options_.planning));
+    result_.samples += static_cast<int>(r.clearance_checks);
+    if (r.ok())
+      ++result_.planned;
+    else
+      report(s, "the straight joint move collides and planning found no path: " + r.reason);
   }
 
   // A straight flange line to `target` (movel, movetopose).
@@ -235,7 +249,7 @@ class Checker {
   template <class Op>
   std::optional<Joints> motion(const Step& s, const Op& op, const PathState& st) {
     if constexpr (std::is_same_v<Op, MoveJoints>) {
-      return joint_move(s, op.target, st);
+      return joint_move(s, op.target, st, op.plan);
     } else if constexpr (std::is_same_v<Op, MoveNamedJoints>) {
       if (unresolved(op.name)) return std::nullopt;
       const auto q = joints_of(op.name, st.q);
@@ -244,7 +258,7 @@ class Checker {
                                                : "unknown named position '" + op.name + "'");
         return std::nullopt;
       }
-      return joint_move(s, *q, st);
+      return joint_move(s, *q, st, op.plan);
     } else if constexpr (std::is_same_v<Op, MovePose>) {
       return linear_move(s, op.target, st);
     } else if constexpr (std::is_same_v<Op, MoveNamedPose>) {

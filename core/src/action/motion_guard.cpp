@@ -51,9 +51,14 @@ PlanOptions plan_options_for(const CollisionChecker& checker, PlanOptions plan) 
 }
 
 JointMoveGuard make_motion_guard(std::shared_ptr<const CollisionChecker> checker, MotionGuardOptions options) {
-  return [checker = std::move(checker), options](const Step& step, const Joints& from, const Joints& to,
-                                                 std::optional<bool> plan) -> JointMove {
+  return make_motion_guard([checker = std::move(checker)]() -> const CollisionChecker& { return *checker; }, std::move(options));
+}
+
+JointMoveGuard make_motion_guard(std::function<const CollisionChecker&()> checker_of, MotionGuardOptions options) {
+  return [checker_of = std::move(checker_of), options](const Step& step, const Joints& from, const Joints& to,
+                                                       std::optional<bool> plan) -> JointMove {
     JointMove move;
+    const CollisionChecker* checker = &checker_of();
     const SegmentReport segment = checker->check_segment(from, to);
     if (!segment.collides) {
       move.waypoints = {to};

@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <string_view>
 
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/PlannerTerminationCondition.h>
@@ -140,7 +141,7 @@ std::string joints_text(const Joints& q) {
   return o.str();
 }
 
-std::string why_invalid(const char* which, const Joints& q, const PlanningChecks& checks, const PlanOptions& o) {
+std::string why_invalid(const char* which, const Joints& q, const PlanningChecks& checks) {
   std::string r(which);
   r += " configuration ";
   r += joints_text(q);
@@ -150,8 +151,7 @@ std::string why_invalid(const char* which, const Joints& q, const PlanningChecks
     r += checks.describe(q);
     r += ")";
   }
-  r += "; no collision-free path can end there";
-  (void)o;
+  r += which == std::string_view("the goal") ? "; no collision-free path can end there" : "; no collision-free path can start there";
   return r;
 }
 
@@ -184,6 +184,28 @@ void simplify(og::PathGeometric& path, const ob::SpaceInformationPtr& si, const 
     // Stop when a round no longer removes a waypoint or 1 % of the length.
     if (!changed || (path.getStateCount() == before && path.length() > 0.99 * length)) break;
   }
+}
+
+// The joint box (limits, and span round q0/q1), its seeded sampler and the validators.
+ob::SpaceInformationPtr space_information(const Joints& q0, const Joints& q1, const PlanOptions& options,
+                                          const Walker& walker) {
+  auto space = std::make_shared<ob::RealVectorStateSpace>(6);
+  ob::RealVectorBounds bounds(6);
+  for (int j = 0; j < 6; ++j) {
+    bounds.setLow(static_cast<unsigned>(j), std::max(options.limits.lower[j], std::min(q0[j], q1[j]) - options.span_rad));
+    bounds.setHigh(static_cast<unsigned>(j), std::min(options.limits.upper[j], std::max(q0[j], q1[j]) + options.span_rad));
+  }
+  space->setBounds(bounds);
+  auto samplers = std::make_shared<std::atomic<std::uint32_t>>(0);
+  const std::uint32_t seed = options.seed;
+  space->setStateSamplerAllocator([seed, samplers](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+    return std::make_shared<SeededSampler>(s, seed + 7919U * (*samplers)++);
+  });
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  si->setStateValidityChecker([&walker](const ob::State* s) { return walker.valid(to_joints(s)); });
+  si->setMotionValidator(std::make_shared<AdvancingValidator>(si, walker));
+  si->setup();
+  return si;
 }
 
 }  // namespace
@@ -225,8 +247,8 @@ PlanResult plan_joint_path(const Joints& q0, const Joints& q1, const PlanningChe
     }
   }
   const Walker walker{checks, options, joint_reach(options.tool, options.held_reach), &result.clearance_checks};
-  if (!walker.valid(q0)) result.reason = why_invalid("the start", q0, checks, options);
-  else if (!walker.valid(q1)) result.reason = why_invalid("the goal", q1, checks, options);
+  if (!walker.valid(q0)) result.reason = why_invalid("the start", q0, checks);
+  else if (!walker.valid(q1)) result.reason = why_invalid("the goal", q1, checks);
   if (!result.reason.empty()) return result;
   const auto t0 = Clock::now();
   if (walker.walk(q0, q1)) {  // the straight move is free: nothing to plan
@@ -238,23 +260,9 @@ PlanResult plan_joint_path(const Joints& q0, const Joints& q1, const PlanningChe
   }
 
   route_ompl_output();
-  auto space = std::make_shared<ob::RealVectorStateSpace>(6);
-  ob::RealVectorBounds bounds(6);
-  for (int j = 0; j < 6; ++j) {
-    bounds.setLow(static_cast<unsigned>(j), std::max(options.limits.lower[j], std::min(q0[j], q1[j]) - options.span_rad));
-    bounds.setHigh(static_cast<unsigned>(j), std::min(options.limits.upper[j], std::max(q0[j], q1[j]) + options.span_rad));
-  }
-  space->setBounds(bounds);
-  auto samplers = std::make_shared<std::atomic<std::uint32_t>>(0);
+  const ob::SpaceInformationPtr si = space_information(q0, q1, options, walker);
+  const ob::StateSpacePtr& space = si->getStateSpace();
   const std::uint32_t seed = options.seed;
-  space->setStateSamplerAllocator([seed, samplers](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-    return std::make_shared<SeededSampler>(s, seed + 7919U * (*samplers)++);
-  });
-  auto si = std::make_shared<ob::SpaceInformation>(space);
-  si->setStateValidityChecker([&walker](const ob::State* s) { return walker.valid(to_joints(s)); });
-  si->setMotionValidator(std::make_shared<AdvancingValidator>(si, walker));
-  si->setup();
-
   ob::ScopedState<> start(space), goal(space);
   for (int j = 0; j < 6; ++j) {
     start[static_cast<unsigned>(j)] = q0[j];

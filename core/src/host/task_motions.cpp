@@ -119,6 +119,23 @@ class MotionCheck {
   std::set<std::string> reached_, seen_;
 };
 
+// The planning settings of the task's prog executor (its config's "planning"; the plugin's
+// schema checks their types when it loads), so --check plans what a run would plan.
+action::MotionCheckOptions check_options(const task::Task& task) {
+  action::MotionCheckOptions o;
+  for (const task::PluginUse& e : task.profile.workflow.skill_executors) {
+    if (e.plugin != "prog" || !e.config.is_object() || !e.config.contains("planning") || !e.config["planning"].is_object())
+      continue;
+    const nlohmann::json& p = e.config["planning"];
+    if (p.contains("default") && p["default"].is_boolean()) o.plan_by_default = p["default"].get<bool>();
+    if (p.contains("time_limit_s") && p["time_limit_s"].is_number()) o.planning.time_limit_s = p["time_limit_s"].get<double>();
+    if (p.contains("seed") && p["seed"].is_number_unsigned()) o.planning.seed = p["seed"].get<std::uint32_t>();
+    if (p.contains("span_rad") && p["span_rad"].is_number()) o.planning.span_rad = p["span_rad"].get<double>();
+    break;
+  }
+  return o;
+}
+
 }  // namespace
 
 TaskMotionReport check_task_motions(const task::Task& task) {
@@ -132,7 +149,7 @@ TaskMotionReport check_task_motions(const task::Task& task) {
     return report;  // check_task_programs reports these
   }
   try {
-    action::TaskMotionChecker checker(task.dir, positions);
+    action::TaskMotionChecker checker(task.dir, positions, check_options(task));
     report.scene = checker.source();
     report.diagnostics = checker.check_positions(task.files.named_positions.string());
     MotionCheck check(task, checker, report);

@@ -91,6 +91,15 @@ Config read_config(std::string_view text) {
   c.event_log = config.value("event_log", "");
   c.programs = config.value("programs", "programs");
   c.named_positions = config.value("named_positions", "");
+  if (config.contains("planning")) {
+    const json& p = config["planning"];
+    c.planning.plan_by_default = p.value("default", false);
+    c.planning.plan.time_limit_s = p.value("time_limit_s", c.planning.plan.time_limit_s);
+    c.planning.plan.seed = p.value("seed", c.planning.plan.seed);
+    c.planning.plan.span_rad = p.value("span_rad", c.planning.plan.span_rad);
+  }
+  c.planning.plan.limits.lower = c.sim.limits.lower;
+  c.planning.plan.limits.upper = c.sim.limits.upper;
   if (config.contains("backend") && config["backend"].is_object()) {
     for (const char* sim_only : {"initial_position", "initial_joints", "control_period_s", "gripper_stroke_time_s"})
       if (config.contains(sim_only))

@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 
+#include "aura/action/motion_guard.hpp"
 #include "aura/action/sim_robot.hpp"
 #include "aura/action/ur_backend.hpp"
 
@@ -34,7 +35,13 @@ inline constexpr const char* kSchema = R"schema({
     "evidence_rate_hz": {"type": "number", "minimum": 0, "maximum": 125},
     "event_log": {"type": "string", "minLength": 1},
     "programs": {"type": "string", "minLength": 1},
-    "named_positions": {"type": "string", "minLength": 1}
+    "named_positions": {"type": "string", "minLength": 1},
+    "planning": {"description": "joint moves that collide with the task's collision scene: plan around it with OMPL (docs/programs.md)",
+                 "type": "object", "additionalProperties": false, "properties": {
+      "default": {"description": "plan a colliding joint move that has no plan= argument", "type": "boolean"},
+      "time_limit_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 60},
+      "seed": {"type": "integer", "minimum": 0, "maximum": 4294967295},
+      "span_rad": {"type": "number", "exclusiveMinimum": 0, "maximum": 12.57}}}
   },
   "definitions": {
     "port": {"type": "integer", "minimum": 1, "maximum": 65535},
@@ -79,6 +86,7 @@ struct Config {
   std::string event_log;
   std::string programs = "programs";
   std::string named_positions;
+  aura::action::MotionGuardOptions planning;  // used when the task has a collision scene
 };
 
 Config read_config(std::string_view text);

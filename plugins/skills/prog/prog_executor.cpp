@@ -50,6 +50,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aura/action/interpreter.hpp"
+#include "aura/action/motion_guard.hpp"
 #include "aura/action/sim_robot.hpp"
 #include "aura/action/task_motion_check.hpp"
 #include "aura/action/ur_backend.hpp"
@@ -101,6 +102,8 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
       mo.limits = config_.sim.limits;
       mo.speed_scale = config_.speed_scale;
       mo.linear_velocity = config_.sim.linear_velocity;
+      mo.plan_by_default = config_.planning.plan_by_default;
+      mo.planning = config_.planning.plan;
       motions_ = std::make_unique<act::TaskMotionChecker>(fs::path(task_dir_), positions_, mo);
       if (const auto bad = motions_->check_positions((fs::path(task_dir_) / "named_positions.json").string()); !bad.empty())
         throw aura::DiagnosticError(bad);
@@ -215,6 +218,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     act::InterpreterOptions io;
     io.speed_scale = config_.speed_scale;
     io.limits = config_.sim.limits;
+    io.joint_move = planning_guard();
     interpreter_ = std::make_unique<act::Interpreter>(std::move(*parsed.program), *robot_, positions_, io);
     current_run_ = ++last_run_;
     current_skill_ = skill;
@@ -465,13 +469,45 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
       host().warn(std::string("prog: the host refused the evidence with ") + aura::sdk::status_name(s));
   }
 
+  // Joint moves at run time (motion_guard.hpp): checked against the scene with the held
+  // object as the gripper is now, planned round it when allowed; a planned path is logged
+  // and emitted as robot evidence ("planned_path") before the arm takes it.
+  act::JointMoveGuard planning_guard() {
+    auto guard = act::make_motion_guard(
+        [this]() -> const act::CollisionChecker& {
+          act::CollisionChecker& c = motions_->checker();
+          const auto& held = motions_->options().held_when_closed;
+          const bool closed = held && robot_->state().gripper > motions_->options().gripper_closed_threshold;
+          if (closed != c.scene().held.has_value()) c.set_held(closed ? held : std::nullopt);
+          return c;
+        },
+        config_.planning);
+    return [this, guard = std::move(guard)](const act::Step& step, const act::Joints& from, const act::Joints& to,
+                                            std::optional<bool> plan) {
+      act::JointMove m = guard(step, from, to, plan);
+      if (!m.planned_path.empty()) {
+        json waypoints = json::array();
+        for (const auto& q : m.planned_path) waypoints.push_back(joints_json(q));
+        host().info("prog: run " + std::to_string(current_run_) + " " + step.file + ":" + std::to_string(step.line) +
+                    ": planned " + std::to_string(m.planned_path.size()) + " waypoints round the collision");
+        emit_evidence(json{{"extensions", {{"robot", {{"planned_path", {{"run", current_run_}, {"skill", current_skill_},
+                                                                          {"line", step.line}, {"instruction", step.text},
+                                                                          {"waypoints", waypoints}}}}}}}});
+      }
+      return m;
+    };
+  }
+
   void log_event(const act::ProgramEvent& e) {
     if (!event_log_) return;
-    event_log_ << json{{"run", current_run_}, {"skill", current_skill_}, {"program", e.program}, {"file", e.file},
-                       {"line", e.line}, {"instruction", e.instruction}, {"start", e.start_s}, {"end", e.end_s},
-                       {"result", e.result}}
-                      .dump()
-               << '\n';
+    json line{{"run", current_run_}, {"skill", current_skill_}, {"program", e.program}, {"file", e.file},
+              {"line", e.line}, {"instruction", e.instruction}, {"start", e.start_s}, {"end", e.end_s},
+              {"result", e.result}};
+    if (!e.path.empty()) {
+      line["path"] = json::array();
+      for (const auto& q : e.path) line["path"].push_back(joints_json(q));
+    }
+    event_log_ << line.dump() << '\n';
     event_log_.flush();
   }
 

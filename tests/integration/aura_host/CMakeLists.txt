@@ -104,3 +104,6 @@ aura_host_expect_test(aura_host_check_program_around_shelf 0
 # The shipped tasks' motion lines: every run clear of the scene derived from the twin.
 aura_host_expect_test(aura_host_check_motions_cuboid 0 "--task|${PROJECT_SOURCE_DIR}/tasks/cuboid_sorting|--check"
   "  motions: all clear: " "against twin.json regions, least clearance 0.0")
+# The same shelf and move with plan=true (issue #20): --check plans round the board with
+# OMPL and passes.
+aura_host_expect_test(aura_host_check_shelf_planned 0 "--task|${fixtures}/shelf_planned|--check" "check passed")

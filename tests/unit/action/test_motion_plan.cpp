@@ -10,6 +10,7 @@
 #include "aura/action/motion_guard.hpp"
 #include "aura/action/motion_plan.hpp"
 #include "aura/action/sim_robot.hpp"
+#include "aura/action/task_motion_check.hpp"
 #include "motion_plan_scene.hpp"
 
 using namespace aura::action;
@@ -254,4 +255,57 @@ TEST_CASE("the interpreter runs the planned path, and refuses the colliding move
     CHECK_THAT(in.message(), Catch::Contains("planning found no path") && Catch::Contains("the goal configuration"));
     CHECK(sim.state().joints == pillar_q0());
   }
+}
+
+TEST_CASE("the shelf test task with plan=true: the motion check passes through a planned path, which runs") {
+  const fs::path task = fs::path(AURA_SOURCE_DIR) / "tests/fixtures/tasks/shelf_planned";
+  const NamedPositions named = NamedPositions::load(task / "named_positions.json");
+  TaskMotionChecker motions(task, named);
+  REQUIRE(motions.source() == "collision_scene.json");
+  ParseOptions po;
+  po.positions = &named;
+  const ParseResult parsed = load_program(task / "programs/sweep_planned.prog", po);
+  REQUIRE(parsed.ok());
+  const Joints home = *named.find("home")->joints;
+
+  // Checked from home, as the executor checks before the robot moves: the plan=true move
+  // collides straight and is planned; without plan=true it is refused.
+  const MotionCheckResult checked = motions.check(*parsed.program, home);
+  for (const auto& d : checked.diagnostics) UNSCOPED_INFO(d.to_string());
+  CHECK(checked.diagnostics.empty());
+  CHECK(checked.planned == 1);
+  Program straight = *parsed.program;
+  std::get<MoveNamedJoints>(straight.steps.back().operation).plan = false;
+  const MotionCheckResult refused = motions.check(straight, home);
+  REQUIRE(refused.diagnostics.size() == 1);
+  CHECK_THAT(refused.diagnostics[0].message, Catch::Contains("shelf"));
+
+  // Run on the twin through the guard over the same checker.
+  SimConfig sc;
+  sc.initial_joints = home;
+  SimulatedUr5 sim(sc, 0);
+  InterpreterOptions io;
+  io.joint_move = make_motion_guard([&motions]() -> const CollisionChecker& { return motions.checker(); }, {});
+  Interpreter in(*parsed.program, sim, named, io);
+  std::int64_t now = 0;
+  while (!is_terminal(in.state()) && now < 120'000 * kMs) {
+    now += 100 * kMs;
+    in.advance_to(now);
+  }
+  INFO(in.message());
+  REQUIRE(in.state() == RunState::succeeded);
+  CHECK((sim.state().joints - *named.find("right_of_shelf")->joints).cwiseAbs().maxCoeff() < 1e-6);
+  const ProgramEvent& planned = in.events().back();
+  REQUIRE(planned.path.size() >= 3);
+  CHECK(planned.path.front() == *named.find("left_of_shelf")->joints);
+  CHECK(planned.path.back() == *named.find("right_of_shelf")->joints);
+  // Independently: the task's scene in a checker of its own, at a finer resolution.
+  auto scene = load_task_collision_scene(task, named);
+  REQUIRE(scene);
+  scene->options.resolution = 0.005;
+  const CollisionChecker independent(scene->scene, scene->options);
+  CHECK(independent.check_segment(planned.path.front(), planned.path.back()).collides);
+  const SegmentReport along = independent.check_path(planned.path);
+  INFO(along.closest.body_a << " vs " << along.closest.body_b << " at " << along.closest.clearance);
+  CHECK_FALSE(along.collides);
 }

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "aura/action/collision.hpp"
+#include "aura/action/motion_plan.hpp"
 #include "aura/action/named_positions.hpp"
 #include "aura/action/program.hpp"
 #include "aura/json/diagnostic.hpp"
@@ -41,6 +42,11 @@ struct MotionCheckOptions {
   double speed_scale = 1.0;         // as InterpreterOptions::speed_scale
   double linear_velocity = 0.25;    // m/s at speed 1 (SimConfig::linear_velocity)
   std::size_t max_paths = 256;      // branch combinations followed at most
+  // Planning (motion_plan.hpp): a joint move whose straight segment collides, from a known
+  // start, is planned with OMPL when it says plan=true, or says nothing and plan_by_default;
+  // it passes when a path is found, else the problem says why none was.
+  bool plan_by_default = false;
+  PlanOptions planning;
 };
 
 struct MotionCheckResult {
@@ -48,6 +54,7 @@ struct MotionCheckResult {
   int motions = 0;      // motion instructions checked (over all paths)
   int samples = 0;      // collision queries made
   double min_clearance = 0.0;  // m, least clearance over every checked motion (+inf if none)
+  int planned = 0;      // joint moves planned round an obstacle (a path was found)
 };
 
 MotionCheckResult check_motions(const Program& program, const NamedPositions& positions, CollisionChecker& checker,

@@ -16,6 +16,7 @@
 // segment meets the same bound as a checked one.
 #pragma once
 
+#include <functional>
 #include <memory>
 
 #include "aura/action/collision.hpp"
@@ -35,6 +36,9 @@ PlanningChecks planning_checks(const CollisionChecker& checker);
 // The checker's margin, resolution, tool and held object copied into `plan`.
 PlanOptions plan_options_for(const CollisionChecker& checker, PlanOptions plan);
 
+// `checker` is asked for the checker of each move (so a caller can attach the held object
+// as the gripper is then); what it returns must stay valid until the move is decided.
+JointMoveGuard make_motion_guard(std::function<const CollisionChecker&()> checker, MotionGuardOptions options);
 JointMoveGuard make_motion_guard(std::shared_ptr<const CollisionChecker> checker, MotionGuardOptions options);
 
 }  // namespace aura::action
