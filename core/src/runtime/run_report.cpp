@@ -89,7 +89,13 @@ void RunReport::publish_status(double t, bool force) {
 void RunReport::finish(RunResult& result, double last_t) {
   if (options_.out_dir && result.cycles > 0 && last_snapshot_t_ < last_t) outputs_.snapshot(world_.to_json());
   result.annotations = source_.info().annotations;
-  result.ground_truth = source_.ground_truth();
+  try {
+    result.ground_truth = source_.ground_truth();
+  } catch (const std::exception& e) {
+    // The twin's ground truth replays its robot, which may refuse what ended the run: the
+    // outputs are still finalized, without it.
+    spdlog::warn("the source's ground truth is not available: {}", e.what());
+  }
   const double fps = source_.info().fps;
   const double duration = source_.info().duration_s.value_or(last_t + (fps > 0 ? 1.0 / fps : 0.0));
   nlohmann::json events = nlohmann::json::array();
