@@ -263,7 +263,7 @@ std::optional<std::string> ChatClient::probe(double timeout_s) const {
 }
 
 detail::Attempt ChatClient::attempt_once(const std::string& body, const std::string& key, Transfer& transfer) const {
-  Attempt attempt;
+  detail::Attempt attempt;
   transfer.cancellation = cancellation_.get();
   std::unique_ptr<CURL, EasyDeleter> easy(curl_easy_init());
   std::unique_ptr<CURLM, MultiDeleter> multi(curl_multi_init());
@@ -325,7 +325,7 @@ detail::Attempt ChatClient::attempt_once(const std::string& body, const std::str
   curl_multi_remove_handle(multi.get(), h);
 
   if (cancellation_->cancelled() || result == CURLE_ABORTED_BY_CALLBACK) {
-    attempt.outcome = Attempt::Outcome::cancelled;
+    attempt.outcome = detail::Attempt::Outcome::cancelled;
     return attempt;
   }
   if (multi_code != CURLM_OK || !finished) {
@@ -341,7 +341,7 @@ detail::Attempt ChatClient::attempt_once(const std::string& body, const std::str
   }
   long status = 0;
   curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &status);
-  attempt.outcome = Attempt::Outcome::answered;
+  attempt.outcome = detail::Attempt::Outcome::answered;
   attempt.http_status = static_cast<int>(status);
   attempt.body = std::move(transfer.body);
   if (transfer.retry_after) attempt.retry_after_s = parse_retry_after(*transfer.retry_after);

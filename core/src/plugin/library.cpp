@@ -149,7 +149,8 @@ const aura_plugin_descriptor* enter(const boost::dll::shared_library& handle, co
 }
 
 // The plugin's ABI against the host's: the same major, and a required minor it provides.
-void check_abi_version(const aura_plugin_descriptor& raw, const std::string& where, HostAbi host) {
+void check_abi_version(const aura_plugin_descriptor* raw_ptr, const std::string& where, HostAbi host) {
+  const aura_plugin_descriptor& raw = *raw_ptr;
   const std::string host_version = version_text(host.major, host.minor);
   if (raw.abi_major != host.major) {
     throw PluginError(ErrorCode::abi_major_mismatch,
@@ -159,7 +160,7 @@ void check_abi_version(const aura_plugin_descriptor& raw, const std::string& whe
                           std::to_string(host.major) + ".x");
   }
   if (raw.abi_minor > host.minor) {
-    const std::uint32_t sdk = AURA_HAS_FIELD(&raw, aura_plugin_descriptor, sdk_abi_minor) ? raw.sdk_abi_minor : 0;
+    const std::uint32_t sdk = AURA_HAS_FIELD(raw_ptr, aura_plugin_descriptor, sdk_abi_minor) ? raw.sdk_abi_minor : 0;
     throw PluginError(ErrorCode::newer_minor,
                       where + " needs AURA ABI " + version_text(raw.abi_major, raw.abi_minor) +
                           (sdk ? " (built with SDK " + version_text(raw.abi_major, sdk) + ")" : std::string()) +
@@ -267,7 +268,7 @@ std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::p
   library->handle = open_library(path);
   const aura_plugin_descriptor* raw = enter(library->handle, path, host);
   const std::string label = expected_name.empty() ? path.filename().string() : expected_name;
-  check_abi_version(*raw, "plugin \"" + label + "\" (" + path.string() + ")", host);
+  check_abi_version(raw, "plugin \"" + label + "\" (" + path.string() + ")", host);
 
   const aura_plugin_descriptor d = normalized(raw, host.minor);
   const std::string name = checked_name(d, Checker(label, path, host), path, expected_name);
