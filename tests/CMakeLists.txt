@@ -8,7 +8,7 @@ if(AURA_BUILD_TESTS)
   # once for every test that talks to a model.
   if(TARGET aura_model)
     find_package(OpenSSL REQUIRED)
-    add_library(aura_test_openai_server STATIC unit/model/fake_openai_server.cpp)
+    add_library(aura_test_openai_server STATIC unit/model/fake_openai_server.cpp unit/model/fake_openai_replies.cpp)
     target_include_directories(aura_test_openai_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/unit/model)
     target_link_libraries(aura_test_openai_server PUBLIC aura_model Boost::headers OpenSSL::SSL OpenSSL::Crypto
                                                          Threads::Threads spdlog::spdlog aura_opencv)

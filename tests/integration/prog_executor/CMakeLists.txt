@@ -2,6 +2,7 @@
 # cases drive it against the local fake controller of tests/unit/action.
 aura_add_test(test_prog_executor
   SOURCES test_prog_executor.cpp ${PROJECT_SOURCE_DIR}/tests/unit/action/fake_ur_controller.cpp
+          ${PROJECT_SOURCE_DIR}/tests/unit/action/fake_ur_wire.cpp
   LIBRARIES Aura::sdk aura_action nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
 if(TARGET test_prog_executor)
   target_include_directories(test_prog_executor PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/action)
@@ -11,6 +12,7 @@ endif()
 # Speed and separation monitoring through the plugin: the simulated arm and the fake controller.
 aura_add_test(test_prog_separation
   SOURCES test_prog_separation.cpp ${PROJECT_SOURCE_DIR}/tests/unit/action/fake_ur_controller.cpp
+          ${PROJECT_SOURCE_DIR}/tests/unit/action/fake_ur_wire.cpp
   LIBRARIES Aura::sdk aura_action nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
 if(TARGET test_prog_separation)
   target_include_directories(test_prog_separation PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/action)

@@ -9,6 +9,7 @@ set_target_properties(aura_recovery_cell_monitor PROPERTIES
 
 aura_add_test(test_recovery
   SOURCES test_recovery.cpp ${PROJECT_SOURCE_DIR}/tests/unit/action/fake_ur_controller.cpp
+          ${PROJECT_SOURCE_DIR}/tests/unit/action/fake_ur_wire.cpp
   LIBRARIES aura_runtime aura_action)
 if(TARGET test_recovery)
   target_include_directories(test_recovery PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/action)
