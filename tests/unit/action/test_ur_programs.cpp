@@ -125,7 +125,11 @@ TEST_CASE("every skill program in tasks/ runs end to end on the UR backend again
       covered.insert(program->name);
       for (const Step& step : program->steps)
         if (const auto* call = std::get_if<EnterCall>(&step.operation)) covered.insert(call->program);
-      Interpreter in(std::move(*program), robot, named);
+      // Host time runs kTimeScale times the wall here, so the wall time of socket round
+      // trips (a gripper command) counts that many times against a motion's timeout.
+      InterpreterOptions io;
+      io.motion_timeout.margin_s = 5.0 * kTimeScale;
+      Interpreter in(std::move(*program), robot, named, io);
       const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
       while (!is_terminal(in.state()) && std::chrono::steady_clock::now() < end) {
         in.advance_to(clock.now());
