@@ -1,7 +1,6 @@
 #include "aura/api/api.hpp"
 
 #include <algorithm>
-#include <charconv>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -29,50 +28,6 @@ Reply json_reply(const json& body, unsigned status = 200) {
   r.status = status;
   r.body = text_of(body);
   return r;
-}
-
-std::string percent_decode(std::string_view in) {
-  std::string out;
-  for (std::size_t i = 0; i < in.size(); ++i) {
-    if (in[i] == '%' && i + 2 < in.size()) {
-      int value = 0;
-      const auto [end, ec] = std::from_chars(in.data() + i + 1, in.data() + i + 3, value, 16);
-      if (ec == std::errc() && end == in.data() + i + 3) {
-        out += static_cast<char>(value);
-        i += 2;
-        continue;
-      }
-    }
-    out += in[i];
-  }
-  return out;
-}
-
-std::vector<std::string> segments(std::string_view path) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (start < path.size()) {
-    if (path[start] == '/') {
-      ++start;
-      continue;
-    }
-    const std::size_t end = std::min(path.find('/', start), path.size());
-    out.push_back(percent_decode(path.substr(start, end - start)));
-    start = end;
-  }
-  return out;
-}
-
-// The value of `key` in a query string ("a=1&b=2"), undecoded; nullopt when absent.
-std::optional<std::string_view> query_value(std::string_view query, std::string_view key) {
-  while (!query.empty()) {
-    const std::size_t amp = std::min(query.find('&'), query.size());
-    const std::string_view pair = query.substr(0, amp);
-    const std::size_t eq = pair.find('=');
-    if (pair.substr(0, eq) == key) return eq == std::string_view::npos ? std::string_view() : pair.substr(eq + 1);
-    query.remove_prefix(std::min(amp + 1, query.size()));
-  }
-  return std::nullopt;
 }
 
 // Reads that need no token: the liveness probe and the dashboard's own files (no run data).
