@@ -1,6 +1,7 @@
 #include "aura/twin/twin.hpp"
 
 #include "human_keypoints.hpp"
+#include "twin_state.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,54 +10,14 @@
 
 namespace aura::twin {
 
-namespace {
-
-constexpr double kPickRadiusM = 0.08;
-constexpr double kEps = 1e-9;
-
-Vec2 lerp(const Vec2& a, const Vec2& b, double s) { return {a[0] + (b[0] - a[0]) * s, a[1] + (b[1] - a[1]) * s}; }
-double smooth(double s) { s = std::clamp(s, 0.0, 1.0); return s * s * (3 - 2 * s); }
-double dist(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
-
-// Skill -> objects its effects put at `region` ("resin_bottle.location": "workplace").
-std::vector<std::string> objects_brought(const task::Skill& skill, const std::string& region) {
-  std::vector<std::string> out;
-  for (const auto& e : skill.effects) {
-    const auto dot = e.field.find(".location");
-    if (dot == std::string::npos || dot + 9 != e.field.size()) continue;
-    if (const auto* v = std::get_if<std::string>(&e.value); v && *v == region) out.push_back(e.field.substr(0, dot));
-  }
-  return out;
-}
-
-}  // namespace
+using namespace detail;
 
 struct Twin::Impl {
-  enum class Kind { step, fetch };
-  struct Current {
-    Kind kind = Kind::step;
-    std::string step;     // the step (kind step) or the step waiting for the object (fetch)
-    double start = 0.0, end = 0.0;
-    std::vector<Vec2> touch;                       // touch targets
-    std::vector<std::pair<std::string, std::string>> carry;  // object -> region
-    int hand = 1;
-  };
-  struct Waiting {
-    std::string step, object;
-    double since = 0.0;
-    bool asked = false;
-  };
-  struct Awaiting {  // a done_when step whose own activity ended
-    std::string step;
-    std::size_t arrived = 0;  // done_when objects at their region
-    double since = 0.0;       // last arrival (or the activity's end)
-    bool gave_up = false;     // fallback_after_s passed: the person sorts the rest now
-  };
-  struct Pending {  // expert mode: an intervention due
-    std::string skill;
-    nlohmann::json parameters;
-    double due = 0.0;
-  };
+  using Kind = PersonActivity;
+  using Current = CurrentActivity;
+  using Waiting = WaitingFetch;
+  using Awaiting = AwaitingArrivals;
+  using Pending = DueIntervention;
 
   const task::Task& task;
   Script script;
@@ -91,11 +52,8 @@ struct Twin::Impl {
   std::vector<bool> initiative_due;                   // drawn from the seed
   std::set<std::string> succeeded;                    // skills the robot completed (ahead of their step, too)
   nlohmann::json expert_runs = nlohmann::json::array();  // expert mode: what the robot did
-  struct ExpertRun {
-    std::string skill;
-    nlohmann::json parameters;
-    double start = 0.0;
-  };
+  using ExpertRun = ExpertSkillRun;
+
   std::optional<ExpertRun> expert_running;
   std::optional<HumanKeypoints> keypoints;  // the script's "keypoints" option
 

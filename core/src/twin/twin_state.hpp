@@ -1,0 +1,82 @@
+// twin_state.hpp -- the records the twin keeps of its person and its expert robot between
+// ticks, and the small geometry it animates them with (private to twin.cpp).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/task/task.hpp"
+#include "aura/twin/script.hpp"
+
+namespace aura::twin::detail {
+
+inline constexpr double kPickRadiusM = 0.08;
+inline constexpr double kEps = 1e-9;
+
+inline Vec2 lerp(const Vec2& a, const Vec2& b, double s) { return {a[0] + (b[0] - a[0]) * s, a[1] + (b[1] - a[1]) * s}; }
+inline double smooth(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * (3 - 2 * s);
+}
+inline double dist(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
+
+// Skill -> objects its effects put at `region` ("resin_bottle.location": "workplace").
+inline std::vector<std::string> objects_brought(const task::Skill& skill, const std::string& region) {
+  std::vector<std::string> out;
+  for (const auto& e : skill.effects) {
+    const auto dot = e.field.find(".location");
+    if (dot == std::string::npos || dot + 9 != e.field.size()) continue;
+    if (const auto* v = std::get_if<std::string>(&e.value); v && *v == region) out.push_back(e.field.substr(0, dot));
+  }
+  return out;
+}
+
+// What the person is doing: a step's own activity, or fetching an object a step waits for.
+enum class PersonActivity { step, fetch };
+
+struct CurrentActivity {
+  PersonActivity kind = PersonActivity::step;
+  std::string step;  // the step (kind step) or the step waiting for the object (fetch)
+  double start = 0.0, end = 0.0;
+  std::vector<Vec2> touch;                                 // touch targets
+  std::vector<std::pair<std::string, std::string>> carry;  // object -> region
+  int hand = 1;
+};
+
+// A step waiting for an object that is not where it needs it.
+struct WaitingFetch {
+  std::string step, object;
+  double since = 0.0;
+  bool asked = false;
+};
+
+// A done_when step whose own activity ended.
+struct AwaitingArrivals {
+  std::string step;
+  std::size_t arrived = 0;  // done_when objects at their region
+  double since = 0.0;       // last arrival (or the activity's end)
+  bool gave_up = false;     // fallback_after_s passed: the person sorts the rest now
+};
+
+// Expert mode: an intervention due.
+struct DueIntervention {
+  std::string skill;
+  nlohmann::json parameters;
+  double due = 0.0;
+};
+
+// Expert mode: the skill the robot runs now.
+struct ExpertSkillRun {
+  std::string skill;
+  nlohmann::json parameters;
+  double start = 0.0;
+};
+
+}  // namespace aura::twin::detail
