@@ -63,6 +63,7 @@
 #include "aura/task/skill_resolver.hpp"
 #include "config.hpp"
 #include "maintenance.hpp"
+#include "robot_json.hpp"
 #include "separation_guard.hpp"
 
 namespace {
@@ -73,13 +74,9 @@ namespace fs = std::filesystem;
 namespace act = aura::action;
 using prog::Config;
 using prog::kSchema;
+using prog::joints_json;
 using prog::read_config;
-
-json joints_json(const act::Joints& q) {
-  json a = json::array();
-  for (int i = 0; i < 6; ++i) a.push_back(q[i]);
-  return a;
-}
+using prog::run_state;
 
 class ProgExecutor final : public aura::sdk::SkillExecutor {
  public:
@@ -419,18 +416,6 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     }
   }
 
-  static std::int32_t run_state(act::RunState s) {
-    switch (s) {
-      case act::RunState::running:
-      case act::RunState::paused: return AURA_RUN_RUNNING;
-      case act::RunState::succeeded: return AURA_RUN_SUCCEEDED;
-      case act::RunState::stopped: return AURA_RUN_CANCELLED;
-      case act::RunState::failed:
-      case act::RunState::interrupted: return AURA_RUN_FAILED;
-    }
-    return AURA_RUN_FAILED;
-  }
-
   aura::sdk::RunStatus status_of(std::uint64_t run) {
     if (run == current_run_ && interpreter_) {
       aura::sdk::RunStatus st;
@@ -512,8 +497,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   void emit() {
     if (config_.evidence_rate_hz <= 0) return;
     const act::RobotState& s = robot_->state();
-    json robot = {{"joints", joints_json(s.joints)}, {"gripper", s.gripper}, {"compliant", s.compliant},
-                  {"moving", s.moving || s.gripper_moving}, {"available", s.available}};
+    json robot = prog::robot_state_json(s);
     if (ur_) {
       const json modes = prog::ur_robot_state(*ur_, s.available);
       robot["safety_mode"] = modes["safety_mode"];
@@ -571,14 +555,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
 
   void log_event(const act::ProgramEvent& e) {
     if (!event_log_) return;
-    json line{{"run", current_run_}, {"skill", current_skill_}, {"program", e.program}, {"file", e.file},
-              {"line", e.line}, {"instruction", e.instruction}, {"start", e.start_s}, {"end", e.end_s},
-              {"result", e.result}};
-    if (!e.path.empty()) {
-      line["path"] = json::array();
-      for (const auto& q : e.path) line["path"].push_back(joints_json(q));
-    }
-    event_log_ << line.dump() << '\n';
+    event_log_ << prog::event_line(e, current_run_, current_skill_).dump() << '\n';
     event_log_.flush();
   }
 

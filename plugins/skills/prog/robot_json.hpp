@@ -1,0 +1,24 @@
+// The prog executor's JSON for what the arm and its programs do: joint vectors, the robot
+// telemetry of extensions.robot, event_log lines, and the ABI's run states.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/action/interpreter.hpp"
+#include "aura/action/robot_backend.hpp"
+
+namespace prog {
+
+nlohmann::json joints_json(const aura::action::Joints& q);
+// joints, gripper, compliant, moving (arm or gripper), available.
+nlohmann::json robot_state_json(const aura::action::RobotState& s);
+// One event_log line: run, skill, program, file, line, instruction, start, end, result,
+// and the planned path when the step had one.
+nlohmann::json event_line(const aura::action::ProgramEvent& e, std::uint64_t run, const std::string& skill);
+// AURA_RUN_*: a paused program is still running; stopped is cancelled; interrupted failed.
+std::int32_t run_state(aura::action::RunState s);
+
+}  // namespace prog
