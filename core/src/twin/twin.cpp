@@ -13,12 +13,6 @@ namespace aura::twin {
 using namespace detail;
 
 struct Twin::Impl {
-  using Kind = PersonActivity;
-  using Current = CurrentActivity;
-  using Waiting = WaitingFetch;
-  using Awaiting = AwaitingArrivals;
-  using Pending = DueIntervention;
-
   const task::Task& task;
   Script script;
   TwinOptions options;
@@ -33,9 +27,9 @@ struct Twin::Impl {
   // initial scene; what object_attributes events report.
   nlohmann::json attributes = nlohmann::json::object();
   std::vector<std::string> order;
-  std::optional<Current> current;
-  std::optional<Waiting> waiting;
-  std::optional<Awaiting> awaiting;
+  std::optional<CurrentActivity> current;
+  std::optional<WaitingFetch> waiting;
+  std::optional<AwaitingArrivals> awaiting;
   std::map<std::string, double> robot_step_ready;  // robot step -> when it became ready
   std::optional<double> done_at;
   std::uint64_t ticks = 0;
@@ -46,27 +40,19 @@ struct Twin::Impl {
   nlohmann::json keyframes = nlohmann::json::array();
   nlohmann::json last_state;
   std::map<std::string, task::StepStatus> last_status;
-  std::vector<Pending> pending;
+  std::vector<DueIntervention> pending;
   std::map<std::size_t, bool> intervention_scheduled;
   std::map<std::size_t, double> intervention_anchor;  // follow/none: when each one was due
   std::vector<bool> initiative_due;                   // drawn from the seed
   std::set<std::string> succeeded;                    // skills the robot completed (ahead of their step, too)
   nlohmann::json expert_runs = nlohmann::json::array();  // expert mode: what the robot did
-  using ExpertRun = ExpertSkillRun;
 
-  std::optional<ExpertRun> expert_running;
+  std::optional<ExpertSkillRun> expert_running;
   std::optional<HumanKeypoints> keypoints;  // the script's "keypoints" option
 
   Impl(const task::Task& t, Script s, TwinOptions o)
-      : task(t), script(std::move(s)), options(o), render(script.render), robot(t) {
+      : task(t), script(std::move(s)), options(o), render(scaled_render(script.render, options)), robot(t) {
     if (script.keypoints) keypoints.emplace(*script.keypoints, script.human);
-    if (options.width) render.width = *options.width;
-    if (options.height) render.height = *options.height;
-    if (options.fps) render.fps = *options.fps;
-    if (options.width && !options.height) render.height = render.width * script.render.height / script.render.width;
-    const double scale = static_cast<double>(render.width) / script.render.width;
-    render.px_per_m *= scale;
-    render.base_px = {render.base_px[0] * scale, render.base_px[1] * scale};
     std::mt19937_64 rng(options.seed.value_or(script.seed));
     order = task.dag.topological_order();
     for (const auto& id : order) {
@@ -123,7 +109,7 @@ struct Twin::Impl {
 
   void derive_state() {
     std::string action = "none";
-    if (current && current->kind == Kind::step) action = current->step;
+    if (current && current->kind == PersonActivity::step) action = current->step;
     for (const auto& [id, s] : status)
       if (s == task::StepStatus::in_progress && !script.step(id)->by_skill) action = id;
     set_var("current_action", action);
@@ -195,14 +181,14 @@ struct Twin::Impl {
 
   void start_expert_runs() {
     if (robot.busy()) return;
-    auto due = std::find_if(pending.begin(), pending.end(), [&](const Pending& p) { return p.due <= now + kEps; });
+    auto due = std::find_if(pending.begin(), pending.end(), [&](const DueIntervention& p) { return p.due <= now + kEps; });
     if (due == pending.end()) return;
     const std::string skill = due->skill;
     const nlohmann::json parameters = due->parameters;
     pending.erase(due);
     if (already_done(skill)) return;  // the human saw to it
     robot.start(skill, parameters, now);
-    expert_running = ExpertRun{skill, parameters, now};
+    expert_running = ExpertSkillRun{skill, parameters, now};
     on_robot_started(skill);
   }
 
@@ -289,8 +275,8 @@ struct Twin::Impl {
   }
 
   void begin_step(const std::string& id, const Activity& activity, double duration) {
-    Current c;
-    c.kind = Kind::step;
+    CurrentActivity c;
+    c.kind = PersonActivity::step;
     c.step = id;
     c.start = now;
     c.end = now + duration;
@@ -304,8 +290,8 @@ struct Twin::Impl {
   }
 
   void begin_fetch(const std::string& step, const std::string& object_id, const MissingRule& rule) {
-    Current c;
-    c.kind = Kind::fetch;
+    CurrentActivity c;
+    c.kind = PersonActivity::fetch;
     c.step = step;
     c.start = now;
     c.end = now + rule.fetch_s;
@@ -321,8 +307,8 @@ struct Twin::Impl {
       const auto& initiative = script.initiatives[i];
       if (initiative.step != step || !initiative_due[i]) continue;
       initiative_due[i] = false;
-      Current c;
-      c.kind = Kind::fetch;
+      CurrentActivity c;
+      c.kind = PersonActivity::fetch;
       c.step = step;
       c.start = now;
       c.end = now + initiative.duration_s;
@@ -342,9 +328,9 @@ struct Twin::Impl {
       obj->position = script.objects.at(o).slots.at(region);
       obj->location = region;
     }
-    if (current->kind == Kind::step) {
+    if (current->kind == PersonActivity::step) {
       if (script.step(current->step)->done_when.empty()) set_status(current->step, task::StepStatus::completed);
-      else awaiting = Awaiting{current->step, arrived(current->step), now, false};
+      else awaiting = AwaitingArrivals{current->step, arrived(current->step), now, false};
     }
     current.reset();
   }
@@ -377,8 +363,8 @@ struct Twin::Impl {
     for (const auto& [o, region] : s.done_when) {
       ObjectState* obj = object(o);
       if (obj->location == region || obj->location == "robot") continue;
-      Current c;
-      c.kind = Kind::fetch;
+      CurrentActivity c;
+      c.kind = PersonActivity::fetch;
       c.step = awaiting->step;
       c.start = now;
       c.end = now + durations.at(awaiting->step);
@@ -462,7 +448,7 @@ struct Twin::Impl {
         begin_step(id, s.activity, durations.at(id));
         return;
       }
-      if (!waiting || waiting->step != id || waiting->object != missing) waiting = Waiting{id, missing, now, false};
+      if (!waiting || waiting->step != id || waiting->object != missing) waiting = WaitingFetch{id, missing, now, false};
       if (robot_bringing(missing) || object(missing)->location == "robot") {
         waiting->since = now;  // the robot is on its way: wait as long as that takes
         return;

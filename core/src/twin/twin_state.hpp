@@ -14,6 +14,7 @@
 
 #include "aura/task/task.hpp"
 #include "aura/twin/script.hpp"
+#include "aura/twin/twin.hpp"
 
 namespace aura::twin::detail {
 
@@ -36,6 +37,20 @@ inline std::vector<std::string> objects_brought(const task::Skill& skill, const 
     if (const auto* v = std::get_if<std::string>(&e.value); v && *v == region) out.push_back(e.field.substr(0, dot));
   }
   return out;
+}
+
+// The script's render settings with the run's --width/--height/--fps overrides; a width
+// alone keeps the aspect ratio, and the pixel scale follows the width.
+inline RenderConfig scaled_render(const RenderConfig& scripted, const TwinOptions& options) {
+  RenderConfig render = scripted;
+  if (options.width) render.width = *options.width;
+  if (options.height) render.height = *options.height;
+  if (options.fps) render.fps = *options.fps;
+  if (options.width && !options.height) render.height = render.width * scripted.height / scripted.width;
+  const double scale = static_cast<double>(render.width) / scripted.width;
+  render.px_per_m *= scale;
+  render.base_px = {render.base_px[0] * scale, render.base_px[1] * scale};
+  return render;
 }
 
 // What the person is doing: a step's own activity, or fetching an object a step waits for.
