@@ -33,6 +33,7 @@ constexpr const char* kToken = "trigger-token-0123456789abcdef";
 struct Fixture {
   aura::task::Task task;
   aura::plugin::Registry registry;
+  aura::runtime::StopRequest stop;
   std::unique_ptr<aura::runtime::Runtime> runtime;
   std::unique_ptr<aura::api::Api> api;
   std::unique_ptr<aura::api::Server> server;
@@ -46,10 +47,9 @@ struct Fixture {
                                      "workflow_config.decision_engine.mode=bt-only"}})),
         registry(aura::plugin::SearchPath::standard(task.dir, {AURA_BINARY_DIR "/lib/aura/plugins"}, "", {})) {
     aura::runtime::RunOptions options;
+    options.stop = &stop;
     options.source = "pattern:64x48@20:300";
     options.clock = aura::runtime::ClockMode::live;
-    options.print_decisions = false;
-    options.progress = false;
     runtime = std::make_unique<aura::runtime::Runtime>(task, options, registry);
     api = std::make_unique<aura::api::Api>(
         aura::api::RunSources{runtime->control(), runtime->world(), task, runtime->source_info()}, kToken);
@@ -62,7 +62,7 @@ struct Fixture {
     });
   }
   ~Fixture() {
-    aura::runtime::request_stop();
+    stop.request();
     if (cycle.joinable()) cycle.join();
   }
 };

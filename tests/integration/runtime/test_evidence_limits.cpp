@@ -65,8 +65,6 @@ aura::runtime::RunResult run(const fs::path& task_dir, const fs::path& out,
   options.source = video().string();
   options.out_dir = out;
   options.clock = clock;
-  options.print_decisions = false;
-  options.progress = false;
   aura::runtime::Runtime runtime(task, options, registry);
   return runtime.run();
 }

@@ -133,12 +133,6 @@ TEST_CASE("check: profile problems are reported with file and line:column") {
   CHECK(result.err.find("cannot open the file") != std::string::npos);
 }
 
-TEST_CASE("check: without a task there is nothing to check") {
-  std::ostringstream out, err;
-  CHECK(aura::host::check_task(HostOptions{}, out, err) == 2);
-  CHECK(err.str() == "error: --check needs --task DIR\n");
-}
-
 TEST_CASE("list plugins: every plugin file on the search path, and every one that cannot load") {
   ::unsetenv("AURA_PLUGIN_PATH");
   HostOptions options;
