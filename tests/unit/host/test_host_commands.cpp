@@ -1,16 +1,13 @@
 #include <catch2/catch.hpp>
 
-#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include "aura/host/host_commands.hpp"
-#include "aura/host/host_run.hpp"
 #include "fixtures.hpp"
 
 using aura::host::HostOptions;
-using aura::host::HostRunOptions;
 namespace fs = std::filesystem;
 
 namespace {
@@ -21,10 +18,9 @@ struct Output {
   std::string err;
 };
 
-// aura-host --task DIR --check, as the app runs it.
 Output check(const fs::path& task) {
   ::unsetenv("AURA_PLUGIN_PATH");
-  HostRunOptions options;
+  HostOptions options;
   options.task_dir = task;
   options.plugin_paths = {fixtures::plugin_dir()};
   std::ostringstream out, err;
@@ -39,13 +35,6 @@ std::vector<std::string> lines(const std::string& text) {
   return out;
 }
 
-// The lines from the plugin section's heading on (after the task summary and its checks).
-std::vector<std::string> plugin_section(const std::string& text) {
-  const auto all = lines(text);
-  const auto it = std::find_if(all.begin(), all.end(), [](const std::string& l) { return l.rfind("plugins: ", 0) == 0; });
-  return {it, all.end()};
-}
-
 }  // namespace
 
 TEST_CASE("check: a correct task loads and creates every enabled plugin") {
@@ -53,9 +42,9 @@ TEST_CASE("check: a correct task loads and creates every enabled plugin") {
   INFO(result.err);
   CHECK(result.rc == 0);
   CHECK(result.err.empty());
-  const auto out = plugin_section(result.out);
+  const auto out = lines(result.out);
   REQUIRE(out.size() == 8);
-  CHECK(out[0] == "plugins: 5 use(s)");
+  CHECK(out[0] == "task " + fixtures::task("plugin_check_ok").string() + ": 5 plugin use(s)");
   const std::string p = fixtures::plugin_dir().string();
   CHECK(out[1].rfind("INSTANCE            KIND             PLUGIN              VERSION  STATUS    PATH", 0) == 0);
   CHECK(out[2] == "camera_watch        monitor          fixture_monitor     0.3.1    ok        " + p +
@@ -131,6 +120,12 @@ TEST_CASE("check: profile problems are reported with file and line:column") {
   result = check(dir);
   CHECK(result.rc == 1);
   CHECK(result.err.find("cannot open the file") != std::string::npos);
+}
+
+TEST_CASE("check: without a task there is nothing to check") {
+  std::ostringstream out, err;
+  CHECK(aura::host::check_task(HostOptions{}, out, err) == 2);
+  CHECK(err.str() == "error: --check needs --task DIR\n");
 }
 
 TEST_CASE("list plugins: every plugin file on the search path, and every one that cannot load") {
