@@ -79,8 +79,10 @@ ManualVerdict ManualGates::check(const task::Skill& skill, const nlohmann::json&
   const task::SnapshotView view(snapshot);
   std::optional<task::Evaluation> active_work;
   const task::GatePolicy gate_policy = policy();
-  const task::SkillGates gates = task::check_skill_gates(checked, {}, task::touched_objects(task_, checked), gate_policy,
-                                                         view, /*check_robot=*/true, /*asked=*/false, active_work);
+  // The result borrows from the touched objects: they live as long as it does.
+  const std::vector<std::string> touched = task::touched_objects(task_, checked);
+  const task::SkillGates gates = task::check_skill_gates(checked, {}, touched, gate_policy, view, /*check_robot=*/true,
+                                                         /*asked=*/false, active_work);
   if (gates.passed()) {
     out.passed = "gates passed: not running, not already run";
     if (!checked.trigger_after_steps.empty()) out.passed += ", trigger steps completed";

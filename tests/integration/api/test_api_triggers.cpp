@@ -157,7 +157,8 @@ TEST_CASE("a trigger the engine's gates refuse is answered 409 with the reason")
   CHECK_THAT(resin.message(), Catch::Contains("trigger consolidate_laminate"));
   // nothing started, nothing recorded as an operator decision
   CHECK(get("/api/robot")["busy"] == false);
-  for (const auto& d : get("/api/decisions")["decisions"]) CHECK(d.value("origin", "") != "operator");
+  const auto decisions = get("/api/decisions")["decisions"];  // a copy: the reply is a temporary
+  for (const auto& d : decisions) CHECK(d.value("origin", "") != "operator");
 }
 
 TEST_CASE("force needs a non-empty one-line reason") {

@@ -33,10 +33,13 @@ aura::task::SkillGates check(const std::string& id, const json& world, const aur
   const auto& task = hand_layup();
   const aura::task::Skill& skill = *task.find_skill(id);
   const aura::task::SnapshotView view(world);
-  // The result points into the active_work evaluation: it must outlive the result.
+  // The result points into the active_work evaluation and the touched objects: both must
+  // outlive it.
   static std::optional<aura::task::Evaluation> cache;
+  static std::vector<std::string> touched;
   cache.reset();
-  return aura::task::check_skill_gates(skill, {}, aura::task::touched_objects(task, skill), policy, view, true, false, cache);
+  touched = aura::task::touched_objects(task, skill);
+  return aura::task::check_skill_gates(skill, {}, touched, policy, view, true, false, cache);
 }
 
 std::string why(const aura::task::SkillGates& gates, const aura::task::GatePolicy& policy = {}) {
