@@ -26,6 +26,7 @@
 #include "aura/plugin/instance.hpp"
 #include "aura/plugin/registry.hpp"
 #include "aura/plugin/search_path.hpp"
+#include "aura/plugin/task_plugins.hpp"
 #include "aura/task/loader.hpp"
 #include "aura/twin/episode.hpp"
 
@@ -72,7 +73,7 @@ int dag_export(const aura::host::HostRunOptions& o, const std::string& dot_file,
 int print_tree(const aura::host::HostRunOptions& o) {
   auto task = load_or_print(o);
   if (!task) return 1;
-  const auto workflow = aura::task::effective_workflow(task->profile.workflow);
+  const auto& workflow = task->profile.workflow;
   if (!workflow.decision_engine) {
     std::cerr << "error: " << task->files.profile.string()
               << ": /workflow_config: names no decision_engine, so there is no tree to print\n";
@@ -87,10 +88,11 @@ int print_tree(const aura::host::HostRunOptions& o) {
   aura::plugin::Registry registry(aura::plugin::SearchPath::from_environment(task->dir, o.plugin_paths));
   try {
     auto plugin = registry.load(use.plugin);
-    const auto invalid = aura::plugin::validate_config(*plugin, use.config, task->files.profile.string(), use.pointer);
+    const nlohmann::json config = aura::plugin::creation_config(use, *plugin);
+    const auto invalid = aura::plugin::validate_config(*plugin, config, task->files.profile.string(), use.pointer);
     for (const auto& d : invalid) std::cerr << "error: " << d.to_string() << "\n";
     if (!invalid.empty()) return 1;
-    aura::plugin::DecisionEngineInstance engine(plugin, use.name, use.config, services);
+    aura::plugin::DecisionEngineInstance engine(plugin, use.name, config, services);
     const auto text = engine.describe("text");
     if (!text) {
       std::cerr << "error: decision engine \"" << use.name << "\" (plugin \"" << use.plugin

@@ -323,7 +323,7 @@ int check_task(const HostRunOptions& options, std::ostream& out, std::ostream& e
   services.set_run(plugin::no_run_json(std::filesystem::absolute(task->dir).lexically_normal().string()).dump());
   plugin::Registry registry(plugin::SearchPath::from_environment(task->dir, options.plugin_paths));
   const plugin::TaskPlugins plugins =
-      plugin::instantiate_task_plugins(effective_workflow(task->profile.workflow), task->files.profile.string(), registry, services);
+      plugin::instantiate_task_plugins(task->profile.workflow, task->files.profile.string(), registry, services);
   out << "\nplugins: " << plugins.rows.size() << " use(s)\n";
   plugin::write_instance_table(out, plugins.rows);
   errors.insert(errors.end(), plugins.errors.begin(), plugins.errors.end());

@@ -9,6 +9,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "aura/json/diagnostic.hpp"
 #include "aura/plugin/host_values.hpp"
 
 // The per-instance context plugins pass back to host services. Lives (owned by the
@@ -50,7 +51,7 @@ std::optional<std::size_t> nul_at(aura_string_view v) {
 void host_log(aura_host_context* ctx, aura_log_level level, aura_string_view message) noexcept {
   if (!ctx) return;
   try {
-    ctx->services.log(ctx->instance, level, borrow(message));
+    ctx->services.log(ctx->instance, level, printable_text(borrow(message)));
   } catch (...) {
   }
 }
@@ -143,7 +144,7 @@ void host_run_finished(aura_host_context* ctx, std::uint64_t run, std::int32_t s
                        aura_string_view message) noexcept {
   if (!ctx) return;
   try {
-    ctx->services.run_finished(ctx->instance, run, state, borrow(message));
+    ctx->services.run_finished(ctx->instance, run, state, printable_text(borrow(message)));
   } catch (...) {
   }
 }

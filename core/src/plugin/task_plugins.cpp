@@ -3,26 +3,45 @@
 #include <algorithm>
 #include <array>
 
+#include "aura/plugin/errors.hpp"
+
 namespace aura::plugin {
 namespace {
 
-void create_instance(const PluginUse& use, std::shared_ptr<const LoadedPlugin> plugin, HostServices& services,
-                     TaskPlugins& out) {
+void create_instance(const PluginUse& use, const nlohmann::json& config, std::shared_ptr<const LoadedPlugin> plugin,
+                     HostServices& services, TaskPlugins& out) {
   switch (use.kind) {
     case Kind::monitor:
-      out.monitors.push_back(std::make_unique<MonitorInstance>(std::move(plugin), use.name, use.config, services));
+      out.monitors.push_back(std::make_unique<MonitorInstance>(std::move(plugin), use.name, config, services));
       break;
     case Kind::skill_executor:
-      out.skill_executors.push_back(
-          std::make_unique<SkillExecutorInstance>(std::move(plugin), use.name, use.config, services));
+      out.skill_executors.push_back(std::make_unique<SkillExecutorInstance>(std::move(plugin), use.name, config, services));
       break;
     case Kind::decision_engine:
-      out.decision_engine = std::make_unique<DecisionEngineInstance>(std::move(plugin), use.name, use.config, services);
+      out.decision_engine = std::make_unique<DecisionEngineInstance>(std::move(plugin), use.name, config, services);
       break;
   }
 }
 
+bool declares_mode(const LoadedPlugin& plugin) {
+  const nlohmann::json& schema = plugin.info().config_schema;
+  if (!schema.is_object()) return false;
+  const auto properties = schema.find("properties");
+  return properties != schema.end() && properties->is_object() && properties->contains("mode");
+}
+
 }  // namespace
+
+nlohmann::json creation_config(const PluginUse& use, const LoadedPlugin& plugin) {
+  if (use.kind != Kind::decision_engine || use.mode.empty()) return use.config;
+  if (!declares_mode(plugin)) {
+    throw PluginError(ErrorCode::config_invalid, "\"mode\": \"" + use.mode + "\" is set, but decision engine \"" + use.plugin +
+                      "\" declares no \"mode\" in its config schema, so it cannot honour it; remove \"mode\"");
+  }
+  nlohmann::json config = use.config.is_object() ? use.config : nlohmann::json::object();
+  config["mode"] = use.mode;
+  return config;
+}
 
 TaskPlugins instantiate_task_plugins(const WorkflowConfig& workflow, const std::string& profile_file,
                                      Registry& registry, HostServices& services) {
@@ -39,13 +58,14 @@ TaskPlugins instantiate_task_plugins(const WorkflowConfig& workflow, const std::
       auto plugin = registry.load(use->plugin);
       row.version = plugin->info().version;
       row.path = plugin->info().path.string();
-      const auto diagnostics = validate_config(*plugin, use->config, profile_file, use->pointer);
+      const nlohmann::json config = creation_config(*use, *plugin);
+      const auto diagnostics = validate_config(*plugin, config, profile_file, use->pointer);
       for (const auto& d : diagnostics) {
         out.errors.push_back(d.file + ": " + d.pointer + ": invalid config for plugin \"" + use->plugin +
                              "\": " + d.message);
       }
       if (diagnostics.empty()) {
-        create_instance(*use, std::move(plugin), services, out);
+        create_instance(*use, config, std::move(plugin), services, out);
         row.status = "ok";
       }
     } catch (const PluginError& e) {

@@ -103,7 +103,7 @@ struct Runtime::State {
         world(world::world_spec_from_task(task)),
         services(world, clock, read_task_json(task, options.overrides), read_run_json(task, options, source->info())),
         outputs(options.out_dir),
-        plugins(all_loaded(plugin::instantiate_task_plugins(effective_workflow(task.profile.workflow),
+        plugins(all_loaded(plugin::instantiate_task_plugins(task.profile.workflow,
                                                             task.files.profile.string(), registry, services))),
         dispatcher(task, executors(), estop),
         guard(task),
@@ -386,8 +386,36 @@ struct Runtime::State {
   }
 };
 
-Runtime::Runtime(const task::Task& task, RunOptions options, plugin::Registry& registry)
-    : state_(std::make_unique<State>(task, std::move(options), registry)) {}
+namespace {
+
+// A run that could not start still leaves its record: summary.json says why (and the empty
+// JSONL files exist), so a script reading the output directory finds an answer.
+void write_unstarted_summary(const task::Task& task, const RunOptions& options, const std::string& error) {
+  if (!options.out_dir) return;
+  try {
+    RunOutputs outputs(options.out_dir);
+    outputs.write_json("summary.json", {{"task", task.name},
+                                        {"final", true},
+                                        {"started", false},
+                                        {"cycles", 0},
+                                        {"stopped_by", "error"},
+                                        {"error", error},
+                                        {"complete", false}});
+  } catch (const std::exception& e) {
+    spdlog::error("summary.json of the run that could not start not written: {}", e.what());
+  }
+}
+
+}  // namespace
+
+Runtime::Runtime(const task::Task& task, RunOptions options, plugin::Registry& registry) {
+  try {
+    state_ = std::make_unique<State>(task, options, registry);
+  } catch (const std::exception& e) {
+    write_unstarted_summary(task, options, e.what());
+    throw;
+  }
+}
 
 Runtime::~Runtime() {
   if (state_ && state_->any_hung()) {

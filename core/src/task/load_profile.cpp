@@ -130,7 +130,7 @@ void Loader::check_profile_references(const Document& doc) {
         error(doc, child("/action_mapping", action),
               "found the skill " + quote_text(skill.get<std::string>()) + ", expected a skill id: " + join(skill_ids()));
   if (const auto& engine = profile.workflow.decision_engine;
-      engine && engine->enabled && engine->mode != "bt-only" && profile.model_endpoints.empty())
+      engine && engine->enabled && !engine->mode.empty() && engine->mode != "bt-only" && profile.model_endpoints.empty())
     error(doc, "/workflow_config/decision_engine",
           "found mode " + quote_text(engine->mode) + " without any model_endpoints, expected a \"default\" endpoint or mode \"bt-only\"");
 }

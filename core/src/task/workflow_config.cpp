@@ -118,7 +118,7 @@ PluginUse parse_use(Kind kind, const json& entry, const std::string& pointer) {
     if (auto it = entry.find("writes"); it != entry.end()) use.writes = it->get<std::vector<std::string>>();
     use.max_evidence_hz = entry.value("max_evidence_hz", kDefaultMaxEvidenceHz);
   }
-  if (kind == Kind::decision_engine) use.mode = entry.value("mode", std::string("hybrid"));
+  if (kind == Kind::decision_engine) use.mode = entry.value("mode", std::string());
   return use;
 }
 
@@ -194,15 +194,6 @@ WorkflowConfig parse_workflow_config(const nlohmann::json& value, const std::str
     }
   }
   return config;
-}
-
-WorkflowConfig effective_workflow(const WorkflowConfig& workflow) {
-  WorkflowConfig out = workflow;
-  if (out.decision_engine && !out.decision_engine->mode.empty()) {
-    if (!out.decision_engine->config.is_object()) out.decision_engine->config = nlohmann::json::object();
-    out.decision_engine->config["mode"] = out.decision_engine->mode;
-  }
-  return out;
 }
 
 }  // namespace aura::task

@@ -137,8 +137,9 @@ typedef struct aura_host_api {
   uint32_t abi_major;
   uint32_t abi_minor;
 
-  /* REQUIRED. Writes a log line attributed to the instance behind `ctx`.
-   * OWNERSHIP: `message` is borrowed for the call. THREAD: any thread. */
+  /* REQUIRED. Writes a log line attributed to the instance behind `ctx`. The whole view
+   * is logged: a NUL, ESC or DEL byte and invalid UTF-8 appear escaped as \xHH, never
+   * cutting the line. OWNERSHIP: `message` is borrowed for the call. THREAD: any thread. */
   void (*log)(aura_host_context *ctx, aura_log_level level, aura_string_view message);
 
   /* REQUIRED. The host's monotonic clock in nanoseconds: wall-clock based in live runs,
@@ -181,7 +182,8 @@ typedef struct aura_host_api {
                             aura_string_callback callback, void *user);
 
   /* REQUIRED. Reports that a skill run finished (executors); the host also learns it by
-   * polling status. OWNERSHIP: `message` borrowed for the call.
+   * polling status. `message` is kept whole, with NUL, ESC, DEL and invalid UTF-8 bytes
+   * escaped as \xHH. OWNERSHIP: `message` borrowed for the call.
    * THREAD: any thread, until destroy returns. */
   void (*run_finished)(aura_host_context *ctx, uint64_t run, aura_run_state state,
                        aura_string_view message);

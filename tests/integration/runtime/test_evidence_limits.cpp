@@ -2,14 +2,18 @@
 // and the refusals are counted; evidence.jsonl stops at outputs.evidence_max_mb and says
 // what it left out; evidence held back past the last cycle is counted, not lost; a string
 // view with an embedded NUL is refused whole through the C ABI, never cut; summary.json
-// says "final": true at the end.
+// says "final": true at the end, and is written even when the run cannot start.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <sstream>
+
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -172,7 +176,14 @@ TEST_CASE("evidence: what a slow monitor emits after the last commit is counted 
 TEST_CASE("evidence: a string view with an embedded NUL is refused whole, not cut") {
   aura::test::TempDir dir;
   const json flood = {{"name", "flood"}, {"plugin", "rt_flood"}, {"config", {{"per_frame", 0}, {"nul", true}}}};
+  auto lines = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(4096);
+  spdlog::default_logger()->sinks().push_back(lines);
   run(task_copy(dir, flood), dir.path() / "out");
+  spdlog::default_logger()->sinks().pop_back();
+  // The plugin's log line with a NUL is logged whole, the NUL escaped.
+  const auto logged = lines->last_formatted();
+  CHECK(std::any_of(logged.begin(), logged.end(),
+                    [](const std::string& l) { return l.find("[flood] before\\x00after") != std::string::npos; }));
   std::ifstream in(dir.path() / "out" / "snapshots.jsonl");
   json last;
   for (std::string line; std::getline(in, line);) last = json::parse(line);
@@ -183,4 +194,18 @@ TEST_CASE("evidence: a string view with an embedded NUL is refused whole, not cu
   CHECK(rows.at("flood") == 1);  // the status report only
   const json summary = read_json(dir.path() / "out" / "summary.json");
   CHECK(summary["evidence"]["invalid"]["flood"] == 1);
+}
+
+TEST_CASE("records: a run whose plugins cannot all be loaded still writes summary.json with why") {
+  aura::test::TempDir dir;
+  const json missing = {{"name", "ghost"}, {"plugin", "no_such_plugin"}};
+  const fs::path out = dir.path() / "out";
+  CHECK_THROWS_WITH(run(task_copy(dir, missing), out), Catch::Contains("could not all be loaded"));
+  const json summary = read_json(out / "summary.json");
+  CHECK(summary["final"] == true);
+  CHECK(summary["started"] == false);
+  CHECK(summary["stopped_by"] == "error");
+  CHECK(summary["cycles"] == 0);
+  CHECK(summary["error"].get<std::string>().find("plugin \"no_such_plugin\" not found") != std::string::npos);
+  CHECK(fs::exists(out / "decisions.jsonl"));
 }

@@ -1,10 +1,14 @@
+// aura-host --check on the plugin side (aura/host/host_run.hpp check_task): the instance
+// table, and every plugin error of a task in one run; and --list-plugins.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include "aura/host/host_commands.hpp"
+#include "aura/host/host_run.hpp"
 #include "fixtures.hpp"
 
 using aura::host::HostOptions;
@@ -20,7 +24,7 @@ struct Output {
 
 Output check(const fs::path& task) {
   ::unsetenv("AURA_PLUGIN_PATH");
-  HostOptions options;
+  aura::host::HostRunOptions options;
   options.task_dir = task;
   options.plugin_paths = {fixtures::plugin_dir()};
   std::ostringstream out, err;
@@ -35,6 +39,30 @@ std::vector<std::string> lines(const std::string& text) {
   return out;
 }
 
+// The lines from the "plugins: N use(s)" line on (the task summary comes before it).
+std::vector<std::string> plugin_lines(const std::string& text) {
+  const auto all = lines(text);
+  const auto it = std::find_if(all.begin(), all.end(), [](const std::string& l) { return l.rfind("plugins: ", 0) == 0; });
+  return {it, all.end()};
+}
+
+// A copy of a fixture task whose profile text is edited, removed at the end of the test.
+struct EditedTask {
+  fs::path dir;
+  EditedTask(const std::string& fixture, const std::string& from, const std::string& to)
+      : dir(fs::temp_directory_path() / ("aura_check_" + fixture + "_edited")) {
+    fs::remove_all(dir);
+    fs::copy(fixtures::task(fixture), dir, fs::copy_options::recursive);
+    std::ifstream in(dir / "task_profile.json");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    text.replace(at, from.size(), to);
+    std::ofstream(dir / "task_profile.json", std::ios::trunc) << text;
+  }
+  ~EditedTask() { fs::remove_all(dir); }
+};
+
 }  // namespace
 
 TEST_CASE("check: a correct task loads and creates every enabled plugin") {
@@ -42,9 +70,9 @@ TEST_CASE("check: a correct task loads and creates every enabled plugin") {
   INFO(result.err);
   CHECK(result.rc == 0);
   CHECK(result.err.empty());
-  const auto out = lines(result.out);
+  const auto out = plugin_lines(result.out);
   REQUIRE(out.size() == 8);
-  CHECK(out[0] == "task " + fixtures::task("plugin_check_ok").string() + ": 5 plugin use(s)");
+  CHECK(out[0] == "plugins: 5 use(s)");
   const std::string p = fixtures::plugin_dir().string();
   CHECK(out[1].rfind("INSTANCE            KIND             PLUGIN              VERSION  STATUS    PATH", 0) == 0);
   CHECK(out[2] == "camera_watch        monitor          fixture_monitor     0.3.1    ok        " + p +
@@ -99,33 +127,46 @@ TEST_CASE("check: every error of a task is printed, and the check fails") {
   CHECK(result.out.find("check passed") == std::string::npos);
 }
 
-TEST_CASE("check: profile problems are reported with file and line:column") {
-  const fs::path dir = fs::temp_directory_path() / "aura_check_test_profile";
-  fs::create_directories(dir);
-  {
-    std::ofstream(dir / "task_profile.json") << "{\n  \"name\": \"x\",\n  \"workflow_config\": {\"monitors\": [}\n}\n";
-  }
-  auto result = check(dir);
+TEST_CASE("check: an engine mode reaches only an engine whose config declares one") {
+  // fixture_engine's config schema has no "mode" (additionalProperties false): naming a mode
+  // for it is an error at the decision_engine entry, not an unknown config field.
+  const EditedTask edited("plugin_check_ok", R"("plugin": "fixture_engine",)", R"("plugin": "fixture_engine", "mode": "bt-only",)");
+  const auto result = check(edited.dir);
   CHECK(result.rc == 1);
-  CHECK(lines(result.err).front().rfind("error: " + (dir / "task_profile.json").string() + ":3:36: invalid JSON: unexpected '}'", 0) ==
-        0);
-  {
-    std::ofstream(dir / "task_profile.json") << R"({"name": "x"})";
-  }
-  result = check(dir);
-  CHECK(lines(result.err) == std::vector<std::string>{"error: " + (dir / "task_profile.json").string() +
-                                                          ": missing required field \"workflow_config\"",
-                                                      "check failed: 1 error(s) in the task profile"});
-  fs::remove_all(dir);
-  result = check(dir);
-  CHECK(result.rc == 1);
-  CHECK(result.err.find("cannot open the file") != std::string::npos);
+  CHECK(lines(result.err) ==
+        std::vector<std::string>{"error: " + (edited.dir / "task_profile.json").string() +
+                                     ": /workflow_config/decision_engine: \"mode\": \"bt-only\" is set, but decision "
+                                     "engine \"fixture_engine\" declares no \"mode\" in its config schema, so it "
+                                     "cannot honour it; remove \"mode\"",
+                                 "check failed: 1 error(s)"});
 }
 
-TEST_CASE("check: without a task there is nothing to check") {
+TEST_CASE("check: profile problems are reported with file and line:column, and nothing is loaded") {
+  {
+    const EditedTask edited("plugin_check_ok", R"("monitors": [)", R"("monitors": [})");
+    const auto result = check(edited.dir);
+    CHECK(result.rc == 1);
+    INFO(result.err);
+    CHECK(lines(result.err).front().rfind("error: " + (edited.dir / "task_profile.json").string() + ":5:18: invalid JSON: ", 0) == 0);
+    CHECK(result.out.find("plugins:") == std::string::npos);
+  }
+  {
+    const EditedTask edited("plugin_check_ok", R"("workflow_config")", R"("workflow")");
+    const auto result = check(edited.dir);
+    CHECK(result.rc == 1);
+    CHECK_THAT(result.err, Catch::Contains(edited.dir.string() + "/task_profile.json: missing required field \"workflow_config\""));
+  }
+}
+
+TEST_CASE("check: a folder that is no task directory is refused") {
+  const fs::path dir = fs::temp_directory_path() / "aura_check_no_task_here";
+  fs::remove_all(dir);
+  const auto result = check(dir);
+  CHECK(result.rc == 1);
+  CHECK_THAT(result.err, Catch::Contains("found no task directory here"));
   std::ostringstream out, err;
-  CHECK(aura::host::check_task(HostOptions{}, out, err) == 2);
-  CHECK(err.str() == "error: --check needs --task DIR\n");
+  CHECK(aura::host::check_task(aura::host::HostRunOptions{}, out, err) == 1);
+  CHECK_THAT(err.str(), Catch::Contains("found no task directory here"));
 }
 
 TEST_CASE("list plugins: every plugin file on the search path, and every one that cannot load") {

@@ -53,7 +53,7 @@ TEST_CASE("workflow_config: every field is read, defaults fill the rest") {
   CHECK(gesture.config == json::object());
   CHECK_FALSE(gesture.slow.has_value());
   REQUIRE(config.decision_engine);
-  CHECK(config.decision_engine->mode == "hybrid");
+  CHECK(config.decision_engine->mode.empty());  // none named: the engine's own default
   CHECK(config.decision_engine->kind == Kind::decision_engine);
   CHECK(config.decision_engine->pointer == "/workflow_config/decision_engine");
   REQUIRE(config.skill_executors.size() == 1);

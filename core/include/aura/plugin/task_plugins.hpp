@@ -48,6 +48,13 @@ struct TaskPlugins {
 TaskPlugins instantiate_task_plugins(const WorkflowConfig& workflow, const std::string& profile_file,
                                      Registry& registry, HostServices& services);
 
+// The config a use's plugin is created with: the use's "config", and for a decision engine
+// whose config schema declares a "mode" property, workflow_config.decision_engine.mode
+// merged in as "mode". An engine that declares none is created with its config as written;
+// a profile that names a mode for such an engine throws PluginError (the mode could not be
+// honoured).
+nlohmann::json creation_config(const PluginUse& use, const LoadedPlugin& plugin);
+
 // A fixed-width text table of the rows (header line, then one line per row).
 void write_instance_table(std::ostream& out, const std::vector<InstanceRow>& rows);
 

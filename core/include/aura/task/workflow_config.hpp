@@ -59,7 +59,10 @@ struct PluginUse {
   // refused with AURA_BUSY and counted in summary.json. 0 = no limit.
   double max_evidence_hz = kDefaultMaxEvidenceHz;
 
-  std::string mode;  // decision engine: "hybrid" | "bt-only" | "llm-only"
+  // Decision engine: "hybrid" | "bt-only" | "llm-only" as the profile writes it; empty
+  // when it names none (the engine's own default). It reaches the engine only through its
+  // config (plugin::creation_config).
+  std::string mode;
 };
 
 struct LoopConfig {
@@ -101,9 +104,5 @@ const nlohmann::json& workflow_config_schema();
 // every problem found is appended to `out` (the result is partial when any was).
 WorkflowConfig parse_workflow_config(const nlohmann::json& value, const std::string& file,
                                      const std::string& pointer, std::vector<Diagnostic>& out);
-
-// The workflow_config as plugins are created from it: the engine's mode merged into its
-// config as "mode" (decision engines accept it; see docs/plugin-guide.md).
-WorkflowConfig effective_workflow(const WorkflowConfig& workflow);
 
 }  // namespace aura::task

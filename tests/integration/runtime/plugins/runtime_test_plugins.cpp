@@ -141,7 +141,7 @@ class HangingMonitor : public aura::sdk::Monitor {
 // A 10 kHz sensor stand-in: emits `per_frame` patches on every frame (334 at 30 fps is
 // 10 kHz) and takes AURA_BUSY (over its rate) as the host's answer, not as a failure. With
 // "nul": true its first call also emits a view whose size counts a NUL and a tail, and
-// reports the status it got as extensions.flood.nul_status.
+// reports the status it got as extensions.flood.nul_status, and logs a line with a NUL.
 class FloodMonitor : public aura::sdk::Monitor {
  public:
   static constexpr const char* kName = "rt_flood";
@@ -158,6 +158,8 @@ class FloodMonitor : public aura::sdk::Monitor {
     if (nul_ && frames_ == 0) {
       static constexpr char kText[] = "{\"extensions\": {\"flood\": {\"head\": 1}}}\0{\"tail\": 2}";
       const aura_status status = host().emit_evidence(std::string_view(kText, sizeof kText - 1));
+      static constexpr char kLog[] = "before\0after";
+      host().warn(std::string_view(kLog, sizeof kLog - 1));
       aura::sdk::check(host().emit_evidence("{\"extensions\": {\"flood\": {\"nul_status\": " +
                                             std::to_string(status) + "}}}"),
                        "emit_evidence");
