@@ -5,6 +5,7 @@ add_library(aura_action STATIC
   check.cpp
   collision.cpp
   collision_scene.cpp
+  live_scene.cpp
   interpreter.cpp
   kinematics.cpp
   motion_check.cpp

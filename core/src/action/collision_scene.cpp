@@ -283,7 +283,8 @@ TaskCollisionScene collision_scene_from_json(const nlohmann::json& doc, const st
     throw DiagnosticError(std::move(r.out));
   }
   r.only(doc, "", {"description", "from_twin", "derive", "boxes", "cylinders", "planes", "tool", "held_object",
-                   "allowed", "margin_m", "resolution_m"});
+                   "allowed", "margin_m", "resolution_m", "objects", "live_objects",
+                   "live_objects_from_twin", "live_objects_height_m"});
   std::set<std::string> names;
   read_tool_and_held(r, doc, out);
   if (doc.contains("boxes")) read_boxes(r, doc["boxes"], out.scene, names);

@@ -83,6 +83,7 @@ JointMoveGuard make_motion_guard(std::function<const CollisionChecker&()> checke
                  r.length_rad, r.planning_time_s * 1e3, r.simplify_time_s * 1e3, path_text(r.waypoints));
     move.waypoints.assign(r.waypoints.begin() + 1, r.waypoints.end());
     move.planned_path = r.waypoints;
+    move.planning_time_s = r.planning_time_s + r.simplify_time_s;
     return move;
   };
 }

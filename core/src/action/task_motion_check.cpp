@@ -19,7 +19,14 @@ TaskMotionChecker::TaskMotionChecker(const std::filesystem::path& task_dir, cons
   TaskCollisionScene scene = scene_of(task_dir, positions);
   source_ = std::move(scene.source);
   if (!options_.held_when_closed) options_.held_when_closed = scene.held_when_closed;
+  static_scene_ = scene.scene;
+  scene_options_ = scene.options;
+  live_spec_ = load_live_scene_spec(task_dir, static_scene_);
   checker_ = CollisionChecker(std::move(scene.scene), scene.options);
+}
+
+void TaskMotionChecker::set_live_objects(const LiveObjects& live) {
+  checker_ = CollisionChecker(with_live_objects(static_scene_, live), scene_options_);
 }
 
 MotionCheckResult TaskMotionChecker::check(const Program& program, const std::optional<Joints>& start, double gripper) {

@@ -21,7 +21,8 @@
 // motion of the program from the arm's joints and gripper as they are then (a closed
 // gripper carries the held-object volume), and refuses the skill with the problems --
 // program, file:line:column, segment, the two bodies and the clearance -- before the robot
-// moves.
+// moves. The scene of a run is the static one plus the objects the world model places then
+// (live_motion.hpp); a planned joint move emits a motion_planned event.
 //
 // Maintenance (maintain, ABI 1.3): {"action": "clear_protective_stop"} clears a protective
 // stop of the UR controller through its dashboard server (UrBackend::clear_protective_stop)
@@ -62,6 +63,7 @@
 #include "aura/action/ur_backend.hpp"
 #include "aura/task/skill_resolver.hpp"
 #include "config.hpp"
+#include "live_motion.hpp"
 #include "maintenance.hpp"
 #include "robot_json.hpp"
 #include "separation_guard.hpp"
@@ -74,7 +76,6 @@ namespace fs = std::filesystem;
 namespace act = aura::action;
 using prog::Config;
 using prog::kSchema;
-using prog::joints_json;
 using prog::read_config;
 using prog::run_state;
 
@@ -221,11 +222,18 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     }
     if (!parsed.ok()) throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "': the program is refused:\n" + aura::join_diagnostics(parsed.diagnostics));
 
-    // Every motion from where the arm is now, with what it holds (docs/robot.md).
+    // Every motion from where the arm is now, with what it holds, against the static scene
+    // and the objects the world places now (docs/robot.md, "The live scene").
+    const json acts_on = {{"effects", entry.field("effects") ? *entry.field("effects") : json()},
+                          {"preconditions", entry.field("preconditions") ? *entry.field("preconditions") : json()}};
+    const prog::LiveSceneUse live = prog::use_live_scene(*motions_, json::parse(host().read_world(), nullptr, false), acts_on, parameters);
+    scene_ = live.objects.empty() ? motions_->source() : motions_->source() + " + live objects: " + live.objects.describe();
+    if (!live.log.empty()) host().info("prog: skill '" + skill + "': " + live.log);
+    if (!live.unsized.empty() && live.unsized != unsized_logged_) host().info("prog: " + (unsized_logged_ = live.unsized));
     const act::RobotState& now = robot_->state();
     if (const auto check = motions_->check(*parsed.program, now.joints, now.gripper); !check.diagnostics.empty())
-      throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "': the motion check refuses the program before the robot moves:\n" +
-                                             aura::join_diagnostics(check.diagnostics));
+      throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "': the motion check refuses the program before the robot moves (scene: " +
+                                             scene_ + "):\n" + aura::join_diagnostics(check.diagnostics));
     act::InterpreterOptions io;
     io.speed_scale = config_.speed_scale;
     io.limits = config_.sim.limits;
@@ -541,13 +549,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
                                             std::optional<bool> plan) {
       act::JointMove m = guard(step, from, to, plan);
       if (!m.planned_path.empty()) {
-        json waypoints = json::array();
-        for (const auto& q : m.planned_path) waypoints.push_back(joints_json(q));
+        json event = prog::motion_planned_event(m, step, current_run_, current_skill_, motions_->checker().scene().tool.length, scene_);
         host().info("prog: run " + std::to_string(current_run_) + " " + step.file + ":" + std::to_string(step.line) +
-                    ": planned " + std::to_string(m.planned_path.size()) + " waypoints round the collision");
-        emit_evidence(json{{"extensions", {{"robot", {{"planned_path", {{"run", current_run_}, {"skill", current_skill_},
-                                                                          {"line", step.line}, {"instruction", step.text},
-                                                                          {"waypoints", waypoints}}}}}}}});
+                    ": planned " + std::to_string(m.planned_path.size()) + " waypoints round the collision: " + event.dump());
+        emit_evidence(json{{"events", json::array({event})}, {"extensions", {{"robot", {{"planned_path", event}}}}}});
       }
       return m;
     };
@@ -575,6 +580,8 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   double applied_fraction_ = 1.0;
   std::uint64_t current_run_ = 0, last_run_ = 0;
   std::string current_skill_;
+  std::string scene_;           // what the current run is checked against
+  std::string unsized_logged_;  // the last "no geometry" line logged (said once while it holds)
   bool reported_ = false;
   std::map<std::uint64_t, aura::sdk::RunStatus> finished_;
   std::optional<std::int64_t> last_evidence_ns_;

@@ -18,3 +18,10 @@ if(TARGET test_prog_separation)
   target_include_directories(test_prog_separation PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/action)
   add_dependencies(test_prog_separation aura_plugin_prog)
 endif()
+
+# The live scene: objects the world model places, in the check and the planner at skill start.
+aura_add_test(test_prog_live_scene SOURCES test_prog_live_scene.cpp
+  LIBRARIES Aura::sdk aura_action nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+if(TARGET test_prog_live_scene)
+  add_dependencies(test_prog_live_scene aura_plugin_prog)
+endif()

@@ -52,6 +52,7 @@ struct ProgramEvent {
 struct JointMove {
   std::vector<Joints> waypoints;
   std::vector<Joints> planned_path;  // set when planned: the whole path, start first
+  double planning_time_s = 0.0;      // planning and shortcutting, when planned
   std::string error;
 };
 // Called before each joint-space move (movej, movetojoint, moverelative) with the step, the

@@ -3,7 +3,8 @@
 // does. Used by `aura-host --check` and `--check-program` (no start configuration: each
 // program's first motion is checked at its target only) and by the prog skill executor
 // before a skill moves the robot (start = the arm's joints now, the gripper as it is, so a
-// held object is attached).
+// held object is attached). set_live_objects() rebuilds the checker from the static scene
+// plus the objects the world model places (live_scene.hpp), for one skill's check and run.
 #pragma once
 
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "aura/action/collision_scene.hpp"
+#include "aura/action/live_scene.hpp"
 #include "aura/action/motion_check.hpp"
 
 namespace aura::action {
@@ -32,10 +34,19 @@ class TaskMotionChecker {
   CollisionChecker& checker() { return checker_; }
   const MotionCheckOptions& options() const { return options_; }
 
+  // The static scene plus `live` (nothing: the static scene alone); the held object is
+  // released (check() and the executor attach it as the gripper is).
+  void set_live_objects(const LiveObjects& live);
+  const CollisionScene& static_scene() const { return static_scene_; }
+  const LiveSceneSpec& live_spec() const { return live_spec_; }
+
  private:
   const NamedPositions& positions_;
   MotionCheckOptions options_;
   std::string source_;
+  CollisionScene static_scene_;
+  CollisionOptions scene_options_;
+  LiveSceneSpec live_spec_;
   CollisionChecker checker_;
 };
 
