@@ -5,6 +5,7 @@ add_library(aura_twin STATIC
   human_keypoints.cpp
   renderer.cpp
   robot.cpp
+  robot_planning.cpp
   script.cpp
   source.cpp
   twin.cpp)

@@ -16,6 +16,7 @@ const cv::Scalar kFloor(58, 58, 58);
 const cv::Scalar kRobotLink(170, 170, 170);
 const cv::Scalar kRobotJoint(110, 110, 110);
 const cv::Scalar kRobotBase(90, 90, 90);
+const cv::Scalar kPlannedPath(255, 255, 0);  // cyan, HSV (90, 255, 255): no task colour is near it
 
 cv::Point px(const cv::Point2d& p) { return {static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))}; }
 
@@ -92,6 +93,11 @@ void Renderer::render(const SceneState& scene, cv::Mat& out) const {
   const cv::Point flange = px(to_pixel(config_, {points.back().x(), points.back().y()}));
   const int jaw = std::max(2, static_cast<int>(std::lround((0.05 - 0.03 * scene.gripper) * s)));
   cv::line(out, flange - cv::Point(jaw, 0), flange + cv::Point(jaw, 0), cv::Scalar(40, 40, 40), std::max(1, link / 3), cv::LINE_8);
+  if (scene.planned_path.size() >= 2) {
+    std::vector<cv::Point> path;
+    for (const auto& p : scene.planned_path) path.push_back(px(to_pixel(config_, {p.x(), p.y()})));
+    cv::polylines(out, path, false, kPlannedPath, std::max(1, static_cast<int>(std::lround(0.008 * s))), cv::LINE_8);
+  }
 }
 
 }  // namespace aura::twin

@@ -5,6 +5,7 @@
 
 #include "aura/action/program.hpp"
 #include "aura/task/skill_resolver.hpp"
+#include "robot_planning.hpp"
 
 namespace aura::twin {
 
@@ -37,6 +38,7 @@ TwinRobot::TwinRobot(const task::Task& task)
     : task_(task), robot_(std::make_unique<action::SimulatedUr5>(action::SimConfig{}, 0)) {
   if (!task.files.named_positions.empty() && std::filesystem::exists(task.files.named_positions))
     positions_ = action::NamedPositions::load(task.files.named_positions);
+  planning_ = std::make_unique<detail::TwinPlanning>(task, positions_);
 }
 
 TwinRobot::~TwinRobot() = default;
@@ -59,7 +61,10 @@ action::Program TwinRobot::load(const std::string& skill, const nlohmann::json& 
 void TwinRobot::start(const std::string& skill, const nlohmann::json& parameters, double t) {
   advance_to(t);
   if (busy()) stop();
-  interpreter_ = std::make_unique<action::Interpreter>(load(skill, parameters), *robot_, positions_);
+  action::InterpreterOptions options;
+  options.joint_move = planning_->guard([this] { return gripper_closed(); });
+  planning_->clear();
+  interpreter_ = std::make_unique<action::Interpreter>(load(skill, parameters), *robot_, positions_, options);
   skill_ = skill;
   reported_ = false;
   interpreter_->advance_to(to_ns(t));
@@ -91,6 +96,11 @@ std::optional<std::pair<std::string, bool>> TwinRobot::take_finished() {
   auto out = std::move(finished_);
   finished_.reset();
   return out;
+}
+
+const std::vector<Eigen::Vector3d>& TwinRobot::planned_path() const {
+  static const std::vector<Eigen::Vector3d> none;
+  return busy() ? planning_->path() : none;
 }
 
 Eigen::Vector3d TwinRobot::flange() const { return arm_points(state().joints)[6]; }

@@ -220,8 +220,7 @@ struct Twin::Impl {
     }
     if (options.robot == RobotMode::expert) start_expert_runs();
     const auto& st = robot.state();
-    scene.joints = st.joints;
-    scene.gripper = st.gripper;
+    scene.joints = st.joints, scene.gripper = st.gripper, scene.planned_path = robot.planned_path();
     const Eigen::Vector3d f = robot.flange();
     const Vec2 flange{f.x(), f.y()};
     const bool closed = robot.gripper_closed();

@@ -4,7 +4,9 @@
 // table in its script colour), each object (circle or box in its own colour; an object in
 // the gripper or a hand is drawn on top), the human's arms (from the shoulders at the image
 // edge to the hands, skin colour), then the robot: its base and the links between the joint
-// origins of forward kinematics projected onto the table plane, and the gripper. Metres map
+// origins of forward kinematics projected onto the table plane, and the gripper; last, while
+// the robot's run follows a planned path, that path's fingertip polyline (cyan, BGR
+// 255,255,0; SceneState::planned_path) projected the same way. Metres map
 // to pixels by RenderConfig (image right = -y, image down = -x of the robot base frame).
 // Pure: the same scene and config give the same pixels.
 #pragma once

@@ -5,7 +5,9 @@
 // Time is the twin's media time: advance_to(t) brings the arm and the program to t in the
 // simulator's control periods. Deterministic: same starts at the same times => same states.
 // points() is the arm's chain (base, shoulder, elbow, wrists, flange) in the base frame from
-// forward kinematics, for projection into the top-down image.
+// forward kinematics, for projection into the top-down image. A joint move that collides
+// with the task's collision scene and may be planned takes the OMPL path the executor's arm
+// takes (robot_planning.hpp); planned_path() is its fingertip polyline while the run lasts.
 #pragma once
 
 #include <array>
@@ -24,6 +26,10 @@
 #include "aura/task/task.hpp"
 
 namespace aura::twin {
+
+namespace detail {
+class TwinPlanning;
+}
 
 // The arm's joint origins in the base frame (standard DH), base first, flange last.
 std::array<Eigen::Vector3d, 7> arm_points(const action::Joints& q);
@@ -47,6 +53,9 @@ class TwinRobot {
   const action::RobotState& state() const { return robot_->state(); }
   bool gripper_closed() const { return state().gripper > 0.5; }
   Eigen::Vector3d flange() const;
+  // The fingertip points of the current run's last planned move (base frame); empty when
+  // the run planned nothing or no run is going.
+  const std::vector<Eigen::Vector3d>& planned_path() const;
 
   // How long `skill` (with `parameters`) takes from the home pose (simulated once, then remembered).
   double duration_of(const std::string& skill, const nlohmann::json& parameters = nlohmann::json::object());
@@ -57,6 +66,7 @@ class TwinRobot {
   const task::Task& task_;
   action::NamedPositions positions_;
   std::unique_ptr<action::SimulatedUr5> robot_;
+  std::unique_ptr<detail::TwinPlanning> planning_;
   std::unique_ptr<action::Interpreter> interpreter_;
   std::string skill_;
   bool reported_ = true;

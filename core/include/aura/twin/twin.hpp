@@ -59,6 +59,8 @@ struct SceneState {
   std::array<Vec2, 2> hands{};
   action::Joints joints = action::Joints::Zero();
   double gripper = 0.0;
+  // The fingertip polyline (base frame) of the robot's planned move while its run lasts.
+  std::vector<Eigen::Vector3d> planned_path;
 };
 
 class Twin {
