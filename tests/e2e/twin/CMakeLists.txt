@@ -36,3 +36,9 @@ if(TARGET aura-host)
                    ${CMAKE_CURRENT_BINARY_DIR}/episode --seed 7 --source twin:fps=2)
   set_tests_properties(aura_host_generate_episode PROPERTIES PASS_REGULAR_EXPRESSION "4 expert interventions")
 endif()
+
+# The planned path in a run's outputs: shelf_planned started by a timer rule.
+aura_add_test(test_e2e_planned_run SOURCES test_e2e_planned_run.cpp LIBRARIES aura_host aura_runtime aura_twin)
+if(TARGET test_e2e_planned_run AND TARGET aura_plugins)
+  add_dependencies(test_e2e_planned_run aura_plugins)
+endif()
