@@ -34,7 +34,9 @@ std::optional<double> positive(const json& v, const std::string& file, const std
                                std::vector<Diagnostic>& out) {
   if (v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() > 0.0 && v.get<double>() <= hi)
     return v.get<double>();
-  out.push_back(Diagnostic{file, ptr, 0, 0, "found " + describe_json(v) + ", expected a number in (0, " + std::to_string(hi) + "]"});
+  std::ostringstream bound;
+  bound << hi;
+  out.push_back(Diagnostic{file, ptr, 0, 0, "found " + describe_json(v) + ", expected a number in (0, " + bound.str() + "] (m)"});
   return std::nullopt;
 }
 

@@ -23,7 +23,7 @@ endif()
 
 # Collision checking with FCL (core/src/action/collision.cpp).
 aura_add_test(test_collision
-  SOURCES test_collision.cpp test_motion_check.cpp
+  SOURCES test_collision.cpp test_motion_check.cpp test_live_scene.cpp
   LIBRARIES aura_action)
 
 # OMPL planning around FCL-checked obstacles, movej's plan= and planned paths in the interpreter.
