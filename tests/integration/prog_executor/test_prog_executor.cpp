@@ -541,7 +541,9 @@ TEST_CASE("backend ur: a protective stop mid-run is cleared through maintain onc
   CHECK_THAT(answer.get<std::string>(), Catch::StartsWith("prog: the controller refused to unlock the protective stop: "
                                                           "Cannot unlock protective stop until 5s after occurrence"));
   std::this_thread::sleep_for(std::chrono::milliseconds(350));
-  REQUIRE(maintain(in, "clear_protective_stop", answer) == AURA_OK);
+  const int cleared = maintain(in, "clear_protective_stop", answer);
+  INFO(answer.dump());
+  REQUIRE(cleared == AURA_OK);
   CHECK(answer["cleared"] == true);
   CHECK(answer["interrupted_run"] == run);
   CHECK(answer["robot_mode"] == "RUNNING");
