@@ -157,6 +157,10 @@ void add_run_options(CLI::App& app, Flags& f) {
   app.add_option("--offline", f.offline, "run on media time as fast as possible: blocking | latency")
       ->check(CLI::IsMember({"blocking", "latency"}));
   app.add_flag("--live", f.live, "run on the wall clock (the default for cameras)");
+  app.add_option("--intent", f.o.intent,
+                 "the default run's intent source (no --source): perception (the observed_progress monitor, from "
+                 "the frames, no model; the default) | oracle (the replay monitor on the twin's ground truth)")
+      ->check(CLI::IsMember({"perception", "oracle"}));
   app.add_option("--mode", f.o.mode, "decision engine mode: hybrid | bt-only | llm-only")
       ->check(CLI::IsMember({"hybrid", "bt-only", "llm-only"}));
   app.add_option("--out", f.out_dir, "write decisions.jsonl, evidence.jsonl, snapshots.jsonl, predicted_track.json, "
@@ -244,6 +248,11 @@ int dispatch(Flags& f, const CLI::App& app) {
   if (!f.generate.empty())
     return aura::twin::generate_episode_command(o.task_dir, o.overrides, o.profile, f.generate, f.seed,
                                                 f.source.rfind("twin", 0) == 0 ? f.source : "", std::cout, std::cerr);
+  if (!f.source.empty() && !o.intent.empty()) {
+    std::cerr << "error: --intent: applies to the embedded default run (no --source); with --source the profile's "
+                 "monitors (and --set) choose the intent source\n";
+    return 2;
+  }
   set_up_run(f);
   if (!set_up_http(f)) return 2;
   return aura::host::run_task(o, std::cout, std::cerr);

@@ -132,6 +132,32 @@ void print_ascore(const RunResult& result, const eval::Annotations& gt, const st
   }
 }
 
+std::string join_names(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& name : names) out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
+// summary.json's "intent_source": the default run's choice, else the profile's step-state
+// monitors ("profile: replay").
+void record_intent_source(RunResult& result, const HostRunOptions& options, const task::Task& task) {
+  std::string source = options.intent_source;
+  if (source.empty()) {
+    const auto enabled = step_state_sources(task).enabled;
+    source = "profile: " + (enabled.empty() ? std::string("none") : join_names(enabled));
+  }
+  result.summary["intent_source"] = source;
+  if (!options.run.out_dir) return;
+  const auto file = *options.run.out_dir / "summary.json";
+  std::ifstream in(file);
+  if (!in) return;
+  nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
+  in.close();
+  if (summary.is_discarded() || !summary.is_object()) return;
+  summary["intent_source"] = source;
+  std::ofstream(file) << summary.dump(2) << "\n";
+}
+
 // The ground truth to score against: the source's own (the twin's expert track, also written
 // to annotations.json in the output folder) or the episode's annotations.json.
 void score(const RunResult& result, const RunOptions& run, std::ostream& out) {
@@ -269,12 +295,6 @@ std::optional<task::Task> load(const HostRunOptions& options, std::ostream& err)
   }
 }
 
-std::string join_names(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& name : names) out += (out.empty() ? "" : ", ") + name;
-  return out;
-}
-
 // What --check finds beyond the loader: every program through the .prog parser, twin.json,
 // and the step states a run needs (task_check.hpp); one line per problem.
 std::vector<std::string> task_errors(const task::Task& task, const HostRunOptions& options, std::ostream& out) {
@@ -365,7 +385,9 @@ std::optional<std::string> intent_endpoint_down(const task::Task& task, const ta
 void use_default_run(HostRunOptions& options, std::optional<double> speed, std::ostream& out) {
   options.run.source = "twin";
   options.run.pace_speed = speed.value_or(4.0);
+  const bool oracle = options.intent == "oracle";
   bool intent = false, replay = false;
+  std::string observed;  // the profile's observed_progress monitor, if any
   std::optional<std::string> intent_down;
   try {
     task::LoadOptions load;
@@ -374,10 +396,12 @@ void use_default_run(HostRunOptions& options, std::optional<double> speed, std::
     const task::Task task = task::load_task(options.task_dir, load);
     for (const auto& use : task.profile.workflow.monitors) {
       if (use.name == "replay") replay = true;
+      if (use.plugin == "observed_progress" && observed.empty()) observed = use.name;
       if (use.name == "intent" && use.enabled) intent = true;
     }
     for (const auto& use : task.profile.workflow.monitors)
-      if (use.name == "intent" && use.enabled && replay) intent_down = intent_endpoint_down(task, use, options);
+      if (use.name == "intent" && use.enabled && (replay || !observed.empty()))
+        intent_down = intent_endpoint_down(task, use, options);
   } catch (const DiagnosticError&) {
     return;  // run_task reports the task's problems
   }
@@ -385,17 +409,29 @@ void use_default_run(HostRunOptions& options, std::optional<double> speed, std::
     options.overrides.insert(options.overrides.begin(), "workflow_config.monitors.intent.enabled=false");
     intent = false;
   }
-  if (!intent && replay)
+  const bool perception = !intent && !oracle && !observed.empty();
+  if (perception) {
+    options.overrides.insert(options.overrides.begin(), "workflow_config.monitors." + observed + ".enabled=true");
+  } else if (!intent && replay) {
     options.overrides.insert(options.overrides.begin(), {"workflow_config.monitors.replay.enabled=true",
                                                           "workflow_config.monitors.replay.config.from=events"});
+  }
+  options.intent_source = intent ? "model" : perception ? "perception" : replay ? "oracle" : "none";
+  const std::string stand_in = perception ? "the " + observed + " monitor (intent from the frames, no model)"
+                                          : "the replay monitor (the twin's ground truth)";
   if (intent_down)
-    out << "aura-host: the profile's intent monitor needs a model, but " << *intent_down
-        << "; the replay monitor stands in for it in this default run (start the model, or pass --source twin to "
-           "keep the profile as written)\n";
+    out << "aura-host: the profile's intent monitor needs a model, but " << *intent_down << "; " << stand_in
+        << " stands in for it in this default run (start the model, or pass --source twin to keep the profile as "
+           "written)\n";
+  if (!intent && !oracle && observed.empty() && replay)
+    out << "aura-host: the profile has no observed_progress monitor, so intent comes from the oracle replay\n";
   out << "aura-host: no --source, so the embedded default runs: the workspace twin (simulated camera and operator), "
-      << (intent ? "intent from the profile's model endpoint"
-                 : replay ? "intent from the replay monitor on the twin's ground truth (no model)"
-                          : "no intent monitor")
+      << (intent       ? "intent from the profile's model endpoint"
+          : perception ? "intent: perception (the " + observed +
+                             " monitor: hands and object locations in the frames, no model, no ground truth; "
+                             "--intent oracle for the twin's ground truth)"
+          : replay     ? std::string("intent: oracle (the replay monitor on the twin's ground truth, no model)")
+                       : std::string("no intent monitor"))
       << ", the simulated robot; media time runs at " << options.run.pace_speed << "x real time (--speed)\n";
 }
 
@@ -442,6 +478,7 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
   }
 
   print_setup(task, options.run, service != nullptr, out);
+  if (!options.intent_source.empty()) out << "  intent:    " << options.intent_source << "\n";
   try {
     plugin::Registry registry(plugin::SearchPath::from_environment(task.dir, options.plugin_paths));
     RunOptions run = options.run;
@@ -459,8 +496,9 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
     std::unique_ptr<aura::runtime::RunObserver> observer = options.observer ? options.observer(runtime, task) : nullptr;
     std::unique_ptr<StdinUtterances> typed =
         options.stdin_utterances ? std::make_unique<StdinUtterances>(runtime.control()) : nullptr;
-    const RunResult result = runtime.run();
+    RunResult result = runtime.run();
     typed.reset();
+    record_intent_source(result, options, task);
     if (observer) observer->run_ended(result);
     if (service) service->shutdown();
     print_result(result, out);

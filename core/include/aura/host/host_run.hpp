@@ -20,6 +20,13 @@ struct HostRunOptions {
   std::vector<std::string> overrides;              // --set key.path=value
   std::vector<std::filesystem::path> plugin_paths;  // --plugin-path
   std::string mode;                                // --mode: the engine mode override
+  // --intent: the default run's intent source, "perception" (the observed_progress monitor;
+  // what an empty value means) or "oracle" (the replay monitor on the twin's step states).
+  std::string intent;
+  // What the run takes intent from, as the banner says and summary.json's "intent_source"
+  // records: set by use_default_run ("perception", "oracle", "model"); empty: the step-state
+  // monitors the profile enables.
+  std::string intent_source;
   std::optional<std::filesystem::path> model_cache;  // --model-cache DIR
   std::string model_cache_mode = "off";              // --model-cache-mode
   // --stdin: standard input is read on its own thread, one utterance a line, each submitted
@@ -40,7 +47,9 @@ void register_sources();
 // The embedded default run (`aura-host --task DIR` without --source, docs/twin.md): the
 // source becomes the workspace twin, paced at `speed` x real time (default 4); unless the
 // profile enables the model-driven "intent" monitor, the "replay" monitor is enabled with
-// "from": "events" so intent comes from the twin's step_state ground truth. When it does
+// "from": "events" so intent comes from the twin's step_state ground truth (options.intent
+// "oracle"), or, by default ("perception"), the profile's observed_progress monitor is
+// enabled (model-free intent from the frames; replay when the profile has none). When it does
 // but nothing listens at the intent's endpoint (a 0.5 s connect, skipped when answers are
 // replayed from the model cache), intent is switched off and replay stands in. Says so on `out`.
 void use_default_run(HostRunOptions& options, std::optional<double> speed, std::ostream& out);
