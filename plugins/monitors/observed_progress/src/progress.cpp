@@ -204,9 +204,10 @@ bool ProgressTracker::update(double t, const std::vector<Hand>& hands) {
   bool changed = false;
   for (int i = 0; i < 8 && advance(t); ++i) changed = true;  // cascades (start, then a no-cue step)
   const nlohmann::json before = belief_.state;
-  if (!changed) why_ = "objects moved (the steps did not change)";
   refresh_belief();
-  if (!changed && before == belief_.state) return false;
+  if (changed) return true;
+  if (before == belief_.state) return false;
+  why_ = belief_.why = "objects moved (the steps did not change)";
   return true;
 }
 
