@@ -57,12 +57,15 @@ Outcome run(const aura::host::HostRunOptions& o) {
   return r;
 }
 
-// The default run's configuration on a 2 fps twin, not paced.
+// The default run's configuration on a 2 fps twin, not paced, with the oracle's intent
+// (--intent oracle: the replay monitor on the twin's step states): these cases test what
+// the robot does under perfect intent.
 Outcome twin_run(const fs::path& out, std::vector<std::string> overrides = {}, const std::string& spec = "twin:fps=2") {
   auto o = base(out, std::move(overrides));
+  o.intent = "oracle";
   std::ostringstream said;
   aura::host::use_default_run(o, 0.0, said);
-  CHECK(said.str().find("replay monitor") != std::string::npos);
+  CHECK(said.str().find("intent: oracle (the replay monitor") != std::string::npos);
   o.run.source = spec;
   return run(o);
 }
@@ -97,6 +100,51 @@ TEST_CASE("hand layup on the twin fires the four interventions of §5.4") {
   const std::string evidence = read(dir.path() / "full" / "evidence.jsonl");
   CHECK(evidence.find("step_state") == std::string::npos);
   CHECK(evidence.find("\"source\":\"replay\"") != std::string::npos);
+}
+
+// The README's default run (10 fps, unpaced) under each intent source, its figures pinned:
+// offline runs on media time are deterministic, so the printed A-Score is exact.
+// perception: the observed_progress monitor infers the steps from the frames (hands by
+// colour, perception's bottle positions, dwell, the DAG's expected durations); no ground
+// truth reaches it. oracle: the replay monitor copies the twin's step states (Table 5's
+// "ground truth, skip intent monitor").
+TEST_CASE("the default run takes intent from the frames, completes the procedure, and its A-Score is pinned beside the oracle's") {
+  aura::test::TempDir dir;
+  struct Case {
+    std::string intent, banner, score;
+  };
+  for (const Case& c : {Case{"", "intent: perception (the observed_progress monitor", "0.860"},
+                        Case{"oracle", "intent: oracle (the replay monitor", "0.887"}}) {
+    INFO("--intent " << (c.intent.empty() ? "(default)" : c.intent));
+    const fs::path out = dir.path() / (c.intent.empty() ? "perception" : c.intent);
+    auto o = base(out);
+    o.intent = c.intent;
+    std::ostringstream said;
+    aura::host::use_default_run(o, 0.0, said);
+    CHECK(said.str().find(c.banner) != std::string::npos);
+    const Outcome r = run(o);
+    INFO(r.out << r.err);
+    REQUIRE(r.rc == 0);
+    CHECK(r.summary["stopped_by"] == "terminal");
+    CHECK(r.summary["intent_source"] == (c.intent.empty() ? "perception" : "oracle"));
+    CHECK(r.out.find("  intent:    " + r.summary["intent_source"].get<std::string>()) != std::string::npos);
+    CHECK(succeeded_skills(r.summary) ==
+          std::vector<std::string>{"move_resin_to_workplace", "move_hardener_to_workplace",
+                                   "consolidate_with_roller_force", "return_resin_to_storage"});
+    CHECK(r.out.find("A-Score vs the twin's expert track: " + c.score) != std::string::npos);
+    const std::string evidence = read(out / "evidence.jsonl");
+    const bool perception = c.intent.empty();
+    CHECK((evidence.find("\"source\":\"observed_progress\"") != std::string::npos) == perception);
+    CHECK((evidence.find("\"source\":\"replay\"") != std::string::npos) == !perception);
+    if (!perception) continue;
+    // Every step of the DAG completed in the monitor's last belief, in DAG order of completion.
+    std::ifstream intent(out / "intent.jsonl");
+    nlohmann::json last;
+    for (std::string line; std::getline(intent, line);) last = nlohmann::json::parse(line);
+    REQUIRE(last.contains("steps"));
+    for (const auto& [step, status] : last["steps"].items()) CHECK(status == "completed");
+    CHECK(last["steps"].size() == 18);
+  }
 }
 
 TEST_CASE("two runs on the twin write the same decisions, evidence and track") {
