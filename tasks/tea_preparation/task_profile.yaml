@@ -47,6 +47,32 @@ workflow_config:
       step_states: true
       config:
         annotations: source
+    # Model-free intent from the frames (docs/intent.md): the default run's intent source
+    # when no model answers. Zone centres are the twin camera's pixels of the counter's
+    # slots; the robot's steps complete through its skills' effects.
+    - name: observed_progress
+      plugin: observed_progress
+      enabled: false
+      priority: 50
+      step_states: true
+      config:
+        hands:
+          ranges: [{lo: [3, 60, 170], hi: [18, 150, 255]}]
+          min_area_px: 80
+          body_edge: bottom
+        zones:
+          kettle: {center_px: [246, 286]}
+          water_bottle: {center_px: [186, 250]}
+          cup: {center_px: [330, 225]}
+          tea_bag: {center_px: [357, 202]}
+        steps:
+          start: {cues: []}
+          approach_kettle: {cues: [kettle], expected_s: 5}
+          fill_kettle: {cues: [water_bottle, kettle], expected_s: 9, sets: {kettle_filled: true}}
+          pour_water: {cues: [kettle, cup], expected_s: 8}
+          brew_tea: {cues: [tea_bag, cup], expected_s: 20, sets: {tea_steeped: true}}
+          remove_tea_bag: {cues: [cup, tea_bag], expected_s: 4}
+          task_complete: {cues: []}
     # Object attributes a camera cannot see (the kettle's lid, whether it holds water) as
     # a simulator reports them: the workspace twin's object_attributes events
     # (docs/twin.md). With no simulator nothing arrives and the monitor stays silent.

@@ -417,10 +417,9 @@ void use_default_run(HostRunOptions& options, std::optional<double> speed, std::
                                                           "workflow_config.monitors.replay.config.from=events"});
   }
   options.intent_source = intent ? "model" : perception ? "perception" : replay ? "oracle" : "none";
-  const std::string stand_in = perception ? "the " + observed + " monitor (intent from the frames, no model)"
-                                          : "the replay monitor (the twin's ground truth)";
   if (intent_down)
-    out << "aura-host: the profile's intent monitor needs a model, but " << *intent_down << "; " << stand_in
+    out << "aura-host: the profile's intent monitor needs a model, but " << *intent_down << "; the "
+        << (perception ? observed + " monitor (intent from the frames, no model)" : std::string("replay monitor"))
         << " stands in for it in this default run (start the model, or pass --source twin to keep the profile as "
            "written)\n";
   if (!intent && !oracle && observed.empty() && replay)

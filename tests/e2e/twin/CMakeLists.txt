@@ -24,13 +24,14 @@ if(TARGET aura-host)
   set_tests_properties(aura_host_default_run PROPERTIES
     PASS_REGULAR_EXPRESSION "simulated: the workspace twin.*run ended: terminal.*A-Score vs the twin's expert track")
   # tea_preparation's profile asks a model for intent; with nothing listening at its endpoint
-  # the default run lets the replay monitor stand in, says so, and the robot still helps.
+  # the default run lets the observed_progress monitor (intent from the frames) stand in,
+  # says so, and the robot still helps.
   add_test(NAME aura_host_default_run_without_model
            COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/tea_preparation --speed 0
                    --set model_endpoints.default.base_url=http://127.0.0.1:9/v1
                    --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_tea)
   set_tests_properties(aura_host_default_run_without_model PROPERTIES
-    PASS_REGULAR_EXPRESSION "nothing answers at model endpoint \"default\".*replay monitor stands in.*run ended: terminal.*skills run: 6")
+    PASS_REGULAR_EXPRESSION "nothing answers at model endpoint \"default\".*observed_progress monitor \\(intent from the frames, no model\\) stands in.*intent:    perception.*run ended: terminal.*skills run: 6")
   add_test(NAME aura_host_generate_episode
            COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/hand_layup --generate-episode
                    ${CMAKE_CURRENT_BINARY_DIR}/episode --seed 7 --source twin:fps=2)

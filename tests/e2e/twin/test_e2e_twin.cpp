@@ -206,6 +206,35 @@ TEST_CASE("an offline run of the shipped hand-layup episode writes the same deci
   }
 }
 
+// tea_preparation's default run with no model answering (the README's command): intent from
+// the frames stands in for the model, and under --intent oracle the replay does; both
+// figures pinned (10 fps, unpaced, deterministic). The robot's steps complete through its
+// skills' effects, which observed_progress adopts from the world model.
+TEST_CASE("tea preparation's default run without a model: intent from the frames, A-Score pinned beside the oracle's") {
+  aura::test::TempDir dir;
+  struct Case {
+    std::string intent, stand_in, score;
+  };
+  for (const Case& c : {Case{"", "the observed_progress monitor (intent from the frames, no model) stands in", "0.949"},
+                        Case{"oracle", "the replay monitor stands in", "0.950"}}) {
+    INFO("--intent " << (c.intent.empty() ? "(default)" : c.intent));
+    const fs::path out = dir.path() / (c.intent.empty() ? "perception" : c.intent);
+    auto o = base(out, {"model_endpoints.default.base_url=http://127.0.0.1:9/v1"});
+    o.task_dir = fs::path(AURA_SOURCE_DIR) / "tasks/tea_preparation";
+    o.intent = c.intent;
+    std::ostringstream said;
+    aura::host::use_default_run(o, 0.0, said);
+    CHECK(said.str().find(c.stand_in) != std::string::npos);
+    const Outcome r = run(o);
+    INFO(r.out << r.err);
+    REQUIRE(r.rc == 0);
+    CHECK(r.summary["stopped_by"] == "terminal");
+    CHECK(r.summary["intent_source"] == (c.intent.empty() ? "perception" : "oracle"));
+    CHECK(succeeded_skills(r.summary).size() == 6);
+    CHECK(r.out.find("A-Score vs the twin's expert track: " + c.score) != std::string::npos);
+  }
+}
+
 // Tea preparation through its twin. Its profile's perception entry is written for a
 // segmentation service and its intent monitor needs a model, so both are off here; the
 // replay monitor reads the twin's step states, and sim_poses takes the kettle's attributes
@@ -216,6 +245,7 @@ TEST_CASE("tea preparation runs through its twin and the robot makes all six int
   auto o = base(dir.path() / "tea", {"workflow_config.monitors.perception.enabled=false",
                                      "workflow_config.monitors.intent.enabled=false"});
   o.task_dir = fs::path(AURA_SOURCE_DIR) / "tasks/tea_preparation";
+  o.intent = "oracle";  // the case is about the robot's six interventions under perfect intent
   std::ostringstream said;
   aura::host::use_default_run(o, 0.0, said);
   o.run.source = "twin:fps=2";
