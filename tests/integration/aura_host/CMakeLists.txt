@@ -83,10 +83,10 @@ aura_host_expect_test(aura_host_run_warns_no_step_states 0
 aura_host_expect_test(aura_host_run_twin_source_warns_no_step_states 0
   "--task|${task}|--source|twin:seed=3|--speed|0|--max-cycles|3"
   "  warning:   no enabled monitor provides step states" "run ended: max_cycles")
-# hand_layup as written has its replay entry disabled: --check passes (the default run
-# enables it) and says that only the default run has step states.
+# hand_layup as written has its observed_progress and replay entries disabled: --check passes
+# (the default run enables observed_progress) and says that only the default run has step states.
 aura_host_expect_test(aura_host_check_default_run_step_states 0 "--task|${task}|--check"
-  "step states: from replay in the default run (no --source) only" "check passed")
+  "step states: from observed_progress in the default run (no --source) only" "check passed")
 
 # --stdin: a line starting with / is an operator command; an unknown one is an error, not an
 # utterance; /recover on the twin says there is nothing to clear.
