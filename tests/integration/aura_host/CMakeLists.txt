@@ -88,6 +88,16 @@ aura_host_expect_test(aura_host_run_twin_source_warns_no_step_states 0
 aura_host_expect_test(aura_host_check_default_run_step_states 0 "--task|${task}|--check"
   "step states: from observed_progress in the default run (no --source) only" "check passed")
 
+# --intent: the default run's source; with --source it is refused, not ignored.
+aura_host_expect_test(aura_host_intent_with_source_refused 2 "--task|${task}|--source|twin|--intent|oracle"
+  "error: --intent: applies to the embedded default run (no --source)")
+# observed_progress's config is checked against the task when it is created: a cue that is
+# neither a zone nor a scene object is refused with its pointer.
+aura_host_expect_test(aura_host_check_observed_progress_bad_cue 1
+  "--task|${task}|--check|--set|workflow_config.monitors.observed_progress.enabled=true|--set|workflow_config.monitors.observed_progress.config.steps.add_resin.cues.0=resin_botle"
+  "observed_progress config: /steps/add_resin/cues/0: \"resin_botle\" is neither a zone with a center_px nor an object of the scene"
+  "check failed")
+
 # --stdin: a line starting with / is an operator command; an unknown one is an error, not an
 # utterance; /recover on the twin says there is nothing to clear.
 add_test(NAME aura_host_stdin_operator_commands

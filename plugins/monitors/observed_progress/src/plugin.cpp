@@ -33,13 +33,18 @@ Loaded load(const sdk::Host& host, std::string_view config_json) {
   const nlohmann::json scene = read.value("scene", nlohmann::json::object());
   for (const auto& o : scene.value("objects", nlohmann::json::array()))
     if (o.is_object() && o.contains("id")) objects[o["id"].get<std::string>()] = o;
+  Loaded l;
   try {
-    Loaded l{support::TaskModel::from_read_task(read), {}};
-    l.config = parse_config(support::parse_or_throw(config_json, kPlugin, "config"), l.task, objects);
-    return l;
+    l.task = support::TaskModel::from_read_task(read);
   } catch (const std::invalid_argument& e) {
     throw sdk::Error(AURA_INVALID_ARGUMENT, std::string(kPlugin) + ": " + e.what());
   }
+  try {  // its messages start "observed_progress config: <pointer>: "
+    l.config = parse_config(support::parse_or_throw(config_json, kPlugin, "config"), l.task, objects);
+  } catch (const std::invalid_argument& e) {
+    throw sdk::Error(AURA_INVALID_ARGUMENT, e.what());
+  }
+  return l;
 }
 
 // Variables no other monitor owns (as the replay monitor decides).
