@@ -84,6 +84,7 @@ TEST_CASE("a person reaching into the arm's path: the twin run scales the speed,
                  "workflow_config.skill_executors.prog.config.separation=" + separation().dump()};
   o.plugin_paths = {fs::path(AURA_BINARY_DIR) / "lib/aura/plugins"};
   o.run.out_dir = out;
+  o.intent = "oracle";  // the twin's step states: the case is about separation, not intent
   std::ostringstream said;
   aura::host::use_default_run(o, 0.0, said);
   o.run.source = "twin:fps=5,script=" + reaching_script(dir.path()).string();
