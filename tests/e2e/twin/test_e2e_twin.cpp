@@ -111,33 +111,39 @@ TEST_CASE("hand layup on the twin fires the four interventions of §5.4") {
 TEST_CASE("the default run takes intent from the frames, completes the procedure, and its A-Score is pinned beside the oracle's") {
   aura::test::TempDir dir;
   struct Case {
-    std::string intent, banner, score;
+    std::string intent, banner, source, score;
   };
-  for (const Case& c : {Case{"", "intent: perception (the observed_progress monitor", "0.860"},
-                        Case{"oracle", "intent: oracle (the replay monitor", "0.887"}}) {
-    INFO("--intent " << (c.intent.empty() ? "(default)" : c.intent));
-    const fs::path out = dir.path() / (c.intent.empty() ? "perception" : c.intent);
+  const std::vector<std::string> four{"move_resin_to_workplace", "move_hardener_to_workplace",
+                                      "consolidate_with_roller_force", "return_resin_to_storage"};
+  const std::string perception_banner = "intent: perception (the observed_progress monitor";
+  const std::string oracle_banner = "intent: oracle (the replay monitor";
+  // Seed 3 draws the operator's initiative (the hardener brought along): three interventions.
+  for (const Case& c : {Case{"", perception_banner, "twin", "0.860"}, Case{"oracle", oracle_banner, "twin", "0.887"},
+                        Case{"", perception_banner, "twin:seed=3", "0.940"},
+                        Case{"oracle", oracle_banner, "twin:seed=3", "0.952"}}) {
+    INFO("--intent " << (c.intent.empty() ? "(default)" : c.intent) << ", source " << c.source);
+    const fs::path out = dir.path() / ((c.intent.empty() ? "perception_" : "oracle_") + c.source.substr(c.source.size() - 1));
     auto o = base(out);
     o.intent = c.intent;
     std::ostringstream said;
     aura::host::use_default_run(o, 0.0, said);
     CHECK(said.str().find(c.banner) != std::string::npos);
+    o.run.source = c.source;
     const Outcome r = run(o);
     INFO(r.out << r.err);
     REQUIRE(r.rc == 0);
     CHECK(r.summary["stopped_by"] == "terminal");
     CHECK(r.summary["intent_source"] == (c.intent.empty() ? "perception" : "oracle"));
     CHECK(r.out.find("  intent:    " + r.summary["intent_source"].get<std::string>()) != std::string::npos);
-    CHECK(succeeded_skills(r.summary) ==
-          std::vector<std::string>{"move_resin_to_workplace", "move_hardener_to_workplace",
-                                   "consolidate_with_roller_force", "return_resin_to_storage"});
+    if (c.source == "twin") CHECK(succeeded_skills(r.summary) == four);
+    else CHECK(succeeded_skills(r.summary) == std::vector<std::string>{four[0], four[2], four[3]});
     CHECK(r.out.find("A-Score vs the twin's expert track: " + c.score) != std::string::npos);
     const std::string evidence = read(out / "evidence.jsonl");
     const bool perception = c.intent.empty();
     CHECK((evidence.find("\"source\":\"observed_progress\"") != std::string::npos) == perception);
     CHECK((evidence.find("\"source\":\"replay\"") != std::string::npos) == !perception);
     if (!perception) continue;
-    // Every step of the DAG completed in the monitor's last belief, in DAG order of completion.
+    // Every step of the DAG completed in the monitor's last belief.
     std::ifstream intent(out / "intent.jsonl");
     nlohmann::json last;
     for (std::string line; std::getline(intent, line);) last = nlohmann::json::parse(line);
