@@ -111,7 +111,7 @@ TEST_CASE("step states: needed when the engine dispatches after steps, provided 
   CHECK(as_written.needed_by == std::vector<std::string>{"move_resin_to_workplace", "move_hardener_to_workplace",
                                                          "return_resin_to_storage", "consolidate_with_roller_force"});
   CHECK(as_written.enabled.empty());
-  CHECK(as_written.disabled == std::vector<std::string>{"intent", "replay"});
+  CHECK(as_written.disabled == std::vector<std::string>{"intent", "replay", "observed_progress"});
   const auto missing = missing_step_states(as_written);
   REQUIRE(missing);
   CHECK(missing->find("no enabled monitor provides step states") != std::string::npos);
@@ -120,6 +120,10 @@ TEST_CASE("step states: needed when the engine dispatches after steps, provided 
   const auto replay = step_state_sources(load(hand_layup, {"workflow_config.monitors.replay.enabled=true"}));
   CHECK(replay.enabled == std::vector<std::string>{"replay"});
   CHECK_FALSE(missing_step_states(replay));
+  const auto observed =
+      step_state_sources(load(hand_layup, {"workflow_config.monitors.observed_progress.enabled=true"}));
+  CHECK(observed.enabled == std::vector<std::string>{"observed_progress"});
+  CHECK_FALSE(missing_step_states(observed));
 
   // No engine: nothing waits for steps.
   const auto no_engine =
