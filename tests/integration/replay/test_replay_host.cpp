@@ -315,7 +315,7 @@ TEST_CASE("--check warns, and passes, when two monitors write a field that nobod
   CHECK(check.status == 0);
   CHECK(check.out.find("check passed") != std::string::npos);
   CHECK(check.err.find("warning: " + (task / "task_profile.json").string() +
-                       ": /workflow_config/monitors/8/writes: the monitors replay, imu all write "
+                       ": /workflow_config/monitors/9/writes: the monitors replay, imu all write "
                        "\"operator_sudden_motion\" and none owns it") != std::string::npos);
 
   // Owned by the IMU: no warning.

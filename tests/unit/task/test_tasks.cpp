@@ -63,7 +63,7 @@ TEST_CASE("hand_layup loads and matches paper §4.3.1", "[task][tasks]") {
     CHECK(std::filesystem::exists(task.dir / *skill.program));
   }
   const auto& workflow = task.profile.workflow;
-  REQUIRE(workflow.monitors.size() == 8);
+  REQUIRE(workflow.monitors.size() == 9);
   CHECK(workflow.monitors[2].name == "replay");
   CHECK_FALSE(workflow.monitors[2].enabled);
   // The monitors of issue #13 are listed, switched off (docs/monitors.md).
@@ -71,6 +71,10 @@ TEST_CASE("hand_layup loads and matches paper §4.3.1", "[task][tasks]") {
   CHECK(workflow.monitors[3].name == "gesture");
   CHECK(workflow.monitors[6].name == "performance");
   CHECK(workflow.monitors[7].name == "sound");
+  // The model-free intent monitor the default run enables (docs/intent.md), listed off.
+  CHECK(workflow.monitors[8].name == "observed_progress");
+  CHECK_FALSE(workflow.monitors[8].enabled);
+  CHECK(workflow.monitors[8].step_states);
   REQUIRE(workflow.decision_engine);
   CHECK(workflow.decision_engine->plugin == "hybrid_bt");
   CHECK(workflow.decision_engine->mode == "hybrid");
