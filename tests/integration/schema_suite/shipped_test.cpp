@@ -66,8 +66,8 @@ TEST_CASE("shipped schemas: every built plugin loads, its config_schema compiled
     CHECK_NOTHROW(aura::plugin::load_plugin_library(entry.path(), name));
     loaded.insert(name);
   }
-  for (const char* name : {"activity", "affordance", "gesture", "intent", "perception", "performance", "replay",
-                           "sim_poses", "sound", "hybrid_bt", "prog"}) {
+  for (const char* name : {"activity", "affordance", "gesture", "intent", "observed_progress", "perception",
+                           "performance", "replay", "sim_poses", "sound", "hybrid_bt", "prog"}) {
     INFO(name);
     CHECK(loaded.count(name) == 1);
   }
