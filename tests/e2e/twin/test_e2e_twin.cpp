@@ -57,12 +57,15 @@ Outcome run(const aura::host::HostRunOptions& o) {
   return r;
 }
 
-// The default run's configuration on a 2 fps twin, not paced.
+// The default run's configuration on a 2 fps twin, not paced, with the oracle's intent
+// (--intent oracle: the replay monitor on the twin's step states): these cases test what
+// the robot does under perfect intent.
 Outcome twin_run(const fs::path& out, std::vector<std::string> overrides = {}, const std::string& spec = "twin:fps=2") {
   auto o = base(out, std::move(overrides));
+  o.intent = "oracle";
   std::ostringstream said;
   aura::host::use_default_run(o, 0.0, said);
-  CHECK(said.str().find("replay monitor") != std::string::npos);
+  CHECK(said.str().find("intent: oracle (the replay monitor") != std::string::npos);
   o.run.source = spec;
   return run(o);
 }
@@ -97,6 +100,57 @@ TEST_CASE("hand layup on the twin fires the four interventions of §5.4") {
   const std::string evidence = read(dir.path() / "full" / "evidence.jsonl");
   CHECK(evidence.find("step_state") == std::string::npos);
   CHECK(evidence.find("\"source\":\"replay\"") != std::string::npos);
+}
+
+// The README's default run (10 fps, unpaced) under each intent source, its figures pinned:
+// offline runs on media time are deterministic, so the printed A-Score is exact.
+// perception: the observed_progress monitor infers the steps from the frames (hands by
+// colour, perception's bottle positions, dwell, the DAG's expected durations); no ground
+// truth reaches it. oracle: the replay monitor copies the twin's step states (Table 5's
+// "ground truth, skip intent monitor").
+TEST_CASE("the default run takes intent from the frames, completes the procedure, and its A-Score is pinned beside the oracle's") {
+  aura::test::TempDir dir;
+  struct Case {
+    std::string intent, banner, source, score;
+  };
+  const std::vector<std::string> four{"move_resin_to_workplace", "move_hardener_to_workplace",
+                                      "consolidate_with_roller_force", "return_resin_to_storage"};
+  const std::string perception_banner = "intent: perception (the observed_progress monitor";
+  const std::string oracle_banner = "intent: oracle (the replay monitor";
+  // Seed 3 draws the operator's initiative (the hardener brought along): three interventions.
+  for (const Case& c : {Case{"", perception_banner, "twin", "0.860"}, Case{"oracle", oracle_banner, "twin", "0.887"},
+                        Case{"", perception_banner, "twin:seed=3", "0.940"},
+                        Case{"oracle", oracle_banner, "twin:seed=3", "0.952"}}) {
+    INFO("--intent " << (c.intent.empty() ? "(default)" : c.intent) << ", source " << c.source);
+    const fs::path out = dir.path() / ((c.intent.empty() ? "perception_" : "oracle_") + c.source.substr(c.source.size() - 1));
+    auto o = base(out);
+    o.intent = c.intent;
+    std::ostringstream said;
+    aura::host::use_default_run(o, 0.0, said);
+    CHECK(said.str().find(c.banner) != std::string::npos);
+    o.run.source = c.source;
+    const Outcome r = run(o);
+    INFO(r.out << r.err);
+    REQUIRE(r.rc == 0);
+    CHECK(r.summary["stopped_by"] == "terminal");
+    CHECK(r.summary["intent_source"] == (c.intent.empty() ? "perception" : "oracle"));
+    CHECK(r.out.find("  intent:    " + r.summary["intent_source"].get<std::string>()) != std::string::npos);
+    if (c.source == "twin") CHECK(succeeded_skills(r.summary) == four);
+    else CHECK(succeeded_skills(r.summary) == std::vector<std::string>{four[0], four[2], four[3]});
+    CHECK(r.out.find("A-Score vs the twin's expert track: " + c.score) != std::string::npos);
+    const std::string evidence = read(out / "evidence.jsonl");
+    const bool perception = c.intent.empty();
+    CHECK((evidence.find("\"source\":\"observed_progress\"") != std::string::npos) == perception);
+    CHECK((evidence.find("\"source\":\"replay\"") != std::string::npos) == !perception);
+    if (!perception) continue;
+    // Every step of the DAG completed in the monitor's last belief.
+    std::ifstream intent(out / "intent.jsonl");
+    nlohmann::json last;
+    for (std::string line; std::getline(intent, line);) last = nlohmann::json::parse(line);
+    REQUIRE(last.contains("steps"));
+    for (const auto& [step, status] : last["steps"].items()) CHECK(status == "completed");
+    CHECK(last["steps"].size() == 18);
+  }
 }
 
 TEST_CASE("two runs on the twin write the same decisions, evidence and track") {
@@ -158,6 +212,35 @@ TEST_CASE("an offline run of the shipped hand-layup episode writes the same deci
   }
 }
 
+// tea_preparation's default run with no model answering (the README's command): intent from
+// the frames stands in for the model, and under --intent oracle the replay does; both
+// figures pinned (10 fps, unpaced, deterministic). The robot's steps complete through its
+// skills' effects, which observed_progress adopts from the world model.
+TEST_CASE("tea preparation's default run without a model: intent from the frames, A-Score pinned beside the oracle's") {
+  aura::test::TempDir dir;
+  struct Case {
+    std::string intent, stand_in, score;
+  };
+  for (const Case& c : {Case{"", "the observed_progress monitor (intent from the frames, no model) stands in", "0.949"},
+                        Case{"oracle", "the replay monitor stands in", "0.950"}}) {
+    INFO("--intent " << (c.intent.empty() ? "(default)" : c.intent));
+    const fs::path out = dir.path() / (c.intent.empty() ? "perception" : c.intent);
+    auto o = base(out, {"model_endpoints.default.base_url=http://127.0.0.1:9/v1"});
+    o.task_dir = fs::path(AURA_SOURCE_DIR) / "tasks/tea_preparation";
+    o.intent = c.intent;
+    std::ostringstream said;
+    aura::host::use_default_run(o, 0.0, said);
+    CHECK(said.str().find(c.stand_in) != std::string::npos);
+    const Outcome r = run(o);
+    INFO(r.out << r.err);
+    REQUIRE(r.rc == 0);
+    CHECK(r.summary["stopped_by"] == "terminal");
+    CHECK(r.summary["intent_source"] == (c.intent.empty() ? "perception" : "oracle"));
+    CHECK(succeeded_skills(r.summary).size() == 6);
+    CHECK(r.out.find("A-Score vs the twin's expert track: " + c.score) != std::string::npos);
+  }
+}
+
 // Tea preparation through its twin. Its profile's perception entry is written for a
 // segmentation service and its intent monitor needs a model, so both are off here; the
 // replay monitor reads the twin's step states, and sim_poses takes the kettle's attributes
@@ -168,6 +251,7 @@ TEST_CASE("tea preparation runs through its twin and the robot makes all six int
   auto o = base(dir.path() / "tea", {"workflow_config.monitors.perception.enabled=false",
                                      "workflow_config.monitors.intent.enabled=false"});
   o.task_dir = fs::path(AURA_SOURCE_DIR) / "tasks/tea_preparation";
+  o.intent = "oracle";  // the case is about the robot's six interventions under perfect intent
   std::ostringstream said;
   aura::host::use_default_run(o, 0.0, said);
   o.run.source = "twin:fps=2";
