@@ -11,3 +11,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/aura-eval.cpp)
   target_link_libraries(aura-eval PRIVATE aura_eval CLI11::CLI11 spdlog::spdlog)
   install(TARGETS aura-eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+# The process that hosts one isolated plugin instance (aura/plugin/isolation.hpp).
+add_executable(aura-plugin-runner aura-plugin-runner.cpp)
+target_link_libraries(aura-plugin-runner PRIVATE aura_plugin spdlog::spdlog)
+install(TARGETS aura-plugin-runner RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -5,8 +5,11 @@ add_library(aura_plugin STATIC
   host_services.cpp
   host_values.cpp
   instance.cpp
+  isolated_proxy.cpp
+  isolation_protocol.cpp
   library.cpp
   registry.cpp
+  runner_process.cpp
   search_path.cpp
   task_plugins.cpp)
 target_include_directories(aura_plugin PUBLIC ${PROJECT_SOURCE_DIR}/core/include)

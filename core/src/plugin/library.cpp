@@ -26,6 +26,12 @@ LoadedPlugin::LoadedPlugin(std::unique_ptr<Library> library, PluginInfo info, au
 // closed after everything else here. Instances keep this object alive.
 LoadedPlugin::~LoadedPlugin() = default;
 
+std::shared_ptr<LoadedPlugin> LoadedPlugin::make_isolated(PluginInfo info, aura::json::Schema schema) {
+  std::shared_ptr<LoadedPlugin> plugin(new LoadedPlugin(nullptr, std::move(info), std::move(schema)));
+  plugin->isolated_ = true;
+  return plugin;
+}
+
 std::string plugin_file_name(const std::string& name) { return "aura_" + name + ".so"; }
 
 namespace {

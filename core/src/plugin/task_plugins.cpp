@@ -3,15 +3,21 @@
 #include <algorithm>
 #include <array>
 
+#include "aura/plugin/isolation.hpp"
+
 namespace aura::plugin {
 namespace {
 
 void create_instance(const PluginUse& use, std::shared_ptr<const LoadedPlugin> plugin, HostServices& services,
                      TaskPlugins& out) {
   switch (use.kind) {
-    case Kind::monitor:
-      out.monitors.push_back(std::make_unique<MonitorInstance>(std::move(plugin), use.name, use.config, services));
+    case Kind::monitor: {
+      // An isolated plugin's instance gets the config its runner needs, the use's inside.
+      const nlohmann::json config =
+          plugin->isolated() ? isolated_config(*plugin, use.name, use.config, use.isolation) : use.config;
+      out.monitors.push_back(std::make_unique<MonitorInstance>(std::move(plugin), use.name, config, services));
       break;
+    }
     case Kind::skill_executor:
       out.skill_executors.push_back(
           std::make_unique<SkillExecutorInstance>(std::move(plugin), use.name, use.config, services));
@@ -36,7 +42,9 @@ TaskPlugins instantiate_task_plugins(const WorkflowConfig& workflow, const std::
     row.status = "error";
     const std::string where = profile_file + ": " + use->pointer + ": ";
     try {
-      auto plugin = registry.load(use->plugin);
+      auto plugin = use->kind == Kind::monitor && use->isolation.process
+                        ? load_isolated_plugin(registry.search_path().find(use->plugin), use->plugin, use->isolation)
+                        : registry.load(use->plugin);
       row.version = plugin->info().version;
       row.path = plugin->info().path.string();
       const auto diagnostics = validate_config(*plugin, use->config, profile_file, use->pointer);

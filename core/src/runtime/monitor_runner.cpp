@@ -92,6 +92,7 @@ MonitorSchedule resolve_schedule(const task::PluginUse& use,
   if (use.slow) s.slow = *use.slow;
   if (use.gate) s.gate = *use.gate;
   s.fatal_when_degraded = use.fatal_when_degraded;
+  s.safety_critical = use.safety_critical;
   s.priority = use.priority;
   return s;
 }
@@ -102,7 +103,11 @@ MonitorRunner::MonitorRunner(plugin::MonitorInstance& instance, MonitorSchedule 
 bool MonitorRunner::due(const source::FrameSet& frames, double t, const world::WorldModel& world) {
   const std::uint64_t tick = ticks_seen_++;
   std::lock_guard lock(mutex_);
-  if (health_.degraded || !enabled_.load()) return false;
+  if (!enabled_.load()) return false;
+  if (health_.degraded) {
+    const auto isolation = fault_degraded_ ? instance_.isolation() : std::nullopt;
+    if (!isolation || !isolation->retry_due) return false;
+  }
   const bool has_stream = std::any_of(frames.frames.begin(), frames.frames.end(), [&](const source::StreamFrame& f) {
     return std::find(schedule_.streams.begin(), schedule_.streams.end(), f.stream) != schedule_.streams.end();
   });
@@ -196,11 +201,17 @@ void MonitorRunner::send_event(const std::string& event_json) {
   if (!error.empty()) record(false, 0.0, error);
 }
 
+void MonitorRunner::mark_degraded(const std::string& why) {
+  health_.degraded = true;
+  ++health_.degradations;
+  health_.last_error = why;
+}
+
 void MonitorRunner::abandon(const std::string& reason) {
   abandoned_.store(true);
   std::lock_guard lock(mutex_);
   ++health_.stale;
-  health_.degraded = true;
+  mark_degraded(reason);
   health_.last_error = reason;
   spdlog::error("monitor '{}': {}; the loop goes on without it", name(), reason);
 }
@@ -218,14 +229,25 @@ void MonitorRunner::record(bool ok, double ms, const std::string& error) {
   }
   if (ok) {
     health_.consecutive_failures = 0;
+    if (fault_degraded_) {
+      fault_degraded_ = false;
+      health_.degraded = false;
+      spdlog::warn("monitor '{}' recovered: its isolated runner was restarted and the call succeeded", name());
+    }
     return;
   }
   ++health_.failures;
   ++health_.consecutive_failures;
   health_.last_error = error;
   spdlog::warn("monitor '{}' failed ({} in a row): {}", name(), health_.consecutive_failures, error);
+  if (const auto isolation = instance_.isolation(); isolation && isolation->down) {
+    // A fault of its runner (crash, abort, deadline, memory): degraded at once.
+    if (!health_.degraded) mark_degraded(error);
+    fault_degraded_ = !isolation->gave_up;
+    return;
+  }
   if (!health_.degraded && health_.consecutive_failures >= max_failures_) {
-    health_.degraded = true;
+    mark_degraded(error);
     spdlog::error("monitor '{}' is degraded after {} failures in a row; the loop goes on without it{}",
                   name(), health_.consecutive_failures,
                   schedule_.fatal_when_degraded ? " (fatal_when_degraded: the run stops)" : "");

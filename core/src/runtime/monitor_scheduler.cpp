@@ -119,6 +119,10 @@ void MonitorScheduler::deliver_events(const FrameSet& frames, double t) {
 
 // How long the cycle waits for an awaited call of `r` (nullopt: until it returns).
 std::optional<double> MonitorScheduler::call_deadline_s(const MonitorRunner& r) const {
+  // An isolated call is bounded by its runner's deadline (the runner is killed then): the
+  // cycle waits a little longer, so the proxy's fault, not an abandon, ends it.
+  if (const auto isolation = r.instance().isolation())
+    return isolation->deadline_s + 1.0;
   if (r.schedule().deadline_s) return r.schedule().deadline_s;
   if (task_.profile.workflow.loop.monitor_deadline_s) return task_.profile.workflow.loop.monitor_deadline_s;
   if (options_.clock == ClockMode::live) return 2.0;
@@ -211,12 +215,19 @@ void MonitorScheduler::release_deferred(double t) {
   deferred_.erase(deferred_.begin(), due_end);
 }
 
-void MonitorScheduler::check_degraded() {
-  for (const auto& runner : runners_) {
+std::vector<std::string> MonitorScheduler::check_degraded() {
+  std::vector<std::string> stops;
+  degradations_seen_.resize(runners_.size(), 0);
+  for (std::size_t i = 0; i < runners_.size(); ++i) {
+    const auto& runner = runners_[i];
     const auto health = runner->health();
     if (health.degraded && runner->schedule().fatal_when_degraded)
       world_.set_error("monitor '" + runner->name() + "' is degraded: " + health.last_error);
+    if (health.degradations > degradations_seen_[i] && runner->schedule().safety_critical)
+      stops.push_back("safety-critical monitor '" + runner->name() + "' is degraded: " + health.last_error);
+    degradations_seen_[i] = health.degradations;
   }
+  return stops;
 }
 
 std::string MonitorScheduler::describe_stall() const {

@@ -52,8 +52,10 @@ class MonitorScheduler {
   void release_deferred(double t);
   // The held-back evidence not yet released (at the end of the run: never committed).
   std::vector<DeferredEvidence> take_deferred() { return std::exchange(deferred_, {}); }
-  // Sets the world model's error when a monitor that must not degrade has.
-  void check_degraded();
+  // Sets the world model's error when a monitor that must not degrade has. Returns why,
+  // for each safety_critical monitor that became degraded since the last call: the robot
+  // is to be stopped for it.
+  std::vector<std::string> check_degraded();
 
   // What the cycle is stuck in, for the watchdog.
   std::string describe_stall() const;
@@ -89,6 +91,7 @@ class MonitorScheduler {
   // never starves the others. Not joined (released) when a call hangs.
   std::unique_ptr<boost::asio::thread_pool> pool_;
   std::vector<DeferredEvidence> deferred_;
+  std::vector<std::uint64_t> degradations_seen_;  // per runner: health().degradations
 };
 
 }  // namespace aura::runtime

@@ -165,6 +165,10 @@ nlohmann::json RunReport::monitors_summary(nlohmann::json& timing) const {
                                 {"degraded", h.degraded},
                                 {"slow", runner->schedule().slow},
                                 {"last_error", h.last_error}};
+    if (const auto iso = runner->instance().isolation())
+      monitors[runner->name()]["isolation"] = {{"restarts", iso->restarts}, {"max_restarts", iso->max_restarts},
+                                               {"faults", iso->faults}, {"down", iso->down},
+                                               {"gave_up", iso->gave_up}, {"degradations", h.degradations}};
     timing[runner->name()] = {{"latency_ms", latency_summary(h.latencies_ms)}, {"stale", h.stale}};
   }
   return monitors;

@@ -242,7 +242,7 @@ struct Runtime::State {
     if (done) ledger.finished(*done, t);
     for (const auto& record : services.take_evidence_log()) outputs.evidence(record.to_json());
     world.commit_cycle(n, t);
-    scheduler.check_degraded();
+    for (const std::string& why : scheduler.check_degraded()) estop.trigger("monitor", why);
     if (watchdog) watchdog->beat();
     record_stops(t);
     const bool aborted = decisions.enforce_safety(t);

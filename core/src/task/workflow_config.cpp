@@ -30,6 +30,20 @@ const char* const kSchemaText = R"({
         "every_s": {"type": "number", "exclusiveMinimum": 0},
         "gate": {"type": "string", "minLength": 1},
         "fatal_when_degraded": {"type": "boolean"},
+        "safety_critical": {"type": "boolean"},
+        "isolation": {"oneOf": [
+          {"enum": ["none", "process"]},
+          {"type": "object",
+           "properties": {
+             "mode": {"enum": ["none", "process"]},
+             "deadline_s": {"type": "number", "exclusiveMinimum": 0},
+             "max_restarts": {"type": "integer", "minimum": 0, "maximum": 1000},
+             "restart_backoff_s": {"type": "number", "minimum": 0, "maximum": 3600},
+             "memory_limit_mb": {"type": "number", "exclusiveMinimum": 0}
+           },
+           "required": ["mode"],
+           "additionalProperties": false}
+        ]},
         "step_states": {"type": "boolean"},
         "writes": {"type": "array", "uniqueItems": true, "items": {"type": "string", "minLength": 1}},
         "max_evidence_hz": {"type": "number", "minimum": 0, "maximum": 1000000}
@@ -99,6 +113,21 @@ const aura::json::Schema& compiled_schema() {
   return schema;
 }
 
+// "isolation": the string, or the object (already valid against the schema).
+Isolation parse_isolation(const json& value) {
+  Isolation out;
+  if (value.is_string()) {
+    out.process = value.get<std::string>() == "process";
+    return out;
+  }
+  out.process = value.at("mode").get<std::string>() == "process";
+  out.deadline_s = value.value("deadline_s", out.deadline_s);
+  out.max_restarts = value.value("max_restarts", out.max_restarts);
+  out.restart_backoff_s = value.value("restart_backoff_s", out.restart_backoff_s);
+  if (auto it = value.find("memory_limit_mb"); it != value.end()) out.memory_limit_mb = it->get<double>();
+  return out;
+}
+
 PluginUse parse_use(Kind kind, const json& entry, const std::string& pointer) {
   PluginUse use;
   use.kind = kind;
@@ -114,6 +143,8 @@ PluginUse parse_use(Kind kind, const json& entry, const std::string& pointer) {
     if (entry.contains("every_s")) use.every_s = entry.at("every_s").get<double>();
     if (entry.contains("gate")) use.gate = entry.at("gate").get<std::string>();
     use.fatal_when_degraded = entry.value("fatal_when_degraded", false);
+    use.safety_critical = entry.value("safety_critical", false);
+    if (auto it = entry.find("isolation"); it != entry.end()) use.isolation = parse_isolation(*it);
     use.step_states = entry.value("step_states", false);
     if (auto it = entry.find("writes"); it != entry.end()) use.writes = it->get<std::vector<std::string>>();
     use.max_evidence_hz = entry.value("max_evidence_hz", kDefaultMaxEvidenceHz);

@@ -15,3 +15,7 @@ foreach(i RANGE 0 9)
     LIBRARY_OUTPUT_DIRECTORY ${bench_plugin_dir} C_VISIBILITY_PRESET hidden)
   add_dependencies(bench_plugin ${target})
 endforeach()
+
+# The added cost of process isolation per on_frame round trip (640x480).
+aura_add_bench(bench_isolation SOURCES bench_isolation.cpp LIBRARIES aura_plugin)
+add_dependencies(bench_isolation aura_fixture_plugins aura-plugin-runner)

@@ -148,3 +148,38 @@ TEST_CASE("workflow_config: the evidence rate and the outputs' limits, with thei
            text.find("/workflow_config/outputs") != std::string::npos));
   }
 }
+
+TEST_CASE("workflow_config: a monitor's isolation and safety_critical, as a string or an object") {
+  const json value = json::parse(R"({"monitors": [
+    {"name": "a", "plugin": "p"},
+    {"name": "b", "plugin": "p", "isolation": "process", "safety_critical": true},
+    {"name": "c", "plugin": "p", "isolation": {"mode": "process", "deadline_s": 0.25, "max_restarts": 1,
+                                               "restart_backoff_s": 2, "memory_limit_mb": 64}}
+  ]})");
+  std::vector<Diagnostic> diagnostics;
+  const auto config = parse_workflow_config(value, "task_profile.json", "/workflow_config", diagnostics);
+  REQUIRE(diagnostics.empty());
+  CHECK_FALSE(config.monitors[0].isolation.process);
+  CHECK_FALSE(config.monitors[0].safety_critical);
+  CHECK(config.monitors[1].isolation.process);
+  CHECK(config.monitors[1].isolation.deadline_s == 5.0);
+  CHECK(config.monitors[1].isolation.max_restarts == 3);
+  CHECK_FALSE(config.monitors[1].isolation.memory_limit_mb);
+  CHECK(config.monitors[1].safety_critical);
+  const auto& c = config.monitors[2].isolation;
+  CHECK(c.process);
+  CHECK(c.deadline_s == 0.25);
+  CHECK(c.max_restarts == 1);
+  CHECK(c.restart_backoff_s == 2.0);
+  CHECK(c.memory_limit_mb == 64.0);
+
+  for (const char* bad : {R"({"monitors": [{"plugin": "p", "isolation": "thread"}]})",
+                          R"({"monitors": [{"plugin": "p", "isolation": {"deadline_s": 1}}]})",
+                          R"({"monitors": [{"plugin": "p", "isolation": {"mode": "process", "deadline_s": 0}}]})"}) {
+    INFO(bad);
+    std::vector<Diagnostic> errors;
+    parse_workflow_config(json::parse(bad), "task_profile.json", "/workflow_config", errors);
+    REQUIRE_FALSE(errors.empty());
+    CHECK(messages(errors)[0].find("/workflow_config/monitors/0/isolation") != std::string::npos);
+  }
+}

@@ -29,6 +29,7 @@
 #include "aura/json/diagnostic.hpp"
 #include "aura/plugin/errors.hpp"
 #include "aura/plugin/host_services.hpp"
+#include "aura/plugin/isolation.hpp"
 #include "aura/plugin/library.hpp"
 
 struct aura_host_context;  // defined by the host (instance.cpp); opaque to plugins
@@ -122,6 +123,9 @@ class MonitorInstance : public Instance {
   bool on_event(std::string_view event_json);
   // The plugin's scheduling needs; nullopt when it declares none (absent or empty).
   std::optional<nlohmann::json> capabilities();
+  // Process isolation (aura/plugin/isolation.hpp): the runner's state; nullopt for an
+  // instance in the host's process. Any thread, also while a call is in flight.
+  std::optional<IsolationState> isolation() const;
 
  private:
   std::atomic<bool> running_{false};

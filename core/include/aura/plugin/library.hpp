@@ -67,10 +67,18 @@ class LoadedPlugin {
 
   struct Library;  // the Boost.DLL handle (implementation detail)
 
+  // A proxy whose tables forward to aura-plugin-runner processes (aura/plugin/isolation.hpp);
+  // it holds no library handle.
+  bool isolated() const { return isolated_; }
+
  private:
   friend std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::path&,
                                                                  const std::string&, HostAbi);
+  friend std::shared_ptr<const LoadedPlugin> load_isolated_plugin(const std::filesystem::path&, const std::string&,
+                                                                  const task::Isolation&);
   LoadedPlugin(std::unique_ptr<Library> library, PluginInfo info, aura::json::Schema schema);
+  // A proxy without a library handle (isolated_proxy.cpp fills its tables).
+  static std::shared_ptr<LoadedPlugin> make_isolated(PluginInfo info, aura::json::Schema schema);
 
   std::unique_ptr<Library> library_;  // first member: destroyed last
   PluginInfo info_;
@@ -80,6 +88,7 @@ class LoadedPlugin {
   aura_monitor_api monitor_{};
   aura_skill_executor_api skill_executor_{};
   aura_decision_engine_api decision_engine_{};
+  bool isolated_ = false;
 };
 
 // Loads and negotiates `path` for a host of ABI `host` (this build's by default; a minor

@@ -46,6 +46,7 @@ struct MonitorSchedule {
   std::vector<std::string> streams{"workspace"};
   bool typed_input = false;              // interprets typed text (capability "typed_input")
   bool fatal_when_degraded = false;
+  bool safety_critical = false;          // the robot is stopped when it degrades
   int priority = 0;
 };
 
@@ -63,6 +64,7 @@ struct MonitorHealth {
   std::uint64_t stale = 0;          // calls past their deadline
   int consecutive_failures = 0;
   bool degraded = false;
+  std::uint64_t degradations = 0;   // times it became degraded (process isolation: it may recover)
   std::string last_error;
   std::vector<double> latencies_ms;  // every call
 };
@@ -74,6 +76,7 @@ class MonitorRunner {
   const std::string& name() const { return instance_.name(); }
   const MonitorSchedule& schedule() const { return schedule_; }
   plugin::MonitorInstance& instance() { return instance_; }
+  const plugin::MonitorInstance& instance() const { return instance_; }
 
   // Whether to call on this tick; counts the reason when not. `t` in seconds.
   bool due(const source::FrameSet& frames, double t, const world::WorldModel& world);
@@ -112,6 +115,7 @@ class MonitorRunner {
 
  private:
   void record(bool ok, double ms, const std::string& error);
+  void mark_degraded(const std::string& why);  // mutex_ held
   void send_event(const std::string& event_json);
   void flush_events();
 
@@ -130,6 +134,9 @@ class MonitorRunner {
   std::vector<std::string> queued_events_;  // arrived while a call was in flight
   mutable std::mutex mutex_;
   MonitorHealth health_;
+  // Degraded by a fault of its isolated runner: due again when a restart is (the call
+  // restarts it), and no longer degraded once a call succeeds.
+  bool fault_degraded_ = false;
 };
 
 // p in [0, 100]; nearest-rank percentile of `values` (0 when empty).

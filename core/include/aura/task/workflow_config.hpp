@@ -33,6 +33,18 @@ const char* to_string(Kind kind);
 // The default of a monitor's "max_evidence_hz".
 inline constexpr double kDefaultMaxEvidenceHz = 1000.0;
 
+// A monitor's "isolation" (docs/configuration.md): "none" (the default, in the host's own
+// process) or "process" (its own aura-plugin-runner process; aura/plugin/isolation.hpp),
+// given as the string or as {"mode": "process", "deadline_s", "max_restarts",
+// "restart_backoff_s", "memory_limit_mb"}.
+struct Isolation {
+  bool process = false;
+  double deadline_s = 5.0;          // a call longer than this kills the runner
+  int max_restarts = 3;             // restarts after faults; then degraded for good
+  double restart_backoff_s = 0.5;   // before the first restart; doubles with each
+  std::optional<double> memory_limit_mb;  // the runner's resident size; over it: killed
+};
+
 struct PluginUse {
   Kind kind = Kind::monitor;
   std::string name;    // instance name, unique within the task
@@ -48,6 +60,10 @@ struct PluginUse {
   std::optional<double> every_s;
   std::optional<std::string> gate;
   bool fatal_when_degraded = false;
+  // "safety_critical": the robot is stopped in the cycle the monitor becomes degraded
+  // (the run goes on; fatal_when_degraded ends it).
+  bool safety_critical = false;
+  Isolation isolation;
   // The monitor writes the DAG's step states (steps.*): the decision engine's automatic
   // dispatch waits for them (aura-host --check and the run's start say when none does).
   bool step_states = false;

@@ -1,0 +1,142 @@
+// A faulty third-party monitor, process-isolated, in the hand-layup default run on the
+// twin (the real perception, replay, hybrid engine and prog executor on the simulated
+// robot). For each fault -- SIGSEGV, abort(), a hang past the deadline, a leak past the
+// memory limit -- the run completes, the faults and restarts are in summary.json up to
+// max_restarts, the monitor's evidence reached evidence.jsonl, every JSONL output parses,
+// and where the monitor is safety_critical the robot was stopped once per degradation.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/host/host_run.hpp"
+#include "temp_dir.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kTask = fs::path(AURA_SOURCE_DIR) / "tasks/hand_layup";
+
+// hand_layup without its episodes, with `monitor` appended to its monitors.
+fs::path task_with(const fs::path& dir, const nlohmann::json& monitor) {
+  const fs::path task = dir / "task";
+  fs::create_directories(task);
+  for (const auto& e : fs::directory_iterator(kTask)) {
+    if (e.path().filename() == "episodes") continue;
+    fs::copy(e.path(), task / e.path().filename(), fs::copy_options::recursive);
+  }
+  nlohmann::json profile = nlohmann::json::parse(std::ifstream(task / "task_profile.json"));
+  profile["workflow_config"]["monitors"].push_back(monitor);
+  std::ofstream(task / "task_profile.json") << profile.dump(2);
+  return task;
+}
+
+struct Outcome {
+  int rc = -1;
+  std::string out, err;
+  nlohmann::json summary;
+};
+
+Outcome twin_run(const fs::path& task, const fs::path& out_dir) {
+  aura::host::HostRunOptions o;
+  o.task_dir = task;
+  o.plugin_paths = {fs::path(AURA_BINARY_DIR) / "lib/aura/plugins", fs::path(AURA_BINARY_DIR) / "fixtures/plugins"};
+  o.run.out_dir = out_dir;
+  std::ostringstream said;
+  aura::host::use_default_run(o, 0.0, said);
+  o.run.source = "twin:fps=2";
+  Outcome r;
+  std::ostringstream out, err;
+  r.rc = aura::host::run_task(o, out, err);
+  r.out = out.str();
+  r.err = err.str();
+  if (std::ifstream summary(out_dir / "summary.json"); summary) r.summary = nlohmann::json::parse(summary);
+  return r;
+}
+
+// Every line of every .jsonl file under `dir` is a JSON object; the number of lines.
+std::size_t check_jsonl(const fs::path& dir) {
+  std::size_t lines = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".jsonl") continue;
+    std::ifstream in(e.path());
+    std::string line;
+    while (std::getline(in, line)) {
+      INFO(e.path().filename().string() << ": " << line);
+      const auto parsed = nlohmann::json::parse(line, nullptr, false);
+      CHECK(parsed.is_object());
+      ++lines;
+    }
+  }
+  return lines;
+}
+
+std::string read(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+struct Case {
+  std::string plugin;
+  nlohmann::json config;
+  nlohmann::json isolation;
+  bool safety_critical;
+  std::string fault;  // what every fault says
+};
+
+}  // namespace
+
+TEST_CASE("a faulty isolated monitor in a full twin run: the run completes, restarts are recorded") {
+  const nlohmann::json base = {{"mode", "process"}, {"max_restarts", 2}, {"restart_backoff_s", 0.01}};
+  auto with = [&](nlohmann::json extra) {
+    nlohmann::json iso = base;
+    iso.update(extra);
+    return iso;
+  };
+  const std::vector<Case> cases = {
+      {"fixture_segv", {{"after_frames", 3}}, base, true, "SIGSEGV"},
+      {"fixture_abort", {{"after_frames", 3}}, base, false, "SIGABRT"},
+      {"fixture_hang", {{"after_frames", 3}}, with({{"deadline_s", 0.5}}), true, "deadline of 0.50 s"},
+      {"fixture_leak", {{"after_frames", 100000}, {"leak_mb", 32}}, with({{"memory_limit_mb", 200}}), false,
+       "over its memory_limit_mb of 200.00"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.plugin);
+    aura::test::TempDir dir;
+    const nlohmann::json monitor = {{"name", "faulty"},     {"plugin", c.plugin},
+                                    {"isolation", c.isolation}, {"safety_critical", c.safety_critical},
+                                    {"config", c.config}};
+    const fs::path out = dir.path() / "out";
+    const Outcome r = twin_run(task_with(dir.path(), monitor), out);
+    INFO(r.out << r.err);
+    REQUIRE(r.rc == 0);
+    CHECK(r.summary["stopped_by"] != "error");
+    const auto& faulty = r.summary["monitors"]["faulty"];
+    INFO(faulty.dump(2));
+    const auto& iso = faulty["isolation"];
+    CHECK(iso["restarts"] == 2);
+    REQUIRE(iso["faults"].size() == 3);
+    for (const auto& fault : iso["faults"]) CHECK(fault.get<std::string>().find(c.fault) != std::string::npos);
+    CHECK(iso["gave_up"] == true);
+    CHECK(faulty["degraded"] == true);
+    CHECK(iso["degradations"] == 3);  // it recovered after each restart, then faulted again
+    // The robot was stopped in the cycle of each degradation where the monitor is
+    // safety-critical, and never for it otherwise.
+    int monitor_stops = 0;
+    for (const auto& stop : r.summary["safety"]["stops"])
+      if (stop["origin"] == "monitor") {
+        CHECK(stop["reason"].get<std::string>().find("safety-critical monitor 'faulty' is degraded") !=
+              std::string::npos);
+        ++monitor_stops;
+      }
+    CHECK(monitor_stops == (c.safety_critical ? 3 : 0));
+    // The isolated monitor's evidence came back and was logged; every output parses.
+    CHECK(read(out / "evidence.jsonl").find("fixture_frame") != std::string::npos);
+    CHECK(check_jsonl(out) > 0);
+  }
+}
