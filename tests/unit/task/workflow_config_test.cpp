@@ -85,7 +85,8 @@ TEST_CASE("workflow_config: mistakes are reported with file and pointer, all at 
             "string matching \"^[a-z0-9_]+$\"",
             "t/task_profile.json: /workflow_config/loop/rate_hz: found integer 0, expected more than 0",
             "t/task_profile.json: /workflow_config/monitors/0/colour: unknown field \"colour\" (allowed: config, "
-            "enabled, every_n_frames, every_s, fatal_when_degraded, gate, max_evidence_hz, name, plugin, priority, slow, step_states, "
+            "enabled, every_n_frames, every_s, fatal_when_degraded, gate, isolation, max_evidence_hz, name, plugin, priority, safety_critical, "
+            "slow, step_states, "
             "writes, names matching \"^x-\")",
             "t/task_profile.json: /workflow_config/monitors/0/slow: found string \"yes\", expected boolean",
             "t/task_profile.json: /workflow_config/monitors/1: missing required field \"plugin\"",
