@@ -85,7 +85,8 @@ TEST_CASE("workflow_config: mistakes are reported with file and pointer, all at 
             "string matching \"^[a-z0-9_]+$\"",
             "t/task_profile.json: /workflow_config/loop/rate_hz: found integer 0, expected more than 0",
             "t/task_profile.json: /workflow_config/monitors/0/colour: unknown field \"colour\" (allowed: config, "
-            "enabled, every_n_frames, every_s, fatal_when_degraded, gate, max_evidence_hz, name, plugin, priority, slow, step_states, "
+            "enabled, every_n_frames, every_s, fatal_when_degraded, gate, isolation, max_evidence_hz, name, plugin, priority, safety_critical, "
+            "slow, step_states, "
             "writes, names matching \"^x-\")",
             "t/task_profile.json: /workflow_config/monitors/0/slow: found string \"yes\", expected boolean",
             "t/task_profile.json: /workflow_config/monitors/1: missing required field \"plugin\"",
@@ -146,5 +147,40 @@ TEST_CASE("workflow_config: the evidence rate and the outputs' limits, with thei
     const std::string text = refused[0].to_string();
     CHECK((text.find("/workflow_config/monitors/0/max_evidence_hz") != std::string::npos ||
            text.find("/workflow_config/outputs") != std::string::npos));
+  }
+}
+
+TEST_CASE("workflow_config: a monitor's isolation and safety_critical, as a string or an object") {
+  const json value = json::parse(R"({"monitors": [
+    {"name": "a", "plugin": "p"},
+    {"name": "b", "plugin": "p", "isolation": "process", "safety_critical": true},
+    {"name": "c", "plugin": "p", "isolation": {"mode": "process", "deadline_s": 0.25, "max_restarts": 1,
+                                               "restart_backoff_s": 2, "memory_limit_mb": 64}}
+  ]})");
+  std::vector<Diagnostic> diagnostics;
+  const auto config = parse_workflow_config(value, "task_profile.json", "/workflow_config", diagnostics);
+  REQUIRE(diagnostics.empty());
+  CHECK_FALSE(config.monitors[0].isolation.process);
+  CHECK_FALSE(config.monitors[0].safety_critical);
+  CHECK(config.monitors[1].isolation.process);
+  CHECK(config.monitors[1].isolation.deadline_s == 5.0);
+  CHECK(config.monitors[1].isolation.max_restarts == 3);
+  CHECK_FALSE(config.monitors[1].isolation.memory_limit_mb);
+  CHECK(config.monitors[1].safety_critical);
+  const auto& c = config.monitors[2].isolation;
+  CHECK(c.process);
+  CHECK(c.deadline_s == 0.25);
+  CHECK(c.max_restarts == 1);
+  CHECK(c.restart_backoff_s == 2.0);
+  CHECK(c.memory_limit_mb == 64.0);
+
+  for (const char* bad : {R"({"monitors": [{"plugin": "p", "isolation": "thread"}]})",
+                          R"({"monitors": [{"plugin": "p", "isolation": {"deadline_s": 1}}]})",
+                          R"({"monitors": [{"plugin": "p", "isolation": {"mode": "process", "deadline_s": 0}}]})"}) {
+    INFO(bad);
+    std::vector<Diagnostic> errors;
+    parse_workflow_config(json::parse(bad), "task_profile.json", "/workflow_config", errors);
+    REQUIRE_FALSE(errors.empty());
+    CHECK(messages(errors)[0].find("/workflow_config/monitors/0/isolation") != std::string::npos);
   }
 }
