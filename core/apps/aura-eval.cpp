@@ -16,6 +16,7 @@
 #include <spdlog/spdlog.h>
 
 #include "aura/eval/adversaries.hpp"
+#include "aura/eval/alternatives.hpp"
 #include "aura/eval/ascore.hpp"
 #include "aura/eval/baselines.hpp"
 #include "aura/eval/decisions.hpp"
@@ -63,6 +64,7 @@ struct Args {
   std::string decisions_path, merge_output, decision_types = "EXECUTE_ACTION";
   double duration = 0.0;
   std::string svg_path;
+  bool alternatives = false;
   std::string annotations_path, intent_path;
   std::vector<std::string> plot_preds;
   std::string plot_output, plot_title = "Interventions";
@@ -74,7 +76,7 @@ void run_score(const Args& a) {
   const Track predictions = load_track(a.pred_path);
   warn_duration_mismatch(gt, predictions, a.pred_path);
   const AScoreResult result = compute_ascore(gt, predictions, a.params);
-  const Baselines baselines = compute_baselines(gt, predictions);
+  const Baselines baselines = compute_baselines(chosen_schedule(gt, result), predictions);
   std::cout << (a.json ? to_json(result, baselines).dump(2) + "\n" : format_score_table(result, baselines, a.params));
 }
 
@@ -88,7 +90,20 @@ void run_merge(const Args& a) {
                a.merge_output);
 }
 
+// --alternatives: the alternative-schedule suite, its ground truth drawn once per plan.
+void run_dtn_adversaries(const Args& a) {
+  const auto scores = score_dtn_adversaries(a.params);
+  std::cout << (a.json ? to_json(scores).dump(2) + "\n" : format_dtn_adversary_table(scores));
+  if (a.svg_path.empty()) return;
+  const Track gt = dtn_adversary_ground_truth();
+  std::vector<TimelineRow> rows{{"ground truth, first plan", resolve_schedule(gt, {0})},
+                                {"ground truth, second plan", resolve_schedule(gt, {1})}};
+  for (const auto& s : scores) rows.push_back({s.adversary.name, s.adversary.predictions});
+  write_timeline(rows, "Alternative schedules and adversary predictions", a.svg_path);
+}
+
 void run_adversaries(const Args& a) {
+  if (a.alternatives) return run_dtn_adversaries(a);
   const auto scores = score_adversaries(a.params);
   std::cout << (a.json ? to_json(scores).dump(2) + "\n" : format_adversary_table(scores));
   if (a.svg_path.empty()) return;
@@ -105,7 +120,10 @@ void run_intent(const Args& a) {
 }
 
 void run_plot(const Args& a) {
-  std::vector<TimelineRow> rows{{"ground truth", load_ground_truth(a.gt_path)}};
+  Track gt = load_ground_truth(a.gt_path);
+  const bool alternatives = !gt.disjunctions.empty();  // drawn with every first alternative
+  if (alternatives) gt = resolve_schedule(gt, std::vector<std::size_t>(gt.disjunctions.size(), 0));
+  std::vector<TimelineRow> rows{{alternatives ? "ground truth (first alternatives)" : "ground truth", gt}};
   for (const auto& path : a.plot_preds) {
     Track predictions = load_track(path);
     warn_duration_mismatch(rows.front().track, predictions, path);
@@ -136,6 +154,7 @@ std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app, Args& a) 
   auto* adversaries = app.add_subcommand("adversaries", "the synthetic adversary suite (paper Table 2)");
   adversaries->add_flag("--json", a.json, "machine-readable output");
   adversaries->add_option("--svg", a.svg_path, "also draw the prediction timelines (paper Figure 15)");
+  adversaries->add_flag("--alternatives", a.alternatives, "the alternative-schedule suite (paper §6) instead");
   add_params(*adversaries, a.params);
 
   auto* intent = app.add_subcommand("intent", "score the intent monitor's per-call outputs");

@@ -2,9 +2,11 @@
 # metrics, the adversary suite, timeline figures and batch reports.
 add_library(aura_eval STATIC
   adversaries.cpp
+  alternatives.cpp
   ascore.cpp
   baselines.cpp
   decisions.cpp
+  dtn_adversaries.cpp
   intent.cpp
   json_fields.cpp
   spans.cpp

@@ -1,4 +1,5 @@
 #include "aura/eval/adversaries.hpp"
+#include "aura/eval/alternatives.hpp"
 
 #include <algorithm>
 
@@ -74,7 +75,7 @@ std::vector<AdversaryScore> score_adversaries(const AScoreParams& params) {
   std::vector<AdversaryScore> scores;
   for (auto& adversary : adversary_suite()) {
     AScoreResult ascore = compute_ascore(gt, adversary.predictions, params);
-    Baselines baselines = compute_baselines(gt, adversary.predictions);
+    Baselines baselines = compute_baselines(chosen_schedule(gt, ascore), adversary.predictions);
     scores.push_back({std::move(adversary), std::move(ascore), std::move(baselines)});
   }
   return scores;

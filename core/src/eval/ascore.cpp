@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "aura/eval/alternatives.hpp"
 #include "spans.hpp"
 
 namespace aura::eval {
@@ -105,6 +106,9 @@ double pollution(const std::vector<Interval>& predictions, const std::vector<Int
 
 AScoreResult compute_ascore(const Track& ground_truth, const Track& predictions, const AScoreParams& params) {
   check_params(params);
+  if (!predictions.disjunctions.empty())
+    throw std::invalid_argument("a prediction track has alternatives; only ground truth may have them");
+  if (!ground_truth.disjunctions.empty()) return best_schedule(ground_truth, predictions, params).result;
   const double horizon = ground_truth.duration;
   const auto table = detail::SkillTable::of(ground_truth, predictions);
   const std::size_t skills = table.keys.size();

@@ -1,4 +1,5 @@
 #include "aura/eval/baselines.hpp"
+#include "aura/eval/alternatives.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -134,6 +135,8 @@ double edit_score(const std::vector<Span>& gt, const std::vector<Span>& pred) {
 }  // namespace
 
 Baselines compute_baselines(const Track& ground_truth, const Track& predictions, double start_tolerance) {
+  if (!ground_truth.disjunctions.empty())  // the schedule the default A-Score picks (alternatives.hpp)
+    return compute_baselines(best_schedule(ground_truth, predictions).ground_truth, predictions, start_tolerance);
   const double horizon = ground_truth.duration;
   const auto table = detail::SkillTable::of(ground_truth, predictions);
   const std::vector<Span> gt = detail::spans_of(ground_truth, table);

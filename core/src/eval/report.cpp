@@ -1,4 +1,5 @@
 #include "aura/eval/report.hpp"
+#include "aura/eval/alternatives.hpp"
 
 #include <algorithm>
 #include <filesystem>
@@ -37,9 +38,11 @@ nlohmann::json to_json(const AScoreResult& r, const Baselines& baselines) {
     if (e.parameters.is_object() && !e.parameters.empty()) event["parameters"] = e.parameters;
     events.push_back(std::move(event));
   }
-  return {{"a_score", r.a_score}, {"task_term", r.task_term}, {"wait_term", r.wait_term},
+  nlohmann::json out = {{"a_score", r.a_score}, {"task_term", r.task_term}, {"wait_term", r.wait_term},
           {"q_wait", r.q_wait},   {"t_fp", r.t_fp},           {"t_wait", r.t_wait},
           {"z", r.z},             {"events", events},         {"baselines", to_json(baselines)}};
+  if (!r.alternatives.empty()) out["alternatives"] = r.alternatives;
+  return out;
 }
 
 nlohmann::json to_json(const std::vector<AdversaryScore>& scores) {
@@ -73,7 +76,13 @@ std::string format_score_table(const AScoreResult& r, const Baselines& b, const 
   std::string out = fmt::format("A-Score {:.4f}  (alpha {:.3f}, beta {:.3f}, w_w {:.3f})\n", r.a_score, params.alpha,
                                 params.beta, params.wait_weight);
   out += fmt::format("  task term {:.4f}   wait term {:.4f}   q_wait {:.4f}\n", r.task_term, r.wait_term, r.q_wait);
-  out += fmt::format("  T_fp {:.3f} s   T_wait {:.3f} s   Z {:.3f}\n\n", r.t_fp, r.t_wait, r.z);
+  out += fmt::format("  T_fp {:.3f} s   T_wait {:.3f} s   Z {:.3f}\n", r.t_fp, r.t_wait, r.z);
+  if (!r.alternatives.empty()) {
+    out += "  alternatives chosen (per disjunction, from 0):";
+    for (std::size_t k : r.alternatives) out += fmt::format(" {}", k);
+    out += "\n";
+  }
+  out += "\n";
   out += fmt::format("  {:>3}  {:<28} {:>9} {:>9} {:>7}  {}\n", "#", "skill", "start", "end", "q", "matched");
   for (std::size_t i = 0; i < r.events.size(); ++i) {
     const auto& e = r.events[i];
@@ -162,7 +171,7 @@ BatchRow evaluate_run(const fs::path& run, const std::string& configuration, con
     throw std::runtime_error(run.string() + ": no predictions, expected track.json or decisions.jsonl");
   }
   row.ascore = compute_ascore(gt, predictions, params);
-  row.baselines = compute_baselines(gt, predictions);
+  row.baselines = compute_baselines(chosen_schedule(gt, row.ascore), predictions);
   if (fs::exists(run / "intent.jsonl")) {
     if (!annotations)
       throw std::runtime_error(run.string() + ": intent.jsonl needs annotations.json (with steps) as ground truth");

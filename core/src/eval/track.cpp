@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <spdlog/fmt/fmt.h>
 
+#include "alternatives_parse.hpp"
 #include "json_fields.hpp"
 #include "spans.hpp"
 
@@ -30,7 +32,7 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& file)
   return aura::json::parse_text_or_throw(text, file);
 }
 
-namespace {
+namespace detail {
 
 void check_interval(double start, double end, double duration, const std::string& file,
                     const std::string& pointer, std::vector<Diagnostic>& out) {
@@ -57,14 +59,74 @@ void check_interval(double start, double end, double duration, const std::string
                    "end " + format_seconds(end) + " is past the duration " + format_seconds(duration)});
 }
 
+// Plain events and every phase of every alternative, at their document pointers.
+void check_events(const Track& track, const std::string& file, const std::string& pointer,
+                  std::vector<Diagnostic>& out) {
+  const auto check = [&](const Event& event, const std::string& at) {
+    if (event.skill.empty()) out.push_back({file, at + "/skill", 0, 0, "found \"\", expected a skill id"});
+    if (!event.parameters.is_null() && !event.parameters.is_object())
+      out.push_back({file, at + "/parameters", 0, 0,
+                     "found " + json_kind(event.parameters) + ", expected an object of the skill's arguments"});
+    check_interval(event.start, event.end, track.duration, file, at, out);
+  };
+  for (std::size_t i = 0; i < track.events.size(); ++i)
+    check(track.events[i], pointer + "/" + std::to_string(document_index(track, i)));
+  for (std::size_t k = 0; k < track.disjunctions.size(); ++k) {
+    const std::string at = pointer + "/" + std::to_string(document_index(track, k, true)) + "/alternatives/";
+    const auto& alternatives = track.disjunctions[k].alternatives;
+    for (std::size_t j = 0; j < alternatives.size(); ++j)
+      for (std::size_t m = 0; m < alternatives[j].phases.size(); ++m)
+        check(alternatives[j].phases[m],
+              at + std::to_string(j) + (alternatives[j].phased ? "/phases/" + std::to_string(m) : std::string()));
+  }
+  check_schedule_count(track, file, pointer, out);
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::check_interval;
+
 void check_duration(double duration, const std::string& file, std::vector<Diagnostic>& out) {
   if (!std::isfinite(duration) || duration <= 0.0)
     out.push_back({file, "/duration", 0, 0,
                    "found " + format_seconds(duration) + ", expected a duration > 0 seconds"});
 }
 
-std::vector<Event> parse_events(const nlohmann::json& array, const std::string& file,
-                                const std::string& pointer, std::vector<Diagnostic>& out) {
+}  // namespace
+
+// One event object: skill, start, end and optional parameters. Every field is read (no
+// short-circuit) so all of an event's problems are reported.
+std::optional<Event> detail::parse_event(const nlohmann::json& item, const std::string& file, const std::string& at,
+                                 std::vector<Diagnostic>& out) {
+  if (!item.is_object()) {
+    out.push_back({file, at, 0, 0, "found " + json_kind(item) + ", expected an event object"});
+    return std::nullopt;
+  }
+  Event event;
+  const bool has_skill = read_string(item, "skill", file, at, event.skill, out);
+  const bool has_start = read_number(item, "start", file, at, event.start, out);
+  const bool has_end = read_number(item, "end", file, at, event.end, out);
+  bool parameters_ok = true;
+  if (item.contains("parameters")) {
+    const auto& parameters = item["parameters"];
+    if (parameters.is_object()) {
+      if (!parameters.empty()) event.parameters = parameters;
+    } else {
+      out.push_back({file, at + "/parameters", 0, 0,
+                     "found " + json_kind(parameters) + ", expected an object of the skill's arguments"});
+      parameters_ok = false;
+    }
+  }
+  if (has_skill && has_start && has_end && parameters_ok) return event;
+  return std::nullopt;
+}
+
+namespace {
+
+std::vector<Event> parse_events(const nlohmann::json& array, const std::string& file, const std::string& pointer,
+                                std::vector<Diagnostic>& out, std::vector<Disjunction>& disjunctions) {
   std::vector<Event> events;
   if (!array.is_array()) {
     out.push_back({file, pointer, 0, 0, "found " + json_kind(array) + ", expected an array of events"});
@@ -73,27 +135,11 @@ std::vector<Event> parse_events(const nlohmann::json& array, const std::string& 
   for (std::size_t i = 0; i < array.size(); ++i) {
     const std::string at = pointer + "/" + std::to_string(i);
     const auto& item = array[i];
-    if (!item.is_object()) {
-      out.push_back({file, at, 0, 0, "found " + json_kind(item) + ", expected an event object"});
-      continue;
+    if (item.is_object() && item.contains("alternatives")) {
+      if (auto d = detail::parse_disjunction(item, file, at, events.size(), out)) disjunctions.push_back(std::move(*d));
+    } else if (auto event = detail::parse_event(item, file, at, out)) {
+      events.push_back(std::move(*event));
     }
-    Event event;
-    // Read every field (no short-circuit) so all of an event's problems are reported.
-    const bool has_skill = read_string(item, "skill", file, at, event.skill, out);
-    const bool has_start = read_number(item, "start", file, at, event.start, out);
-    const bool has_end = read_number(item, "end", file, at, event.end, out);
-    bool parameters_ok = true;
-    if (item.contains("parameters")) {
-      const auto& parameters = item["parameters"];
-      if (parameters.is_object()) {
-        if (!parameters.empty()) event.parameters = parameters;
-      } else {
-        out.push_back({file, at + "/parameters", 0, 0,
-                       "found " + json_kind(parameters) + ", expected an object of the skill's arguments"});
-        parameters_ok = false;
-      }
-    }
-    if (has_skill && has_start && has_end && parameters_ok) events.push_back(std::move(event));
   }
   return events;
 }
@@ -110,15 +156,7 @@ double parse_duration(const nlohmann::json& document, const std::string& file,
 std::vector<Diagnostic> validate_track(const Track& track, const std::string& file) {
   std::vector<Diagnostic> out;
   check_duration(track.duration, file, out);
-  for (std::size_t i = 0; i < track.events.size(); ++i) {
-    const auto& event = track.events[i];
-    const std::string at = "/events/" + std::to_string(i);
-    if (event.skill.empty()) out.push_back({file, at + "/skill", 0, 0, "found \"\", expected a skill id"});
-    if (!event.parameters.is_null() && !event.parameters.is_object())
-      out.push_back({file, at + "/parameters", 0, 0,
-                     "found " + json_kind(event.parameters) + ", expected an object of the skill's arguments"});
-    check_interval(event.start, event.end, track.duration, file, at, out);
-  }
+  detail::check_events(track, file, "/events", out);
   return out;
 }
 
@@ -127,9 +165,15 @@ std::vector<Diagnostic> validate_ground_truth(const Track& track, const std::str
   if (!out.empty()) return out;
   double total = 0.0;
   for (const auto& event : track.events) total += event.length();
+  for (const auto& d : track.disjunctions) {
+    double longest = 0.0;
+    for (const auto& a : d.alternatives) longest = std::max(longest, a.length());
+    total += longest;
+  }
   if (total - track.duration > 1e-12 * track.duration)  // no overflow near DBL_MAX
     out.push_back({file, "/events", 0, 0,
-                   "event lengths sum to " + format_seconds(total) + " s, more than the duration " +
+                   std::string(track.disjunctions.empty() ? "event lengths sum" : "the longest schedule's event lengths sum") +
+                       " to " + format_seconds(total) + " s, more than the duration " +
                        format_seconds(track.duration) + " s (T_wait would be negative)"});
   return out;
 }
@@ -146,7 +190,7 @@ Track parse_track(const nlohmann::json& document, const std::string& file) {
   if (!document.contains("events"))
     out.push_back({file, "/events", 0, 0, "missing, expected an array of events (or \"interventions\" for annotations)"});
   else
-    track.events = parse_events(document["events"], file, "/events", out);
+    track.events = parse_events(document["events"], file, "/events", out, track.disjunctions);
   if (out.empty()) out = validate_track(track, file);
   if (!out.empty()) throw DiagnosticError(std::move(out));
   return track;
@@ -163,15 +207,10 @@ Annotations parse_annotations(const nlohmann::json& document, const std::string&
   if (!document.contains("interventions"))
     out.push_back({file, "/interventions", 0, 0, "missing, expected an array of events"});
   else
-    annotations.interventions = parse_events(document["interventions"], file, "/interventions", out);
+    annotations.interventions = parse_events(document["interventions"], file, "/interventions", out,
+                                             annotations.intervention_alternatives);
   // Indices only line up with the document when every event parsed.
-  const bool events_parsed = out.size() == errors_before;
-  for (std::size_t i = 0; events_parsed && i < annotations.interventions.size(); ++i) {
-    const auto& event = annotations.interventions[i];
-    const std::string at = "/interventions/" + std::to_string(i);
-    if (event.skill.empty()) out.push_back({file, at + "/skill", 0, 0, "found \"\", expected a skill id"});
-    check_interval(event.start, event.end, duration, file, at, out);
-  }
+  if (out.size() == errors_before) detail::check_events(annotations.track(), file, "/interventions", out);
   if (document.contains("steps")) {
     const auto& steps = document["steps"];
     if (!steps.is_array()) {
@@ -256,13 +295,42 @@ Track normalize_predictions(const Track& predictions, double horizon) {
   return out;
 }
 
+namespace {
+
+nlohmann::json event_json(const Event& event) {
+  nlohmann::json item = {{"skill", event.skill}, {"start", event.start}, {"end", event.end}};
+  if (has_parameters(event)) item["parameters"] = event.parameters;
+  return item;
+}
+
+nlohmann::json disjunction_json(const Disjunction& d) {
+  nlohmann::json alternatives = nlohmann::json::array();
+  for (const auto& a : d.alternatives) {
+    if (!a.phased && a.phases.size() == 1) {
+      alternatives.push_back(event_json(a.phases.front()));
+      continue;
+    }
+    nlohmann::json phases = nlohmann::json::array();
+    for (const auto& p : a.phases) phases.push_back(event_json(p));
+    alternatives.push_back({{"phases", std::move(phases)}});
+  }
+  return {{"alternatives", std::move(alternatives)}};
+}
+
+}  // namespace
+
 nlohmann::json to_json(const Track& track) {
   nlohmann::json events = nlohmann::json::array();
-  for (const auto& event : track.events) {
-    nlohmann::json item = {{"skill", event.skill}, {"start", event.start}, {"end", event.end}};
-    if (has_parameters(event)) item["parameters"] = event.parameters;
-    events.push_back(std::move(item));
+  std::size_t k = 0;
+  const auto flush = [&](std::size_t position) {
+    for (; k < track.disjunctions.size() && track.disjunctions[k].position <= position; ++k)
+      events.push_back(disjunction_json(track.disjunctions[k]));
+  };
+  for (std::size_t i = 0; i < track.events.size(); ++i) {
+    flush(i);
+    events.push_back(event_json(track.events[i]));
   }
+  flush(track.events.size());
   return {{"duration", track.duration}, {"events", std::move(events)}};
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "aura/eval/alternatives.hpp"
 #include "aura/eval/ascore.hpp"
 #include "aura/eval/baselines.hpp"
 #include "aura/eval/decisions.hpp"
@@ -25,7 +26,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
       const Track track = parse_track(document, "fuzz.json");
       require(validate_track(track, "fuzz.json").empty());
-      if (validate_ground_truth(track, "fuzz.json").empty()) {
+      require(parse_track(to_json(track), "round trip") == track);
+      if (!track.disjunctions.empty()) {
+        // Alternatives: whatever is accepted scores in [0, 1], and the best schedule is at
+        // least as good as the first one (the plain track of every first alternative).
+        require(schedule_count(track) <= kMaxSchedules);
+        if (validate_ground_truth(track, "fuzz.json").empty() && schedule_count(track) <= 64) {
+          const Track first = resolve_schedule(track, std::vector<std::size_t>(track.disjunctions.size(), 0));
+          require(first.disjunctions.empty() && validate_track(first, "first").empty());
+          const AScoreResult best = compute_ascore(track, first);
+          require(best.a_score >= 0.0 && best.a_score <= 1.0 + 1e-9);
+          require(best.alternatives.size() == track.disjunctions.size());
+          require(compute_ascore(first, first).a_score <= best.a_score + 1e-12);
+          const Baselines baselines = compute_baselines(chosen_schedule(track, best), first);
+          require(baselines.p_agree >= 0.0 && baselines.p_agree <= 1.0 + 1e-9);
+        }
+      } else if (validate_ground_truth(track, "fuzz.json").empty()) {
         const AScoreResult self = compute_ascore(track, track);
         require(self.a_score >= 0.0 && self.a_score <= 1.0 + 1e-9);
         const AScoreResult silent = compute_ascore(track, Track{track.duration, {}});

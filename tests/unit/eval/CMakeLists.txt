@@ -1,6 +1,7 @@
 aura_add_test(test_eval
   SOURCES
     test_adversaries.cpp
+    test_alternatives.cpp
     test_ascore.cpp
     test_baselines.cpp
     test_decisions.cpp

@@ -33,4 +33,14 @@ struct AdversaryScore {
 
 std::vector<AdversaryScore> score_adversaries(const AScoreParams& params = {});
 
+// The alternative-schedule suite (paper §6, docs/evaluation.md): adversary_ground_truth()
+// with event 2 (hand_over_roller, 29-44 s) given a second, two-phase alternative
+// (place_roller_at_mold 29-35 s, then steady_mold 37-44 s). Its adversaries follow either
+// plan, mix them, do both or only part of one; paper_a_score is NaN (the paper has none).
+Track dtn_adversary_ground_truth();
+std::vector<Adversary> dtn_adversary_suite();
+std::vector<AdversaryScore> score_dtn_adversaries(const AScoreParams& params = {});
+// | Adversary | Schedule | F1 | mIoU | P_agree | Task | q_wait | Wait | A-Score | (markdown)
+std::string format_dtn_adversary_table(const std::vector<AdversaryScore>& scores);
+
 }  // namespace aura::eval

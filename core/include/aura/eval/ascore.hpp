@@ -11,7 +11,8 @@
 // The predictions are normalized first (normalize_predictions: clipped to [0, T], same-action
 // overlaps merged). Several GT events may claim the same prediction. The functions are pure
 // and deterministic; invalid parameters or a ground truth with T_wait < 0 or Z = 0 throw
-// std::invalid_argument.
+// std::invalid_argument. Ground truth with alternative schedules is scored against the best
+// one (alternatives.hpp); predictions cannot have alternatives.
 #pragma once
 
 #include <optional>
@@ -48,7 +49,10 @@ struct AScoreResult {
   double t_fp = 0.0;
   double t_wait = 0.0;
   double z = 0.0;
-  std::vector<EventQuality> events;  // one per GT event, in GT order
+  std::vector<EventQuality> events;  // one per GT event, in GT order (of the chosen schedule)
+  // Ground truth with alternatives (alternatives.hpp): the alternative chosen per
+  // disjunction, in their order. Empty for plain ground truth.
+  std::vector<std::size_t> alternatives;
 };
 
 AScoreResult compute_ascore(const Track& ground_truth, const Track& predictions,

@@ -38,9 +38,27 @@ bool has_parameters(const Event& event);
 // The action as people read it: "skill" or "skill {\"item\":\"a\",...}" (canonical JSON).
 std::string action_label(const Event& event);
 
+// Alternative schedules (a disjunctive temporal network, paper §6): a ground-truth
+// intervention that any one of several schedules satisfies. An alternative is one or more
+// phases, each an event with its own skill and interval. aura/eval/alternatives.hpp scores
+// a prediction against the best-matching combination (docs/evaluation.md).
+struct Alternative {
+  std::vector<Event> phases;  // at least one
+  bool phased = false;        // written as {"phases": [...]} rather than as one event
+  double length() const;      // sum of the phases' lengths
+  bool operator==(const Alternative&) const = default;
+};
+
+struct Disjunction {
+  std::size_t position = 0;               // in document order, right before events[position]
+  std::vector<Alternative> alternatives;  // at least one
+  bool operator==(const Disjunction&) const = default;
+};
+
 struct Track {
   double duration = 0.0;
-  std::vector<Event> events;
+  std::vector<Event> events;                    // the plain (single-schedule) events
+  std::vector<Disjunction> disjunctions = {};   // ground truth only; ordered by position
   bool operator==(const Track&) const = default;
 };
 
@@ -58,10 +76,15 @@ struct StateKeyframe {
 struct Annotations {
   double duration = 0.0;
   std::vector<Event> interventions;
+  std::vector<Disjunction> intervention_alternatives = {};  // interventions with "alternatives"
   std::vector<Step> steps;
   std::vector<StateKeyframe> state_keyframes;
-  Track track() const { return Track{duration, interventions}; }
+  Track track() const { return Track{duration, interventions, intervention_alternatives}; }
 };
+
+// Where a track's plain event `index` (or, with `disjunction`, its disjunction `index`)
+// stands in the document's array, which lists both in one order.
+std::size_t document_index(const Track& track, std::size_t index, bool disjunction = false);
 
 // Checks a track built in code; `file` only labels the diagnostics. Empty when valid.
 std::vector<Diagnostic> validate_track(const Track& track, const std::string& file);
