@@ -3,6 +3,7 @@
 add_library(aura_twin STATIC
   episode.cpp
   human_keypoints.cpp
+  person_view.cpp
   renderer.cpp
   robot.cpp
   script.cpp

@@ -6,6 +6,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "aura/task/loader.hpp"
+#include "aura/twin/person_view.hpp"
 #include "aura/twin/renderer.hpp"
 #include "aura/twin/source.hpp"
 
@@ -39,6 +40,7 @@ EpisodeSummary generate_episode(const task::Task& task, const fs::path& out, Twi
   std::ofstream events = open_out(out / "events.jsonl");
   std::ofstream joints = open_out(out / "joints.jsonl");
   EpisodeSummary summary;
+  PersonView person(task, twin.script());  // the person's side only (person_view.hpp)
   cv::Mat frame;
   constexpr std::uint64_t kMaxFrames = 200'000;
   while (!twin.finished()) {
@@ -46,7 +48,9 @@ EpisodeSummary generate_episode(const task::Task& task, const fs::path& out, Twi
       throw std::runtime_error("twin: the task did not end within " + std::to_string(kMaxFrames) +
                                " frames (a step waits for an object nobody brings? see docs/twin.md)");
     for (const auto& e : twin.advance()) {
-      events << e.dump() << '\n';
+      const auto kept = person.filter(e);
+      if (!kept) continue;
+      events << kept->dump() << '\n';
       ++summary.events;
     }
     renderer.render(twin.scene(), frame);
@@ -55,7 +59,7 @@ EpisodeSummary generate_episode(const task::Task& task, const fs::path& out, Twi
     ++summary.frames;
   }
   video.release();
-  const nlohmann::json annotations = twin.annotations();
+  const nlohmann::json annotations = person.annotations(twin.annotations());
   open_out(out / "annotations.json") << annotations.dump(2) << '\n';
   if (!events || !joints) throw std::runtime_error(out.string() + ": writing events.jsonl / joints.jsonl failed");
   summary.duration_s = annotations["duration"];

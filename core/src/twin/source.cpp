@@ -61,6 +61,7 @@ TwinSpec parse_twin_spec(const std::string& spec) {
 
 TwinSource::TwinSource(const task::Task& task, Script script, TwinOptions options, std::string location)
     : twin_(task, std::move(script), options), renderer_(twin_.script(), twin_.render_config()) {
+  if (options.robot == RobotMode::expert) person_.emplace(task, twin_.script());
   info_.kind = "twin";
   info_.location = std::move(location);
   info_.fps = twin_.fps();
@@ -80,6 +81,12 @@ std::optional<source::FrameSet> TwinSource::next() {
   frame.sequence = set.index;
   renderer_.render(twin_.scene(), frame.image);
   set.frames.push_back(std::move(frame));
+  if (person_) {
+    std::vector<nlohmann::json> kept;
+    for (const auto& e : events)
+      if (auto f = person_->filter(e)) kept.push_back(std::move(*f));
+    events = std::move(kept);
+  }
   set.events = std::move(events);
   return set;
 }

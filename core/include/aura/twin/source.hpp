@@ -15,6 +15,7 @@
 #include "aura/source/registry.hpp"
 #include "aura/task/task.hpp"
 #include "aura/twin/renderer.hpp"
+#include "aura/twin/person_view.hpp"
 #include "aura/twin/twin.hpp"
 
 namespace aura::twin {
@@ -35,12 +36,16 @@ class TwinSource final : public source::FrameSource {
   std::optional<source::FrameSet> next() override;
   const source::SourceInfo& info() const override { return info_; }
   void observe(const source::RobotObservation& observation) override;
-  std::optional<nlohmann::json> ground_truth() const override { return twin_.annotations(); }
+  // robot=expert: the person's side only, as an episode records it (person_view.hpp).
+  std::optional<nlohmann::json> ground_truth() const override {
+    return person_ ? person_->annotations(twin_.annotations()) : twin_.annotations();
+  }
 
   Twin& twin() { return twin_; }
 
  private:
   Twin twin_;
+  std::optional<PersonView> person_;
   Renderer renderer_;
   source::SourceInfo info_;
   std::uint64_t mirrored_run_ = 0;

@@ -5,6 +5,11 @@ if(TARGET test_engine)
   add_dependencies(test_engine aura_plugin_hybrid_bt)
 endif()
 
+# No leak of the expert (paper §5.4): the shipped episode replayed into the engine's prompt.
+aura_add_test(test_engine_no_leak
+  SOURCES test_no_leak.cpp
+  LIBRARIES aura_hybrid_bt_core aura_replay_core aura_world aura_task)
+
 # The model path over a real socket: the real ModelService against the model area's local
 # OpenAI-compatible test server (tests/unit/model/fake_openai_server.cpp).
 if(TARGET aura_test_openai_server)
