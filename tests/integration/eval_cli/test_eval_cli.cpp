@@ -227,3 +227,30 @@ TEST_CASE("aura-eval plot and batch write their files") {
   CHECK(empty.status == 1);
   CHECK(empty.err.find("nowhere: not a directory") != std::string::npos);
 }
+
+TEST_CASE("aura-eval score: ground truth with alternative schedules, and its errors") {
+  write("dtn/gt.json", R"({"duration": 10.0, "events": [{"alternatives": [
+      {"skill": "a", "start": 2.0, "end": 6.0},
+      {"phases": [{"skill": "b", "start": 1.0, "end": 3.0}, {"skill": "c", "start": 4.0, "end": 6.0}]}]}]})");
+  write("dtn/second.json", R"({"duration": 10.0, "events": [{"skill": "b", "start": 1.0, "end": 3.0},
+      {"skill": "c", "start": 4.0, "end": 6.0}]})");
+  const Run second = aura_eval("score --gt dtn/gt.json --pred dtn/second.json --json");
+  INFO(second.err);
+  REQUIRE(second.status == 0);
+  const json result = json::parse(second.out);
+  CHECK(result["a_score"].get<double>() == Approx(1.0));
+  CHECK(result["alternatives"] == json{1});
+  CHECK(result["t_wait"].get<double>() == Approx(6.0));  // the second schedule's
+  CHECK(result["events"].size() == 2);
+  CHECK(aura_eval("score --gt dtn/gt.json --pred dtn/second.json").out.find(
+            "alternatives chosen (per disjunction, from 0): 1") != std::string::npos);
+  write("dtn/bad.json", R"({"duration": 10.0, "events": [{"skill": "a", "alternatives": [{"phases": []}]}]})");
+  const Run bad = aura_eval("score --gt dtn/bad.json --pred dtn/second.json");
+  CHECK(bad.status == 2);
+  CHECK(bad.err.find("dtn/bad.json: /events/0/skill: found beside \"alternatives\"") != std::string::npos);
+  CHECK(bad.err.find("dtn/bad.json: /events/0/alternatives/0/phases: found an empty array, expected a non-empty array "
+                     "of events (the alternative's phases)") != std::string::npos);
+  const Run suite = aura_eval("adversaries --alternatives --json");
+  REQUIRE(suite.status == 0);
+  CHECK(json::parse(suite.out).size() == 6);
+}
