@@ -1,6 +1,9 @@
 #include "aura/eval/alternatives.hpp"
 
+#include <algorithm>
+#include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "alternatives_parse.hpp"
 #include "json_fields.hpp"
