@@ -122,7 +122,7 @@ struct Flags {
   std::optional<std::uint64_t> seed;
   std::optional<double> speed;
   std::string log_level = "info";
-  std::string http, http_token_env;
+  std::string http, http_token_env, record;
   std::vector<std::string> http_allow_hosts;
   bool http_linger = false;
 };
@@ -165,6 +165,10 @@ void add_run_options(CLI::App& app, Flags& f) {
   app.add_option("--model-cache", f.model_cache, "record/replay cache directory for model calls");
   app.add_option("--model-cache-mode", f.o.model_cache_mode, "off | record | replay | replay-or-call")
       ->check(CLI::IsMember({"off", "record", "replay", "replay-or-call"}));
+  app.add_option("--record", f.record, "record the run as an episode folder DIR (videos, signals.h5, events, "
+                                       "annotations.json; docs/recording.md)");
+  app.add_option("--record-wrist", f.o.record_wrist, "with --record: a second camera (camera:N, ...) into wrist.mp4")
+      ->needs("--record");
   app.add_flag("--stdin", f.o.stdin_utterances,
                "read typed utterances from standard input, one a line (as POST /api/utterance; EOF ends reading, "
                "not the run); a line /recover or /stop is an operator command");
@@ -201,6 +205,7 @@ void set_up_run(Flags& f) {
   else o.run.clock = aura::runtime::ClockMode::offline_blocking;
   if (!f.out_dir.empty()) o.run.out_dir = std::filesystem::path(f.out_dir);
   o.run.console = aura::host::console_writers();
+  if (!f.record.empty()) o.record_dir = std::filesystem::path(f.record);
   if (!f.model_cache.empty()) o.model_cache = std::filesystem::path(f.model_cache);
 }
 

@@ -40,6 +40,7 @@
 #include "aura/task/loader.hpp"
 #include "aura/task/owners.hpp"
 #include "aura/twin/source.hpp"
+#include "record_run.hpp"
 
 namespace aura::host {
 
@@ -448,7 +449,10 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
     run.overrides = options.overrides;
     if (!run.stop) run.stop = &signal_stop();
     if (!options.mode.empty()) run.overrides.push_back("workflow_config.decision_engine.mode=" + options.mode);
+    const std::shared_ptr<record::RecorderTap> recorder = start_recording(options, err);
+    run.tap = recorder;
     Runtime runtime(task, run, registry);
+    if (recorder) recorder->set_source(runtime.source_info());
     if (service) {
       runtime.set_model_chat([s = service.get()](const std::string& instance, std::string_view request,
                                                  std::string& response) {
@@ -465,6 +469,7 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
     if (service) service->shutdown();
     print_result(result, out);
     score(result, options.run, out);
+    if (recorder) report_recording(*recorder, out, err);
     if (options.run.out_dir) out << "outputs in " << options.run.out_dir->string() << "\n";
     out.flush();
     if (observer) observer->before_exit();

@@ -68,6 +68,7 @@ void RunOutputs::line(File& file, const nlohmann::json& row) {
 }
 
 void RunOutputs::evidence(const nlohmann::json& row) {
+  if (tap_) tap_->row("evidence.jsonl", row);
   if (!dir_ || evidence_.failed) return;
   std::string text = row.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   text += '\n';

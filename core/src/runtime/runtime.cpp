@@ -114,6 +114,7 @@ struct Runtime::State {
         report(task, options, *source, world, clock, outputs, control, dispatcher, scheduler, decisions, safety,
                services) {
     configure_outputs();
+    outputs.set_tap(options.tap.get());
     control.set_stop_handler([this](const std::string& origin, const std::string& reason) {
       const StopSent sent = estop.trigger(origin, reason);
       if (!sent.error.empty()) return CommandResult{false, "error", "the stop failed: " + sent.error};
@@ -195,6 +196,7 @@ struct Runtime::State {
         result.stopped_by = "source_end";
         break;
       }
+      if (options.tap) options.tap->frames(*frames, static_cast<double>(frames->t_ns) * 1e-9);
       try {
         if (!scheduler.pace(*frames)) continue;
         if (!cycle(*frames, ++cycles, result)) break;
@@ -317,6 +319,8 @@ struct Runtime::State {
     for (auto& pending : control.take()) pending.promise.set_value({false, "stopped", "the run has ended"});
     result.cycles = cycles;
     report.finish(result, last_t);
+    outputs.set_tap(nullptr);
+    if (options.tap) options.tap->finished(result);
   }
 
   // Evidence no commit will fold: queued in the world model since the last commit, and

@@ -26,6 +26,10 @@ struct HostRunOptions {
   // as the runtime's Utterance command (source "stdin"), or an operator command ("/recover",
   // "/stop"; operator_commands.hpp); EOF ends the reading, not the run.
   bool stdin_utterances = false;
+  // --record DIR: record the run as an episode folder (docs/recording.md); --record-wrist
+  // SPEC: a second camera recorded into its wrist.mp4.
+  std::optional<std::filesystem::path> record_dir;
+  std::string record_wrist;
   runtime::RunOptions run;
   runtime::RunObserverFactory observer;  // e.g. the REST API (aura-host --http); none when empty
 };

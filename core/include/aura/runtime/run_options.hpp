@@ -5,11 +5,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "aura/runtime/cycle_tap.hpp"
 #include "aura/runtime/stop_request.hpp"
 
 namespace aura::runtime {
@@ -53,6 +55,7 @@ struct RunOptions {
   RunConsole console;            // decisions and progress as they happen (none by default)
   const StopRequest* stop = nullptr;  // ends the run when requested (the host's signals); not owned
   std::vector<std::string> overrides;  // the --set edits the task was loaded with (read_task's "overrides")
+  std::shared_ptr<CycleTap> tap;       // sees frames, logged rows and the result (aura-host --record); none when null
 };
 
 }  // namespace aura::runtime

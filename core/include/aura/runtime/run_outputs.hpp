@@ -29,6 +29,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "aura/runtime/cycle_tap.hpp"
+
 namespace aura::runtime {
 
 class RunOutputs {
@@ -41,8 +43,13 @@ class RunOutputs {
   RunOutputs(const RunOutputs&) = delete;
   RunOutputs& operator=(const RunOutputs&) = delete;
 
-  void decision(const nlohmann::json& row) { line(decisions_, row); }
+  void decision(const nlohmann::json& row) {
+    if (tap_) tap_->row("decisions.jsonl", row);
+    line(decisions_, row);
+  }
   void evidence(const nlohmann::json& row);
+  // Also hands every decision and evidence row to `tap` (not owned; null: none).
+  void set_tap(CycleTap* tap) { tap_ = tap; }
   void snapshot(const nlohmann::json& row) { line(snapshots_, row); }
   void write_json(const std::string& file, const nlohmann::json& value);
   void flush();  // fdatasync every JSONL file now
@@ -76,6 +83,7 @@ class RunOutputs {
   File decisions_, evidence_, snapshots_;
   std::uint64_t evidence_max_bytes_ = std::uint64_t{512} << 20;
   std::map<std::string, std::uint64_t> not_logged_;
+  CycleTap* tap_ = nullptr;
 };
 
 }  // namespace aura::runtime

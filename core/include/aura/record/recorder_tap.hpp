@@ -1,0 +1,54 @@
+// aura/record/recorder_tap.hpp -- the recorder beside a run (aura-host ... --record DIR).
+//
+// A runtime::CycleTap that feeds a Recorder: every frame of the run's source (each stream:
+// workspace, wrist), the source's events (events.jsonl); from the evidence rows the robot's
+// telemetry (extensions.robot.joints / gripper, which the prog executor reports at its
+// evidence_rate_hz: the robot state rate) and the world events (utterances, gestures, robot
+// stops, skill_started / skill_<state>, which become labeled interventions); every decision
+// (session.jsonl). At the run's end the interventions are the run's skill runs as
+// summary.json lists them (with their arguments), and the source's ground truth adds its steps.
+// A second camera (add_wrist_source) is read on its own thread into wrist.mp4.
+// THREAD: the CycleTap methods on the cycle thread (aura/runtime/cycle_tap.hpp).
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "aura/record/recorder.hpp"
+#include "aura/runtime/cycle_tap.hpp"
+#include "aura/source/frame_source.hpp"
+
+namespace aura::record {
+
+class RecorderTap final : public runtime::CycleTap {
+ public:
+  explicit RecorderTap(RecorderOptions options);  // throws like Recorder's constructor
+  ~RecorderTap() override;
+
+  // The run's source, once it is open: its rate becomes the MP4s' rate.
+  void set_source(const source::SourceInfo& info);
+  // Reads `wrist` (its "workspace" stream) on a thread into wrist.mp4, timed from when the
+  // run's first frame arrives; a source that is not live is paced at its own rate.
+  void add_wrist_source(std::unique_ptr<source::FrameSource> wrist);
+
+  void frames(const source::FrameSet& frames, double t) noexcept override;
+  void row(std::string_view file, const nlohmann::json& row) noexcept override;
+  void finished(const runtime::RunResult& result) noexcept override;
+
+  Recorder& recorder() { return recorder_; }
+
+ private:
+  void evidence(const nlohmann::json& row);
+  void read_wrist();
+
+  Recorder recorder_;
+  std::unique_ptr<source::FrameSource> wrist_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> started_{false};
+  std::thread wrist_thread_;
+};
+
+}  // namespace aura::record
