@@ -8,8 +8,11 @@ add_library(aura_hybrid_bt_core STATIC
   src/engine.cpp
   src/gates.cpp
   src/model_prompt.cpp
+  src/planner.cpp
   src/tick.cpp
   src/tick_model.cpp
+  src/tick_planner.cpp
+  src/trace_plan.cpp
   src/trace_writer.cpp
   src/tree.cpp)
 target_include_directories(aura_hybrid_bt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

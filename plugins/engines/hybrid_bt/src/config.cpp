@@ -52,6 +52,17 @@ const char* engine_config_schema() {
       },
       "patternProperties": {"^x-": true},
       "additionalProperties": false
+    },
+    "planner": {
+      "type": "object",
+      "properties": {
+        "use": {"enum": ["off", "fallback", "first"]},
+        "referee": {"type": "boolean"},
+        "max_depth": {"type": "integer", "minimum": 1, "maximum": 256},
+        "max_expansions": {"type": "integer", "minimum": 1, "maximum": 10000000}
+      },
+      "patternProperties": {"^x-": true},
+      "additionalProperties": false
     }
   },
   "patternProperties": {"^x-": true},
@@ -93,6 +104,13 @@ EngineConfig parse_engine_config(const nlohmann::json& config, const std::string
   if (auto work = config.find("active_work"); work != config.end()) {
     out.active_work_condition = work->value("condition", out.active_work_condition);
     out.held_objects_block = work->value("held_objects", out.held_objects_block);
+  }
+  if (auto planner = config.find("planner"); planner != config.end()) {
+    const std::string use = planner->value("use", std::string("fallback"));
+    out.planner_use = use == "off" ? PlannerUse::off : use == "first" ? PlannerUse::first : PlannerUse::fallback;
+    out.planner_referee = planner->value("referee", out.planner_referee);
+    out.planner_max_depth = planner->value("max_depth", out.planner_max_depth);
+    out.planner_max_expansions = planner->value("max_expansions", out.planner_max_expansions);
   }
   return out;
 }

@@ -22,7 +22,7 @@ std::map<std::string, double> timers_from(const SnapshotView& view) {
 
 }  // namespace
 
-Engine::Engine(CompiledTree tree, ModelChat chat) : tree_(std::move(tree)), chat_(std::move(chat)) {}
+Engine::Engine(CompiledTree tree, ModelChat chat) : tree_(std::move(tree)), planner_(tree_), chat_(std::move(chat)) {}
 
 Decision Engine::decide(const nlohmann::json& snapshot) {
   const SnapshotView view(snapshot);
@@ -30,7 +30,7 @@ Decision Engine::decide(const nlohmann::json& snapshot) {
   decision.trace.reserve(4 + tree_.safety.size() + tree_.reactive.size() + tree_.dispatch.size());
   const bool pure = tree_.config.mode == Mode::bt_only;
   std::map<std::string, double> timers = pure ? timers_from(view) : timers_;
-  Tick(tree_, view, chat_, TickMemory{timers, model_calls_, goal_asked_t_}, decision).run();
+  Tick(tree_, planner_, view, chat_, TickMemory{timers, model_calls_, goal_asked_t_, goal_model_failed_}, decision).run();
   decision.timers = timers;
   if (!pure) timers_ = std::move(timers);
   return decision;
@@ -39,6 +39,7 @@ Decision Engine::decide(const nlohmann::json& snapshot) {
 void Engine::reset() {
   timers_.clear();
   goal_asked_t_.reset();
+  goal_model_failed_ = false;
 }
 
 }  // namespace aura::hybrid_bt

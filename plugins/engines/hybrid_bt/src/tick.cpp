@@ -83,14 +83,28 @@ std::vector<std::size_t> Tick::dispatch() {
 bool Tick::fallback(const std::vector<std::size_t>& eligible) {
   const bool bt_only = tree_.config.mode == Mode::bt_only;
   const std::string_view label = bt_only ? "fallback:ask_human" : "fallback:llm";
+  const bool goal_checked = !bt_only || (planner_on() && tree_.task->profile.goal);
   ConfidenceCheck confidence;
   GoalCheck goal;
-  std::optional<ModelSituation> found = situation(eligible, confidence, bt_only ? nullptr : &goal);
+  std::optional<ModelSituation> found = situation(eligible, confidence, goal_checked ? &goal : nullptr);
+  if (!found && planner_on() && goal.state == GoalCheck::State::asked_recently && memory_.goal_model_failed) {
+    path_.decided = Branch::fallback;
+    std::string note = "the model call at ";
+    append_number(note, goal.asked);
+    note += " s failed, next at ";
+    append_number(note, goal.next);
+    plan_goal(note.append(" s"));
+    return true;
+  }
   if (!found) {
-    writer_.no_fallback(label, confidence, bt_only ? nullptr : &goal);
+    writer_.no_fallback(label, confidence, goal_checked ? &goal : nullptr);
     return false;
   }
   path_.decided = Branch::fallback;
+  if (found->reason == ModelReason::goal && planner_on() && (bt_only || tree_.config.planner_use == PlannerUse::first)) {
+    plan_goal("");
+    return true;
+  }
   if (bt_only) {
     writer_.ask_human(label, *found);
     decide(DecisionType::ask_human, std::string(label), clarifying_question(*found), 1.0);

@@ -21,6 +21,7 @@
 #include "auraplug/hybrid_bt/engine.hpp"
 #include "auraplug/hybrid_bt/gates.hpp"
 #include "auraplug/hybrid_bt/model_prompt.hpp"
+#include "auraplug/hybrid_bt/planner.hpp"
 #include "auraplug/hybrid_bt/snapshot_view.hpp"
 #include "auraplug/hybrid_bt/trace_writer.hpp"
 #include "auraplug/hybrid_bt/tree.hpp"
@@ -32,12 +33,14 @@ struct TickMemory {
   std::map<std::string, double>& timers;   // timer rule id -> time it last fired (s)
   std::uint64_t& model_calls;
   std::optional<double>& goal_asked_t;     // t of the last goal-driven model call
+  bool& goal_model_failed;                 // that call failed: the planner decides until the next
 };
 
 class Tick {
  public:
-  Tick(const CompiledTree& tree, const SnapshotView& view, const ModelChat& chat, TickMemory memory, Decision& out)
-      : tree_(tree), view_(view), chat_(chat), memory_(memory), out_(out), gates_(tree, view), writer_(tree, out.trace),
+  Tick(const CompiledTree& tree, const Planner& planner, const SnapshotView& view, const ModelChat& chat, TickMemory memory,
+       Decision& out)
+      : tree_(tree), planner_(planner), view_(view), chat_(chat), memory_(memory), out_(out), gates_(tree, view), writer_(tree, out.trace),
         handled_(view.events().size(), false) {}
 
   void run();  // fills the decision, its trace and nodes_visited
@@ -58,13 +61,23 @@ class Tick {
   void ask_model(const ModelSituation& situation, std::string_view label);
   void run_answer(const ModelSituation& situation, const ModelAnswer& answer, std::string_view label);
   void refuse(std::string_view label, const ModelSituation& situation, const std::string& reason);
+  // No answer (no service, the call failed): refused, or the planner's move for the goal.
+  void no_answer(std::string_view label, const ModelSituation& situation, const std::string& reason);
   std::optional<task::Skill> instantiate(const task::Skill& skill, const nlohmann::json& parameters, std::string& why) const;
+
+  // tick_planner.cpp: the goal's moves by the planner; note: why not the model ("" = none).
+  bool planner_on() const;
+  void plan_goal(std::string_view note);
+  // Why the planner refuses `move` ("" = it may lead to the goal).
+  std::string referee(const task::Skill& move) const;
+  bool first_move_ok(const GroundAction& action);
 
   // The decision's fields; `skill` and `target` for EXECUTE_ACTION.
   void decide(DecisionType type, std::string source, std::string message, double confidence,
               const task::Skill* skill = nullptr, const nlohmann::json* target = nullptr);
 
   const CompiledTree& tree_;
+  const Planner& planner_;
   const SnapshotView& view_;
   const ModelChat& chat_;
   TickMemory memory_;

@@ -9,22 +9,6 @@
 
 namespace aura::hybrid_bt {
 
-namespace {
-
-// "pick_and_place_item(destination=red_zone, item=red_cuboid_1)"
-std::string describe_call(const task::Skill& skill) {
-  std::string out = skill.id + "(";
-  bool first = true;
-  for (const auto& [name, value] : skill.parameters) {
-    if (!first) out += ", ";
-    first = false;
-    out += name + "=" + task::format_value(value);
-  }
-  return out + ")";
-}
-
-}  // namespace
-
 // Why the fallback is taken, in order: a conflict, an unhandled utterance or gesture, low
 // intent confidence, then (goal given: hybrid) the goal. The checks that found nothing
 // leave their values in `confidence` and `goal` for the trace.
@@ -103,14 +87,15 @@ void Tick::refuse(std::string_view label, const ModelSituation& situation, const
 }
 
 void Tick::ask_model(const ModelSituation& situation, std::string_view label) {
-  if (!chat_) return refuse(label, situation, "no model service");
+  if (!chat_) return no_answer(label, situation, "no model service");
   std::string body;
   try {
     ++memory_.model_calls;
     body = chat_(build_model_request(tree_, view_, situation).dump());
   } catch (const std::exception& error) {
-    return refuse(label, situation, std::string("model call failed: ") + error.what());
+    return no_answer(label, situation, std::string("model call failed: ") + error.what());
   }
+  memory_.goal_model_failed = false;
   const ParsedAnswer parsed = parse_model_answer(body);
   if (!parsed.answer) return refuse(label, situation, "malformed answer: " + parsed.error);
   const ModelAnswer& answer = *parsed.answer;
@@ -150,6 +135,7 @@ void Tick::run_answer(const ModelSituation& situation, const ModelAnswer& answer
   }
   if (std::find(situation.candidates.begin(), situation.candidates.end(), index) == situation.candidates.end())
     return refuse(label, situation, answer.action + " is not one of the candidates");
+  if (const std::string why = referee(*leaf->skill); !why.empty()) return refuse(label, situation, call + ": " + why);
   writer_.model_executed(label, situation, answer, call, gates);
   decide(DecisionType::execute_action, std::string(label), answer.message, answer.confidence, leaf->skill, &leaf->target);
 }

@@ -270,7 +270,7 @@ TEST_CASE("bt-only mode never calls a model for the goal", "[engine][parameters]
   Engine engine(cuboid_tree(Mode::bt_only), model.chat());
   for (double t : {5.0, 20.0, 60.0}) {
     const auto d = engine.decide(observed(t));
-    CHECK(d.type == DecisionType::wait);
+    CHECK(d.source == "fallback:planner");  // the planner makes the goal's moves (test_planner.cpp)
   }
   CHECK(model.requests.empty());
 }

@@ -12,7 +12,12 @@
 //               "confidence_field": "...",   state variable with the intent confidence
 //               "fallback_on_low_confidence": true},
 //    "active_work": {"condition": "expr",    when it holds the human is actively working
-//                    "held_objects": true}}  a skill touching an object a human holds waits
+//                    "held_objects": true},  a skill touching an object a human holds waits
+//    "planner": {"use": "fallback",          goal moves without a model (planner.hpp): "off",
+//                                            "fallback" (bt-only; hybrid when no model answers)
+//                                            or "first" (hybrid: the planner, not the model)
+//                "referee": true,            hybrid: refuse a model move that cannot reach the goal
+//                "max_depth": 16, "max_expansions": 20000}}  the search's limits
 // Unknown keys are errors unless they start with "x-". parse_engine_config() validates
 // against engine_config_schema() and throws aura::DiagnosticError naming the pointer.
 #pragma once
@@ -27,6 +32,7 @@
 namespace aura::hybrid_bt {
 
 enum class Mode { hybrid, bt_only, llm_only };
+enum class PlannerUse { off, fallback, first };
 const char* to_string(Mode mode);  // "hybrid", "bt-only", "llm-only"
 std::optional<Mode> mode_from_string(std::string_view text);
 
@@ -41,6 +47,10 @@ struct EngineConfig {
   bool fallback_on_low_confidence = true;
   std::string active_work_condition;    // empty: none (expression text, bound at compile)
   bool held_objects_block = true;
+  PlannerUse planner_use = PlannerUse::fallback;
+  bool planner_referee = true;
+  int planner_max_depth = 16;
+  int planner_max_expansions = 20000;
 };
 
 // The JSON Schema the plugin publishes (config_schema) and validates against.

@@ -21,6 +21,10 @@
 // and no safety, reactive or dispatch leaf decides, the model is asked -- again at once
 // after a skill run ended, otherwise at most every goal_retry_s. No call once it holds.
 //
+// Planner (planner.hpp, config "planner"): in bt-only it makes the goal's moves; in hybrid
+// it makes them when the model call fails (until the next call) or instead of the model
+// ("use": "first"), and refuses a model move after which the goal cannot be reached.
+//
 // Timers keep the time each timer rule last fired. In hybrid and llm-only modes the engine
 // keeps them itself (reset() clears them). In bt-only mode the engine is a pure function of
 // the snapshot: it reads them from the snapshot's last_decision.timers, which is the
@@ -37,6 +41,7 @@
 #include <nlohmann/json.hpp>
 
 #include "auraplug/hybrid_bt/decision.hpp"
+#include "auraplug/hybrid_bt/planner.hpp"
 #include "auraplug/hybrid_bt/tree.hpp"
 
 namespace aura::hybrid_bt {
@@ -57,10 +62,12 @@ class Engine {
 
  private:
   CompiledTree tree_;
+  Planner planner_;  // over tree_ (planner.hpp)
   ModelChat chat_;
   std::map<std::string, double> timers_;
   std::uint64_t model_calls_ = 0;
   std::optional<double> goal_asked_t_;  // t of the last goal-driven model call
+  bool goal_model_failed_ = false;      // it failed: the planner decides (config planner.use)
 };
 
 }  // namespace aura::hybrid_bt

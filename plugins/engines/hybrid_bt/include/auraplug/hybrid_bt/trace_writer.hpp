@@ -16,6 +16,7 @@
 
 #include "auraplug/hybrid_bt/gates.hpp"
 #include "auraplug/hybrid_bt/model_prompt.hpp"
+#include "auraplug/hybrid_bt/planner.hpp"
 #include "auraplug/hybrid_bt/tree.hpp"
 #include "aura/task/expression.hpp"
 
@@ -50,6 +51,9 @@ class TraceWriter {
                       std::string_view call, const GateResult& gates);
   void model_answered(std::string_view label, const ModelSituation& situation, const ModelAnswer& answer);
   void idle(const IdleCheck& check);
+  // The planner's line (trace_plan.cpp): the plan and why its first move, or why there is
+  // none; `note`: why the planner and not the model decides ("" when nothing to say).
+  void plan(std::string_view label, const PlanResult& plan, std::string_view note, const task::Evaluation& goal);
 
  private:
   std::string& line(std::string_view label);  // a new trace line starting with `label`
