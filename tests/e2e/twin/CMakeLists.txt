@@ -31,6 +31,15 @@ if(TARGET aura-host)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_tea)
   set_tests_properties(aura_host_default_run_without_model PROPERTIES
     PASS_REGULAR_EXPRESSION "nothing answers at model endpoint \"default\".*replay monitor stands in.*run ended: terminal.*skills run: 6")
+  # cuboid_sorting's default run with nothing at its model endpoint: the engine's planner
+  # sorts the four cuboids the person leaves (offline runs are deterministic: the A-Score
+  # the README quotes is pinned).
+  add_test(NAME aura_host_default_run_cuboid_without_model
+           COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/cuboid_sorting --speed 0
+                   --set model_endpoints.default.base_url=http://127.0.0.1:9/v1
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_cuboid)
+  set_tests_properties(aura_host_default_run_cuboid_without_model PROPERTIES
+    PASS_REGULAR_EXPRESSION "fallback:planner.*run ended: terminal.*skills run: 4.*A-Score vs the twin's expert track: 0\\.948 ")
   add_test(NAME aura_host_generate_episode
            COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/hand_layup --generate-episode
                    ${CMAKE_CURRENT_BINARY_DIR}/episode --seed 7 --source twin:fps=2)

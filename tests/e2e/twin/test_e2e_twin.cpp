@@ -2,7 +2,8 @@
 // hand-layup run fires the four interventions of paper §5.4; switching perception off
 // lowers the A-Score against the twin's expert track; an offline run of the shipped episode
 // writes the same decisions.jsonl twice; tea preparation fires its six interventions;
-// cuboid sorting is decided by a model over real HTTP and replays from the model cache.
+// cuboid sorting is decided by a model over real HTTP and replays from the model cache, and
+// without a model its planner sorts every cuboid (A-Score pinned).
 // Low frame rates keep it to seconds.
 #include <catch2/catch.hpp>
 
@@ -324,10 +325,12 @@ TEST_CASE("cuboid sorting runs through its twin with the hybrid engine's model o
   CHECK(read(dir.path() / "replayed" / "decisions.jsonl") == read(dir.path() / "live" / "decisions.jsonl"));
 }
 
-// No model reachable (the port is closed): every model call fails fast, the engine waits
-// with the reason, and the person sorts the rest after the twin's fallback_after_s; the run
-// still ends at the terminal step, with a lower A-Score than with the model.
-TEST_CASE("cuboid sorting without a reachable model degrades to the person sorting, with the reason in the decisions") {
+// No model reachable (the port is closed): every model call fails fast, and the engine's
+// planner (docs/decision-engine.md, "The planner") makes the goal's moves from the skills'
+// preconditions and effects, with the model's failure in the trace. The person sorts
+// red_cuboid_2 as the robot starts, so the robot sorts the other four, in catalog order.
+// Offline runs are deterministic: the A-Score is pinned (the README quotes it).
+TEST_CASE("cuboid sorting without a reachable model: the planner sorts every cuboid, A-Score pinned") {
   std::string closed_url;
   {
     aura::test::FakeOpenAIServer gone;
@@ -338,12 +341,30 @@ TEST_CASE("cuboid sorting without a reachable model degrades to the person sorti
   INFO(r.out << r.err);
   REQUIRE(r.rc == 0);
   CHECK(r.summary["stopped_by"] == "terminal");
-  CHECK(succeeded_skills(r.summary).empty());  // every move needs the model's arguments
-  bool reason = false;
-  for (const auto& d : jsonl(dir.path() / "nomodel" / "decisions.jsonl"))
-    reason = reason || d.value("message", "").find("model call failed") != std::string::npos;
-  CHECK(reason);
-  CHECK(r.a_score >= 0.0);
-  CHECK(r.a_score < 0.5);
-  std::printf("cuboid sorting without a model: A-Score %.3f\n", r.a_score);
+  CHECK(succeeded_skills(r.summary) ==
+        std::vector<std::string>{"pick_and_place_item", "pick_and_place_item", "pick_and_place_item", "pick_and_place_item"});
+  const auto snapshots = jsonl(dir.path() / "nomodel" / "snapshots.jsonl");
+  REQUIRE(!snapshots.empty());
+  for (const char* id : kCuboids) {
+    const auto& o = snapshots.back()["objects"][id];
+    CHECK(o["location"] == o["colour"].get<std::string>() + "_zone");
+  }
+  std::vector<nlohmann::json> moved;
+  bool model_failed = false, plan_shown = false;
+  for (const auto& d : jsonl(dir.path() / "nomodel" / "decisions.jsonl")) {
+    const std::string trace = d["trace"].dump();
+    model_failed = model_failed || trace.find("(model: model call failed") != std::string::npos;
+    if (d["decision"] != "EXECUTE_ACTION") continue;
+    CHECK(d["source"] == "fallback:planner");
+    plan_shown = plan_shown || trace.find("plan: pick_and_place_item(") != std::string::npos;
+    moved.push_back(d["parameters"]);
+  }
+  CHECK(model_failed);
+  CHECK(plan_shown);
+  CHECK(moved == std::vector<nlohmann::json>{{{"destination", "red_zone"}, {"item", "red_cuboid_1"}},
+                                             {{"destination", "blue_zone"}, {"item", "blue_cuboid_1"}},
+                                             {{"destination", "blue_zone"}, {"item", "blue_cuboid_2"}},
+                                             {{"destination", "green_zone"}, {"item", "green_cuboid_1"}}});
+  CHECK(r.out.find("A-Score vs the twin's expert track: 0.938 ") != std::string::npos);
+  std::printf("cuboid sorting without a model (the planner): A-Score %.3f\n", r.a_score);
 }
