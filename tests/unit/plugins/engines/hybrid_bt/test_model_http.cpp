@@ -160,3 +160,38 @@ TEST_CASE("the goal-driven fallback sends a template skill's arguments over HTTP
     CHECK(parameters["properties"]["destination"]["enum"].size() == 6);
   }
 }
+
+// The planner as referee over the socket (docs/decision-engine.md, "The planner"): the
+// server's model sends red_cuboid_1 into the basket, from which it can never reach
+// red_zone. The answer passes every gate, but the planner proves the goal unreachable after
+// it, so the robot does nothing and the decision says why.
+TEST_CASE("a model move that cannot reach the goal is refused by the planner, over HTTP", "[engine][model][http][planner]") {
+  aura::test::FakeOpenAIServer::Options options;
+  options.responder = [](const json&) {
+    return json{{"decision", "EXECUTE_ACTION"}, {"action", "pick_and_place_item"}, {"message", ""}, {"confidence", 0.8},
+                {"reason", "tidy up"}, {"parameters", {{"item", "red_cuboid_1"}, {"destination", "basket"}}}}
+        .dump();
+  };
+  aura::test::FakeOpenAIServer server(options);
+  aura::model::EndpointConfig endpoint;
+  endpoint.name = "default";
+  endpoint.base_url = server.base_url();
+  endpoint.model = "planner-test";
+  endpoint.max_retries = 0;
+  endpoint.timeout_s = 10.0;
+  aura::model::ModelService service({{"default", endpoint}}, aura::model::ModelServiceOptions{});
+  const auto task = engine_test::cuboid_sorting();
+  const auto plugin = aura::plugin::load_plugin_library(
+      std::filesystem::path(AURA_BINARY_DIR) / "lib" / "aura" / "plugins" / "aura_hybrid_bt.so", "hybrid_bt");
+  ModelServiceHost host(json({{"task_dir", task->dir.string()}}).dump(), service);
+  aura::plugin::DecisionEngineInstance engine(
+      plugin, "engine", {{"mode", "hybrid"}, {"model_endpoint", "default"}, {"goal_after_steps", {"observe_scene"}}}, host);
+  engine_test::World world(*task);
+  world.patch(engine_test::steps_done({"start", "observe_scene"}));
+  const json refused = json::parse(engine.decide(world.commit(2.0).dump()));
+  CHECK(server.request_count() == 1);
+  CHECK(refused["type"] == "WAIT");
+  CHECK(refused["action"].is_null());
+  CHECK(refused["message"].get<std::string>().find("model answer refused: pick_and_place_item(destination=basket, "
+                                                   "item=red_cuboid_1): the planner proves the goal cannot be reached") == 0);
+}
