@@ -14,9 +14,14 @@ namespace {
 constexpr hsize_t kChunkRows = 512;
 
 // The serial library prints its error stack to stderr by default; the recorder reports
-// errors itself, once, with the file and the cause.
+// errors itself, once, with the file and the cause. And it closes every file itself, so
+// the library's exit handler is not registered (H5dont_atexit, before anything else
+// initialises the library): after a write fails on a full disk, H5Fclose fails and leaves
+// an ID whose file is already freed, which that handler would close again at exit and
+// crash (a known HDF5 defect; the data of that file is lost either way).
 void silence_hdf5() {
   static const bool done = [] {
+    H5dont_atexit();
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     return true;
   }();

@@ -540,8 +540,15 @@ TEST_CASE("backend ur: a protective stop mid-run is cleared through maintain onc
   CHECK(maintain(in, "clear_protective_stop", answer) == AURA_BUSY);
   CHECK_THAT(answer.get<std::string>(), Catch::StartsWith("prog: the controller refused to unlock the protective stop: "
                                                           "Cannot unlock protective stop until 5s after occurrence"));
-  std::this_thread::sleep_for(std::chrono::milliseconds(350));
-  const int cleared = maintain(in, "clear_protective_stop", answer);
+  // The fake counts the stop's age in its own simulated ticks, which lag wall time on a
+  // loaded machine: ask again until the controller allows it (each refusal is the same).
+  int cleared = AURA_BUSY;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while ((cleared = maintain(in, "clear_protective_stop", answer)) == AURA_BUSY &&
+         std::chrono::steady_clock::now() < deadline) {
+    CHECK_THAT(answer.get<std::string>(), Catch::Contains("Cannot unlock protective stop"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   INFO(answer.dump());
   REQUIRE(cleared == AURA_OK);
   CHECK(answer["cleared"] == true);

@@ -122,8 +122,11 @@ void check_video(const fs::path& episode) {
 TEST_CASE("a recorded twin run replays through --source DIR and scores against its own interventions") {
   aura::test::TempDir tmp;
   const fs::path rec = tmp.path() / "rec";
-  const Process run = start(AURA_HOST_EXE, {"--task", kTask, "--speed", "0", "--record", rec.string(), "--out",
-                                            (tmp.path() / "run").string()}, tmp.path() / "run");
+  // Intent from the twin's step states (--intent oracle), as the replay below takes it from
+  // the recorded ones: the replayed run then makes the recorded run's interventions.
+  const Process run = start(AURA_HOST_EXE, {"--task", kTask, "--speed", "0", "--intent", "oracle", "--record",
+                                            rec.string(), "--out", (tmp.path() / "run").string()},
+                            tmp.path() / "run");
   REQUIRE(wait_exit(run, 400) == 0);
   INFO(slurp(run.err));
   CHECK(slurp(run.out).find("recording: " + rec.string()) != std::string::npos);
