@@ -2,6 +2,8 @@
 #define BOOST_DLL_USE_STD_FS
 #include "aura/plugin/library.hpp"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cstddef>
 #include <cstring>
@@ -103,9 +105,17 @@ Kind kind_of(aura_plugin_kind kind, const Checker& check) {
   }
 }
 
+// RTLD_NODELETE: a plugin's code stays mapped until the process exits, after its last
+// instance is gone. Libraries a plugin links keep what it created in their own statics,
+// destroyed only at exit: OMPL's planner self-configuration map holds a weak reference
+// whose control block's code is the plugin's, and releasing it after an unmap crashed the
+// process at exit.
+constexpr auto kNoDelete = static_cast<boost::dll::load_mode::type>(RTLD_NODELETE);
+
 boost::dll::shared_library open_library(const std::filesystem::path& path) {
   std::error_code ec;
-  boost::dll::shared_library lib(path, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local, ec);
+  boost::dll::shared_library lib(
+      path, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local | kNoDelete, ec);
   if (ec) {
     throw PluginError(ErrorCode::not_a_plugin, path.string() + " is not an AURA plugin: it cannot be loaded (" +
                                                    ec.message() + ")");
