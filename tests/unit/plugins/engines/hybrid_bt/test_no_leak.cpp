@@ -20,6 +20,7 @@
 #include "aura/task/loader.hpp"
 #include "aura/world/task_adapter.hpp"
 #include "aura/world/world_model.hpp"
+#include "expert_fields.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -34,28 +35,11 @@ json read_json(const fs::path& file) {
   return json::parse(in);
 }
 
-struct RobotFields {
-  std::set<std::string> steps;
-  std::set<std::string> variables{"robot_status"};
-};
-
-RobotFields robot_fields() {
-  RobotFields out;
-  const json twin = read_json(kTask / "twin.json");
-  for (const auto& [id, step] : twin["steps"].items()) {
-    if (!step.contains("by_skill")) continue;
-    out.steps.insert(id);
-    const json state = step.value("state", json::object());
-    for (const auto& [name, value] : state.items()) out.variables.insert(name);
-  }
-  return out;
-}
-
 // Replays the episode into a world model and checks the world of every engine prompt;
 // returns how many prompts fell inside an expert intervention.
 int check_prompts(aura::replay::Replayer& replayer, const aura::task::Task& task,
                   const aura::hybrid_bt::CompiledTree& tree, const json& annotations) {
-  const RobotFields robot = robot_fields();
+  const aura::test::ExpertFields robot = aura::test::expert_fields(kTask / "twin.json");
   aura::world::WorldModel model(aura::world::world_spec_from_task(task));
   const double duration = annotations["duration"];
   int during = 0;

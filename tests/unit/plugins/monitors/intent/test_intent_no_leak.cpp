@@ -10,6 +10,7 @@
 #include <fstream>
 #include <set>
 
+#include "expert_fields.hpp"
 #include "fake_openai_server.hpp"
 #include "aura/model/model_service.hpp"
 #include "aura/plugin/instance.hpp"
@@ -33,14 +34,9 @@ json read_json(const fs::path& file) {
 }  // namespace
 
 TEST_CASE("intent plugin: the ground-truth previous state of the shipped episode carries nothing of the expert") {
-  const json twin = read_json(kTask / "twin.json");
-  std::set<std::string> robot_steps, robot_variables{"robot_status"};
-  for (const auto& [id, step] : twin["steps"].items()) {
-    if (!step.contains("by_skill")) continue;
-    robot_steps.insert(id);
-    const json state = step.value("state", json::object());
-    for (const auto& [name, value] : state.items()) robot_variables.insert(name);
-  }
+  const aura::test::ExpertFields expert = aura::test::expert_fields(kTask / "twin.json");
+  const std::set<std::string>& robot_steps = expert.steps;
+  const std::set<std::string>& robot_variables = expert.variables;
   REQUIRE(robot_steps.count("consolidate_laminate"));
   REQUIRE(robot_variables.count("consolidated"));
   const json annotations = read_json(kEpisode / "annotations.json");
