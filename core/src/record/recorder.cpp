@@ -221,10 +221,15 @@ void Recorder::write_json(const std::string& name, const json& value) {
   const fs::path file = options_.dir / name;
   const fs::path tmp = options_.dir / (name + ".tmp");
   {
+    errno = 0;
     std::ofstream out(tmp, std::ios::trunc);
     out << value.dump(2) << '\n';
     out.flush();
-    if (!out) throw std::runtime_error(tmp.string() + ": write failed (disk full?)");
+    if (!out) {
+      // The stream keeps no cause; the failed open or write left it in errno.
+      throw std::runtime_error(tmp.string() + ": write failed" +
+                               (errno != 0 ? std::string(": ") + std::strerror(errno) : std::string()));
+    }
   }
   std::error_code ec;
   fs::rename(tmp, file, ec);
