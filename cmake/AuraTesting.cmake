@@ -29,6 +29,42 @@ function(aura_add_bench name)
   set_tests_properties(${name} PROPERTIES LABELS bench)
 endfunction()
 
+# aura_add_cli_test(<name> RC <code> [EXPECT <text>...] [MATCH <regex>...] [REFUSE <regex>...]
+#                   COMMAND <program> <arg>...)
+#   Runs a command (a target name is resolved to its file) and requires its exit code to be
+#   <code>, its output to hold each EXPECT text, match each MATCH regex and no REFUSE regex
+#   (AuraExpect.cmake; at most 9 of each). Use `cmake -E env` as <program> to set the environment.
+function(aura_add_cli_test name)
+  cmake_parse_arguments(ARG "" "RC" "EXPECT;MATCH;REFUSE;COMMAND" ${ARGN})
+  if(NOT DEFINED ARG_RC OR NOT ARG_COMMAND)
+    message(FATAL_ERROR "aura_add_cli_test(${name}): RC and COMMAND are required")
+  endif()
+  list(POP_FRONT ARG_COMMAND program)
+  if(TARGET ${program})
+    set(program $<TARGET_FILE:${program}>)
+  endif()
+  string(ASCII 31 separator)  # the unit separator: no argument holds it
+  list(JOIN ARG_COMMAND "${separator}" args)
+  set(defs)
+  set(i 0)
+  foreach(text IN LISTS ARG_EXPECT)
+    math(EXPR i "${i} + 1")
+    list(APPEND defs "-DEXPECT_${i}=${text}")
+  endforeach()
+  set(i 0)
+  foreach(regex IN LISTS ARG_MATCH)
+    math(EXPR i "${i} + 1")
+    list(APPEND defs "-DMATCH_${i}=${regex}")
+  endforeach()
+  set(i 0)
+  foreach(regex IN LISTS ARG_REFUSE)
+    math(EXPR i "${i} + 1")
+    list(APPEND defs "-DREFUSE_${i}=${regex}")
+  endforeach()
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DPROGRAM=${program}" "-DARGS=${args}" -DRC=${ARG_RC}
+                                ${defs} -P ${PROJECT_SOURCE_DIR}/cmake/AuraExpect.cmake)
+endfunction()
+
 # aura_add_fuzzer(<name> SOURCES <src>... [LIBRARIES <lib>...])
 #   A libFuzzer target (AURA_BUILD_FUZZERS=ON, clang). scripts/fuzz.sh runs each for a
 #   bounded time on its seed corpus tests/fuzz/corpus/<name>.

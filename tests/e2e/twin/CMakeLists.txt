@@ -18,33 +18,29 @@ endif()
 # The README's command itself (unpaced): the default run says what is simulated, ends at the
 # terminal step and scores against the twin's expert track.
 if(TARGET aura-host)
-  add_test(NAME aura_host_default_run
-           COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/hand_layup --speed 0
-                   --out ${CMAKE_CURRENT_BINARY_DIR}/default_run)
-  set_tests_properties(aura_host_default_run PROPERTIES
-    PASS_REGULAR_EXPRESSION "simulated: the workspace twin.*run ended: terminal.*A-Score vs the twin's expert track")
+  aura_add_cli_test(aura_host_default_run RC 0
+    MATCH "simulated: the workspace twin.*run ended: terminal.*A-Score vs the twin's expert track"
+    COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/hand_layup --speed 0
+            --out ${CMAKE_CURRENT_BINARY_DIR}/default_run)
   # tea_preparation's profile asks a model for intent; with nothing listening at its endpoint
   # the default run lets the observed_progress monitor (intent from the frames) stand in,
   # says so, and the robot still helps.
-  add_test(NAME aura_host_default_run_without_model
-           COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/tea_preparation --speed 0
-                   --set model_endpoints.default.base_url=http://127.0.0.1:9/v1
-                   --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_tea)
-  set_tests_properties(aura_host_default_run_without_model PROPERTIES
-    PASS_REGULAR_EXPRESSION "nothing answers at model endpoint \"default\".*observed_progress monitor \\(intent from the frames, no model\\) stands in.*intent:    perception.*run ended: terminal.*skills run: 6")
+  aura_add_cli_test(aura_host_default_run_without_model RC 0
+    MATCH "nothing answers at model endpoint \"default\".*observed_progress monitor \\(intent from the frames, no model\\) stands in.*intent:    perception.*run ended: terminal.*skills run: 6"
+    COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/tea_preparation --speed 0
+            --set model_endpoints.default.base_url=http://127.0.0.1:9/v1
+            --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_tea)
   # cuboid_sorting's default run with nothing at its model endpoint: the engine's planner
   # sorts the four cuboids the person leaves (offline runs are deterministic: the A-Score
   # the README quotes is pinned).
-  add_test(NAME aura_host_default_run_cuboid_without_model
-           COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/cuboid_sorting --speed 0
-                   --set model_endpoints.default.base_url=http://127.0.0.1:9/v1
-                   --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_cuboid)
-  set_tests_properties(aura_host_default_run_cuboid_without_model PROPERTIES
-    PASS_REGULAR_EXPRESSION "fallback:planner.*run ended: terminal.*skills run: 4.*A-Score vs the twin's expert track: 0\\.948 ")
-  add_test(NAME aura_host_generate_episode
-           COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/hand_layup --generate-episode
-                   ${CMAKE_CURRENT_BINARY_DIR}/episode --seed 7 --source twin:fps=2)
-  set_tests_properties(aura_host_generate_episode PROPERTIES PASS_REGULAR_EXPRESSION "4 expert interventions")
+  aura_add_cli_test(aura_host_default_run_cuboid_without_model RC 0
+    MATCH "fallback:planner.*run ended: terminal.*skills run: 4.*A-Score vs the twin's expert track: 0\\.948 "
+    COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/cuboid_sorting --speed 0
+            --set model_endpoints.default.base_url=http://127.0.0.1:9/v1
+            --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_cuboid)
+  aura_add_cli_test(aura_host_generate_episode RC 0 EXPECT "4 expert interventions"
+    COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/hand_layup --generate-episode
+            ${CMAKE_CURRENT_BINARY_DIR}/episode --seed 7 --source twin:fps=2)
 endif()
 
 # The planned path in a run's outputs: shelf_planned started by a timer rule.

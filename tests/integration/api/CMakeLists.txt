@@ -27,26 +27,22 @@ endif()
 # aura-host's --http flags refuse bad values before anything starts.
 if(TARGET aura-host)
   set(task ${PROJECT_SOURCE_DIR}/tasks/hand_layup)
-  add_test(NAME aura_host_http_bad_address
-           COMMAND aura-host --task ${task} --source pattern:64x48@10:1 --http 127.0.0.1:http)
-  set_tests_properties(aura_host_http_bad_address PROPERTIES
-    PASS_REGULAR_EXPRESSION "--http 127.0.0.1:http: found port \"http\", expected HOST:PORT")
-  add_test(NAME aura_host_http_token_env_unset
-           COMMAND ${CMAKE_COMMAND} -E env --unset=AURA_TEST_NO_SUCH_TOKEN
-                   $<TARGET_FILE:aura-host> --task ${task} --source pattern:64x48@10:1 --http 127.0.0.1:0
-                   --http-token-env AURA_TEST_NO_SUCH_TOKEN)
-  set_tests_properties(aura_host_http_token_env_unset PROPERTIES
-    PASS_REGULAR_EXPRESSION "the environment variable AURA_TEST_NO_SUCH_TOKEN is not set or empty")
-  add_test(NAME aura_host_http_token_too_short
-           COMMAND ${CMAKE_COMMAND} -E env AURA_TEST_SHORT_TOKEN=abc
-                   $<TARGET_FILE:aura-host> --task ${task} --source pattern:64x48@10:1 --http 127.0.0.1:0
-                   --http-token-env AURA_TEST_SHORT_TOKEN)
-  set_tests_properties(aura_host_http_token_too_short PROPERTIES
-    PASS_REGULAR_EXPRESSION "the token has 3 characters; at least 16 are required")
+  aura_add_cli_test(aura_host_http_bad_address RC 2
+    EXPECT "--http 127.0.0.1:http: found port \"http\", expected HOST:PORT"
+    COMMAND aura-host --task ${task} --source pattern:64x48@10:1 --http 127.0.0.1:http)
+  aura_add_cli_test(aura_host_http_token_env_unset RC 2
+    EXPECT "the environment variable AURA_TEST_NO_SUCH_TOKEN is not set or empty"
+    COMMAND ${CMAKE_COMMAND} -E env --unset=AURA_TEST_NO_SUCH_TOKEN
+            $<TARGET_FILE:aura-host> --task ${task} --source pattern:64x48@10:1 --http 127.0.0.1:0
+            --http-token-env AURA_TEST_NO_SUCH_TOKEN)
+  aura_add_cli_test(aura_host_http_token_too_short RC 2
+    MATCH "the token has 3 characters. at least 16 are required"
+    COMMAND ${CMAKE_COMMAND} -E env AURA_TEST_SHORT_TOKEN=abc
+            $<TARGET_FILE:aura-host> --task ${task} --source pattern:64x48@10:1 --http 127.0.0.1:0
+            --http-token-env AURA_TEST_SHORT_TOKEN)
   # A short run with the server up: it prints the address and a generated token once.
-  add_test(NAME aura_host_http_prints_token
-           COMMAND aura-host --task ${task} --source pattern:64x48@10:1 --http 127.0.0.1:0
-                   --set workflow_config.monitors.perception.enabled=false)
-  set_tests_properties(aura_host_http_prints_token PROPERTIES
-    PASS_REGULAR_EXPRESSION "api token: [0-9a-f]+  \\(requests need \"Authorization: Bearer")
+  aura_add_cli_test(aura_host_http_prints_token RC 0
+    MATCH "api token: [0-9a-f]+  \\(requests need \"Authorization: Bearer"
+    COMMAND aura-host --task ${task} --source pattern:64x48@10:1 --http 127.0.0.1:0
+            --set workflow_config.monitors.perception.enabled=false)
 endif()

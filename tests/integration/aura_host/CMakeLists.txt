@@ -4,54 +4,40 @@ if(NOT TARGET aura-host)
 endif()
 set(task ${PROJECT_SOURCE_DIR}/tasks/hand_layup)
 
-add_test(NAME aura_host_check_hand_layup COMMAND aura-host --task ${task} --check)
-set_tests_properties(aura_host_check_hand_layup PROPERTIES PASS_REGULAR_EXPRESSION "check passed")
+aura_add_cli_test(aura_host_check_hand_layup RC 0 EXPECT "check passed" COMMAND aura-host --task ${task} --check)
 
 # The other shipped tasks and profiles load, and every plugin they name loads and accepts
 # its config (issue #3: all three tasks pass --check).
 function(aura_host_check_test id task)
-  add_test(NAME aura_host_check_${id} COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/${task} ${ARGN} --check)
-  set_tests_properties(aura_host_check_${id} PROPERTIES
-    PASS_REGULAR_EXPRESSION "check passed" FAIL_REGULAR_EXPRESSION "error:")
+  aura_add_cli_test(aura_host_check_${id} RC 0 EXPECT "check passed" REFUSE "error:"
+                    COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/${task} ${ARGN} --check)
 endfunction()
 aura_host_check_test(tea_preparation tea_preparation)
 aura_host_check_test(cuboid_sorting cuboid_sorting)
 aura_host_check_test(cuboid_stacking cuboid_sorting --profile stacking)
 aura_host_check_test(cuboid_selective_retrieval cuboid_sorting --profile selective_retrieval)
 
-add_test(NAME aura_host_check_program_errors
-         COMMAND aura-host --task ${task} --check-program ${CMAKE_CURRENT_SOURCE_DIR}/bad.prog)
-set_tests_properties(aura_host_check_program_errors PROPERTIES
-  PASS_REGULAR_EXPRESSION "bad.prog:3:6: found -1 s, expected a duration")
+aura_add_cli_test(aura_host_check_program_errors RC 1 EXPECT "bad.prog:3:6: found -1 s, expected a duration"
+                  COMMAND aura-host --task ${task} --check-program ${CMAKE_CURRENT_SOURCE_DIR}/bad.prog)
 
-add_test(NAME aura_host_set_unknown_monitor
-         COMMAND aura-host --task ${task} --check --set workflow_config.monitors.gaze.enabled=false)
-set_tests_properties(aura_host_set_unknown_monitor PROPERTIES
-  PASS_REGULAR_EXPRESSION "found no \"gaze\" in workflow_config.monitors")
+aura_add_cli_test(aura_host_set_unknown_monitor RC 1 EXPECT "found no \"gaze\" in workflow_config.monitors"
+                  COMMAND aura-host --task ${task} --check --set workflow_config.monitors.gaze.enabled=false)
 
 # A separation block with its fields missing: each named with the profile's file and entry.
-add_test(NAME aura_host_check_bad_separation
-         COMMAND aura-host --task ${task} --check --set "workflow_config.skill_executors.prog.config.separation={}")
-set_tests_properties(aura_host_check_bad_separation PROPERTIES
-  PASS_REGULAR_EXPRESSION "task_profile.json: /workflow_config/skill_executors/0/config/separation: invalid config for plugin .prog.: missing required field .reaction_time_s.")
+aura_add_cli_test(aura_host_check_bad_separation RC 1
+  MATCH "task_profile.json: /workflow_config/skill_executors/0/config/separation: invalid config for plugin .prog.: missing required field .reaction_time_s."
+  COMMAND aura-host --task ${task} --check --set "workflow_config.skill_executors.prog.config.separation={}")
 
-add_test(NAME aura_host_run_pattern
-         COMMAND aura-host --task ${task} --source pattern:64x48@10:3
-                 --set workflow_config.monitors.perception.enabled=false
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/run)
-set_tests_properties(aura_host_run_pattern PROPERTIES
-  PASS_REGULAR_EXPRESSION "run ended: source_end, 30 cycles")
+aura_add_cli_test(aura_host_run_pattern RC 0 EXPECT "run ended: source_end, 30 cycles"
+                  COMMAND aura-host --task ${task} --source pattern:64x48@10:3
+                          --set workflow_config.monitors.perception.enabled=false
+                          --out ${CMAKE_CURRENT_BINARY_DIR}/run)
 
-# aura-host's output must hold each expected text and its exit code be `rc` (expect.cmake).
+# aura-host's output must hold each expected text and its exit code be `rc` ("|"-separated
+# arguments; aura_add_cli_test in cmake/AuraTesting.cmake).
 function(aura_host_expect_test name rc args)
-  set(expects)
-  set(i 0)
-  foreach(text ${ARGN})
-    math(EXPR i "${i} + 1")
-    list(APPEND expects "-DEXPECT_${i}=${text}")
-  endforeach()
-  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:aura-host> "-DARGS=${args}" -DRC=${rc}
-                                ${expects} -P ${CMAKE_CURRENT_SOURCE_DIR}/expect.cmake)
+  string(REPLACE "|" ";" arg_list "${args}")
+  aura_add_cli_test(${name} RC ${rc} EXPECT ${ARGN} COMMAND aura-host ${arg_list})
 endfunction()
 set(fixtures ${PROJECT_SOURCE_DIR}/tests/fixtures/tasks)
 
@@ -100,10 +86,9 @@ aura_host_expect_test(aura_host_check_observed_progress_bad_cue 1
 
 # --stdin: a line starting with / is an operator command; an unknown one is an error, not an
 # utterance; /recover on the twin says there is nothing to clear.
-add_test(NAME aura_host_stdin_operator_commands
-         COMMAND sh -c "printf '/reboot\\n/recover\\n' | \"$<TARGET_FILE:aura-host>\" --task ${task} --source pattern:64x48@10:3 --live --stdin --set workflow_config.monitors.perception.enabled=false 2>&1")
-set_tests_properties(aura_host_stdin_operator_commands PROPERTIES
-  PASS_REGULAR_EXPRESSION "unknown operator command '/reboot'.*stdin: /recover: prog: nothing to clear: the simulated twin")
+aura_add_cli_test(aura_host_stdin_operator_commands RC 0
+  MATCH "unknown operator command '/reboot'.*stdin: /recover: prog: nothing to clear: the simulated twin"
+  COMMAND sh -c "printf '/reboot\\n/recover\\n' | \"$<TARGET_FILE:aura-host>\" --task ${task} --source pattern:64x48@10:3 --live --stdin --set workflow_config.monitors.perception.enabled=false 2>&1")
 
 # Every motion is checked at --check (issue #20): a shelf board between two taught positions;
 # the joint move through it is refused with the program, line, segment, the two bodies and

@@ -1,0 +1,32 @@
+# Script mode (cmake -P), run by tests that aura_add_cli_test() registers: runs PROGRAM with
+# ARGS (separated by the ASCII unit separator, 31) and requires its exit code to be RC, its
+# output (stdout and stderr) to hold each of EXPECT_1 .. EXPECT_9 literally and to match each of MATCH_1 .. MATCH_9 (CMake
+# regular expressions), and to match none of REFUSE_1 .. REFUSE_9. A crash after the last expected line therefore fails the test,
+# which ctest's PASS_REGULAR_EXPRESSION alone would pass.
+cmake_minimum_required(VERSION 3.20)
+string(ASCII 31 separator)
+string(REPLACE "${separator}" ";" args "${ARGS}")
+execute_process(COMMAND ${PROGRAM} ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+set(output "${out}${err}")
+message("${output}")
+if(NOT rc STREQUAL "${RC}")
+  message(FATAL_ERROR "exit code ${rc}, expected ${RC}")
+endif()
+foreach(i RANGE 1 9)
+  if(DEFINED EXPECT_${i})
+    string(FIND "${output}" "${EXPECT_${i}}" at)
+    if(at EQUAL -1)
+      message(FATAL_ERROR "the output lacks: ${EXPECT_${i}}")
+    endif()
+  endif()
+  if(DEFINED MATCH_${i})
+    if(NOT output MATCHES "${MATCH_${i}}")
+      message(FATAL_ERROR "the output does not match: ${MATCH_${i}}")
+    endif()
+  endif()
+  if(DEFINED REFUSE_${i})
+    if(output MATCHES "${REFUSE_${i}}")
+      message(FATAL_ERROR "the output matches what it must not: ${REFUSE_${i}}")
+    endif()
+  endif()
+endforeach()
