@@ -3,7 +3,8 @@
 #   definitions AURA_SOURCE_DIR and AURA_BINARY_DIR to find fixtures and built plugins.
 # aura_add_bench(<name> SOURCES <src>... [LIBRARIES <lib>...])
 #   A Google Benchmark program; CTest runs it once, briefly, as a smoke test (label
-#   "bench"); real figures come from running it by hand (docs/performance.md).
+#   "bench", failing on a benchmark's SkipWithError); real figures come from running it
+#   by hand (docs/performance.md).
 function(aura_add_test name)
   if(NOT AURA_BUILD_TESTS)
     return()
@@ -26,7 +27,8 @@ function(aura_add_bench name)
   target_compile_definitions(${name} PRIVATE
     AURA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AURA_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name} --benchmark_min_time=0.001)
-  set_tests_properties(${name} PROPERTIES LABELS bench)
+  # A benchmark that calls SkipWithError still exits 0; its "ERROR OCCURRED" fails the test.
+  set_tests_properties(${name} PROPERTIES LABELS bench FAIL_REGULAR_EXPRESSION "ERROR OCCURRED")
 endfunction()
 
 # aura_add_cli_test(<name> RC <code> [EXPECT <text>...] [MATCH <regex>...] [REFUSE <regex>...]

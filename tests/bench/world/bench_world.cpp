@@ -27,7 +27,7 @@ namespace {
 // What an intent monitor typically sends each cycle.
 const json& intent_patch() {
   static const json patch = json::parse(R"({
-    "state": {"current_action": "adding resin", "resin_added": true, "layers_placed": 1,
+    "state": {"current_action": "add_resin", "resin_added": true, "layers_placed": 1,
               "predicted_next_action_confidence": 0.82},
     "objects": {"resin_bottle": {"location": "workplace"}},
     "steps": {"add_resin": "completed"},
@@ -45,10 +45,21 @@ void warm(WorldModel& model) {
   model.commit_cycle(1, 1.0);
 }
 
+// A benchmark of the apply path must apply: a patch the model refuses measures the refusal
+// (and its warning) instead. The task's enums and types change; this says so at once.
+bool applies_whole(benchmark::State& state, WorldModel& model, const Evidence& evidence) {
+  const ApplyResult result = model.apply(evidence);
+  if (result.applied && result.rejections.empty()) return true;
+  const std::string why = result.rejections.empty() ? "refused" : result.rejections.front().to_string();
+  state.SkipWithError(("the benchmark's patch is not applied whole: " + why).c_str());
+  return false;
+}
+
 // Parse + type-check + fold of one patch (the writer's apply path).
 void BM_ApplyPatch(benchmark::State& state) {
   WorldModel model(hand_layup_spec());
   Evidence evidence = aura::world::testing::evidence("intent", 1.0, intent_patch());
+  if (!applies_whole(state, model, evidence)) return;
   for (auto _ : state) {
     ApplyResult result = model.apply(evidence);
     benchmark::DoNotOptimize(result);
@@ -63,6 +74,7 @@ void BM_ApplyPatchOwned(benchmark::State& state) {
   spec.field_owners = {{"ppe_compliant", {"ppe"}}, {"resin_bottle.location", {"perception", "intent"}}};
   WorldModel model(spec);
   Evidence evidence = aura::world::testing::evidence("intent", 1.0, intent_patch());
+  if (!applies_whole(state, model, evidence)) return;
   for (auto _ : state) {
     ApplyResult result = model.apply(evidence);
     benchmark::DoNotOptimize(result);
@@ -74,6 +86,10 @@ BENCHMARK(BM_ApplyPatchOwned);
 void BM_ParsePatchText(benchmark::State& state) {
   FieldTable fields(hand_layup_spec());
   const std::string text = intent_patch().dump();
+  if (!parse_patch_text(fields, text).ok()) {
+    state.SkipWithError("the benchmark's patch does not parse whole");
+    return;
+  }
   for (auto _ : state) {
     ParsedPatch parsed = parse_patch_text(fields, text);
     benchmark::DoNotOptimize(parsed);
