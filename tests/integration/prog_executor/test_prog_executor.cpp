@@ -1,11 +1,9 @@
 // Loads build/lib/aura/plugins/aura_prog.so with dlopen and drives it through the C ABI
-// with a small host table whose clock the test controls.
+// with a small host table whose clock the test controls (prog_harness.hpp).
 #include <catch2/catch.hpp>
 
 #include <aura/plugin.h>
-#include <dlfcn.h>
 
-#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -15,120 +13,25 @@
 #include <nlohmann/json.hpp>
 
 #include "fake_ur_controller.hpp"
+#include "prog_harness.hpp"
 
 using nlohmann::json;
 namespace fs = std::filesystem;
+using namespace prog_test;
 
 namespace {
 
 const fs::path kFixtures = fs::path(AURA_SOURCE_DIR) / "tests/fixtures/programs";
-const fs::path kPlugin = fs::path(AURA_BINARY_DIR) / "lib/aura/plugins/aura_prog.so";
-constexpr std::int64_t kMs = 1'000'000;
 
-std::string view(aura_string_view s) { return {s.data ? s.data : "", s.size}; }
-aura_string_view view(const std::string& s) { return {s.data(), s.size()}; }
-
-// The test's host: a controllable clock, recorded evidence, logs and completions.
-struct TestHost {
-  std::mutex mutex;
-  std::atomic<std::int64_t> now{1'000 * kMs};
-  bool wall_clock = false;
-  std::string task;
-  std::vector<json> evidence;
-  std::vector<std::string> logs;
-  std::vector<std::pair<std::uint64_t, std::int32_t>> finished;
-  std::vector<std::string> finished_messages;
-  aura_host_api api{};
-
-  explicit TestHost(const fs::path& dir = kFixtures) {
-    json named;
-    std::ifstream(dir / "named_positions.json") >> named;
-    json skills = {{"skills",
-                    {{{"id", "wait_a_bit"}, {"executor", "prog"}, {"x-inline-program", {"wait({seconds})"}},
-                      {"parameters", {{"seconds", 0.5}}}},
-                     {{"id", "nothing"}, {"executor", "prog"}},
-                     {{"id", "brief_wait"}, {"instance_of", "wait_a_bit"}, {"parameters", {{"seconds", 0.2}}}}}}};
-    task = json{{"name", "fixture"}, {"task_dir", dir.string()}, {"named_positions", named}, {"skills", skills}}.dump();
-    api.struct_size = sizeof(aura_host_api);
-    api.abi_major = AURA_ABI_VERSION_MAJOR;
-    api.abi_minor = AURA_ABI_VERSION_MINOR;
-    api.log = [](aura_host_context* c, aura_log_level, aura_string_view m) {
-      auto* h = reinterpret_cast<TestHost*>(c);
-      std::lock_guard l(h->mutex);
-      h->logs.push_back(view(m));
-    };
-    api.now_ns = [](aura_host_context* c) -> std::int64_t {
-      auto* h = reinterpret_cast<TestHost*>(c);
-      if (h->wall_clock)
-        return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
-      return h->now.load();
-    };
-    api.emit_evidence = [](aura_host_context* c, aura_string_view patch) -> aura_status {
-      auto* h = reinterpret_cast<TestHost*>(c);
-      std::lock_guard l(h->mutex);
-      h->evidence.push_back(json::parse(view(patch)));
-      return AURA_OK;
-    };
-    api.read_world = [](aura_host_context*, aura_string_callback cb, void* user) -> aura_status {
-      cb(user, view(std::string("{}")));
-      return AURA_OK;
-    };
-    api.read_task = [](aura_host_context* c, aura_string_callback cb, void* user) -> aura_status {
-      cb(user, view(reinterpret_cast<TestHost*>(c)->task));
-      return AURA_OK;
-    };
-    api.model_chat = nullptr;
-    api.run_finished = [](aura_host_context* c, std::uint64_t run, std::int32_t state, aura_string_view m) {
-      auto* h = reinterpret_cast<TestHost*>(c);
-      std::lock_guard l(h->mutex);
-      h->finished.emplace_back(run, state);
-      h->finished_messages.push_back(view(m));
-    };
-  }
-  aura_host_context* ctx() { return reinterpret_cast<aura_host_context*>(this); }
-};
-
-struct Library {
-  void* handle = nullptr;
-  const aura_plugin_descriptor* d = nullptr;
-  Library() {
-    handle = ::dlopen(kPlugin.c_str(), RTLD_NOW | RTLD_LOCAL);
-    REQUIRE(handle != nullptr);
-    auto entry = reinterpret_cast<aura_plugin_entry_fn>(::dlsym(handle, AURA_PLUGIN_ENTRY_NAME));
-    REQUIRE(entry != nullptr);
-    d = entry(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR);
-    REQUIRE(d != nullptr);
-  }
-  ~Library() { ::dlclose(handle); }
-};
-
-Library& library() {
-  static Library lib;
-  return lib;
-}
-
-struct Instance {
-  const aura_plugin_descriptor* d;
-  aura_instance* self = nullptr;
-  Instance(TestHost& host, const std::string& config) : d(library().d) {
-    const aura_status s = d->create(&host.api, host.ctx(), view(config), &self);
-    INFO(view(d->last_error(nullptr)));
-    REQUIRE(s == AURA_OK);
-  }
-  ~Instance() { d->destroy(self); }
-  const aura_skill_executor_api& x() const { return *d->skill_executor; }
-  std::string error() const { return view(d->last_error(self)); }
-  aura_status start(const json& invocation, std::uint64_t& run) {
-    const std::string text = invocation.dump();
-    return x().start(self, view(text), &run);
-  }
-  aura_run_status status(std::uint64_t run, aura_status* rc = nullptr) {
-    aura_run_status st{};
-    st.struct_size = sizeof(st);
-    const aura_status s = x().status(self, run, &st);
-    if (rc) *rc = s;
-    return st;
-  }
+// The test's host: the fixture programs' task with three skills of its own.
+struct TestHost : Host {
+  explicit TestHost(const fs::path& dir = kFixtures)
+      : Host(task_json("fixture", dir,
+                       {{"skills",
+                         {{{"id", "wait_a_bit"}, {"executor", "prog"}, {"x-inline-program", {"wait({seconds})"}},
+                           {"parameters", {{"seconds", 0.5}}}},
+                          {{"id", "nothing"}, {"executor", "prog"}},
+                          {{"id", "brief_wait"}, {"instance_of", "wait_a_bit"}, {"parameters", {{"seconds", 0.2}}}}}}})) {}
 };
 
 json pick_invocation() {
@@ -154,7 +57,7 @@ aura_run_status run_to_end(TestHost& host, Instance& in, std::uint64_t run, std:
 }  // namespace
 
 TEST_CASE("the plugin describes itself as the prog skill executor") {
-  const aura_plugin_descriptor* d = library().d;
+  const aura_plugin_descriptor* d = &prog_plugin();
   CHECK(d->kind == AURA_KIND_SKILL_EXECUTOR);
   CHECK(std::string(d->name) == "prog");
   CHECK(json::parse(d->config_schema)["properties"].contains("speed_scale"));
@@ -168,7 +71,7 @@ TEST_CASE("the plugin describes itself as the prog skill executor") {
 TEST_CASE("a bad config is refused with the field named") {
   TestHost host;
   aura_instance* self = nullptr;
-  const aura_plugin_descriptor* d = library().d;
+  const aura_plugin_descriptor* d = &prog_plugin();
   const std::string config = R"({"speed_scale": 2.0, "colour": "red"})";
   CHECK(d->create(&host.api, host.ctx(), view(config), &self) != AURA_OK);
   CHECK(self == nullptr);
@@ -406,7 +309,7 @@ bool has_status(const std::vector<json>& evidence, const std::string& status) {
 TEST_CASE("backend ur: a bad robot block is refused with the field named") {
   TestHost host;
   aura_instance* self = nullptr;
-  const aura_plugin_descriptor* d = library().d;
+  const aura_plugin_descriptor* d = &prog_plugin();
   for (const auto& [config, named] :
        std::vector<std::pair<std::string, std::string>>{{R"({"backend": "ros"})", "/backend"},
                                                         {R"({"backend": {"ur": {"rtde_port": 30004}}})", "/backend/ur: missing required field \"host\""},
@@ -500,7 +403,7 @@ aura_status maintain(Instance& in, const std::string& action, json& answer) {
 TEST_CASE("maintain: the twin has nothing to clear; an unknown action is not supported") {
   TestHost host;
   Instance in(host, "{}");
-  REQUIRE(library().d->abi_minor == 3);  // it offers maintain
+  REQUIRE(prog_plugin().abi_minor == 3);  // it offers maintain
   REQUIRE(AURA_HAS_FIELD(&in.x(), aura_skill_executor_api, maintain));
   json answer;
   REQUIRE(maintain(in, "clear_protective_stop", answer) == AURA_OK);

@@ -9,124 +9,49 @@
 #include <catch2/catch.hpp>
 
 #include <aura/plugin.h>
-#include <dlfcn.h>
 
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 
 #include <nlohmann/json.hpp>
 
 #include "aura/action/collision.hpp"
 #include "aura/action/kinematics.hpp"
+#include "prog_harness.hpp"
 
 using nlohmann::json;
 namespace fs = std::filesystem;
 namespace act = aura::action;
+using namespace prog_test;
 
 namespace {
 
 const fs::path kTask = fs::path(AURA_SOURCE_DIR) / "tests/fixtures/live_scene";
-const fs::path kPlugin = fs::path(AURA_BINARY_DIR) / "lib/aura/plugins/aura_prog.so";
-constexpr std::int64_t kMs = 1'000'000;
 
-std::string view(aura_string_view s) { return {s.data ? s.data : "", s.size}; }
-aura_string_view view(const std::string& s) { return {s.data(), s.size()}; }
-
-struct TestHost {
-  std::mutex mutex;
-  std::int64_t now = 1'000 * kMs;
-  std::string task;
+// The host serves a world with the panel where panel_at says.
+struct TestHost : Host {
   std::string panel_at = "path";  // the world model's panel.location
-  std::vector<json> evidence;
-  std::vector<std::string> logs;
-  aura_host_api api{};
 
-  TestHost() {
-    json named;
-    std::ifstream(kTask / "named_positions.json") >> named;
-    task = json{{"name", "live_scene"}, {"task_dir", kTask.string()}, {"named_positions", named}, {"skills", json::object()}}.dump();
-    api.struct_size = sizeof(aura_host_api);
-    api.abi_major = AURA_ABI_VERSION_MAJOR;
-    api.abi_minor = AURA_ABI_VERSION_MINOR;
-    api.log = [](aura_host_context* c, aura_log_level, aura_string_view m) {
-      auto* h = reinterpret_cast<TestHost*>(c);
-      std::lock_guard l(h->mutex);
-      h->logs.push_back(view(m));
+  TestHost() : Host(task_json("live_scene", kTask, json::object())) {
+    world = [this] {
+      return json{{"objects", {{"panel", {{"class", "panel"}, {"location", panel_at}}}}},
+                  {"agents", {{"robot", {{"kind", "robot"}}}, {"human", {{"kind", "human"}}}}}}
+          .dump();
     };
-    api.now_ns = [](aura_host_context* c) -> std::int64_t { return reinterpret_cast<TestHost*>(c)->now; };
-    api.emit_evidence = [](aura_host_context* c, aura_string_view patch) -> aura_status {
-      auto* h = reinterpret_cast<TestHost*>(c);
-      std::lock_guard l(h->mutex);
-      h->evidence.push_back(json::parse(view(patch)));
-      return AURA_OK;
-    };
-    api.read_world = [](aura_host_context* c, aura_string_callback cb, void* user) -> aura_status {
-      auto* h = reinterpret_cast<TestHost*>(c);
-      const std::string w = json{{"objects", {{"panel", {{"class", "panel"}, {"location", h->panel_at}}}}},
-                                 {"agents", {{"robot", {{"kind", "robot"}}}, {"human", {{"kind", "human"}}}}}}
-                                .dump();
-      cb(user, view(w));
-      return AURA_OK;
-    };
-    api.read_task = [](aura_host_context* c, aura_string_callback cb, void* user) -> aura_status {
-      cb(user, view(reinterpret_cast<TestHost*>(c)->task));
-      return AURA_OK;
-    };
-    api.run_finished = [](aura_host_context*, std::uint64_t, std::int32_t, aura_string_view) {};
-  }
-  aura_host_context* ctx() { return reinterpret_cast<aura_host_context*>(this); }
-
-  std::vector<json> events(const std::string& type) {
-    std::lock_guard l(mutex);
-    std::vector<json> out;
-    for (const auto& e : evidence)
-      for (const auto& ev : e.value("events", json::array()))
-        if (ev.value("type", "") == type) out.push_back(ev);
-    return out;
-  }
-  std::optional<act::Joints> last_joints() {
-    std::lock_guard l(mutex);
-    for (auto it = evidence.rbegin(); it != evidence.rend(); ++it)
-      if (it->contains("extensions") && (*it)["extensions"].contains("robot") && (*it)["extensions"]["robot"].contains("joints")) {
-        act::Joints q;
-        for (int i = 0; i < 6; ++i) q[i] = (*it)["extensions"]["robot"]["joints"][static_cast<std::size_t>(i)].get<double>();
-        return q;
-      }
-    return std::nullopt;
   }
 };
 
-struct Plugin {
-  void* handle = nullptr;
-  const aura_plugin_descriptor* d = nullptr;
-  aura_instance* self = nullptr;
-  explicit Plugin(TestHost& host) {
-    handle = ::dlopen(kPlugin.c_str(), RTLD_NOW | RTLD_LOCAL);
-    REQUIRE(handle != nullptr);
-    auto entry = reinterpret_cast<aura_plugin_entry_fn>(::dlsym(handle, AURA_PLUGIN_ENTRY_NAME));
-    d = entry(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR);
-    REQUIRE(d != nullptr);
-    const std::string config = json{{"evidence_rate_hz", 50}, {"initial_position", "left_of_shelf"}}.dump();
-    const aura_status s = d->create(&host.api, host.ctx(), view(config), &self);
-    INFO(view(d->last_error(nullptr)));
-    REQUIRE(s == AURA_OK);
-  }
-  ~Plugin() {
-    if (self) d->destroy(self);
-    ::dlclose(handle);
-  }
-  aura_status start(const json& invocation, std::uint64_t& run) {
-    return d->skill_executor->start(self, view(invocation.dump()), &run);
-  }
-  std::string error() const { return view(d->last_error(self)); }
+struct Plugin : Instance {
+  explicit Plugin(TestHost& host)
+      : Instance(host, json{{"evidence_rate_hz", 50}, {"initial_position", "left_of_shelf"}}.dump()) {}
   // Steps host time until the run ends; returns its state.
   std::int32_t run_to_end(TestHost& host, std::uint64_t run) {
     aura_run_status st{};
-    st.struct_size = sizeof(st);
     for (int i = 0; i < 3000; ++i) {
       host.now += 50 * kMs;
-      REQUIRE(d->skill_executor->status(self, run, &st) == AURA_OK);
+      aura_status rc = AURA_OK;
+      st = status(run, &rc);
+      REQUIRE(rc == AURA_OK);
       if (st.state != AURA_RUN_RUNNING) return st.state;
     }
     return st.state;

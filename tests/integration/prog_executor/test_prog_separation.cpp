@@ -6,13 +6,10 @@
 #include <catch2/catch.hpp>
 
 #include <aura/plugin.h>
-#include <dlfcn.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -21,81 +18,30 @@
 
 #include "aura/action/separation.hpp"
 #include "fake_ur_controller.hpp"
+#include "prog_harness.hpp"
 
 using nlohmann::json;
 namespace fs = std::filesystem;
 namespace act = aura::action;
+using namespace prog_test;
 
 namespace {
 
 const fs::path kFixtures = fs::path(AURA_SOURCE_DIR) / "tests/fixtures/programs";
-const fs::path kPlugin = fs::path(AURA_BINARY_DIR) / "lib/aura/plugins/aura_prog.so";
-constexpr std::int64_t kMs = 1'000'000;
 
-std::string view(aura_string_view s) { return {s.data ? s.data : "", s.size}; }
-aura_string_view view(const std::string& s) { return {s.data(), s.size()}; }
+// The host serves a world with one keypoint of the person, seen "now" at every read.
+struct TestHost : Host {
+  std::optional<Eigen::Vector3d> person;
 
-struct TestHost {
-  std::mutex mutex;
-  std::atomic<std::int64_t> now{1'000 * kMs};
-  bool wall_clock = false;
-  std::string task;
-  std::optional<Eigen::Vector3d> person;  // the one keypoint the world holds, seen "now" at every read
-  std::vector<json> evidence;
-  std::vector<std::pair<std::uint64_t, std::int32_t>> finished;
-  std::vector<std::string> finished_messages;
-  aura_host_api api{};
-
-  TestHost() {
-    json named;
-    std::ifstream(kFixtures / "named_positions.json") >> named;
-    task = json{{"name", "fixture"}, {"task_dir", kFixtures.string()}, {"named_positions", named}, {"skills", json::object()}}
-               .dump();
-    api.struct_size = sizeof(aura_host_api);
-    api.abi_major = AURA_ABI_VERSION_MAJOR;
-    api.abi_minor = AURA_ABI_VERSION_MINOR;
-    api.log = [](aura_host_context*, aura_log_level, aura_string_view) {};
-    api.now_ns = [](aura_host_context* c) -> std::int64_t {
-      auto* h = reinterpret_cast<TestHost*>(c);
-      if (h->wall_clock)
-        return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
-      return h->now.load();
-    };
-    api.emit_evidence = [](aura_host_context* c, aura_string_view patch) -> aura_status {
-      auto* h = reinterpret_cast<TestHost*>(c);
-      std::lock_guard l(h->mutex);
-      h->evidence.push_back(json::parse(view(patch)));
-      return AURA_OK;
-    };
-    api.read_world = [](aura_host_context* c, aura_string_callback cb, void* user) -> aura_status {
-      auto* h = reinterpret_cast<TestHost*>(c);
-      const std::string w = h->world();
-      cb(user, view(w));
-      return AURA_OK;
-    };
-    api.read_task = [](aura_host_context* c, aura_string_callback cb, void* user) -> aura_status {
-      cb(user, view(reinterpret_cast<TestHost*>(c)->task));
-      return AURA_OK;
-    };
-    api.run_finished = [](aura_host_context* c, std::uint64_t run, std::int32_t state, aura_string_view m) {
-      auto* h = reinterpret_cast<TestHost*>(c);
-      std::lock_guard l(h->mutex);
-      h->finished.emplace_back(run, state);
-      h->finished_messages.push_back(view(m));
-    };
-  }
-  aura_host_context* ctx() { return reinterpret_cast<aura_host_context*>(this); }
-
-  double now_s() {
-    if (!wall_clock) return static_cast<double>(now.load()) * 1e-9;
-    return static_cast<double>(api.now_ns(ctx())) * 1e-9;
+  TestHost() : Host(task_json("fixture", kFixtures, json::object())) {
+    world = [this] { return world_now(); };
   }
   void person_at(const Eigen::Vector3d& p) {
     std::lock_guard l(mutex);
     person = p;
   }
   // The world as a tracker streaming every cycle would keep it: the keypoint seen now.
-  std::string world() {
+  std::string world_now() {
     std::optional<Eigen::Vector3d> p;
     {
       std::lock_guard l(mutex);
@@ -105,69 +51,7 @@ struct TestHost {
     const json k = {{"t", now_s()}, {"frame", "robot_base"}, {"names", {"right_wrist"}}, {"points", {{p->x(), p->y(), p->z()}}}};
     return json{{"extensions", {{"human_keypoints", k}}}}.dump();
   }
-  // The separation events so far, in order.
-  std::vector<json> separation_events() {
-    std::lock_guard l(mutex);
-    std::vector<json> out;
-    for (const auto& e : evidence)
-      for (const auto& ev : e.value("events", json::array()))
-        if (ev.value("type", "").rfind("separation_", 0) == 0) out.push_back(ev);
-    return out;
-  }
-  std::optional<act::Joints> last_joints() {
-    std::lock_guard l(mutex);
-    for (auto it = evidence.rbegin(); it != evidence.rend(); ++it)
-      if (it->contains("extensions") && (*it)["extensions"].contains("robot") && (*it)["extensions"]["robot"].contains("joints")) {
-        act::Joints q;
-        for (int i = 0; i < 6; ++i) q[i] = (*it)["extensions"]["robot"]["joints"][static_cast<std::size_t>(i)].get<double>();
-        return q;
-      }
-    return std::nullopt;
-  }
-};
-
-struct Library {
-  void* handle = nullptr;
-  const aura_plugin_descriptor* d = nullptr;
-  Library() {
-    handle = ::dlopen(kPlugin.c_str(), RTLD_NOW | RTLD_LOCAL);
-    REQUIRE(handle != nullptr);
-    auto entry = reinterpret_cast<aura_plugin_entry_fn>(::dlsym(handle, AURA_PLUGIN_ENTRY_NAME));
-    d = entry(AURA_ABI_VERSION_MAJOR, AURA_ABI_VERSION_MINOR);
-    REQUIRE(d != nullptr);
-  }
-  ~Library() { ::dlclose(handle); }
-};
-
-Library& library() {
-  static Library lib;
-  return lib;
-}
-
-struct Instance {
-  const aura_plugin_descriptor* d;
-  aura_instance* self = nullptr;
-  Instance(TestHost& host, const std::string& config) : d(library().d) {
-    const aura_status s = d->create(&host.api, host.ctx(), view(config), &self);
-    INFO(view(d->last_error(nullptr)));
-    REQUIRE(s == AURA_OK);
-  }
-  ~Instance() { d->destroy(self); }
-  const aura_skill_executor_api& x() const { return *d->skill_executor; }
-  aura_status start(const json& invocation, std::uint64_t& run) { return x().start(self, view(invocation.dump()), &run); }
-  aura_run_status status(std::uint64_t run) {
-    aura_run_status st{};
-    st.struct_size = sizeof(st);
-    (void)x().status(self, run, &st);
-    return st;
-  }
-  std::string maintain(const json& request, aura_status& rc) {
-    const std::string text = request.dump();
-    std::string answer;
-    rc = x().maintain(self, view(text), [](void* user, aura_string_view v) { *static_cast<std::string*>(user) = view(v); },
-                      &answer);
-    return answer;
-  }
+  std::vector<json> separation_events() { return events("separation_"); }
 };
 
 // Parameters whose distances are easy to reason about: at rest S_p = 1.6 * (0.1 + 0.2) +
@@ -219,7 +103,7 @@ Eigen::Vector3d point_at_distance(const act::Joints& q, double d) {
 
 TEST_CASE("separation: a bad block is refused naming the field and what was expected") {
   TestHost host;
-  const aura_plugin_descriptor* d = library().d;
+  const aura_plugin_descriptor* d = &prog_plugin();
   aura_instance* self = nullptr;
   json missing = separation(true);
   missing.erase("reaction_time_s");
