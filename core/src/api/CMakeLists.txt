@@ -14,6 +14,7 @@ add_custom_command(
 add_library(aura_api STATIC
   api.cpp
   auth.cpp
+  robot_api.cpp
   host_http.cpp
   server.cpp
   ${assets_cpp})

@@ -10,6 +10,7 @@
 #include "aura/api/server.hpp"
 #include "aura/json/parse.hpp"
 #include "http_text.hpp"
+#include "robot_api.hpp"
 
 namespace aura::api {
 
@@ -125,14 +126,14 @@ json track_events(const std::vector<eval::Event>& events) {
 // The GET endpoints (/api/events is streamed by the server, the rest answered here).
 constexpr std::string_view kReadEndpoints[] = {"/api/health", "/api/state",    "/api/dag",      "/api/decisions",
                                                "/api/monitors", "/api/skills", "/api/robot",    "/api/timeline",
-                                               "/api/frame.jpg", "/api/events"};
+                                               "/api/frame.jpg", "/api/events", "/api/robot/pose"};
 
 bool is_read_endpoint(std::string_view path) {
   return std::find(std::begin(kReadEndpoints), std::end(kReadEndpoints), path) != std::end(kReadEndpoints) ||
          (path.rfind("/api/", 0) != 0 && find_asset(path == "/" ? "/index.html" : path));
 }
 
-enum class PostKind { none, execute, stop, recover, utterance, monitor, session };
+enum class PostKind { none, execute, stop, recover, utterance, monitor, session, robot_move, robot_gripper, robot_teach };
 
 // Which action a POST path names; `parts` are its decoded segments.
 PostKind post_kind(const std::vector<std::string>& parts) {
@@ -140,6 +141,9 @@ PostKind post_kind(const std::vector<std::string>& parts) {
   if (parts.size() == 4 && parts[1] == "skills" && parts[3] == "execute") return PostKind::execute;
   if (parts.size() == 3 && parts[1] == "robot" && parts[2] == "stop") return PostKind::stop;
   if (parts.size() == 3 && parts[1] == "robot" && parts[2] == "recover") return PostKind::recover;
+  if (parts.size() == 3 && parts[1] == "robot" && parts[2] == "move") return PostKind::robot_move;
+  if (parts.size() == 3 && parts[1] == "robot" && parts[2] == "gripper") return PostKind::robot_gripper;
+  if (parts.size() == 3 && parts[1] == "robot" && parts[2] == "teach") return PostKind::robot_teach;
   if (parts.size() == 2 && parts[1] == "utterance") return PostKind::utterance;
   if (parts.size() == 2 && parts[1] == "session") return PostKind::session;
   if (parts.size() == 4 && parts[1] == "monitors" && (parts[3] == "enable" || parts[3] == "disable"))
@@ -160,11 +164,16 @@ Reply error_reply(unsigned status, std::string_view code, std::string_view messa
 }
 
 Reply command_reply(const runtime::CommandResult& result) {
-  if (result.ok) return json_reply({{"ok", true}, {"code", result.code}, {"message", result.message}});
+  if (result.ok) {
+    json body = {{"ok", true}, {"code", result.code}, {"message", result.message}};
+    if (result.detail.is_object()) body.update(result.detail);
+    return json_reply(body);
+  }
   unsigned status = 422;
   if (result.code == "unknown_skill" || result.code == "unknown_monitor") status = 404;
   else if (result.code == "robot_busy" || result.code == "safety" || result.code == "stopped" || result.code == "refused" ||
-           result.code == "recovery_refused")
+           result.code == "recovery_refused" || result.code == "stop_latched" || result.code == "robot_unavailable" ||
+           result.code == "duplicate_position")
     status = 409;
   else if (result.code == "not_supported") status = 501;
   else if (result.code == "error") status = 500;
@@ -234,6 +243,7 @@ Reply Api::get(std::string_view path, std::string_view query) const {
   if (path == "/api/monitors") return monitors();
   if (path == "/api/skills") return skills();
   if (path == "/api/robot") return robot();
+  if (path == "/api/robot/pose") return robot_pose();
   if (path == "/api/timeline") return timeline();
   if (path == "/api/frame.jpg") return frame_jpeg();
   if (path.rfind("/api/", 0) != 0) {
@@ -311,6 +321,16 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
       if (auto bad = only_keys(body, {})) return *bad;
       command = runtime::SetMonitorEnabled{parts[2], parts[3] == "enable"};
       break;
+    case PostKind::robot_move:
+    case PostKind::robot_gripper:
+    case PostKind::robot_teach: {
+      RobotBody robot = kind == PostKind::robot_move      ? move_body(body)
+                        : kind == PostKind::robot_gripper ? gripper_body(body)
+                                                          : teach_body(body);
+      if (auto* bad = std::get_if<Reply>(&robot)) return std::move(*bad);
+      command = std::get<runtime::RobotCommand>(std::move(robot));
+      break;
+    }
     case PostKind::none:
     case PostKind::session: break;
   }
@@ -462,6 +482,14 @@ json Api::robot_json(const json& status, const json& snapshot) const {
   }
   if (const json& report = member(member(snapshot, "extensions"), "robot"); report.is_object()) out["report"] = report;
   return out;
+}
+
+Reply Api::robot_pose() const {
+  const auto status = sources_.control.status();
+  const auto snapshot = sources_.world.snapshot();
+  json out = robot_pose_json(snapshot_json(snapshot), *status, sources_.task);
+  out["t"] = snapshot ? json(snapshot->t) : json(nullptr);
+  return json_reply(out);
 }
 
 Reply Api::robot() const {

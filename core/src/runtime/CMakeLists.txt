@@ -8,6 +8,7 @@ add_library(aura_runtime STATIC
   monitor_runner.cpp
   monitor_scheduler.cpp
   operator_commands.cpp
+  robot_control.cpp
   robot_recovery.cpp
   run_outputs.cpp
   run_report.cpp

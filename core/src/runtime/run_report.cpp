@@ -100,6 +100,7 @@ void RunReport::finish(RunResult& result, double last_t) {
   const double duration = source_.info().duration_s.value_or(last_t + (fps > 0 ? 1.0 / fps : 0.0));
   nlohmann::json events = nlohmann::json::array();
   for (const auto& run : dispatcher_.finished()) {
+    if (run.operator_motion) continue;  // an operator's robot command is no intervention
     const double start = std::clamp(run.start_t, 0.0, duration);
     const double end = std::clamp(run.end_t, 0.0, duration);
     if (end <= start) continue;

@@ -22,6 +22,7 @@
 #include "aura/world/task_adapter.hpp"
 #include "decision_pipeline.hpp"
 #include "monitor_scheduler.hpp"
+#include "robot_control.hpp"
 #include "run_report.hpp"
 #include "skill_ledger.hpp"
 
@@ -84,6 +85,7 @@ struct Runtime::State {
   plugin::TaskPlugins plugins;
   EmergencyStop estop;  // before the dispatcher, which arms it, and the watchdog
   SkillDispatcher dispatcher;
+  RobotControl robot_control;  // the External Control API's moves and teach-in
   RuntimeControl control;
   SafetyGuard guard;
   SafetyLog safety;
@@ -106,6 +108,7 @@ struct Runtime::State {
         plugins(all_loaded(plugin::instantiate_task_plugins(task.profile.workflow,
                                                             task.files.profile.string(), registry, services))),
         dispatcher(task, executors(), estop),
+        robot_control(executors(), options.clock == ClockMode::live),
         guard(task),
         ledger(task, world, outputs),
         scheduler(task, options, plugins, services, world, *source, clock, [this] { stop_for_signal(); }),
@@ -116,6 +119,7 @@ struct Runtime::State {
     configure_outputs();
     outputs.set_tap(options.tap.get());
     control.set_stop_handler([this](const std::string& origin, const std::string& reason) {
+      robot_control.latch(origin, reason);
       const StopSent sent = estop.trigger(origin, reason);
       if (!sent.error.empty()) return CommandResult{false, "error", "the stop failed: " + sent.error};
       return CommandResult{true, "ok", sent.skill.empty() ? "the robot was idle" : "stopped '" + sent.skill + "'"};
@@ -242,6 +246,7 @@ struct Runtime::State {
     services.take_finished_runs();  // status() is the truth; the report only says "poll now"
     const std::optional<SkillRun> done = dispatcher.poll(t);
     if (done) ledger.finished(*done, t);
+    robot_control.tick(t, !dispatcher.busy());
     for (const auto& record : services.take_evidence_log()) outputs.evidence(record.to_json());
     world.commit_cycle(n, t);
     for (const std::string& why : scheduler.check_degraded()) estop.trigger("monitor", why);
@@ -276,7 +281,7 @@ struct Runtime::State {
   RobotObservation robot_observation(double t) const {
     RobotObservation o;
     o.t = t;
-    if (const auto& run = dispatcher.current()) {
+    if (const auto& run = dispatcher.current(); run && !run->operator_motion) {  // the twin knows skills only
       o.run = run->run;
       o.skill = run->skill;
       o.parameters = run->parameters;
@@ -291,6 +296,7 @@ struct Runtime::State {
   // the cancelled run itself is recorded by the next poll.
   void record_stops(double t) {
     for (const StopSent& sent : estop.take_sent()) {
+      robot_control.latch(sent.origin, sent.reason);
       apply_runtime_patch(world, outputs,
                           {{"events", nlohmann::json::array({{{"type", "robot_stop"},
                                                               {"origin", sent.origin},
@@ -342,6 +348,9 @@ struct Runtime::State {
   CommandResult command(const ExecuteSkill& c, double t) { return decisions.execute(c, t); }
   CommandResult command(const Utterance& c, double t) { return scheduler.utterance(c, t); }
   CommandResult command(const SetMonitorEnabled& c, double) { return scheduler.set_enabled(c); }
+  CommandResult command(const RobotCommand& c, double t) {
+    return robot_control.carry_out(c, t, dispatcher, ledger, decisions.safety_violation());
+  }
 
   CommandResult command(const StopRobot&, double t) {
     if (auto cancelled = dispatcher.cancel(t, "stopped by the operator")) {
@@ -374,6 +383,7 @@ struct Runtime::State {
     }
     // Queued for this cycle's commit, so the engine's next decision sees the event.
     services.submit_from(kRuntimeSource, t, std::move(patch));
+    if (outcome.result.ok) robot_control.release();  // robot commands may move again
     return outcome.result;
   }
 

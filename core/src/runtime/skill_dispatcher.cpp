@@ -116,6 +116,26 @@ const SkillRun& SkillDispatcher::start_run(const std::string& skill_id, const nl
   return *current_;
 }
 
+const SkillRun& SkillDispatcher::start_program(plugin::SkillExecutorInstance& executor, const std::string& label,
+                                               const std::vector<std::string>& lines, double t) {
+  if (current_) throw std::runtime_error("cannot start " + label + ": the robot is running '" + current_->skill + "'");
+  const nlohmann::json invocation = {
+      {"skill", label},
+      {"parameters", nlohmann::json::object()},
+      {"program", nullptr},
+      {"skill_definition", {{"id", label}, {"description", "an operator's robot command"}, {"x-inline-program", lines}}},
+  };
+  SkillRun run;
+  run.skill = label;
+  run.executor = executor.name();
+  run.start_t = t;
+  run.operator_motion = true;
+  run.run = executor.start(invocation.dump());
+  current_ = std::move(run);
+  stop_.arm(&executor, current_->run, current_->skill);
+  return *current_;
+}
+
 std::optional<SkillRun> SkillDispatcher::poll(double t) {
   if (!current_) return std::nullopt;
   plugin::RunStatus status;

@@ -72,8 +72,26 @@ void SkillLedger::started(const std::string& skill, const nlohmann::json& parame
   apply_runtime_patch(world_, outputs_, std::move(patch), t);
 }
 
+void SkillLedger::motion_started(const SkillRun& run, double t) {
+  apply_runtime_patch(world_, outputs_,
+                      {{"robot", {{"status", "busy"}}},
+                       {"events", nlohmann::json::array({{{"type", "robot_motion_started"}, {"command", run.skill}}})}},
+                      t);
+}
+
 void SkillLedger::finished(const SkillRun& run, double t) {
   const std::string status = run_state_name(run.state);
+  if (run.operator_motion) {
+    spdlog::info("{} {} after {:.1f} s{}{}", run.skill, status, run.end_t - run.start_t, run.message.empty() ? "" : ": ",
+                 run.message);
+    apply_runtime_patch(world_, outputs_,
+                        {{"robot", {{"status", "idle"}}},
+                         {"events", nlohmann::json::array({{{"type", "robot_motion_" + status},
+                                                            {"command", run.skill},
+                                                            {"message", run.message}}})}},
+                        t);
+    return;
+  }
   spdlog::info("skill '{}' {} after {:.1f} s{}{}", run.skill, status, run.end_t - run.start_t,
                run.message.empty() ? "" : ": ", run.message);
   if (run.state == AURA_RUN_SUCCEEDED) {

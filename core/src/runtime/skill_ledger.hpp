@@ -37,7 +37,10 @@ class SkillLedger {
       : task_(task), world_(world), outputs_(outputs) {}
 
   void started(const std::string& skill, const nlohmann::json& parameters, double t);
+  // An operator motion (SkillRun::operator_motion) writes only robot.status and an event
+  // robot_motion_started / robot_motion_<status> {"command": label, "message"}.
   void finished(const SkillRun& run, double t);
+  void motion_started(const SkillRun& run, double t);
   void rejected(const std::string& skill, const std::string& why, double t);
   // The skill's extensions.skills entry with one more "recovered" run (also under the
   // instance of the run's arguments): a run a safety stop ended no longer counts.

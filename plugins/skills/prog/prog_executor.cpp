@@ -28,7 +28,9 @@
 // stop of the UR controller through its dashboard server (UrBackend::clear_protective_stop)
 // and answers what it did, the resulting safety and robot mode, and the run the stop
 // interrupted; {"action": "robot_state"} only reports. The twin has no safety stops: it
-// answers that there is nothing to clear.
+// answers that there is nothing to clear. {"action": "teach", "name", "replace"} saves the
+// arm's pose under a name (position_store.hpp); every start() reads named_positions.json
+// again when it changed, so programs see a taught name at once.
 //
 // Separation (config "separation", docs/robot.md): every control period the human keypoints
 // of the world model are measured against the arm's capsules (separation_guard.hpp); the
@@ -37,7 +39,8 @@
 // world event (separation_speed / separation_stop / separation_resume) with extensions.separation.
 //
 // Evidence: {"extensions": {"robot": {"joints": [...], "gripper": g, "compliant": b, "moving": b,
-// "run": id, "program": name, "instruction": text, "line": n, "program_state": s,
+// "tcp": pose, "run": id, "program": name, "instruction": text, "line": n, "program_state": s,
+// "positions": [names] (when they change),
 // "safety_mode" and "robot_mode" (UR backend only)}}} at
 // evidence_rate_hz of host time, plus one when a run ends (evidence_rate_hz 0: none).
 #include <aura/plugin.hpp>
@@ -61,12 +64,13 @@
 #include "aura/action/sim_robot.hpp"
 #include "aura/action/task_motion_check.hpp"
 #include "aura/action/ur_backend.hpp"
-#include "aura/task/skill_resolver.hpp"
 #include "config.hpp"
 #include "live_motion.hpp"
 #include "maintenance.hpp"
+#include "position_store.hpp"
 #include "robot_json.hpp"
 #include "separation_guard.hpp"
+#include "skill_program.hpp"
 
 namespace {
 
@@ -112,6 +116,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
       motions_ = std::make_unique<act::TaskMotionChecker>(fs::path(task_dir_), positions_, mo);
       if (const auto bad = motions_->check_positions((fs::path(task_dir_) / "named_positions.json").string()); !bad.empty())
         throw aura::DiagnosticError(bad);
+      store_.emplace(positions_, fs::path(task_dir_) / (config_.named_positions.empty() ? "named_positions.json" : config_.named_positions),
+                     [this](const act::NamedPositions& p, const std::string& file) {
+                       return act::check_named_positions(p, motions_->checker(), file, config_.sim.limits);
+                     });
     } catch (const aura::DiagnosticError& e) {
       throw Error(AURA_INVALID_ARGUMENT, std::string("prog: collision check: ") + e.what());
     }
@@ -189,7 +197,8 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     const std::string skill = inv["skill"].get<std::string>();
     json definition = inv.value("skill_definition", json());
     if (!definition.is_object()) definition = find_skill(skill);
-    const aura::task::SkillEntry entry = resolve(skill, definition);
+    const aura::task::SkillEntry entry = prog::resolve_skill(skills_, skill, definition);
+    store_->refresh();  // a name taught or added by hand since the last run
 
     // Parameters: the skill's (an instance's over its template's), then the invocation's.
     std::map<std::string, std::string> parameters = act::parameters_from_json(entry.parameters());
@@ -204,16 +213,8 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     act::ParseResult parsed;
     if (const auto file = program_file(inv, entry)) {
       parsed = act::load_program(*file, options);
-    } else if (const json* inline_definition = entry.field("x-inline-program")) {
-      const json& inline_program = *inline_definition;
-      std::string text;
-      if (inline_program.is_string()) {
-        text = inline_program.get<std::string>();
-      } else if (inline_program.is_array()) {
-        for (const auto& line : inline_program) text += (line.is_string() ? line.get<std::string>() : std::string("#")) + "\n";
-      } else {
-        throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "' /x-inline-program: expected a string or an array of lines");
-      }
+    } else if (const json* inline_program = entry.field("x-inline-program")) {
+      const std::string text = prog::inline_program_text(*inline_program, skill);
       parsed = act::parse_program(text, (fs::path(task_dir_) / config_.programs / (skill + ".inline.prog")).string(), options);
     } else {
       throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill +
@@ -276,9 +277,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
                   "prog: maintain: expected {\"action\": \"clear_protective_stop\" | \"robot_state\"}, found " +
                       std::string(request_json));
     const std::string action = request["action"].get<std::string>();
+    if (action == "teach") return teach(request).dump();
     if (action != "clear_protective_stop" && action != "robot_state")
       throw Error(AURA_NOT_SUPPORTED, "prog: maintain: unknown action '" + action +
-                                          "' (this executor knows clear_protective_stop and robot_state)");
+                                          "' (this executor knows clear_protective_stop, robot_state and teach)");
     json answer = {{"action", action}, {"backend", ur_ ? "ur" : "sim"}, {"cleared", false}, {"done", json::array()},
                    {"interrupted_run", interrupted_run_ ? json(interrupted_run_) : json(nullptr)}};
     if (guard_ && action == "clear_protective_stop" && guard_->latched()) {
@@ -313,30 +315,19 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   }
 
  private:
-  const json* find_skill_entry(std::string_view id) const {
-    for (const auto& s : skills_)
-      if (s.is_object() && s.contains("id") && s["id"].is_string() && s["id"].get_ref<const std::string&>() == id) return &s;
-    return nullptr;
-  }
-
   json find_skill(const std::string& id) const {
-    const json* found = find_skill_entry(id);
+    const json* found = prog::find_skill_entry(skills_, id);
     return found ? *found : json::object();
   }
 
-  // The skill with its template (task/skill_resolver.hpp); `definition` must outlive it.
-  aura::task::SkillEntry resolve(const std::string& skill, const json& definition) const {
-    const aura::task::SkillResolution resolution =
-        aura::task::resolve_instance(definition, [this](std::string_view id) { return find_skill_entry(id); });
-    if (resolution.problem != aura::task::InstanceProblem::none) {
-      std::string known;
-      for (const auto& s : skills_)
-        if (s.is_object() && s.contains("id") && s["id"].is_string() && !s.contains("instance_of"))
-          known += (known.empty() ? "" : ", ") + s["id"].get<std::string>();
-      throw Error(AURA_INVALID_ARGUMENT, "prog: skill '" + skill + "' /instance_of: " +
-                                             aura::task::instance_problem_text(resolution, known.empty() ? "(none)" : known));
-    }
-    return resolution.entry;
+  // Teach-in (position_store.hpp): never while a program runs.
+  json teach(const json& request) {
+    if (interpreter_ && !act::is_terminal(interpreter_->state()))
+      throw Error(AURA_BUSY, "prog: teach: run " + std::to_string(current_run_) + " (" + current_skill_ + ") is moving the arm");
+    json answer = store_->teach(request, robot_->state(), config_.sim.limits);
+    host().info("prog: teach: " + answer["message"].get<std::string>());
+    emit();  // the new names reach the telemetry now
+    return answer;
   }
 
   std::optional<fs::path> program_file(const json& inv, const aura::task::SkillEntry& entry) const {
@@ -511,6 +502,8 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
       robot["safety_mode"] = modes["safety_mode"];
       robot["robot_mode"] = modes["robot_mode"];
     }
+    if (store_->version() != positions_emitted_) robot["positions"] = store_->names();
+    positions_emitted_ = store_->version();
     if (interpreter_) {
       robot["run"] = current_run_;
       robot["skill"] = current_skill_;
@@ -569,6 +562,8 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   json skills_ = json::array();
   act::NamedPositions positions_;
   std::unique_ptr<act::TaskMotionChecker> motions_;  // refers to positions_
+  std::optional<prog::PositionStore> store_;         // positions_ and its file
+  std::uint64_t positions_emitted_ = 0;              // the store's version the telemetry last listed
   std::unique_ptr<act::RobotBackend> robot_;
   act::UrBackend* ur_ = nullptr;  // robot_ when it is the real controller
   std::uint64_t interrupted_run_ = 0;  // the run the last safety stop ended, until it is cleared

@@ -13,9 +13,15 @@ json joints_json(const act::Joints& q) {
   return a;
 }
 
+json pose_json(const act::Pose& p) {
+  return json{{"position", {p.position.x(), p.position.y(), p.position.z()}},
+              {"orientation", {p.orientation.w(), p.orientation.x(), p.orientation.y(), p.orientation.z()}}};
+}
+
 json robot_state_json(const act::RobotState& s) {
-  return json{{"joints", joints_json(s.joints)}, {"gripper", s.gripper}, {"compliant", s.compliant},
-              {"moving", s.moving || s.gripper_moving}, {"available", s.available}};
+  return json{{"joints", joints_json(s.joints)}, {"tcp", pose_json(act::to_pose(act::ur5::forward(s.joints)))},
+              {"gripper", s.gripper}, {"compliant", s.compliant}, {"moving", s.moving || s.gripper_moving},
+              {"available", s.available}};
 }
 
 json event_line(const act::ProgramEvent& e, std::uint64_t run, const std::string& skill) {

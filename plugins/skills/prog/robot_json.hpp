@@ -8,12 +8,16 @@
 #include <nlohmann/json.hpp>
 
 #include "aura/action/interpreter.hpp"
+#include "aura/action/kinematics.hpp"
 #include "aura/action/robot_backend.hpp"
 
 namespace prog {
 
 nlohmann::json joints_json(const aura::action::Joints& q);
-// joints, gripper, compliant, moving (arm or gripper), available.
+// {"position": [x, y, z], "orientation": [qw, qx, qy, qz]}
+nlohmann::json pose_json(const aura::action::Pose& p);
+// joints, tcp (the flange pose, FK of the joints, in the base frame), gripper, compliant,
+// moving (arm or gripper), available.
 nlohmann::json robot_state_json(const aura::action::RobotState& s);
 // One event_log line: run, skill, program, file, line, instruction, start, end, result,
 // and the planned path when the step had one.

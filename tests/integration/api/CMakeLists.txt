@@ -50,3 +50,10 @@ if(TARGET aura-host)
   set_tests_properties(aura_host_http_prints_token PROPERTIES
     PASS_REGULAR_EXPRESSION "api token: [0-9a-f]+  \\(requests need \"Authorization: Bearer")
 endif()
+
+# The robot-level External Control API: moves, gripper, teach-in and their gates.
+aura_add_test(test_api_robot SOURCES test_api_robot.cpp LIBRARIES aura_api)
+if(TARGET test_api_robot)
+  add_dependencies(test_api_robot aura_plugins)
+  set_tests_properties(test_api_robot PROPERTIES TIMEOUT 180)
+endif()

@@ -112,6 +112,7 @@ class Api {
   Reply monitors() const;
   Reply skills() const;
   Reply robot() const;
+  Reply robot_pose() const;  // GET /api/robot/pose (robot_api.hpp)
   Reply timeline() const;
   Reply frame_jpeg() const;
 

@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "aura/runtime/robot_command.hpp"
 #include "aura/world/frame_buffer.hpp"
 
 namespace aura::runtime {
@@ -30,6 +31,7 @@ struct CommandResult {
   bool ok = false;
   std::string code;     // "ok", "unknown_skill", "robot_busy", "safety", "unknown_monitor", ...
   std::string message;  // for people
+  nlohmann::json detail = nullptr;  // an object merged into the API's answer (a robot command's run, pose, ...)
 };
 
 struct ExecuteSkill {
@@ -65,7 +67,7 @@ struct SetMonitorEnabled {
 // skill's attempts, so the engine may dispatch it again (see docs/runtime.md).
 struct RecoverRobot {};
 
-using Command = std::variant<ExecuteSkill, StopRobot, Utterance, SetMonitorEnabled, RecoverRobot>;
+using Command = std::variant<ExecuteSkill, StopRobot, Utterance, SetMonitorEnabled, RecoverRobot, RobotCommand>;
 
 class RuntimeControl {
  public:

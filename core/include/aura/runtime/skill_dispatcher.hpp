@@ -35,6 +35,9 @@ struct SkillRun {
   std::int32_t state = AURA_RUN_RUNNING;  // AURA_RUN_*
   std::string message;
   double progress = 0.0;
+  // An operator's robot-level move (robot_command.hpp), no task skill: it has no effects,
+  // no extensions.skills entry and no place in the predicted track.
+  bool operator_motion = false;
 };
 
 const char* run_state_name(std::int32_t state);  // "running", "succeeded", ...
@@ -54,6 +57,12 @@ class SkillDispatcher {
   const SkillRun& start(const std::string& skill, const nlohmann::json& parameters, double t);
   // Why the last start() threw; "" when it did not (a manual trigger's answer says it).
   const std::string& last_refusal() const { return last_refusal_; }
+
+  // Starts a generated program (robot_command.hpp) on `executor` as the run `label`, with
+  // the program inline ("x-inline-program"). Throws plugin::PluginCallError when the
+  // executor refuses it (its status says why), std::runtime_error when busy.
+  const SkillRun& start_program(plugin::SkillExecutorInstance& executor, const std::string& label,
+                                const std::vector<std::string>& lines, double t);
 
   // Polls the running run; returns it once when it has finished.
   std::optional<SkillRun> poll(double t);
