@@ -3,7 +3,7 @@
 // and sound off, the bt-only engine, the prog executor's simulated UR5 made fast): every
 // endpoint needs the token; a move or gripper command runs as a generated program and moves
 // the simulated arm; the gates refuse with their reasons (a busy robot, a latched stop until
-// recovery, joint limits and reach checked by the executor before the arm moves); teach-in
+// recovery, joint limits, reach and collisions checked by the executor before the arm moves); teach-in
 // writes the arm's joints into named_positions.json, refuses a duplicate unless replace is
 // asked, and a program (the task's move_to_position skill) uses the taught name in the same run.
 #include <catch2/catch.hpp>
@@ -233,6 +233,13 @@ TEST_CASE("the executor's checks refuse a move out of the joint limits or out of
   INFO(reach.body);
   CHECK(reach.status == 422);
   CHECK(reach.code() == "motion_refused");
+  // below the workplace table: the collision check of the twin's regions refuses it
+  const auto collision =
+      post("/api/robot/move", {{"pose", {{"position", {-0.45, -0.1, -0.05}}, {"orientation", {0, 0.7071068, 0.7071068, 0}}}},
+                               {"speed", 0.2}});
+  INFO(collision.body);
+  CHECK(collision.status == 422);
+  CHECK_THAT(collision.message(), Catch::Contains("collides with workplace"));
   const auto unknown = post("/api/robot/move", {{"position", "no_such_place"}});
   CHECK(unknown.status == 422);
   CHECK_THAT(unknown.message(), Catch::Contains("no_such_place"));
