@@ -36,12 +36,23 @@ std::array<Eigen::Vector3d, 7> arm_points(const action::Joints& q) {
 
 TwinRobot::TwinRobot(const task::Task& task)
     : task_(task), robot_(std::make_unique<action::SimulatedUr5>(action::SimConfig{}, 0)) {
-  if (!task.files.named_positions.empty() && std::filesystem::exists(task.files.named_positions))
+  if (!task.files.named_positions.empty() && std::filesystem::exists(task.files.named_positions)) {
+    positions_time_ = std::filesystem::last_write_time(task.files.named_positions);
     positions_ = action::NamedPositions::load(task.files.named_positions);
+  }
   planning_ = std::make_unique<detail::TwinPlanning>(task, positions_);
 }
 
 TwinRobot::~TwinRobot() = default;
+
+void TwinRobot::refresh_positions() {
+  if (task_.files.named_positions.empty()) return;
+  std::error_code ec;
+  const auto time = std::filesystem::last_write_time(task_.files.named_positions, ec);
+  if (ec || time == positions_time_) return;
+  positions_ = action::NamedPositions::load(task_.files.named_positions);  // throws naming the problem
+  positions_time_ = time;
+}
 
 action::Program TwinRobot::load(const std::string& skill, const nlohmann::json& parameters) const {
   // The program and the parameters as the skill resolver gives them; the call's win.
@@ -60,6 +71,7 @@ action::Program TwinRobot::load(const std::string& skill, const nlohmann::json& 
 
 void TwinRobot::start(const std::string& skill, const nlohmann::json& parameters, double t) {
   advance_to(t);
+  refresh_positions();
   if (busy()) stop();
   action::InterpreterOptions options;
   options.joint_move = planning_->guard([this] { return gripper_closed(); });

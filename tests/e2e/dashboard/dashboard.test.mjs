@@ -7,7 +7,12 @@
 //      complete a step (return_resin_to_storage completes "return_resin_bottle");
 //   2. a decision appears in the log with its trace (an utterance fires a reactive rule);
 //   3. a manual skill trigger (the Run button) the gates refuse says why; forced, it reaches the simulated robot;
-//   4. the Stop button halts it; a wrong token is refused.
+//   4. the Stop button halts it; a wrong token is refused;
+//   5. the robot control panel (External Control API) drives the simulated arm: a move is
+//      refused while the Stop is latched, Recover releases it, Move reaches the named
+//      position (joints and TCP change), Close / Open move the gripper, Teach saves the pose
+//      under a name (a duplicate is refused) and a move to the taught name comes back to it.
+//   The pattern run uses a copy of the task folder, so teach-in writes there.
 // B. the default source, the workspace twin (a simulated operator doing the task, 4x real
 //   time): the DAG advances by itself, the engine's own decision appears with its trace,
 //   and the robot carries it out.
@@ -48,6 +53,12 @@ fs.mkdirSync(outDir, { recursive: true });
 const token = "e2e-" + Math.random().toString(16).slice(2).padEnd(20, "0");
 const timeoutMs = 20000;
 
+// A copy of the task (without its recorded episodes) for the pattern run's teach-in.
+const patternTask = path.join(outDir, "task-pattern");
+fs.rmSync(patternTask, { recursive: true, force: true });
+fs.cpSync(taskDir, patternTask, { recursive: true, filter: (src) => path.basename(src) !== "episodes" });
+const namedJoints = (name) => JSON.parse(fs.readFileSync(path.join(patternTask, "named_positions.json"), "utf8")).positions[name].joints;
+
 const patternArgs = ["--source", "pattern:320x240@15:300", "--live", "--mode", "bt-only",
   "--set", "workflow_config.monitors.perception.enabled=false",
   // a fast simulated arm, so a whole program runs in a few seconds
@@ -56,8 +67,8 @@ const patternArgs = ["--source", "pattern:320x240@15:300", "--live", "--mode", "
   "--set", "workflow_config.skill_executors.prog.config.linear_velocity=1.0",
   "--set", "workflow_config.skill_executors.prog.config.gripper_stroke_time_s=0.1"];
 
-function startHost(name, extra) {
-  const args = ["--task", taskDir, ...extra,
+function startHost(name, extra, task = taskDir) {
+  const args = ["--task", task, ...extra,
                 "--http", "127.0.0.1:0", "--http-token-env", "AURA_E2E_TOKEN", "--log-level", "warn"];
   const child = spawn(auraHost, args, { env: { ...process.env, AURA_E2E_TOKEN: token }, stdio: ["ignore", "pipe", "pipe"] });
   const log = fs.createWriteStream(path.join(outDir, `aura-host-${name}.log`));
@@ -99,9 +110,9 @@ async function step(name, fn) {
 
 // Runs one aura-host with `extra` arguments, opens the dashboard in a fresh browser
 // profile, runs `checks(page)` and saves a screenshot; the host must exit 0 on SIGINT.
-async function scenario(name, extra, checks) {
+async function scenario(name, extra, checks, task = taskDir) {
   console.log(`-- ${name}`);
-  const { child, url: urlPromise } = startHost(name, extra);
+  const { child, url: urlPromise } = startHost(name, extra, task);
   const profile = fs.mkdtempSync(path.join(os.tmpdir(), "aura-e2e-chromium-"));
   let browser;
   try {
@@ -226,7 +237,72 @@ await scenario("pattern", patternArgs, async (page) => {
     await page.waitForSelector('#monitors tr[data-monitor="perception"]');
     await page.waitForSelector('#objects tr[data-object="resin_bottle"]');
   });
-});
+
+  await robotControl(page);
+}, patternTask);
+
+// The robot control panel against the simulated arm (the pattern run; Stop was pressed last).
+async function robotControl(page) {
+  const joints = () => page.$eval("#robot-joints", (e) => e.dataset.joints ? JSON.parse(e.dataset.joints) : null);
+  const near = (a, b) => Array.isArray(a) && a.every((q, i) => Math.abs(q - b[i]) < 1e-3);
+  const arrives = (target) => page.waitForFunction((t) => {
+    const j = document.querySelector("#robot-joints").dataset.joints;
+    return j && JSON.parse(j).every((q, i) => Math.abs(q - t[i]) < 1e-3) &&
+      document.querySelector("#robot-status").dataset.status === "idle";
+  }, target);
+  const message = (re) => page.waitForFunction((src) => new RegExp(src).test(document.querySelector("#message").textContent), re.source);
+
+  await step("the robot panel reads the arm: joints, TCP, gripper and the named positions", async () => {
+    await page.fill("#token", token);  // the previous step left a wrong one
+    await page.dispatchEvent("#token", "change");
+    await page.waitForSelector('#position-select option[value="mold_above"]', { state: "attached" });
+    const q = await joints();
+    if (!Array.isArray(q) || q.length !== 6) throw new Error(`joints ${JSON.stringify(q)}`);
+    if (!/^xyz /.test(await page.textContent("#robot-tcp"))) throw new Error("no TCP pose shown");
+  });
+
+  await step("Move is refused while the Stop is latched; Recover releases it; Move reaches the named position", async () => {
+    const target = namedJoints("mold_above");
+    const before = await joints();
+    if (near(before, target)) throw new Error("the arm is already at mold_above");
+    const tcpBefore = await page.textContent("#robot-tcp");
+    await page.selectOption("#position-select", "mold_above");
+    await page.click("#move-position");
+    await message(/^stop_latched: .*POST \/api\/robot\/recover/);
+    await page.click("#recover");
+    await message(/nothing to clear/);
+    await page.click("#move-position");
+    await message(/^started operator:move_to_position\(mold_above\)/);
+    await arrives(target);
+    if ((await page.textContent("#robot-tcp")) === tcpBefore) throw new Error("the TCP pose did not change");
+  });
+
+  await step("Close and Open move the gripper", async () => {
+    await page.click("#gripper-close");
+    await page.waitForFunction(() => Number(document.querySelector("#robot-gripper").dataset.gripper) > 0.99);
+    await page.waitForSelector('#robot-status[data-status="idle"]');
+    await page.click("#gripper-open");
+    await page.waitForFunction(() => Number(document.querySelector("#robot-gripper").dataset.gripper) < 0.01);
+    await page.waitForSelector('#robot-status[data-status="idle"]');
+  });
+
+  await step("Teach saves the pose under a name, refuses a duplicate, and a move to the taught name comes back", async () => {
+    const taughtAt = await joints();
+    await page.fill("#teach-name", "e2e_taught");
+    await page.click("#teach");
+    await message(/^taught 'e2e_taught'/);
+    if (!near(namedJoints("e2e_taught"), taughtAt)) throw new Error("named_positions.json does not hold the taught joints");
+    await page.waitForSelector('#position-select option[value="e2e_taught"]', { state: "attached" });
+    await page.click("#teach");
+    await message(/^duplicate_position: /);
+    await page.selectOption("#position-select", "home");
+    await page.click("#move-position");
+    await arrives(namedJoints("home"));
+    await page.selectOption("#position-select", "e2e_taught");
+    await page.click("#move-position");
+    await arrives(taughtAt);
+  });
+}
 
 const completed = (page) => page.$$eval('#dag .node[data-status="completed"]', (nodes) => nodes.length);
 

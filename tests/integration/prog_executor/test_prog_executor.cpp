@@ -508,7 +508,7 @@ TEST_CASE("maintain: the twin has nothing to clear; an unknown action is not sup
   CHECK(answer["backend"] == "sim");
   CHECK(answer["message"] == "nothing to clear: the simulated twin has no protective or emergency stop");
   CHECK(maintain(in, "reboot", answer) == AURA_NOT_SUPPORTED);
-  CHECK(answer == "prog: maintain: unknown action 'reboot' (this executor knows clear_protective_stop and robot_state)");
+  CHECK(answer == "prog: maintain: unknown action 'reboot' (this executor knows clear_protective_stop, robot_state and teach)");
 }
 
 TEST_CASE("backend ur: a protective stop mid-run is cleared through maintain once the controller allows it") {

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -40,7 +41,8 @@ class TwinRobot {
   ~TwinRobot();
 
   // Starts `skill` (its program with its bound parameters, `parameters` over them) at media
-  // time t. Throws std::runtime_error when the program does not load.
+  // time t. Throws std::runtime_error when the program does not load. The task's
+  // named_positions.json is read again first when it changed (a teach-in during the run).
   void start(const std::string& skill, const nlohmann::json& parameters, double t);
   void stop();  // ends the current run at once (cancelled)
   void advance_to(double t);
@@ -63,8 +65,11 @@ class TwinRobot {
  private:
   action::Program load(const std::string& skill, const nlohmann::json& parameters) const;
 
+  void refresh_positions();
+
   const task::Task& task_;
   action::NamedPositions positions_;
+  std::optional<std::filesystem::file_time_type> positions_time_;  // of the file positions_ came from
   std::unique_ptr<action::SimulatedUr5> robot_;
   std::unique_ptr<detail::TwinPlanning> planning_;
   std::unique_ptr<action::Interpreter> interpreter_;

@@ -352,6 +352,7 @@ function onUpdate(u) {
   run.dataset.state = u.running ? "running" : "ended";
   run.textContent = u.running ? "running" : u.complete ? "ended (complete)" : "ended";
   renderRobot(u.robot);
+  renderControl(u.robot.report);
   const stepsText = JSON.stringify(u.steps || {});
   if (stepsText !== state.last.steps) {
     state.last.steps = stepsText;
@@ -371,6 +372,46 @@ function onUpdate(u) {
   refreshFrame(u.frame);
 }
 
+// ---- robot control (External Control API): pose readout, moves, gripper, teach-in ---------
+function renderControl(report) {
+  const r = report || {};
+  const joints = $("#robot-joints");
+  if (Array.isArray(r.joints)) {
+    joints.dataset.joints = JSON.stringify(r.joints);
+    joints.textContent = r.joints.map((q) => fmt(q, 3)).join("  ");
+  }
+  if (r.tcp && Array.isArray(r.tcp.position)) {
+    $("#robot-tcp").textContent = `xyz ${r.tcp.position.map((v) => fmt(v, 3)).join(" ")} · q ${r.tcp.orientation.map((v) => fmt(v, 3)).join(" ")}`;
+  }
+  if (typeof r.gripper === "number") {
+    const g = $("#robot-gripper");
+    g.dataset.gripper = String(r.gripper);
+    g.textContent = r.gripper <= 0.01 ? "open" : r.gripper >= 0.99 ? "closed" : fmt(r.gripper, 2);
+  }
+  const names = Array.isArray(r.positions) ? r.positions : null;
+  if (names && JSON.stringify(names) !== state.last.positions) {
+    state.last.positions = JSON.stringify(names);
+    const select = $("#position-select");
+    const chosen = select.value;
+    select.replaceChildren(...names.map((n) => el("option", { value: n }, n)));
+    if (names.includes(chosen)) select.value = chosen;
+  }
+}
+
+function initControl() {
+  $("#move-position").addEventListener("click", () => {
+    const position = $("#position-select").value;
+    if (position) act("/api/robot/move", { position, linear: $("#move-linear").checked });
+  });
+  $("#gripper-open").addEventListener("click", () => act("/api/robot/gripper", { action: "open" }));
+  $("#gripper-close").addEventListener("click", () => act("/api/robot/gripper", { action: "close" }));
+  $("#teach").addEventListener("click", () => {
+    const name = $("#teach-name").value.trim();
+    if (!name) return say("teach: type a name for the current pose first", true);
+    act("/api/robot/teach", { name, replace: $("#teach-replace").checked });
+  });
+}
+
 function connect() {
   const source = new EventSource("/api/events");
   source.addEventListener("update", (e) => onUpdate(JSON.parse(e.data)));
@@ -384,6 +425,7 @@ function connect() {
 async function start() {
   $("#stop").addEventListener("click", () => act("/api/robot/stop"));
   $("#recover").addEventListener("click", () => act("/api/robot/recover"));
+  initControl();
   $("#utterance-form").addEventListener("submit", (e) => {
     e.preventDefault();
     const text = $("#utterance").value.trim();
