@@ -46,3 +46,10 @@ if(TARGET aura-host)
     COMMAND aura-host --task ${task} --source pattern:64x48@10:1 --http 127.0.0.1:0
             --set workflow_config.monitors.perception.enabled=false)
 endif()
+
+# The robot-level External Control API: moves, gripper, teach-in and their gates.
+aura_add_test(test_api_robot SOURCES test_api_robot.cpp LIBRARIES aura_api)
+if(TARGET test_api_robot)
+  add_dependencies(test_api_robot aura_plugins)
+  set_tests_properties(test_api_robot PROPERTIES TIMEOUT 180)
+endif()
