@@ -178,6 +178,11 @@ void append_gate_failure(std::string& out, const SkillGates& gates, const GatePo
         out += ")";
       }
       break;
+    case Gate::affordance:
+      out += "affordance: infeasible (";
+      for (std::size_t i = 0; i < gates.affordance.size(); ++i) put(out, i ? "; " : "", gates.affordance[i]);
+      out += ")";
+      break;
   }
 }
 

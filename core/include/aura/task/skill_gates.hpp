@@ -44,6 +44,10 @@ enum class Gate : std::uint8_t {
   instances,          // a template: no argument set meets the preconditions
   preconditions,      // the skill's preconditions do not hold
   human,              // human priority: the human is actively working
+  // The affordance monitor marks the skill infeasible (extensions.affordance). Never set by
+  // check_skill_gates(): a caller that honours the monitor's verdict (the hybrid_bt
+  // engine's "affordance.gate") sets it, with the monitor's reasons, after the others pass.
+  affordance,
 };
 
 struct SkillGates {
@@ -59,6 +63,7 @@ struct SkillGates {
   std::size_t instances_exhausted = 0;  // argument sets that failed max_attempts runs
   Evaluation preconditions;          // read when the skill has preconditions
   HumanActivity human;
+  std::vector<std::string_view> affordance;  // affordance: the monitor's reasons (borrowed from the snapshot)
   bool passed() const { return failed == Gate::none; }
 };
 

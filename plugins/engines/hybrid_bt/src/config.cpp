@@ -63,6 +63,12 @@ const char* engine_config_schema() {
       },
       "patternProperties": {"^x-": true},
       "additionalProperties": false
+    },
+    "affordance": {
+      "type": "object",
+      "properties": {"gate": {"type": "boolean"}},
+      "patternProperties": {"^x-": true},
+      "additionalProperties": false
     }
   },
   "patternProperties": {"^x-": true},
@@ -111,6 +117,9 @@ EngineConfig parse_engine_config(const nlohmann::json& config, const std::string
     out.planner_referee = planner->value("referee", out.planner_referee);
     out.planner_max_depth = planner->value("max_depth", out.planner_max_depth);
     out.planner_max_expansions = planner->value("max_expansions", out.planner_max_expansions);
+  }
+  if (auto affordance = config.find("affordance"); affordance != config.end()) {
+    if (auto gate = affordance->find("gate"); gate != affordance->end()) out.affordance_gate = gate->get<bool>();
   }
   return out;
 }

@@ -50,11 +50,43 @@ task::GatePolicy Gates::policy() const {
           &tree_.human_agents};
 }
 
+const nlohmann::json* affordance_reasons(const SnapshotView& view, const task::Skill& skill, bool* known) {
+  if (known) *known = false;
+  const auto& snapshot = view.json();
+  const auto ext = snapshot.find("extensions");
+  if (ext == snapshot.end() || !ext->is_object()) return nullptr;
+  const auto verdict = ext->find("affordance");
+  if (verdict == ext->end() || !verdict->is_object()) return nullptr;
+  const std::string& id = skill.instance_of ? *skill.instance_of : skill.id;
+  if (const auto feasible = verdict->find("feasible"); feasible != verdict->end() && feasible->is_array()) {
+    for (const auto& name : *feasible) {
+      if (name.is_string() && name.get_ref<const std::string&>() == id) {
+        if (known) *known = true;
+        return nullptr;
+      }
+    }
+  }
+  const auto infeasible = verdict->find("infeasible");
+  if (infeasible == verdict->end() || !infeasible->is_object()) return nullptr;
+  const auto reasons = infeasible->find(id);
+  if (reasons == infeasible->end() || !reasons->is_array()) return nullptr;
+  if (known) *known = true;
+  return &*reasons;
+}
+
 GateResult Gates::skill(const SkillLeaf& leaf, bool check_robot, bool asked) {
   GateResult out;
   static_cast<task::SkillGates&>(out) = task::check_skill_gates(*leaf.skill, leaf.instances, leaf.touched_objects, policy(),
                                                                 view_, check_robot, asked, active_work_);
   out.leaf = &leaf;
+  if (!tree_.affordance_gate || !out.passed()) return out;
+  out.affordance_checked = true;
+  if (const nlohmann::json* reasons = affordance_reasons(view_, *leaf.skill, &out.affordance_verdict)) {
+    out.failed = Gate::affordance;
+    for (const auto& reason : *reasons)
+      if (reason.is_string()) out.affordance.push_back(reason.get_ref<const std::string&>());
+    if (out.affordance.empty()) out.affordance.push_back("no reason given");
+  }
   return out;
 }
 

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "aura/json/schema.hpp"
+#include "auraplug/hybrid_bt/gates.hpp"
 
 namespace aura::hybrid_bt {
 
@@ -181,9 +182,14 @@ nlohmann::json request_answer_schema(const CompiledTree& tree, const std::vector
 
 nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView& view, const ModelSituation& situation) {
   const auto& task = *tree.task;
+  // The gates left out what the affordance monitor marks infeasible; a situation built
+  // elsewhere is held to the same (the model never sees an infeasible candidate).
+  std::vector<std::size_t> offered;
+  for (std::size_t index : situation.candidates)
+    if (!tree.affordance_gate || !affordance_reasons(view, *tree.skills.at(index).skill)) offered.push_back(index);
   nlohmann::json candidates = nlohmann::json::array();
   nlohmann::json values = nlohmann::json::object();
-  for (std::size_t index : situation.candidates) {
+  for (std::size_t index : offered) {
     const auto& skill = *tree.skills.at(index).skill;
     nlohmann::json entry = {{"id", skill.id}, {"category", skill.category}, {"description", skill.description}};
     if (is_template(skill)) {
@@ -222,7 +228,7 @@ nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView&
   request["response_format"] = {{"type", "json_schema"},
                                 {"json_schema", {{"name", "aura_decision"},
                                                  {"strict", true},
-                                                 {"schema", request_answer_schema(tree, situation.candidates)}}}};
+                                                 {"schema", request_answer_schema(tree, offered)}}}};
   if (!tree.config.model_endpoint.empty()) request["x-aura-endpoint"] = tree.config.model_endpoint;
   return request;
 }

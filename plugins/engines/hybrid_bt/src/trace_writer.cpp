@@ -47,6 +47,10 @@ void append_passed(std::string& out, const GateResult& gates) {
     separate(out, start);
     append_facts(out, gates.preconditions.facts);
   }
+  if (gates.affordance_checked) {
+    separate(out, start);
+    out += gates.affordance_verdict ? "affordance feasible" : "no affordance verdict yet";
+  }
 }
 
 void append_timer(std::string& out, const TimerCheck& timer) {

@@ -243,6 +243,11 @@ void bind_config(CompiledTree& tree, std::vector<Diagnostic>& problems) {
 
 }  // namespace
 
+bool affordance_monitor_enabled(const task::Task& task) {
+  const auto& monitors = task.profile.workflow.monitors;
+  return std::any_of(monitors.begin(), monitors.end(), [](const auto& use) { return use.enabled && use.plugin == "affordance"; });
+}
+
 CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineConfig& config) {
   if (!task) throw std::invalid_argument("compile_tree: no task");
   CompiledTree tree;
@@ -260,6 +265,7 @@ CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineCo
   bind_config(tree, problems);
   tree.intent_confidence_field = resolve_confidence_field(*task, config, problems);
   tree.confidence_threshold = task->profile.intent.confidence_threshold;
+  tree.affordance_gate = config.affordance_gate.value_or(affordance_monitor_enabled(*task));
 
   if (!problems.empty()) throw DiagnosticError(std::move(problems));
   return tree;

@@ -17,7 +17,10 @@
 //                                            "fallback" (bt-only; hybrid when no model answers)
 //                                            or "first" (hybrid: the planner, not the model)
 //                "referee": true,            hybrid: refuse a model move that cannot reach the goal
-//                "max_depth": 16, "max_expansions": 20000}}  the search's limits
+//                "max_depth": 16, "max_expansions": 20000},  the search's limits
+//    "affordance": {"gate": true}}           refuse a skill the affordance monitor marks
+//                                            infeasible (extensions.affordance); default: on
+//                                            when workflow_config enables an affordance monitor
 // Unknown keys are errors unless they start with "x-". parse_engine_config() validates
 // against engine_config_schema() and throws aura::DiagnosticError naming the pointer.
 #pragma once
@@ -51,6 +54,7 @@ struct EngineConfig {
   bool planner_referee = true;
   int planner_max_depth = 16;
   int planner_max_expansions = 20000;
+  std::optional<bool> affordance_gate;  // unset: on iff an affordance monitor is enabled (compile_tree)
 };
 
 // The JSON Schema the plugin publishes (config_schema) and validates against.

@@ -11,6 +11,7 @@
 //   - no repetition: a skill that is running, succeeded, or has used max_attempts runs
 //     (extensions.skills in the snapshot) never starts again;
 //   - the robot is idle and the skill's preconditions hold.
+//   - affordance (config "affordance.gate"): the affordance monitor does not mark it infeasible.
 // A model answer that is malformed, outside the catalog or the candidates, or fails a
 // gate becomes WAIT with the reason in the trace; it never reaches the robot. An answer
 // running a template skill carries its arguments ("parameters"): every parameter_kinds

@@ -32,7 +32,16 @@ using task::HumanActivity;
 
 struct GateResult : task::SkillGates {
   const SkillLeaf* leaf = nullptr;
+  // The affordance gate was checked (tree.affordance_gate and the core gates passed);
+  // affordance_verdict: the monitor had a verdict on the skill (none yet: it passes).
+  bool affordance_checked = false;
+  bool affordance_verdict = false;
 };
+
+// The affordance monitor's reasons for `skill` (a bound template: its template's) from
+// extensions.affordance.infeasible in the snapshot; nullptr when it marks it feasible or
+// has no verdict. *known: it has a verdict (listed feasible or infeasible).
+const nlohmann::json* affordance_reasons(const SnapshotView& view, const task::Skill& skill, bool* known = nullptr);
 
 // A timer rule: due, or when it will be (every_s: next_at; after_s: due_at, fired_once).
 struct TimerCheck {
@@ -93,7 +102,8 @@ class Gates {
  public:
   Gates(const CompiledTree& tree, const SnapshotView& view) : tree_(tree), view_(view) {}
 
-  // Every gate of `leaf` in order, stopping at the first that fails. A template (or its
+  // Every gate of `leaf` in order, stopping at the first that fails; last, when the tree's
+  // affordance gate is on, the affordance monitor's verdict (Gate::affordance). A template (or its
   // instance) runs once per argument set: for it, no repetition is "not running" and fewer
   // than max_attempts failed runs with those arguments. check_robot: the dispatch branch
   // checks the robot once for all its leaves. asked: a gesture or utterance asked, so human

@@ -85,6 +85,10 @@ struct CompiledTree {
   std::string intent_confidence_field;          // empty: no low-confidence check
   double confidence_threshold = 0.5;
   bool has_timers = false;
+  // The affordance gate (config "affordance.gate"; unset: on iff workflow_config enables a
+  // monitor of plugin "affordance"): a skill the monitor's latest verdict marks infeasible
+  // is refused by the gates and left out of the model's candidates.
+  bool affordance_gate = false;
 
   const SkillLeaf* find_skill(std::string_view id) const;
   // A skill id, or an abstract action the profile's action_mapping maps to a skill id.
@@ -108,6 +112,9 @@ using task::touched_objects;
 // Throws aura::DiagnosticError when the config does not fit the task (an active_work
 // condition that does not parse or bind, a confidence field that is no numeric variable).
 CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineConfig& config);
+
+// workflow_config enables a monitor of plugin "affordance" (the affordance gate's default).
+bool affordance_monitor_enabled(const task::Task& task);
 
 // Indented text, one node per line, with each leaf's condition and outcome.
 std::string tree_to_text(const CompiledTree& tree);
