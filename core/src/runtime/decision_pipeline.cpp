@@ -130,7 +130,8 @@ void DecisionPipeline::act(const Decision& d, double t) {
 
 void DecisionPipeline::start_skill(const Decision& d, double t) {
   const std::string& skill = d.skill();
-  if (dispatcher_.busy()) {
+  const bool busy = dispatcher_.busy();
+  if (busy && !may_interrupt(d)) {
     spdlog::warn("decision EXECUTE_ACTION {} ignored: the robot is running '{}'", skill, dispatcher_.current()->skill);
     return;
   }
@@ -141,10 +142,11 @@ void DecisionPipeline::start_skill(const Decision& d, double t) {
     ledger_.rejected(skill, why, t);
     return;
   }
+  if (busy) interrupt(d, t);
   try {
     const nlohmann::json parameters = d.parameters.value_or(nlohmann::json::object());
     dispatcher_.start(skill, parameters, t);
-    ledger_.started(skill, parameters, t);
+    ledger_.started(skill, parameters, t, decision_origin(d));
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     ledger_.rejected(skill, e.what(), t);

@@ -4,7 +4,8 @@
 // Decision (a malformed answer becomes WAIT, its problem logged and in the trace), adds
 // the cause (the trigger and the first digest change of the cycle), records it (the world
 // model's decision history, decisions.jsonl, the status, --print-decisions) and acts on it:
-// EXECUTE_ACTION starts the skill unless the robot is busy or a safety rule holds, ABORT
+// EXECUTE_ACTION starts the skill unless the robot is busy (or the decision interrupts the
+// running interruptible skill: it is cancelled first, interruption.cpp) or a safety rule holds, ABORT
 // cancels the running skill, COMPLETE_TASK completes the task, SPEAK and ASK_HUMAN become
 // robot_speech / robot_question events. enforce_safety() runs every safety rule after each
 // commit and stops the robot for an ABORT rule; an operator's skill request takes the same
@@ -34,6 +35,10 @@
 #include "skill_ledger.hpp"
 
 namespace aura::runtime {
+
+// Who a decision comes from, as a run records it (started_by): its "origin" ("operator",
+// "safety_guard"), else the engine's "source" ("auto:<id>", "reactive:<rule>", ...), else "".
+std::string decision_origin(const decision::Decision& d);
 
 class DecisionPipeline {
  public:
@@ -75,6 +80,11 @@ class DecisionPipeline {
   void print(const decision::Decision& d, double t);
   void act(const decision::Decision& d, double t);
   void start_skill(const decision::Decision& d, double t);
+  // interruption.cpp: `d` names the running run in "interrupts" and its skill is
+  // interruptible (else `d` is ignored: the run finishes first); interrupt() cancels it
+  // through the executor and records it (SkillLedger::interrupted).
+  bool may_interrupt(const decision::Decision& d) const;
+  void interrupt(const decision::Decision& d, double t);
 
   const task::Task& task_;
   const RunOptions& options_;

@@ -65,7 +65,9 @@ nlohmann::json SkillLedger::skill_patch(const std::string& skill, const nlohmann
   return {{"extensions", {{"skills", {{skill, entry}}}}}};
 }
 
-void SkillLedger::started(const std::string& skill, const nlohmann::json& parameters, double t) {
+void SkillLedger::started(const std::string& skill, const nlohmann::json& parameters, double t,
+                          const std::string& started_by) {
+  skill_status_[skill]["started_by"] = started_by;
   nlohmann::json patch = skill_patch(skill, parameters, "running", t);
   patch["robot"] = {{"status", "busy"}};
   patch["events"] = nlohmann::json::array({{{"type", "skill_started"}, {"skill", skill}}});
@@ -88,6 +90,13 @@ void SkillLedger::finished(const SkillRun& run, double t) {
   patch["robot"] = {{"status", "idle"}};
   patch["events"] =
       nlohmann::json::array({{{"type", "skill_" + status}, {"skill", run.skill}, {"message", run.message}}});
+  apply_runtime_patch(world_, outputs_, std::move(patch), t);
+}
+
+void SkillLedger::interrupted(const SkillRun& run, double t, const std::string& by) {
+  finished(run, t);
+  nlohmann::json patch = {{"extensions", {{"skills", {{run.skill, recovered_entry(run)}}}}}};
+  patch["events"] = nlohmann::json::array({{{"type", "skill_interrupted"}, {"skill", run.skill}, {"by", by}}});
   apply_runtime_patch(world_, outputs_, std::move(patch), t);
 }
 

@@ -4,8 +4,11 @@
 // running, robot busy, skill_started), a run finished (the skill's effects on success, its
 // status, robot idle, skill_<status>), a start refused (skill_rejected). Each write is
 // applied at once and logged to evidence.jsonl. The ledger keeps extensions.skills.<id>:
-// {status, runs, failures, recovered, last_start, last_end, instances: [{parameters, ...}]}
-// (one instance per argument set of a template skill). THREAD: cycle thread only.
+// {status, runs, failures, recovered, last_start, last_end, started_by, instances:
+// [{parameters, ...}]} (one instance per argument set of a template skill; started_by: the
+// source of the decision that started the last run, "operator" for a manual trigger, which
+// the engine reads to decide whether a reactive decision may interrupt it).
+// THREAD: cycle thread only.
 #pragma once
 
 #include <map>
@@ -36,8 +39,12 @@ class SkillLedger {
   SkillLedger(const task::Task& task, world::WorldModel& world, RunOutputs& outputs)
       : task_(task), world_(world), outputs_(outputs) {}
 
-  void started(const std::string& skill, const nlohmann::json& parameters, double t);
+  void started(const std::string& skill, const nlohmann::json& parameters, double t, const std::string& started_by = "");
   void finished(const SkillRun& run, double t);
+  // A run cancelled because a higher-priority decision interrupted it (`by`: that
+  // decision's source): finished as cancelled, an "skill_interrupted" event, and forgiven
+  // like a recovered run, so the interrupted skill may start again when its gates pass.
+  void interrupted(const SkillRun& run, double t, const std::string& by);
   void rejected(const std::string& skill, const std::string& why, double t);
   // The skill's extensions.skills entry with one more "recovered" run (also under the
   // instance of the run's arguments): a run a safety stop ended no longer counts.

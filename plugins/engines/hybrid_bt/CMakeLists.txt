@@ -7,6 +7,7 @@ add_library(aura_hybrid_bt_core STATIC
   src/decision.cpp
   src/engine.cpp
   src/gates.cpp
+  src/interruption.cpp
   src/model_prompt.cpp
   src/planner.cpp
   src/tick.cpp

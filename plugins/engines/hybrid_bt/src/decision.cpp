@@ -15,6 +15,7 @@ nlohmann::json Decision::to_json(bool with_timers) const {
   out["source"] = source;
   out["trace"] = trace;
   out["nodes_visited"] = nodes_visited;
+  if (!interrupts.empty()) out["interrupts"] = interrupts;
   if (with_timers) {
     nlohmann::json fired = nlohmann::json::object();
     for (const auto& [id, t] : timers) fired[id] = t;

@@ -163,10 +163,33 @@ ReactiveCheck Gates::reactive(const ReactiveLeaf& leaf, const std::map<std::stri
   if (leaf.decision == DecisionType::execute_action) {
     out.gates_checked = true;
     const bool asked = rule.on == Trigger::gesture || rule.on == Trigger::utterance;
-    out.gates = skill(tree_.skills[leaf.skill], /*check_robot=*/true, asked);
+    const auto rank = static_cast<std::size_t>(&leaf - tree_.reactive.data());
+    out.interruption = check_interruption(tree_, view_, rank, *tree_.skills[leaf.skill].skill);
+    out.gates = skill(tree_.skills[leaf.skill], /*check_robot=*/!out.interruption.allowed, asked);
     if (!out.gates.passed()) return out;
   }
   out.fired = true;
+  return out;
+}
+
+PhraseCheck Gates::phrase(const std::vector<bool>& handled) {
+  PhraseCheck out;
+  const auto& events = view_.events();
+  for (std::size_t i = 0; i < events.size() && !out.phrase; ++i) {
+    if ((i < handled.size() && handled[i]) || event_string(events[i], "type") != "utterance") continue;
+    const std::string_view text = event_string(events[i], "text");
+    for (const auto& phrase : tree_.phrases) {
+      if ((!out.phrase || phrase.words.size() > out.phrase->words.size()) && names_phrase(text, phrase.words)) {
+        out.phrase = &phrase;
+        out.event = i;
+        out.utterance = text;
+      }
+    }
+  }
+  if (!out.phrase) return out;
+  const SkillLeaf& leaf = tree_.skills[out.phrase->skill];
+  out.interruption = check_interruption(tree_, view_, tree_.reactive.size(), *leaf.skill);
+  out.gates = skill(leaf, /*check_robot=*/!out.interruption.allowed, /*asked=*/true);
   return out;
 }
 

@@ -47,9 +47,24 @@ bool Tick::reactive() {
     else
       decide(leaf.decision, leaf.label, rule.message, 1.0);
     if (rule.on == task::ReactiveRule::Trigger::timer) memory_.timers[rule.id] = view_.t();
+    if (check.interruption.allowed) out_.interrupts = check.interruption.running->id;
     return true;
   }
-  return false;
+  return mapped_phrase();
+}
+
+// The reactive branch's last leaf: an utterance naming an action_mapping phrase.
+bool Tick::mapped_phrase() {
+  if (tree_.phrases.empty()) return false;
+  const PhraseCheck check = gates_.phrase(handled_);
+  writer_.phrase(check);
+  if (check.event) handled_[*check.event] = true;  // named a phrase: not the fallback's
+  if (!check.fired()) return false;
+  path_ = {Branch::reactive, tree_.reactive.size(), true};
+  const SkillLeaf& leaf = tree_.skills[check.phrase->skill];
+  decide(DecisionType::execute_action, std::string(kActionMappingLabel), "", 1.0, leaf.skill, &leaf.target);
+  if (check.interruption.allowed) out_.interrupts = check.interruption.running->id;
+  return true;
 }
 
 std::vector<std::size_t> Tick::dispatch() {

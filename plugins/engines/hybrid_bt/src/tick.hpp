@@ -48,6 +48,7 @@ class Tick {
  private:
   bool safety();
   bool reactive();
+  bool mapped_phrase();  // the action_mapping leaf (interruption.hpp)
   std::vector<std::size_t> dispatch();  // the eligible dispatch leaves
   bool fallback(const std::vector<std::size_t>& eligible);
   void idle();

@@ -125,6 +125,17 @@ void append_confidence_note(std::string& out, const CompiledTree& tree, const Co
   }
 }
 
+// After a skill's gates: the run it interrupts, or why the running one is not interrupted.
+void append_interruption(std::string& out, const Interruption& interruption, const GateResult& gates) {
+  if (!interruption.running) return;
+  if (interruption.allowed) {
+    if (gates.passed())
+      put(out, "; interrupts ", interruption.running->id, " (interruptible, started by ", or_unknown(interruption.started_by), ")");
+    return;
+  }
+  if (gates.failed == Gate::robot) put(out, " (running ", interruption.running->id, ": ", interruption.why_not, ")");
+}
+
 }  // namespace
 
 void append_number(std::string& out, double value) {
@@ -188,8 +199,22 @@ void TraceWriter::reactive(const ReactiveCheck& check) {
   if (check.gates_checked) {
     put(out, "; ", tree_.skills[leaf.skill].skill->id);
     append_gates(out, tree_, check.gates);
+    append_interruption(out, check.interruption, check.gates);
   }
   if (check.fired) put(out, " → ", to_string(leaf.decision));
+}
+
+void TraceWriter::phrase(const PhraseCheck& check) {
+  std::string& out = line(kActionMappingLabel);
+  if (!check.phrase) {
+    put(out, kFail, "no unhandled utterance naming an action_mapping phrase");
+    return;
+  }
+  out += check.fired() ? kPass : kFail;
+  put(out, "utterance \"", check.utterance, "\" names ", check.phrase->key, "; ", tree_.skills[check.phrase->skill].skill->id);
+  append_gates(out, tree_, check.gates);
+  append_interruption(out, check.interruption, check.gates);
+  if (check.fired()) put(out, " → ", to_string(DecisionType::execute_action));
 }
 
 void TraceWriter::dispatch_empty() { trace_.emplace_back("dispatch: no skills with trigger steps"); }

@@ -137,7 +137,7 @@ std::size_t CompiledTree::nodes_visited(const TickPath& path) const {
   if (config.mode == Mode::llm_only) return count + 1;  // the model leaf
   count += 1;  // the reactive branch
   if (path.decided == Branch::reactive) return count + path.leaf + 1;
-  count += reactive.size() + 1 + (path.dispatch_leaves ? dispatch.size() : 0);
+  count += reactive.size() + (phrases.empty() ? 0 : 1) + 1 + (path.dispatch_leaves ? dispatch.size() : 0);
   if (path.decided == Branch::dispatch) return count;
   count += 1;  // the fallback leaf
   if (path.decided == Branch::fallback) return count;
@@ -259,6 +259,7 @@ CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineCo
 
   add_skill_leaves(tree);
   add_reactive_leaves(tree, problems);
+  tree.phrases = compile_phrases(tree);
   tree.human_agents = task::human_agents(*task);
   tree.terminal_steps = task->dag.terminal;
 
@@ -348,6 +349,12 @@ std::vector<PrintNode> print_nodes(const CompiledTree& tree) {
     std::string result = outcome(leaf.decision, leaf.rule->message);
     if (leaf.decision == DecisionType::execute_action) result += " " + tree.skills[leaf.skill].skill->id;
     nodes.push_back({"reactive_" + leaf.rule->id, "reactive:" + leaf.rule->id, reactive_trigger(leaf) + " " + result, 2, true});
+  }
+  if (!tree.phrases.empty()) {
+    std::vector<std::string> phrases;
+    for (const auto& phrase : tree.phrases) phrases.push_back(join(phrase.words, " ") + " → " + tree.skills[phrase.skill].skill->id);
+    nodes.push_back({"reactive_action_mapping", std::string(kActionMappingLabel),
+                     "on an unhandled utterance naming " + join(phrases, " | ") + " → EXECUTE_ACTION", 2, true});
   }
   nodes.push_back({"dispatch", "3 dispatch", "robot idle; exactly one eligible skill → EXECUTE_ACTION; two or more → conflict", 1, false});
   for (std::size_t index : tree.dispatch) {

@@ -1,5 +1,5 @@
 aura_add_test(test_engine
-  SOURCES test_affordance_gate.cpp test_branches.cpp test_determinism.cpp test_model.cpp test_parameters.cpp test_planner.cpp test_plugin.cpp test_trace.cpp test_tree.cpp
+  SOURCES test_affordance_gate.cpp test_interruption.cpp test_branches.cpp test_determinism.cpp test_model.cpp test_parameters.cpp test_planner.cpp test_plugin.cpp test_trace.cpp test_tree.cpp
   LIBRARIES aura_hybrid_bt_core aura_world aura_plugin)
 if(TARGET test_engine)
   add_dependencies(test_engine aura_plugin_hybrid_bt)

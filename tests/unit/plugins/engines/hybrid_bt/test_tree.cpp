@@ -81,15 +81,17 @@ TEST_CASE("tree DOT has a node per tree node and an edge per parent link", "[eng
 TEST_CASE("compile_task_tree takes the mode from workflow_config", "[engine][tree]") {
   const auto tree = aura::hybrid_bt::compile_task_tree(engine_test::hand_layup());
   CHECK(tree.config.mode == Mode::hybrid);
-  CHECK(tree.node_count() == 2 + 2 + 1 + 4 + 1 + 4 + 1 + 1);
+  // root, safety + 2, reactive + 4 rules + the action_mapping leaf, dispatch + 4, fallback, idle
+  CHECK(tree.node_count() == 2 + 2 + 1 + 4 + 1 + 1 + 4 + 1 + 1);
 }
 
 TEST_CASE("the nodes a tick visits follow from the tree and where it stopped", "[engine][tree]") {
   using aura::hybrid_bt::Branch;
-  const auto tree = engine_test::tree(Mode::hybrid);  // 2 safety, 4 reactive, 4 dispatch leaves
+  const auto tree = engine_test::tree(Mode::hybrid);  // 2 safety, 4 + 1 (action_mapping) reactive, 4 dispatch leaves
   CHECK(tree.nodes_visited({Branch::safety, 0, true}) == 3);  // root, safety, its first leaf
   CHECK(tree.nodes_visited({Branch::reactive, 1, true}) == 2 + 2 + 1 + 2);
-  CHECK(tree.nodes_visited({Branch::dispatch, 0, true}) == 2 + 2 + 1 + 4 + 1 + 4);
+  CHECK(tree.nodes_visited({Branch::reactive, 4, true}) == 2 + 2 + 1 + 5);  // the action_mapping leaf
+  CHECK(tree.nodes_visited({Branch::dispatch, 0, true}) == 2 + 2 + 1 + 5 + 1 + 4);
   CHECK(tree.nodes_visited({Branch::fallback, 0, true}) == tree.node_count() - 1);
   CHECK(tree.nodes_visited({Branch::idle, 0, true}) == tree.node_count());
   CHECK(tree.nodes_visited({Branch::idle, 0, false}) == tree.node_count() - 4);  // robot busy: no dispatch leaf

@@ -41,10 +41,12 @@ struct Decision {
   std::vector<std::string> trace;           // branches and leaves visited, in order
   std::size_t nodes_visited = 0;            // tree nodes ticked for this decision
   std::map<std::string, double> timers;     // timer rule id -> time it last fired (s)
+  std::string interrupts;                   // EXECUTE_ACTION: the running skill it interrupts; "" none
 
   // {"type", "action" (string|null), "target", "parameters" (EXECUTE_ACTION with a target:
   //  the same object, what the runtime passes to the executor), "confidence", "message",
-  //  "source", "trace", "nodes_visited", "timers" (only when the task has timer rules)}.
+  //  "source", "trace", "nodes_visited", "timers" (only when the task has timer rules),
+//  "interrupts" (only when it interrupts a running skill: its id; interruption.hpp)}.
   nlohmann::json to_json(bool with_timers) const;
 };
 

@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "auraplug/hybrid_bt/interruption.hpp"
 #include "auraplug/hybrid_bt/snapshot_view.hpp"
 #include "auraplug/hybrid_bt/tree.hpp"
 #include "aura/task/expression.hpp"
@@ -62,9 +63,20 @@ struct ReactiveCheck {
   task::Evaluation condition;
   bool gates_checked = false;        // EXECUTE_ACTION and the condition held
   GateResult gates;
+  Interruption interruption;         // EXECUTE_ACTION: the running skill, and whether it may be interrupted
   // The matched event is the rule's once trigger and condition hold, even when the skill's
   // gates then fail: the fallback does not see it as unhandled.
   bool consumed() const { return event && (!condition_checked || condition.holds); }
+};
+
+// The action_mapping leaf: the first unhandled utterance naming a mapped phrase.
+struct PhraseCheck {
+  std::optional<std::size_t> event;  // that utterance's index among the cycle events
+  std::string_view utterance;
+  const MappedPhrase* phrase = nullptr;
+  GateResult gates;                  // its skill's gates (checked when a phrase matched)
+  Interruption interruption;
+  bool fired() const { return phrase && gates.passed(); }
 };
 
 // The fallback's low-intent-confidence check (off: no field, or turned off in the config).
@@ -112,6 +124,8 @@ class Gates {
   // Every catalog skill that passes the gates now (robot included), as indices.
   std::vector<std::size_t> feasible(bool asked);
   ReactiveCheck reactive(const ReactiveLeaf& leaf, const std::map<std::string, double>& timers);
+  // handled: the cycle events a rule consumed (never matched again).
+  PhraseCheck phrase(const std::vector<bool>& handled);
   ConfidenceCheck confidence() const;
   // goal_asked_t: the time of the last goal-driven model call, if any.
   GoalCheck goal(std::optional<double> goal_asked_t);

@@ -38,6 +38,7 @@ class TraceWriter {
   void no_rules(std::string_view branch);  // "safety: no rules"
   void safety(const SafetyLeaf& leaf, const task::Evaluation& evaluation);
   void reactive(const ReactiveCheck& check);
+  void phrase(const PhraseCheck& check);
   void dispatch_empty();
   void dispatch_robot(std::string_view robot);
   void skill(const SkillLeaf& leaf, const GateResult& gates);

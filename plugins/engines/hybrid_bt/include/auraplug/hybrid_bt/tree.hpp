@@ -2,7 +2,9 @@
 //
 // compile_tree() turns a loaded task and the engine config into a priority selector:
 //   1 safety     one leaf per profile safety rule (ABORT or the rule's decision)
-//   2 reactive   one leaf per reactive rule (gesture, utterance, timer, event)
+//   2 reactive   one leaf per reactive rule (gesture, utterance, timer, event), then
+//                reactive:action_mapping when action_mapping names plain skills (an
+//                utterance naming a mapped phrase runs its skill; interruption.hpp)
 //   3 dispatch   one leaf per skill with trigger_after_steps; two or more eligible = conflict
 //   4 fallback   the model (hybrid) or a clarifying question (bt-only), taken on a
 //                conflict, an unhandled gesture/utterance or low intent confidence
@@ -25,6 +27,7 @@
 
 #include "auraplug/hybrid_bt/config.hpp"
 #include "auraplug/hybrid_bt/decision.hpp"
+#include "auraplug/hybrid_bt/interruption.hpp"
 #include "aura/task/skill_gates.hpp"
 #include "aura/task/task.hpp"
 
@@ -89,6 +92,9 @@ struct CompiledTree {
   // monitor of plugin "affordance"): a skill the monitor's latest verdict marks infeasible
   // is refused by the gates and left out of the model's candidates.
   bool affordance_gate = false;
+  // action_mapping keys as utterance phrases (interruption.hpp); when there are any, the
+  // reactive branch ends with the leaf reactive:action_mapping (not in llm-only).
+  std::vector<MappedPhrase> phrases;
 
   const SkillLeaf* find_skill(std::string_view id) const;
   // A skill id, or an abstract action the profile's action_mapping maps to a skill id.
