@@ -51,3 +51,13 @@ if(TARGET test_evidence_limits)
     RUNTIME_TEST_TASK_DIR="${CMAKE_CURRENT_SOURCE_DIR}/task")
   set_tests_properties(test_evidence_limits PROPERTIES TIMEOUT 300)
 endif()
+
+# Interrupting a skill: the real hybrid_bt engine's reactive rule over the timed executor.
+aura_add_test(test_runtime_interrupt SOURCES test_runtime_interrupt.cpp LIBRARIES aura_runtime)
+if(TARGET test_runtime_interrupt)
+  add_dependencies(test_runtime_interrupt ${runtime_test_plugins} aura_plugin_hybrid_bt)
+  target_compile_definitions(test_runtime_interrupt PRIVATE
+    RUNTIME_TEST_PLUGIN_DIR="${RUNTIME_TEST_PLUGIN_DIR}"
+    RUNTIME_TEST_TASK_DIR="${CMAKE_CURRENT_SOURCE_DIR}/task")
+  set_tests_properties(test_runtime_interrupt PROPERTIES TIMEOUT 300)
+endif()
