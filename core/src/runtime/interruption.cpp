@@ -5,6 +5,7 @@
 // `interruptible: false` is never cancelled here (only safety and ABORT stop it).
 #include <spdlog/spdlog.h>
 
+#include "aura/task/skill_gates.hpp"
 #include "decision_pipeline.hpp"
 
 namespace aura::runtime {
@@ -24,7 +25,7 @@ bool DecisionPipeline::may_interrupt(const decision::Decision& d) const {
   if (named == d.extra.end() || !named->is_string() || named->get_ref<const std::string&>() != running->skill) return false;
   if (running->skill == d.skill()) return false;
   const task::Skill* skill = task_.find_skill(running->skill);
-  if (skill && !skill->interruptible) {
+  if (skill && !task::interruptible(task_, *skill)) {
     spdlog::info("'{}' is not interruptible: it finishes before {}", running->skill, d.skill());
     return false;
   }

@@ -61,7 +61,6 @@ Skill Loader::build_skill(const Document& doc, const SkillEntry& entry, const st
   if (const json* p = entry.field("program"); p && p->is_string()) skill.program = p->get<std::string>();
   if (base) skill.instance_of = string_or(s, "instance_of");
   if (const json* d = entry.field("estimated_duration_s"); d && d->is_number()) skill.estimated_duration_s = d->get<double>();
-  if (const json* b = entry.field("interruptible"); b && b->is_boolean()) skill.interruptible = b->get<bool>();
   skill.trigger_after_steps = strings_of(s, "trigger_after_steps");
   if (const json* p = member(s, "parameters"); p && p->is_object())
     for (const auto& [k, v] : p->items())

@@ -62,6 +62,16 @@ std::vector<std::string> touched_objects(const Task& task, const Skill& skill) {
   return {out.begin(), out.end()};
 }
 
+bool interruptible(const Task& task, const Skill& skill) {
+  const Skill* at = &skill;
+  for (int depth = 0; at && depth < 2; ++depth) {  // the skill, then its template (never nested)
+    const auto it = at->definition.find("interruptible");
+    if (it != at->definition.end() && it->is_boolean()) return it->get<bool>();
+    at = at->instance_of ? task.find_skill(*at->instance_of) : nullptr;
+  }
+  return true;
+}
+
 std::vector<std::string> human_agents(const Task& task) {
   std::vector<std::string> out;
   for (const auto& agent : task.scene.agents)

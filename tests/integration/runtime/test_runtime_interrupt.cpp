@@ -111,10 +111,17 @@ TEST_CASE("a reactive rule interrupts an interruptible skill", "[runtime][interr
   REQUIRE(it != decisions.end());
   CHECK((*it)["interrupts"] == "wave");
   CHECK((*it)["source"] == "reactive:urgent_now");
-  bool cancelled = false;
-  for (const auto& row : jsonl(out / "evidence.jsonl"))
-    cancelled = cancelled || (row["patch"].contains("extensions") && row["patch"]["extensions"].contains("rt_executor"));
+  // The runtime published who started the run the engine weighed, and the executor's cancel came.
+  bool cancelled = false, started_by = false;
+  for (const auto& row : jsonl(out / "evidence.jsonl")) {
+    const json& patch = row["patch"];
+    if (!patch.contains("extensions")) continue;
+    cancelled = cancelled || patch["extensions"].contains("rt_executor");
+    if (patch["extensions"].contains("skills") && patch["extensions"]["skills"].contains("wave"))
+      started_by = started_by || patch["extensions"]["skills"]["wave"].value("started_by", "") == "auto:wave";
+  }
   CHECK(cancelled);
+  CHECK(started_by);
 }
 
 TEST_CASE("a non-interruptible skill finishes before the reactive rule's skill", "[runtime][interruptible]") {

@@ -79,6 +79,10 @@ struct GatePolicy {
 bool is_template(const Skill& skill);
 // The scene objects a skill touches: those its parameters name and those its effects write.
 std::vector<std::string> touched_objects(const Task& task, const Skill& skill);
+// robot_skills.json's `interruptible` (an instance inherits its template's; default true):
+// a higher-priority decision may cancel a run of the skill (docs/decision-engine.md,
+// "Interrupting a running skill"); false: a run finishes first unless safety stops it.
+bool interruptible(const Task& task, const Skill& skill);
 // The scene's human agents, in scene order.
 std::vector<std::string> human_agents(const Task& task);
 

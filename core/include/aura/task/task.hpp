@@ -163,9 +163,6 @@ struct Skill {
   Expression preconditions;  // bound; always_true() when none were given
   std::vector<Assignment> effects;  // applied to the world model on completion, in order
   double estimated_duration_s = 0.0;
-  // A higher-priority decision (a reactive rule, the person's request) may cancel a run of
-  // it; false: a run finishes first unless safety stops it (docs/decision-engine.md).
-  bool interruptible = true;
   nlohmann::json definition;  // the robot_skills.json entry as written
 
   // Dispatched by the behaviour tree without a model call when its trigger steps are

@@ -97,7 +97,7 @@ Interruption check_interruption(const CompiledTree& tree, const SnapshotView& vi
   if (!out.running) return out;
   out.started_by = started_by(view, out.running->id);
   if (out.running->id == skill.id) out.why_not = "it is this skill";
-  else if (!out.running->interruptible) out.why_not = "not interruptible: it finishes first";
+  else if (!task::interruptible(*tree.task, *out.running)) out.why_not = "not interruptible: it finishes first";
   else if (out.started_by == "operator") out.why_not = "an operator started it";
   else if (rank_of(tree, out.started_by) <= rank)
     out.why_not = std::string("started by ").append(out.started_by).append(", of equal or higher priority");

@@ -126,6 +126,11 @@ TEST_CASE("a reactive rule interrupts an interruptible skill, not a non-interrup
     CHECK(trace_has(decision, "hand_over_roller ✓ roller.location == tool_rack; interrupts move_resin_to_workplace "
                               "(interruptible, started by auto:move_resin_to_workplace) → EXECUTE_ACTION"));
   }
+  SECTION("the loader reads interruptible: false, and true when absent") {
+    const auto task = fixture_with_interruptible(false);
+    CHECK_FALSE(aura::task::interruptible(*task, task->skills[0]));
+    CHECK(aura::task::interruptible(*task, task->skills[1]));  // move_hardener_to_workplace does not say
+  }
   SECTION("not interruptible: it finishes first") {
     const auto decision = decide(fixture_with_interruptible(false), roller_asked_while_resin_runs);
     INFO(trace_text(decision));
