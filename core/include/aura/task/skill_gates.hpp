@@ -44,6 +44,10 @@ enum class Gate : std::uint8_t {
   instances,          // a template: no argument set meets the preconditions
   preconditions,      // the skill's preconditions do not hold
   human,              // human priority: the human is actively working
+  // The affordance monitor marks the skill infeasible (extensions.affordance). Never set by
+  // check_skill_gates(): a caller that honours the monitor's verdict (the hybrid_bt
+  // engine's "affordance.gate") sets it, with the monitor's reasons, after the others pass.
+  affordance,
 };
 
 struct SkillGates {
@@ -59,6 +63,7 @@ struct SkillGates {
   std::size_t instances_exhausted = 0;  // argument sets that failed max_attempts runs
   Evaluation preconditions;          // read when the skill has preconditions
   HumanActivity human;
+  std::vector<std::string_view> affordance;  // affordance: the monitor's reasons (borrowed from the snapshot)
   bool passed() const { return failed == Gate::none; }
 };
 
@@ -74,6 +79,10 @@ struct GatePolicy {
 bool is_template(const Skill& skill);
 // The scene objects a skill touches: those its parameters name and those its effects write.
 std::vector<std::string> touched_objects(const Task& task, const Skill& skill);
+// robot_skills.json's `interruptible` (an instance inherits its template's; default true):
+// a higher-priority decision may cancel a run of the skill (docs/decision-engine.md,
+// "Interrupting a running skill"); false: a run finishes first unless safety stops it.
+bool interruptible(const Task& task, const Skill& skill);
 // The scene's human agents, in scene order.
 std::vector<std::string> human_agents(const Task& task);
 

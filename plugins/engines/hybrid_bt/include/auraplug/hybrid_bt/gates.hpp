@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "auraplug/hybrid_bt/interruption.hpp"
 #include "auraplug/hybrid_bt/snapshot_view.hpp"
 #include "auraplug/hybrid_bt/tree.hpp"
 #include "aura/task/expression.hpp"
@@ -32,7 +33,16 @@ using task::HumanActivity;
 
 struct GateResult : task::SkillGates {
   const SkillLeaf* leaf = nullptr;
+  // The affordance gate was checked (tree.affordance_gate and the core gates passed);
+  // affordance_verdict: the monitor had a verdict on the skill (none yet: it passes).
+  bool affordance_checked = false;
+  bool affordance_verdict = false;
 };
+
+// The affordance monitor's reasons for `skill` (a bound template: its template's) from
+// extensions.affordance.infeasible in the snapshot; nullptr when it marks it feasible or
+// has no verdict. *known: it has a verdict (listed feasible or infeasible).
+const nlohmann::json* affordance_reasons(const SnapshotView& view, const task::Skill& skill, bool* known = nullptr);
 
 // A timer rule: due, or when it will be (every_s: next_at; after_s: due_at, fired_once).
 struct TimerCheck {
@@ -53,9 +63,20 @@ struct ReactiveCheck {
   task::Evaluation condition;
   bool gates_checked = false;        // EXECUTE_ACTION and the condition held
   GateResult gates;
+  Interruption interruption;         // EXECUTE_ACTION: the running skill, and whether it may be interrupted
   // The matched event is the rule's once trigger and condition hold, even when the skill's
   // gates then fail: the fallback does not see it as unhandled.
   bool consumed() const { return event && (!condition_checked || condition.holds); }
+};
+
+// The action_mapping leaf: the first unhandled utterance naming a mapped phrase.
+struct PhraseCheck {
+  std::optional<std::size_t> event;  // that utterance's index among the cycle events
+  std::string_view utterance;
+  const MappedPhrase* phrase = nullptr;
+  GateResult gates;                  // its skill's gates (checked when a phrase matched)
+  Interruption interruption;
+  bool fired() const { return phrase && gates.passed(); }
 };
 
 // The fallback's low-intent-confidence check (off: no field, or turned off in the config).
@@ -93,7 +114,8 @@ class Gates {
  public:
   Gates(const CompiledTree& tree, const SnapshotView& view) : tree_(tree), view_(view) {}
 
-  // Every gate of `leaf` in order, stopping at the first that fails. A template (or its
+  // Every gate of `leaf` in order, stopping at the first that fails; last, when the tree's
+  // affordance gate is on, the affordance monitor's verdict (Gate::affordance). A template (or its
   // instance) runs once per argument set: for it, no repetition is "not running" and fewer
   // than max_attempts failed runs with those arguments. check_robot: the dispatch branch
   // checks the robot once for all its leaves. asked: a gesture or utterance asked, so human
@@ -102,6 +124,8 @@ class Gates {
   // Every catalog skill that passes the gates now (robot included), as indices.
   std::vector<std::size_t> feasible(bool asked);
   ReactiveCheck reactive(const ReactiveLeaf& leaf, const std::map<std::string, double>& timers);
+  // handled: the cycle events a rule consumed (never matched again).
+  PhraseCheck phrase(const std::vector<bool>& handled);
   ConfidenceCheck confidence() const;
   // goal_asked_t: the time of the last goal-driven model call, if any.
   GoalCheck goal(std::optional<double> goal_asked_t);

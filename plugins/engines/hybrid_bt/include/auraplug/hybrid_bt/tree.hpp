@@ -2,7 +2,9 @@
 //
 // compile_tree() turns a loaded task and the engine config into a priority selector:
 //   1 safety     one leaf per profile safety rule (ABORT or the rule's decision)
-//   2 reactive   one leaf per reactive rule (gesture, utterance, timer, event)
+//   2 reactive   one leaf per reactive rule (gesture, utterance, timer, event), then
+//                reactive:action_mapping when action_mapping names plain skills (an
+//                utterance naming a mapped phrase runs its skill; interruption.hpp)
 //   3 dispatch   one leaf per skill with trigger_after_steps; two or more eligible = conflict
 //   4 fallback   the model (hybrid) or a clarifying question (bt-only), taken on a
 //                conflict, an unhandled gesture/utterance or low intent confidence
@@ -25,6 +27,7 @@
 
 #include "auraplug/hybrid_bt/config.hpp"
 #include "auraplug/hybrid_bt/decision.hpp"
+#include "auraplug/hybrid_bt/interruption.hpp"
 #include "aura/task/skill_gates.hpp"
 #include "aura/task/task.hpp"
 
@@ -85,6 +88,13 @@ struct CompiledTree {
   std::string intent_confidence_field;          // empty: no low-confidence check
   double confidence_threshold = 0.5;
   bool has_timers = false;
+  // The affordance gate (config "affordance.gate"; unset: on iff workflow_config enables a
+  // monitor of plugin "affordance"): a skill the monitor's latest verdict marks infeasible
+  // is refused by the gates and left out of the model's candidates.
+  bool affordance_gate = false;
+  // action_mapping keys as utterance phrases (interruption.hpp); when there are any, the
+  // reactive branch ends with the leaf reactive:action_mapping (not in llm-only).
+  std::vector<MappedPhrase> phrases;
 
   const SkillLeaf* find_skill(std::string_view id) const;
   // A skill id, or an abstract action the profile's action_mapping maps to a skill id.
@@ -108,6 +118,9 @@ using task::touched_objects;
 // Throws aura::DiagnosticError when the config does not fit the task (an active_work
 // condition that does not parse or bind, a confidence field that is no numeric variable).
 CompiledTree compile_tree(std::shared_ptr<const task::Task> task, const EngineConfig& config);
+
+// workflow_config enables a monitor of plugin "affordance" (the affordance gate's default).
+bool affordance_monitor_enabled(const task::Task& task);
 
 // Indented text, one node per line, with each leaf's condition and outcome.
 std::string tree_to_text(const CompiledTree& tree);
