@@ -9,7 +9,7 @@ PACKAGES=(
   libeigen3-dev nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   catch2 libcli11-dev libcurl4-openssl-dev libssl-dev libbenchmark-dev
   libopencv-dev libhdf5-dev libopencv-contrib-dev ffmpeg graphviz
-  libpocketsphinx-dev pocketsphinx-en-us espeak-ng libasound2-dev
+  libpocketsphinx-dev pocketsphinx-en-us espeak-ng libespeak-ng-dev libasound2-dev
   chromium
   libfcl-dev libompl-dev json-schema-test-suite
 )

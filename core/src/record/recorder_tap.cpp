@@ -1,5 +1,12 @@
 #include "aura/record/recorder_tap.hpp"
 
+#include <cstdio>
+#include <filesystem>
+
+#ifdef AURA_HAS_VOICE
+#include "aura/voice/voice.hpp"
+#endif
+
 #include <chrono>
 
 #include <spdlog/spdlog.h>
@@ -100,6 +107,26 @@ void RecorderTap::evidence(const json& row) {
     if (type == "skill_started") recorder_.intervention_start(skill, t);
     else if (type.rfind("skill_", 0) == 0 && type != "skill_rejected") recorder_.intervention_end(skill, t, type.substr(6));
   }
+}
+
+void RecorderTap::speech(const std::string& text, double t, int sample_rate,
+                         const std::vector<std::int16_t>& samples) noexcept {
+#ifdef AURA_HAS_VOICE
+  try {
+    char name[64];
+    std::snprintf(name, sizeof name, "robot_%04llu_t%09.3f.wav", static_cast<unsigned long long>(++speech_count_), t);
+    const std::filesystem::path dir = recorder_.dir() / "speech";
+    std::filesystem::create_directories(dir);
+    voice::Pcm pcm{sample_rate, samples};
+    voice::write_wav(dir / name, pcm);
+    recorder_.session_event({{"type", "robot_speech_audio"}, {"t", t}, {"text", text},
+                             {"wav", std::string("speech/") + name}, {"duration_s", pcm.duration_s()}});
+  } catch (const std::exception& e) {
+    spdlog::error("recording: the robot's speech \"{}\": {}", text, e.what());
+  }
+#else
+  (void)text, (void)t, (void)sample_rate, (void)samples;
+#endif
 }
 
 void RecorderTap::finished(const runtime::RunResult& result) noexcept {

@@ -126,6 +126,7 @@ void DecisionPipeline::act(const Decision& d, double t) {
       break;
     case DecisionType::wait: break;
   }
+  if (after_act_) after_act_(d, t);
 }
 
 void DecisionPipeline::start_skill(const Decision& d, double t) {

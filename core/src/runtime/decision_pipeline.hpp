@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -64,6 +65,10 @@ class DecisionPipeline {
   // "<rule id>: <message>" of the first safety rule that holds now.
   std::optional<std::string> safety_violation() const;
 
+  // Called after every decision is acted on (the runtime's voice and dialogue: SPEAK and
+  // ASK_HUMAN spoken, an answer closing the question's context).
+  void set_after_act(std::function<void(const decision::Decision&, double)> hook) { after_act_ = std::move(hook); }
+
   double last_decide_t() const { return last_decide_t_; }
   std::uint64_t ticks() const { return ticks_; }
   nlohmann::json by_type() const;  // {type: count} for the types that occurred
@@ -92,6 +97,7 @@ class DecisionPipeline {
   std::deque<nlohmann::json> recent_;  // the last 200 rows, for the published status
   double last_decide_t_ = -1e300;
   std::string last_printed_;
+  std::function<void(const decision::Decision&, double)> after_act_;
 };
 
 }  // namespace aura::runtime

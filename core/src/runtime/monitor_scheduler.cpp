@@ -100,6 +100,10 @@ bool MonitorScheduler::pace(const FrameSet& frames) const {
   return true;
 }
 
+void MonitorScheduler::deliver(const nlohmann::json& event) {
+  for (auto& runner : runners_) runner->deliver_event(event);
+}
+
 void MonitorScheduler::deliver_events(const FrameSet& frames, double t) {
   if (frames.events.empty()) return;
   const std::vector<std::string>& monitor_only = source_.info().monitor_only_events;

@@ -47,6 +47,9 @@ class MonitorScheduler {
   // Waits until the frame set is due; false when it is late and dropped (live only).
   bool pace(const FrameSet& frames) const;
   void deliver_events(const FrameSet& frames, double t);
+  // One runtime event to every monitor's on_event (robot_speech, robot_speech_end: the
+  // sound monitor's echo suppression); not a world-model write.
+  void deliver(const nlohmann::json& event);
   void run_monitors(const FrameSet& frames, double t);
   // Submits the held-back evidence whose release time has come.
   void release_deferred(double t);

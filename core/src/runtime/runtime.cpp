@@ -20,6 +20,7 @@
 #include "aura/runtime/skill_dispatcher.hpp"
 #include "aura/task/loader.hpp"
 #include "aura/world/task_adapter.hpp"
+#include "conversation.hpp"
 #include "decision_pipeline.hpp"
 #include "monitor_scheduler.hpp"
 #include "run_report.hpp"
@@ -90,6 +91,7 @@ struct Runtime::State {
   SkillLedger ledger;
   MonitorScheduler scheduler;
   DecisionPipeline decisions;
+  Conversation conversation;  // the voice and the dialogue (after the scheduler and the pipeline it uses)
   RunReport report;
   std::unique_ptr<CycleWatchdog> watchdog;  // during run() only
   std::atomic<bool> signal_stop_sent{false};
@@ -111,9 +113,11 @@ struct Runtime::State {
         scheduler(task, options, plugins, services, world, *source, clock, [this] { stop_for_signal(); }),
         decisions(task, options, plugins.decision_engine.get(), services, world, outputs, dispatcher, ledger, guard,
                   safety),
+        conversation(task, options, world, outputs, scheduler, decisions),
         report(task, options, *source, world, clock, outputs, control, dispatcher, scheduler, decisions, safety,
                services) {
     configure_outputs();
+    decisions.set_after_act([this](const decision::Decision& d, double t) { conversation.after_act(d, t); });
     outputs.set_tap(options.tap.get());
     control.set_stop_handler([this](const std::string& origin, const std::string& reason) {
       const StopSent sent = estop.trigger(origin, reason);
@@ -236,6 +240,7 @@ struct Runtime::State {
     last_t = t;
     push_frames(frames, t);
     run_commands(t);
+    conversation.cycle(t);
     scheduler.deliver_events(frames, t);
     scheduler.run_monitors(frames, t);
     scheduler.release_deferred(t);
@@ -310,6 +315,7 @@ struct Runtime::State {
     if (auto cancelled = dispatcher.cancel(last_t, "run ended")) ledger.finished(*cancelled, last_t);
     record_stops(last_t);
     watchdog.reset();  // no cycle commits from here on
+    conversation.finish(last_t);  // what the voice still says (it may take a few seconds)
     control.set_stop_handler({});
     scheduler.stop();
     for (const auto& record : services.take_evidence_log()) outputs.evidence(record.to_json());

@@ -129,6 +129,9 @@ void Loader::check_profile_references(const Document& doc) {
       if (skill.is_string() && skills_known() && !task_.find_skill(skill.get<std::string>()))
         error(doc, child("/action_mapping", action),
               "found the skill " + quote_text(skill.get<std::string>()) + ", expected a skill id: " + join(skill_ids()));
+  if (const std::string& d = profile.workflow.dialogue.on_timeout; d != "wait" && skills_known() && !task_.find_skill(d))
+    error(doc, "/workflow_config/dialogue/on_timeout",
+          "found " + quote_text(d) + ", expected \"wait\" or a skill id: " + join(skill_ids()));
   if (const auto& engine = profile.workflow.decision_engine;
       engine && engine->enabled && !engine->mode.empty() && engine->mode != "bt-only" && profile.model_endpoints.empty())
     error(doc, "/workflow_config/decision_engine",

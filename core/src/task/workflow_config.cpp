@@ -102,6 +102,28 @@ const char* const kSchemaText = R"({
       },
       "patternProperties": {"^x-": true},
       "additionalProperties": false
+    },
+    "voice": {
+      "type": "object",
+      "properties": {
+        "enabled": {"type": "boolean"},
+        "voice": {"type": "string", "minLength": 1},
+        "rate_wpm": {"type": "integer", "minimum": 80, "maximum": 450},
+        "output": {"enum": ["alsa", "wav", "none"]},
+        "device": {"type": "string", "minLength": 1},
+        "alsa_config": {"type": "string", "minLength": 1}
+      },
+      "patternProperties": {"^x-": true},
+      "additionalProperties": false
+    },
+    "dialogue": {
+      "type": "object",
+      "properties": {
+        "timeout_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 3600},
+        "on_timeout": {"type": "string", "minLength": 1}
+      },
+      "patternProperties": {"^x-": true},
+      "additionalProperties": false
     }
   },
   "patternProperties": {"^x-": true},
@@ -213,6 +235,19 @@ WorkflowConfig parse_workflow_config(const nlohmann::json& value, const std::str
   if (auto it = value.find("outputs"); it != value.end()) {
     config.outputs.sync_every_s = it->value("sync_every_s", config.outputs.sync_every_s);
     config.outputs.evidence_max_mb = it->value("evidence_max_mb", config.outputs.evidence_max_mb);
+  }
+  if (auto it = value.find("voice"); it != value.end()) {
+    VoiceConfig& v = config.voice;
+    v.enabled = it->value("enabled", true);
+    v.voice = it->value("voice", v.voice);
+    v.rate_wpm = it->value("rate_wpm", v.rate_wpm);
+    v.output = it->value("output", v.output);
+    v.device = it->value("device", v.device);
+    if (it->contains("alsa_config")) v.alsa_config = (*it)["alsa_config"].get<std::string>();
+  }
+  if (auto it = value.find("dialogue"); it != value.end()) {
+    config.dialogue.timeout_s = it->value("timeout_s", config.dialogue.timeout_s);
+    config.dialogue.on_timeout = it->value("on_timeout", config.dialogue.on_timeout);
   }
 
   std::map<std::string, std::string> first_use;  // instance name -> pointer of its first use

@@ -10,6 +10,7 @@ add_library(aura_hybrid_bt_core STATIC
   src/model_prompt.cpp
   src/planner.cpp
   src/tick.cpp
+  src/tick_dialogue.cpp
   src/tick_model.cpp
   src/tick_planner.cpp
   src/trace_plan.cpp

@@ -3,7 +3,7 @@
 # recognizer needs PocketSphinx (scripts/setup.sh: libpocketsphinx-dev, pocketsphinx-en-us),
 # and without it the plugin is not built. Microphone input needs ALSA (libasound2-dev);
 # without it the plugin is built without the "alsa" input.
-add_library(aura_sound_text STATIC src/interpret.cpp src/endpoint.cpp)
+add_library(aura_sound_text STATIC src/interpret.cpp src/endpoint.cpp src/echo.cpp)
 target_include_directories(aura_sound_text PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(aura_sound_text PUBLIC aura_plugin_support aura_task)
 set_target_properties(aura_sound_text PROPERTIES POSITION_INDEPENDENT_CODE ON)

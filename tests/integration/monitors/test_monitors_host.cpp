@@ -441,3 +441,94 @@ TEST_CASE("a command spoken into the microphone (ALSA) triggers its skill in a l
   CHECK(started);
 }
 #endif
+
+#ifdef AURA_ESPEAK_NG
+// Issue #23: the bt-only conflict question answered by voice. hand_layup's copy lets
+// return_hardener_to_storage dispatch after consolidate_laminate too, so at 173.8 s (the
+// step completes) it and return_resin_to_storage are both eligible: the engine asks, the
+// runtime opens the question's context and speaks it (the voice writes WAVs under
+// --out/speech and, with --record, into the episode); at 176 s the person says "the
+// hardener" (an espeak-ng WAV, recognised by PocketSphinx) and the hardener skill runs.
+// The earlier timer question (120 s) gets no answer: a logged timeout with the default.
+TEST_CASE("a spoken answer to the conflict question runs the hardener skill") {
+  aura::test::TempDir dir;
+  const fs::path ep = make_episode(dir.path(), {});
+  const std::string speak = std::string("'") + AURA_ESPEAK_NG + "' -w '" + (ep / "answer.wav").string() + "' 'the hardener'";
+  REQUIRE(std::system(speak.c_str()) == 0);
+  std::ofstream(ep / "events.jsonl", std::ios::app) << json{{"t", 176.0}, {"type", "speech"}, {"wav", "answer.wav"}}.dump() << "\n";
+  const json sound = {{"name", "sound"}, {"plugin", "sound"}, {"enabled", true}, {"config", json::object()}};
+  const fs::path task = make_task(dir.path(), false, sound);
+  json skills = read_json(task / "robot_skills.json");
+  for (auto& s : skills["skills"])
+    if (s["id"] == "return_hardener_to_storage") {
+      s["trigger_after_steps"] = {"consolidate_laminate"};
+      s["preconditions"] = "hardener_bottle.location == workplace and consolidated == true";
+    }
+  write_json(task / "robot_skills.json", skills);
+  json profile = read_json(task / "task_profile.json");
+  profile["workflow_config"]["voice"] = {{"voice", "en-us"}, {"rate_wpm", 170}, {"output", "wav"}};
+  profile["workflow_config"]["dialogue"] = {{"timeout_s", 15}, {"on_timeout", "wait"}};
+  write_json(task / "task_profile.json", profile);
+  const fs::path out = dir.path() / "run", rec = dir.path() / "rec";
+  const Run host = run(host_args(task, ep, out, 900) + " --set workflow_config.monitors.gesture.enabled=false --record '" +
+                           rec.string() + "'",
+                       dir.path(), "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 ");
+  INFO(host.out << host.err);
+  REQUIRE(host.status == 0);
+
+  const auto decisions = lines(out / "decisions.jsonl");
+  double asked_t = -1, answered_t = -1;
+  for (const auto& d : decisions) {
+    if (d["decision"] == "ASK_HUMAN" && asked_t < 0 && d["message"].get<std::string>().find("return_hardener_to_storage") != std::string::npos)
+      asked_t = d["t"].get<double>();
+    if (d["decision"] == "EXECUTE_ACTION" && d["action"] == "return_hardener_to_storage") {
+      answered_t = d["t"].get<double>();
+      CHECK(d["trace"].dump().find("dialogue:answer") != std::string::npos);
+      CHECK(d["trace"].dump().find("the hardener") != std::string::npos);
+    }
+  }
+  CHECK(asked_t == Approx(173.8).margin(0.5));
+  CHECK(answered_t == Approx(176.0).margin(0.5));
+  const json summary = read_json(out / "summary.json");
+  INFO(summary["skills"].dump());
+  bool ran = false;  // the robot ran it (until --max-cycles ended the run)
+  for (const auto& r : summary["skills"])
+    if (r["skill"] == "return_hardener_to_storage") ran = r["start"].get<double>() == Approx(176.0).margin(0.5);
+  CHECK(ran);
+
+  // The world events: the questions spoken (WAVs), the first timed out, the second answered.
+  std::vector<json> spoken, closed;
+  for (const auto& row : lines(out / "evidence.jsonl")) {
+    if (row["source"] != "runtime" || !row["patch"].contains("events")) continue;
+    for (const auto& e : row["patch"]["events"]) {
+      if (e["type"] == "robot_spoken") spoken.push_back(e);
+      if (e["type"] == "dialogue_timeout" || e["type"] == "dialogue_answered") closed.push_back(e);
+    }
+  }
+  REQUIRE(spoken.size() >= 2);
+  for (const auto& s : spoken) {
+    CHECK(s.value("error", "") == "");
+    REQUIRE(s.contains("wav"));
+    CHECK(fs::file_size(s["wav"].get<std::string>()) > 44 + 22050);  // over half a second of audio
+  }
+  CHECK(spoken[0]["text"] == "Do you need anything for the next step?");
+  REQUIRE(closed.size() == 2);
+  CHECK(closed[0]["type"] == "dialogue_timeout");
+  CHECK(closed[0]["question"] == "Do you need anything for the next step?");
+  CHECK(closed[0]["default"] == "wait");
+  CHECK(closed[1]["type"] == "dialogue_answered");
+  CHECK(closed[1]["answer"] == "the hardener");
+  CHECK(closed[1]["skill"] == "return_hardener_to_storage");
+  const std::string log = host.out + host.err;
+  CHECK(log.find("dialogue: no answer to \"Do you need anything for the next step?\" within 15.0 s") != std::string::npos);
+
+  // The recorded episode holds the robot's speech, listed in its session events.
+  int audio = 0;
+  for (const auto& e : lines(rec / "session.jsonl")) {
+    if (e["type"] != "robot_speech_audio") continue;
+    ++audio;
+    CHECK(fs::file_size(rec / e["wav"].get<std::string>()) > 44 + 22050);
+  }
+  CHECK(audio == static_cast<int>(spoken.size()));
+}
+#endif

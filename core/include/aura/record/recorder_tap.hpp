@@ -37,6 +37,9 @@ class RecorderTap final : public runtime::CycleTap {
   void frames(const source::FrameSet& frames, double t) noexcept override;
   void row(std::string_view file, const nlohmann::json& row) noexcept override;
   void finished(const runtime::RunResult& result) noexcept override;
+  // The robot's speech: speech/robot_<n>_t<t>.wav in the episode and a session event
+  // {"type": "robot_speech_audio", "t", "text", "wav": "speech/...", "duration_s"}.
+  void speech(const std::string& text, double t, int sample_rate, const std::vector<std::int16_t>& samples) noexcept override;
 
   Recorder& recorder() { return recorder_; }
 
@@ -46,6 +49,7 @@ class RecorderTap final : public runtime::CycleTap {
 
   Recorder recorder_;
   std::unique_ptr<source::FrameSource> wrist_;
+  std::uint64_t speech_count_ = 0;
   std::atomic<bool> stop_{false};
   std::atomic<bool> started_{false};
   std::thread wrist_thread_;

@@ -10,7 +10,10 @@
 // THREAD: the cycle thread only.
 #pragma once
 
+#include <cstdint>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -29,6 +32,11 @@ class CycleTap {
   virtual void frames(const source::FrameSet& frames, double t) noexcept = 0;
   // A row of `file` ("decisions.jsonl" or "evidence.jsonl"), as RunOutputs gets it.
   virtual void row(std::string_view file, const nlohmann::json& row) noexcept = 0;
+  // The robot said `text` (decided at `t`): its audio, mono S16 at `sample_rate`, when the
+  // run has a voice (docs/voice.md). The default ignores it.
+  virtual void speech(const std::string& text, double t, int sample_rate, const std::vector<std::int16_t>& samples) noexcept {
+    (void)text, (void)t, (void)sample_rate, (void)samples;
+  }
   // The run is over and its outputs are written (result.summary is summary.json).
   virtual void finished(const RunResult& result) noexcept = 0;
 };

@@ -102,12 +102,31 @@ struct OutputsConfig {
   double evidence_max_mb = 512.0;
 };
 
+// The robot's voice (docs/voice.md): how SPEAK and ASK_HUMAN are spoken. Absent: silent
+// (the decisions stay robot_speech / robot_question events).
+struct VoiceConfig {
+  bool enabled = false;         // a "voice" section is given and not "enabled": false
+  std::string voice = "en-us";  // espeak-ng voice name
+  int rate_wpm = 160;
+  std::string output = "alsa";  // "alsa" (play on `device`) | "wav" (files under --out/speech) | "none"
+  std::string device = "default";
+  std::optional<std::string> alsa_config;  // an ALSA configuration file (relative: the task dir)
+};
+
+// The context an ASK_HUMAN question opens (docs/voice.md "Dialogue").
+struct DialogueConfig {
+  double timeout_s = 20.0;             // no answer within it: a logged timeout
+  std::string on_timeout = "wait";     // "wait" (nothing) or a skill id to request then
+};
+
 struct WorkflowConfig {
   std::vector<PluginUse> monitors;
   std::optional<PluginUse> decision_engine;
   std::vector<PluginUse> skill_executors;
   LoopConfig loop;
   OutputsConfig outputs;
+  VoiceConfig voice;
+  DialogueConfig dialogue;
 
   // Every use, monitors first, then executors, then the engine.
   std::vector<const PluginUse*> all() const;

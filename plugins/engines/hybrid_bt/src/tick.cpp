@@ -105,6 +105,7 @@ bool Tick::fallback(const std::vector<std::size_t>& eligible) {
     plan_goal("");
     return true;
   }
+  if (found->reason == ModelReason::conflict && dialogue_answer(*found)) return true;
   if (bt_only) {
     writer_.ask_human(label, *found);
     decide(DecisionType::ask_human, std::string(label), clarifying_question(*found), 1.0);

@@ -57,6 +57,9 @@ class Tick {
                                           GoalCheck* goal);
   std::optional<ModelSituation> unhandled_event(std::string_view type, ModelReason reason) const;
   std::string clarifying_question(const ModelSituation& situation) const;
+  // tick_dialogue.cpp: an utterance of this cycle that answers the open question
+  // (extensions.dialogue) by naming one candidate; decided when found.
+  bool dialogue_answer(const ModelSituation& situation);
   void llm_only();
   void ask_model(const ModelSituation& situation, std::string_view label);
   void run_answer(const ModelSituation& situation, const ModelAnswer& answer, std::string_view label);

@@ -212,6 +212,11 @@ void TraceWriter::ask_human(std::string_view label, const ModelSituation& situat
   put(line(label), kPass, to_string(situation.reason), ": ", situation.detail, " → ", to_string(DecisionType::ask_human));
 }
 
+void TraceWriter::dialogue_answer(std::string_view question, std::string_view heard, std::string_view skill) {
+  put(line("dialogue:answer"), kPass, "\"", heard, "\" answers \"", question, "\" → ",
+      to_string(DecisionType::execute_action), " ", skill);
+}
+
 void TraceWriter::append_model_head(std::string& out, const ModelSituation& situation) const {
   put(out, to_string(situation.reason), " (", situation.detail, "), candidates [");
   append_skill_ids(out, tree_, situation.candidates);

@@ -188,6 +188,13 @@ Grammar make_grammar(const task::Task& task, const std::vector<std::string>& dic
     sentences.push_back("(the <object> is [already] (on | at | in) the <place>)");
     sentences.push_back("(i put the <object> (on | at | in) the <place>)");
   }
+  // Answers to the robot's questions (docs/voice.md "Dialogue"): "the hardener", "yes".
+  if (!objects.empty()) {
+    if (places.empty()) s << "<object> = " << alternatives(objects) << ";\n";
+    sentences.push_back("(the <object>)");
+  }
+  sentences.push_back("yes");
+  sentences.push_back("no");
   sentences.push_back("stop");
   std::string all;
   for (const auto& x : sentences) all += (all.empty() ? "" : " | ") + x;

@@ -23,6 +23,7 @@
 #include "aura/json/diagnostic.hpp"
 #include "aura/json/parse.hpp"
 #include "auraplug/sound/audio_llm.hpp"
+#include "auraplug/sound/echo.hpp"
 #include "auraplug/sound/speech.hpp"
 #include "auraplug/support/json.hpp"
 #include "auraplug/support/run.hpp"
@@ -64,14 +65,19 @@ class SoundPlugin final : public sdk::Monitor {
         "threshold_dbfs": {"type": "number", "minimum": -100, "maximum": 0},
         "min_speech_s": {"type": "number", "minimum": 0},
         "trailing_silence_s": {"type": "number", "minimum": 0.02},
-        "max_utterance_s": {"type": "number", "minimum": 0.5}}}}}}})";
+        "max_utterance_s": {"type": "number", "minimum": 0.5}}}}},
+    "echo": {"type": "object", "additionalProperties": false, "properties": {
+      "suppress": {"type": "boolean"},
+      "tail_s": {"type": "number", "minimum": 0, "maximum": 10},
+      "window_s": {"type": "number", "minimum": 0, "maximum": 600}}}}})";
 
   SoundPlugin(sdk::Host host, std::string_view config_json)
       : Monitor(host),
         task_(support::load_task(host, kName)),
         recognizer_(task_),
         run_(support::read_run_if_any(host, kName).value_or(nlohmann::json::object())),
-        dir_(support::source_dir(run_)) {
+        dir_(support::source_dir(run_)),
+        echo_(echo_config(config_json)) {
     const nlohmann::json config = support::parse_object_or_throw(config_json, kName, "config");
     if (config.contains("input") && config["input"].contains("alsa")) open_alsa(config["input"]["alsa"]);
     try {
@@ -109,6 +115,8 @@ class SoundPlugin final : public sdk::Monitor {
     const std::string type = event->value("type", std::string());
     if (type == "typed_utterance") typed(*event);
     else if (type == "speech") speech(*event);
+    else if (type == "robot_speech") echo_.robot_started(event->value("text", std::string()), now());
+    else if (type == "robot_speech_end") echo_.robot_ended(now());
   }
 
  private:
@@ -152,6 +160,12 @@ class SoundPlugin final : public sdk::Monitor {
     }
     host().info("sound: heard \"" + r.text + "\" (" + source + ")");
     if (r.text.empty()) return;
+    if (const std::string why = echo_.echo(r.text, now()); !why.empty()) {
+      host().info("sound: dropped \"" + r.text + "\" as the robot's own voice: " + why);
+      std::lock_guard lock(pending_mutex_);
+      ++echoes_;
+      return;
+    }
     add({r.text, r.confidence, source, Meaning{r.command, r.context}, now()});
   }
 
@@ -171,7 +185,9 @@ class SoundPlugin final : public sdk::Monitor {
       std::lock_guard lock(pending_mutex_);
       heard.swap(pending_);
     }
-    if (heard.empty()) return;
+    const std::size_t echoes_now = echoes();
+    if (heard.empty() && echoes_now == echoes_reported_) return;
+    echoes_reported_ = echoes_now;
     nlohmann::json patch = {{"events", nlohmann::json::array()}};
     nlohmann::json last;
     for (const Heard& h : heard) {
@@ -196,11 +212,33 @@ class SoundPlugin final : public sdk::Monitor {
       last = {{"t", h.t}, {"text", h.text}, {"confidence", h.confidence}, {"channel", h.channel}, {"mapping", mapping}};
     }
     total_ += heard.size();
-    patch["extensions"] = {{"sound", {{"heard", total_}, {"last", last}}}};
+    patch["extensions"]["sound"]["echoes_dropped"] = echoes_now;  // the robot's own voice, not an utterance
+    if (!heard.empty()) {
+      patch["extensions"]["sound"]["heard"] = total_;
+      patch["extensions"]["sound"]["last"] = last;
+    } else {
+      patch.erase("events");
+    }
     if (host().emit_evidence(patch.dump()) != AURA_OK) host().warn("sound: the host refused the evidence");
   }
 
   double now() const { return static_cast<double>(host().now_ns()) / 1e9; }
+
+  std::size_t echoes() {
+    std::lock_guard lock(pending_mutex_);
+    return echoes_;
+  }
+
+  static EchoConfig echo_config(std::string_view config_json) {
+    const nlohmann::json config = support::parse_object_or_throw(config_json, kName, "config");
+    EchoConfig echo;
+    if (const auto it = config.find("echo"); it != config.end()) {
+      echo.suppress = it->value("suppress", echo.suppress);
+      echo.tail_s = it->value("tail_s", echo.tail_s);
+      echo.window_s = it->value("window_s", echo.window_s);
+    }
+    return echo;
+  }
 
   void open_alsa(const nlohmann::json& alsa) {
 #ifdef AURA_SOUND_ALSA
@@ -238,6 +276,9 @@ class SoundPlugin final : public sdk::Monitor {
   std::mutex pending_mutex_;
   std::vector<Heard> pending_;
   std::size_t total_ = 0;
+  std::size_t echoes_ = 0;  // under pending_mutex_
+  std::size_t echoes_reported_ = 0;
+  EchoFilter echo_;
 #ifdef AURA_SOUND_ALSA
   std::unique_ptr<AlsaCapture> capture_;  // last: its thread stops before the rest goes
 #endif

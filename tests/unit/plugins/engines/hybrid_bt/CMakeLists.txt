@@ -20,3 +20,10 @@ if(TARGET aura_test_openai_server)
     add_dependencies(test_engine_model_http aura_plugin_hybrid_bt)
   endif()
 endif()
+
+# The robot's question answered by voice: espeak-ng (aura_voice) and PocketSphinx (the sound
+# monitor's recognizer) around the engine.
+if(TARGET aura_voice AND TARGET aura_sound_core)
+  aura_add_test(test_engine_dialogue SOURCES test_dialogue.cpp
+    LIBRARIES aura_hybrid_bt_core aura_world aura_plugin aura_sound_core aura_voice)
+endif()

@@ -18,3 +18,11 @@ if(TARGET aura_plugin_sound AND TARGET aura_test_openai_server AND ESPEAK_NG)
     target_compile_definitions(test_sound_audio_llm PRIVATE AURA_ESPEAK_NG="${ESPEAK_NG}")
   endif()
 endif()
+
+# Echo suppression: the robot's voice (aura_voice) into the plugin's speech path.
+if(TARGET aura_plugin_sound AND TARGET aura_voice)
+  aura_add_test(test_sound_echo SOURCES test_sound_echo.cpp LIBRARIES aura_plugin aura_task aura_voice)
+  if(TARGET test_sound_echo)
+    add_dependencies(test_sound_echo aura_plugin_sound)
+  endif()
+endif()

@@ -45,6 +45,8 @@ class TraceWriter {
   // The fallback found no situation; goal is null when it was not checked (bt-only).
   void no_fallback(std::string_view label, const ConfidenceCheck& confidence, const GoalCheck* goal);
   void ask_human(std::string_view label, const ModelSituation& situation);
+  // The open question's answer (docs/voice.md "Dialogue"): `heard` chose `skill`.
+  void dialogue_answer(std::string_view question, std::string_view heard, std::string_view skill);
   void model_refused(std::string_view label, const ModelSituation& situation, std::string_view reason);
   // `call`: the skill with its arguments; gates: the checks the answer passed.
   void model_executed(std::string_view label, const ModelSituation& situation, const ModelAnswer& answer,

@@ -9,6 +9,9 @@
 // objects a `transport` skill moves away from their initial location, each mapped to that
 // skill ("bring me the roller" -> move_roller_to_workplace, item roller).
 //
+// Answers (to the robot's questions): "[the] <object>", "yes", "no": in the grammar, so they
+// are recognised; they have no meaning of their own (the engine routes them, docs/voice.md).
+//
 // Context statements: "the <object> is [already|now|still|back] (on|at|in) the <place>" and
 // "i put the <object> (on|at|in) the <place>", for every scene object and every region or
 // agent of the scene ("the hardener bottle is already on the workplace" -> hardener_bottle

@@ -1,0 +1,25 @@
+# aura_voice: the robot's voice (docs/voice.md): espeak-ng (libespeak-ng-dev) to ALSA
+# playback (libasound2-dev) and WAV files, on a worker thread. It needs no other area; the
+# runtime speaks SPEAK and ASK_HUMAN through it. Without espeak-ng it is not built and the
+# runtime is silent (a profile that asks for a voice is then refused).
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(ESPEAK_NG_LIB espeak-ng)
+  pkg_check_modules(VOICE_ALSA alsa)
+endif()
+if(NOT ESPEAK_NG_LIB_FOUND)
+  message(STATUS "voice: espeak-ng (libespeak-ng-dev) not found, the robot is silent")
+  return()
+endif()
+add_library(aura_voice STATIC synth.cpp playback.cpp voice.cpp)
+target_include_directories(aura_voice PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
+target_include_directories(aura_voice SYSTEM PRIVATE ${ESPEAK_NG_LIB_INCLUDE_DIRS})
+target_link_libraries(aura_voice PUBLIC spdlog::spdlog Threads::Threads PRIVATE ${ESPEAK_NG_LIB_LIBRARIES})
+target_compile_definitions(aura_voice PUBLIC AURA_HAS_VOICE=1)
+if(VOICE_ALSA_FOUND)
+  target_include_directories(aura_voice SYSTEM PRIVATE ${VOICE_ALSA_INCLUDE_DIRS})
+  target_link_libraries(aura_voice PRIVATE ${VOICE_ALSA_LIBRARIES})
+  target_compile_definitions(aura_voice PRIVATE AURA_VOICE_ALSA=1)
+endif()
+set_target_properties(aura_voice PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(aura_core INTERFACE aura_voice)
