@@ -184,3 +184,35 @@ TEST_CASE("workflow_config: a monitor's isolation and safety_critical, as a stri
     CHECK(messages(errors)[0].find("/workflow_config/monitors/0/isolation") != std::string::npos);
   }
 }
+
+TEST_CASE("workflow_config: voice and dialogue, their defaults and their mistakes") {
+  std::vector<Diagnostic> diagnostics;
+  const auto none = parse_workflow_config(json::object(), "task_profile.json", "/workflow_config", diagnostics);
+  CHECK_FALSE(none.voice.enabled);  // no section: silent
+  CHECK(none.dialogue.timeout_s == 20.0);
+  CHECK(none.dialogue.on_timeout == "wait");
+  const auto given = parse_workflow_config(
+      json::parse(R"({"voice": {"voice": "en+f3", "rate_wpm": 200, "output": "wav"}, "dialogue": {"timeout_s": 5, "on_timeout": "go_home"}})"),
+      "task_profile.json", "/workflow_config", diagnostics);
+  REQUIRE(diagnostics.empty());
+  CHECK(given.voice.enabled);
+  CHECK(given.voice.voice == "en+f3");
+  CHECK(given.voice.rate_wpm == 200);
+  CHECK(given.voice.output == "wav");
+  CHECK(given.voice.device == "default");
+  CHECK(given.dialogue.timeout_s == 5.0);
+  CHECK(given.dialogue.on_timeout == "go_home");
+  parse_workflow_config(json::parse(R"({"voice": {"rate_wpm": 20, "output": "speaker", "volume": 3}, "dialogue": {"timeout_s": 0}})"),
+                        "task_profile.json", "/workflow_config", diagnostics);
+  const auto text = messages(diagnostics);
+  const auto has = [&text](const std::string& what) {
+    for (const auto& m : text)
+      if (m.find(what) != std::string::npos) return true;
+    return false;
+  };
+  INFO(Catch::Detail::stringify(text));
+  CHECK(has("task_profile.json: /workflow_config/voice/rate_wpm"));
+  CHECK(has("/workflow_config/voice/output"));
+  CHECK(has("/workflow_config/voice"));
+  CHECK(has("/workflow_config/dialogue/timeout_s"));
+}
