@@ -188,10 +188,10 @@ TEST_CASE("a task reloads from the host's read_task description, overrides inclu
 
 TEST_CASE("a dialogue default that is not a skill is refused, naming the skills", "[task][tasks]") {
   LoadOptions options;
-  options.overrides = {"workflow_config.dialogue={\"on_timeout\": \"fetch_coffee\"}"};
+  options.overrides = {"workflow_config.dialogue.on_timeout=fetch_coffee"};
   CHECK_THROWS_WITH(load_task(kTasks / "hand_layup", options),
                     Catch::Contains("/workflow_config/dialogue/on_timeout") && Catch::Contains("\"fetch_coffee\"") &&
                         Catch::Contains("expected \"wait\" or a skill id: ") && Catch::Contains("move_resin_to_workplace"));
-  options.overrides = {"workflow_config.dialogue={\"on_timeout\": \"return_roller_to_storage\"}"};
+  options.overrides = {"workflow_config.dialogue.on_timeout=return_roller_to_storage"};
   CHECK(load_task(kTasks / "hand_layup", options).profile.workflow.dialogue.on_timeout == "return_roller_to_storage");
 }
