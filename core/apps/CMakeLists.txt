@@ -8,7 +8,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/aura-host.cpp)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/aura-eval.cpp)
   add_executable(aura-eval aura-eval.cpp)
-  target_link_libraries(aura-eval PRIVATE aura_eval CLI11::CLI11 spdlog::spdlog)
+  # aura_host: `aura-eval study` runs its conditions through the host's run_task.
+  target_link_libraries(aura-eval PRIVATE aura_eval aura_host aura_twin aura_task CLI11::CLI11 spdlog::spdlog)
+  add_dependencies(aura-eval aura_plugins)
   install(TARGETS aura-eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 # The process that hosts one isolated plugin instance (aura/plugin/isolation.hpp).

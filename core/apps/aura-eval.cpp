@@ -23,7 +23,9 @@
 #include "aura/eval/intent.hpp"
 #include "aura/eval/plot.hpp"
 #include "aura/eval/report.hpp"
+#include "aura/eval/study.hpp"
 #include "aura/eval/track.hpp"
+#include "aura/host/study_run.hpp"
 
 namespace {
 
@@ -69,6 +71,8 @@ struct Args {
   std::vector<std::string> plot_preds;
   std::string plot_output, plot_title = "Interventions";
   std::string runs_dir, report_path;
+  std::string study_path, study_out, study_cache;
+  std::vector<std::string> plugin_paths;
 };
 
 void run_score(const Args& a) {
@@ -134,6 +138,22 @@ void run_plot(const Args& a) {
 
 void run_batch(const Args& a) { write_file(a.report_path, format_batch_report(evaluate_runs(a.runs_dir, a.params), a.params)); }
 
+// study: every condition run through the host, then the tables on stdout (and -o).
+void run_study(const Args& a) {
+  const Study study = load_study(a.study_path);
+  aura::host::StudyRunOptions options;
+  options.out_dir = a.study_out;
+  if (!a.study_cache.empty()) options.model_cache = a.study_cache;
+  for (const auto& p : a.plugin_paths) options.plugin_paths.emplace_back(p);
+  const auto level = spdlog::get_level();
+  spdlog::set_level(spdlog::level::err);  // the runs' plugin logs; each run's console output is in its run.log
+  const auto results = aura::host::run_study(study, options, std::cerr);
+  spdlog::set_level(level);
+  const std::string report = aura::host::study_report(study, results, options);
+  if (!a.report_path.empty()) write_file(a.report_path, report);
+  std::cout << report;
+}
+
 using Command = void (*)(const Args&);
 
 // The subcommands with their flags, each paired with what runs it.
@@ -172,8 +192,17 @@ std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app, Args& a) 
   batch->add_option("runs_dir", a.runs_dir, "directory of runs")->required();
   batch->add_option("-o,--output", a.report_path, "report to write (markdown)")->required();
   add_params(*batch, a.params);
+
+  auto* study = app.add_subcommand("study", "run a study file's conditions on its episodes; markdown tables and plots");
+  study->add_option("study", a.study_path, "study file (JSON, docs/evaluation.md#studies)")->required();
+  study->add_option("--out", a.study_out, "directory for the runs (OUT/<table>/<row>/<episode>/) and the plots")
+      ->required();
+  study->add_option("--model-cache", a.study_cache, "replay model conditions from this record/replay cache");
+  study->add_option("-o,--output", a.report_path, "also write the report (markdown) to this file");
+  study->add_option("--plugin-path", a.plugin_paths, "extra plugin directory (repeatable)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   return {{score, run_score}, {merge, run_merge},  {adversaries, run_adversaries},
-          {intent, run_intent}, {plot, run_plot}, {batch, run_batch}};
+          {intent, run_intent}, {plot, run_plot}, {batch, run_batch}, {study, run_study}};
 }
 
 }  // namespace

@@ -161,8 +161,9 @@ void add_run_options(CLI::App& app, Flags& f) {
   app.add_flag("--live", f.live, "run on the wall clock (the default for cameras)");
   app.add_option("--intent", f.o.intent,
                  "the default run's intent source (no --source): perception (the observed_progress monitor, from "
-                 "the frames, no model; the default) | oracle (the replay monitor on the twin's ground truth)")
-      ->check(CLI::IsMember({"perception", "oracle"}));
+                 "the frames, no model; the default) | oracle (the replay monitor on the twin's ground truth) | noisy "
+                 "(that replay delayed, jittered, with drops and confidence 0.8)")
+      ->check(CLI::IsMember({"perception", "oracle", "noisy"}));
   app.add_option("--mode", f.o.mode, "decision engine mode: hybrid | bt-only | llm-only")
       ->check(CLI::IsMember({"hybrid", "bt-only", "llm-only"}));
   app.add_option("--out", f.out_dir, "write decisions.jsonl, evidence.jsonl, snapshots.jsonl, predicted_track.json, "

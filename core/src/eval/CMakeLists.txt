@@ -10,6 +10,8 @@ add_library(aura_eval STATIC
   intent.cpp
   json_fields.cpp
   spans.cpp
+  study.cpp
+  study_report.cpp
   plot.cpp
   report.cpp
   track.cpp)

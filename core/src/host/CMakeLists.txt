@@ -6,6 +6,7 @@ add_library(aura_host STATIC
   host_commands.cpp
   host_run.cpp
   record_run.cpp
+  study_run.cpp
   task_check.cpp
   task_motions.cpp
   task_report.cpp)

@@ -386,7 +386,8 @@ std::optional<std::string> intent_endpoint_down(const task::Task& task, const ta
 void use_default_run(HostRunOptions& options, std::optional<double> speed, std::ostream& out) {
   options.run.source = "twin";
   options.run.pace_speed = speed.value_or(4.0);
-  const bool oracle = options.intent == "oracle";
+  const bool oracle = options.intent == "oracle" || options.intent == "noisy";
+  const bool noisy = options.intent == "noisy";
   bool intent = false, replay = false;
   std::string observed;  // the profile's observed_progress monitor, if any
   std::optional<std::string> intent_down;
@@ -414,10 +415,17 @@ void use_default_run(HostRunOptions& options, std::optional<double> speed, std::
   if (perception) {
     options.overrides.insert(options.overrides.begin(), "workflow_config.monitors." + observed + ".enabled=true");
   } else if (!intent && replay) {
-    options.overrides.insert(options.overrides.begin(), {"workflow_config.monitors.replay.enabled=true",
-                                                          "workflow_config.monitors.replay.config.from=events"});
+    std::vector<std::string> replay_set = {"workflow_config.monitors.replay.enabled=true",
+                                           "workflow_config.monitors.replay.config.from=events"};
+    const nlohmann::json noisy_config = noisy ? nlohmann::json::parse(kNoisyReplayConfig) : nlohmann::json::object();
+    for (const auto& [key, value] : noisy_config.items())
+        replay_set.push_back(fmt::format("workflow_config.monitors.replay.config.{}={}", key, value.dump()));
+    options.overrides.insert(options.overrides.begin(), replay_set.begin(), replay_set.end());
   }
-  options.intent_source = intent ? "model" : perception ? "perception" : replay ? "oracle" : "none";
+  options.intent_source = intent       ? "model"
+                          : perception ? "perception"
+                          : replay     ? (noisy ? "noisy" : "oracle")
+                                       : "none";
   if (intent_down)
     out << "aura-host: the profile's intent monitor needs a model, but " << *intent_down << "; the "
         << (perception ? observed + " monitor (intent from the frames, no model)" : std::string("replay monitor"))
@@ -430,6 +438,9 @@ void use_default_run(HostRunOptions& options, std::optional<double> speed, std::
           : perception ? "intent: perception (the " + observed +
                              " monitor: hands and object locations in the frames, no model, no ground truth; "
                              "--intent oracle for the twin's ground truth)"
+          : replay && noisy
+              ? std::string("intent: noisy (the replay monitor on the twin's ground truth, delayed, dropped, jittered, "
+                            "confidence 0.8: ") + kNoisyReplayConfig + ")"
           : replay     ? std::string("intent: oracle (the replay monitor on the twin's ground truth, no model)")
                        : std::string("no intent monitor"))
       << ", the simulated robot; media time runs at " << options.run.pace_speed << "x real time (--speed)\n";

@@ -41,6 +41,32 @@ if(TARGET aura-host)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_cuboid)
   set_tests_properties(aura_host_default_run_cuboid_without_model PROPERTIES
     PASS_REGULAR_EXPRESSION "fallback:planner.*run ended: terminal.*skills run: 4.*A-Score vs the twin's expert track: 0\\.948 ")
+  # --intent noisy: the replay monitor on the twin's step states, delayed, jittered, with
+  # drops and confidence 0.8 (host_run.hpp kNoisyReplayConfig); each task's figure pinned
+  # beside the perception and oracle ones the README quotes (deterministic offline runs).
+  set(no_model --set model_endpoints.default.base_url=http://127.0.0.1:9/v1)
+  foreach(run IN ITEMS hand_layup hand_layup_seed3 tea_preparation cuboid_sorting)
+    set(args)
+    set(task ${run})
+    if(run STREQUAL "hand_layup")
+      set(score "0\\.844")
+    elseif(run STREQUAL "hand_layup_seed3")
+      set(task hand_layup)
+      set(args --seed 3)
+      set(score "0\\.835")
+    elseif(run STREQUAL "tea_preparation")
+      set(args ${no_model})
+      set(score "0\\.696")
+    else()
+      set(args ${no_model})
+      set(score "0\\.839")
+    endif()
+    add_test(NAME aura_host_default_run_noisy_${run}
+             COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/${task} --speed 0 --intent noisy ${args}
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_noisy_${run})
+    set_tests_properties(aura_host_default_run_noisy_${run} PROPERTIES
+      PASS_REGULAR_EXPRESSION "intent: noisy \\(the replay monitor.*intent:    noisy.*run ended: terminal.*A-Score vs the twin's expert track: ${score} ")
+  endforeach()
   add_test(NAME aura_host_generate_episode
            COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/hand_layup --generate-episode
                    ${CMAKE_CURRENT_BINARY_DIR}/episode --seed 7 --source twin:fps=2)

@@ -21,7 +21,8 @@ struct HostRunOptions {
   std::vector<std::filesystem::path> plugin_paths;  // --plugin-path
   std::string mode;                                // --mode: the engine mode override
   // --intent: the default run's intent source, "perception" (the observed_progress monitor;
-  // what an empty value means) or "oracle" (the replay monitor on the twin's step states).
+  // what an empty value means), "oracle" (the replay monitor on the twin's step states) or
+  // "noisy" (that replay with kNoisyReplayConfig merged into its config).
   std::string intent;
   // What the run takes intent from, as the banner says and summary.json's "intent_source"
   // records: set by use_default_run ("perception", "oracle", "model"); empty: the step-state
@@ -40,6 +41,12 @@ struct HostRunOptions {
   runtime::RunOptions run;
   runtime::RunObserverFactory observer;  // e.g. the REST API (aura-host --http); none when empty
 };
+
+// `--intent noisy`: the replay monitor's config keys merged over "from": "events" (each
+// step-state belief 2 s late, +-1 s of seeded jitter, one in five dropped, confidence 0.8;
+// no status flips: a flip to completed sticks, docs/intent.md). A study's default "noisy".
+inline constexpr const char* kNoisyReplayConfig =
+    R"({"delay_s":2,"noise":{"seed":1,"drop":0.2,"jitter_s":1},"confidence":0.8})";
 
 int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err);
 

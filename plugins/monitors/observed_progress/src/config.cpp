@@ -50,6 +50,7 @@ ProgressConfig parse_config(const nlohmann::json& config, const support::TaskMod
   c.min_fraction = config.value("min_fraction", c.min_fraction);
   c.world_every_s = config.value("world_every_s", c.world_every_s);
   c.log = config.value("log", c.log);
+  if (config.contains("latency_s")) c.latency_s = config["latency_s"].get<double>();
   static const nlohmann::json kEmptyObject = nlohmann::json::object(), kEmptyArray = nlohmann::json::array();
   const auto member = [](const nlohmann::json& j, const char* key, const nlohmann::json& fallback) -> const nlohmann::json& {
     return j.contains(key) ? j[key] : fallback;

@@ -92,18 +92,22 @@ class ObservedProgressMonitor final : public sdk::Monitor {
   }
 
   std::string capabilities() const override {
-    return R"({"every_n_frames": 1, "slow": false, "streams": ["workspace"]})";
+    nlohmann::json caps = {{"every_n_frames", 1}, {"slow", false}, {"streams", {"workspace"}}};
+    if (latency_s_) caps["latency_s"] = *latency_s_;
+    return caps.dump();
   }
 
  private:
   ObservedProgressMonitor(sdk::Host host, Loaded loaded)
       : Monitor(host),
         world_every_s_(loaded.config.world_every_s),
+        latency_s_(loaded.config.latency_s),
         finder_(loaded.config.hands),
         log_(support::output_file(support::read_run(host, kName), loaded.config.log), kName),
         tracker_(loaded.config, loaded.task, writable(loaded.task)) {}
 
   double world_every_s_;
+  std::optional<double> latency_s_;
   HandFinder finder_;
   support::OutputLog log_;
   ProgressTracker tracker_;

@@ -73,7 +73,10 @@ class ReplayMonitor final : public sdk::Monitor {
     if (!belief) return;
     if (host().emit_evidence(replayer_.evidence(*belief).dump()) != AURA_OK)
       host().warn("replay: the host refused the evidence");
-    if (log_.is_open()) log_.write(belief->record(static_cast<double>(frame.timestamp_ns) / 1e9));
+    if (!log_.is_open()) return;
+    nlohmann::json record = belief->record(static_cast<double>(frame.timestamp_ns) / 1e9);
+    if (config_.confidence) record["confidence"] = *config_.confidence;
+    log_.write(record);
   }
 
   void on_event(std::string_view event_json) override {
@@ -88,7 +91,9 @@ class ReplayMonitor final : public sdk::Monitor {
   }
 
   std::string capabilities() const override {
-    return R"({"every_n_frames": 1, "slow": false, "streams": ["workspace"]})";
+    nlohmann::json caps = {{"every_n_frames", 1}, {"slow", false}, {"streams", {"workspace"}}};
+    if (config_.latency_s) caps["latency_s"] = *config_.latency_s;
+    return caps.dump();
   }
 
  private:

@@ -39,6 +39,8 @@ ReplayConfig parse_config(const nlohmann::json& config) {
   out.annotations = config.value("annotations", out.annotations);
   out.delay_s = config.value("delay_s", out.delay_s);
   out.log = config.value("log", out.log);
+  if (auto c = config.find("confidence"); c != config.end() && c->is_number()) out.confidence = c->get<double>();
+  if (auto l = config.find("latency_s"); l != config.end() && l->is_number()) out.latency_s = l->get<double>();
   if (auto v = config.find("variables"); v != config.end() && v->is_array()) {
     out.variables.emplace();
     for (const auto& name : *v)
@@ -159,6 +161,7 @@ Replayer::Replayer(ReplayConfig config, support::TaskModel task)
 
 nlohmann::json Replayer::evidence(const Belief& belief) const {
   nlohmann::json patch = belief.evidence();
+  if (config_.confidence) patch["confidence"] = *config_.confidence;
   auto state = patch.find("state");
   if (state == patch.end()) return patch;
   for (auto it = state->begin(); it != state->end();) {

@@ -98,3 +98,36 @@ TEST_CASE("replay plugin: without a run (aura-host --check) the default config l
     CHECK(what.find("tasks/hand_layup/episodes/x/annotations.json") != std::string::npos);
   }
 }
+
+// --intent noisy and a study's latency rows: the confidence the evidence claims, and a
+// declared per-call latency in the capabilities (none of either unless configured).
+TEST_CASE("replay plugin: a configured confidence goes with every belief; latency_s is declared") {
+  aura::test::TempDir out;
+  aura::plugin::DefaultHostServices services("{}", hand_layup_json());
+  services.set_run(json{{"task_dir", AURA_SOURCE_DIR "/tasks/hand_layup"},
+                        {"output_dir", out.path().string()},
+                        {"clock", "blocking"},
+                        {"source", {{"kind", "twin"}, {"location", "twin"}, {"annotations", nullptr}}}}
+                       .dump());
+  auto reg = registry();
+  {
+    aura::plugin::MonitorInstance plain(reg.load("replay"), "plain", {{"from", "events"}, {"log", ""}}, services);
+    REQUIRE(plain.capabilities());
+    CHECK_FALSE(plain.capabilities()->contains("latency_s"));
+  }
+  aura::plugin::MonitorInstance replay(reg.load("replay"), "replay",
+                                       {{"from", "events"}, {"confidence", 0.8}, {"latency_s", 4.0}}, services);
+  REQUIRE(replay.capabilities());
+  CHECK((*replay.capabilities())["latency_s"] == 4.0);
+  replay.start();
+  CHECK(replay.on_event(R"({"t": 1.0, "type": "step_state", "steps": {"start": "completed"}})"));
+  replay.on_frame(frame(1.0));
+  REQUIRE(services.evidence().size() == 1);
+  CHECK(services.evidence()[0].patch == json::parse(R"({"steps": {"start": "completed"}, "confidence": 0.8})"));
+  replay.stop();
+  std::ifstream log(out.path() / "intent.jsonl");
+  std::string line;
+  REQUIRE(std::getline(log, line));
+  CHECK(json::parse(line)["confidence"] == 0.8);
+  CHECK_THROWS(aura::plugin::MonitorInstance(reg.load("replay"), "bad", {{"confidence", 0.0}}, services));
+}

@@ -37,6 +37,10 @@ struct ProgressConfig {
   double away_s = 0.5;
   double min_fraction = 0.5;  // of expected_s before a step may complete on a cue
   double world_every_s = 0.5;
+  // Declared per-call latency (capabilities' latency_s) for `--offline latency`: with the
+  // profile entry's `slow: true` each answer lands latency_s after its frame (a study's
+  // latency axis, docs/evaluation.md). Unset: none declared.
+  std::optional<double> latency_s;
   std::map<std::string, StepCues> steps;
   std::map<std::string, std::string> locations;  // state variable -> object (its location)
   std::string log = "intent.jsonl";
@@ -70,6 +74,7 @@ inline constexpr const char* kConfigSchema = R"schema({
     "away_s": {"type": "number", "minimum": 0},
     "min_fraction": {"type": "number", "minimum": 0, "maximum": 1},
     "world_every_s": {"type": "number", "minimum": 0},
+    "latency_s": {"type": "number", "minimum": 0, "maximum": 3600},
     "steps": {"type": "object", "additionalProperties": {
       "type": "object", "additionalProperties": false,
       "properties": {"cues": {"type": "array", "items": {"type": "string", "minLength": 1}},

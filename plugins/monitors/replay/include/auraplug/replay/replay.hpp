@@ -48,6 +48,12 @@ struct ReplayConfig {
   double delay_s = 0.0;
   Noise noise;
   std::string log = "intent.jsonl";  // under the run's output dir; "" = no log
+  // The confidence its evidence claims ({"confidence": c}, and "confidence" in intent.jsonl);
+  // unset: none (the world model's default). A noisy replay says < 1 (`--intent noisy`).
+  std::optional<double> confidence;
+  // Declared per-call latency (capabilities' latency_s) for `--offline latency`: with the
+  // profile entry's `slow: true` each answer lands latency_s after its frame. Unset: none.
+  std::optional<double> latency_s;
   // The state variables it writes; unset = every variable no other monitor owns.
   std::optional<std::vector<std::string>> variables = std::nullopt;
 };
@@ -75,6 +81,10 @@ inline constexpr const char* kConfigSchema = R"schema({
       }
     },
     "log": {"type": "string", "description": "file name under the run's output dir (\"\" = none)"},
+    "confidence": {"type": "number", "exclusiveMinimum": 0, "maximum": 1,
+                   "description": "the confidence its evidence claims (default: none said)"},
+    "latency_s": {"type": "number", "minimum": 0, "maximum": 3600,
+                  "description": "declared per-call latency, for --offline latency with slow: true"},
     "variables": {"type": "array", "uniqueItems": true, "items": {"type": "string", "minLength": 1},
                   "description": "the state variables it writes (default: every variable no other monitor owns)"}
   }

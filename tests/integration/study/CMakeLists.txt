@@ -1,0 +1,9 @@
+# Study files (aura/eval/study.hpp): the loader's errors, and the shipped studies/paper.json
+# run by the real aura-eval, its tables and plot compared with docs/evaluation.md.
+aura_add_test(test_study SOURCES test_study.cpp LIBRARIES aura_eval aura_opencv nlohmann_json::nlohmann_json)
+if(TARGET test_study AND TARGET aura-eval)
+  add_dependencies(test_study aura-eval)
+  target_compile_definitions(test_study PRIVATE AURA_EVAL_EXE="$<TARGET_FILE:aura-eval>")
+  # 72 offline runs: about 2 minutes on two idle cores, far more under a sanitizer.
+  set_tests_properties(test_study PROPERTIES TIMEOUT 3600)
+endif()
