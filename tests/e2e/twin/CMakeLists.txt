@@ -38,6 +38,31 @@ if(TARGET aura-host)
     COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/cuboid_sorting --speed 0
             --set model_endpoints.default.base_url=http://127.0.0.1:9/v1
             --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_cuboid)
+  # --intent noisy: the replay monitor on the twin's step states, delayed, jittered, with
+  # drops and confidence 0.8 (host_run.hpp kNoisyReplayConfig); each task's figure pinned
+  # beside the perception and oracle ones the README quotes (deterministic offline runs).
+  set(no_model --set model_endpoints.default.base_url=http://127.0.0.1:9/v1)
+  foreach(run IN ITEMS hand_layup hand_layup_seed3 tea_preparation cuboid_sorting)
+    set(args)
+    set(task ${run})
+    if(run STREQUAL "hand_layup")
+      set(score "0\\.844")
+    elseif(run STREQUAL "hand_layup_seed3")
+      set(task hand_layup)
+      set(args --seed 3)
+      set(score "0\\.835")
+    elseif(run STREQUAL "tea_preparation")
+      set(args ${no_model})
+      set(score "0\\.696")
+    else()
+      set(args ${no_model})
+      set(score "0\\.839")
+    endif()
+    aura_add_cli_test(aura_host_default_run_noisy_${run} RC 0
+      MATCH "intent: noisy \\(the replay monitor.*intent:    noisy.*run ended: terminal.*A-Score vs the twin's expert track: ${score} "
+      COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/${task} --speed 0 --intent noisy ${args}
+              --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_noisy_${run})
+  endforeach()
   aura_add_cli_test(aura_host_generate_episode RC 0 EXPECT "4 expert interventions"
     COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/hand_layup --generate-episode
             ${CMAKE_CURRENT_BINARY_DIR}/episode --seed 7 --source twin:fps=2)
