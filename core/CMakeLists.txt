@@ -8,7 +8,7 @@ add_library(Aura::core ALIAS aura_core)
 # "sdk" is the plugin ABI (<aura/plugin.h>, <aura/plugin.hpp>), kept at the plugin area's
 # boundary. docs/architecture.md draws this table; cmake/AuraLayering.cmake checks it at
 # configure time and in the test aura_layering.
-set(AURA_CORE_AREAS json decision source task action model eval world plugin twin runtime record api host)
+set(AURA_CORE_AREAS json decision source task action model eval export world plugin twin runtime record api host)
 set(AURA_LAYER_json "")
 set(AURA_LAYER_decision "")
 set(AURA_LAYER_source "")
@@ -16,6 +16,7 @@ set(AURA_LAYER_task json)
 set(AURA_LAYER_action json)
 set(AURA_LAYER_model json)
 set(AURA_LAYER_eval decision json)
+set(AURA_LAYER_export "")
 set(AURA_LAYER_world task)
 set(AURA_LAYER_plugin model task json sdk)
 set(AURA_LAYER_twin source task action json)

@@ -8,7 +8,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/aura-host.cpp)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/aura-eval.cpp)
   add_executable(aura-eval aura-eval.cpp)
-  target_link_libraries(aura-eval PRIVATE aura_eval CLI11::CLI11 spdlog::spdlog)
+  target_link_libraries(aura-eval PRIVATE aura_eval aura_export CLI11::CLI11 spdlog::spdlog)
   install(TARGETS aura-eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 # The process that hosts one isolated plugin instance (aura/plugin/isolation.hpp).

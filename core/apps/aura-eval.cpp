@@ -24,6 +24,7 @@
 #include "aura/eval/plot.hpp"
 #include "aura/eval/report.hpp"
 #include "aura/eval/track.hpp"
+#include "aura/export/lerobot.hpp"
 
 namespace {
 
@@ -69,6 +70,8 @@ struct Args {
   std::vector<std::string> plot_preds;
   std::string plot_output, plot_title = "Interventions";
   std::string runs_dir, report_path;
+  std::vector<std::string> export_paths;  // EPISODE... OUT
+  aura::exporter::LeRobotExportOptions lerobot;
 };
 
 void run_score(const Args& a) {
@@ -132,6 +135,15 @@ void run_plot(const Args& a) {
   write_timeline(rows, a.plot_title, a.plot_output);
 }
 
+void run_export_lerobot(const Args& a) {
+  auto options = a.lerobot;
+  options.episodes.assign(a.export_paths.begin(), a.export_paths.end() - 1);
+  options.out = a.export_paths.back();
+  const auto summary = aura::exporter::export_lerobot(options);
+  std::cout << "exported " << summary.episodes << " episodes, " << summary.frames << " frames at " << summary.fps
+            << " fps to " << options.out.string() << "\n";
+}
+
 void run_batch(const Args& a) { write_file(a.report_path, format_batch_report(evaluate_runs(a.runs_dir, a.params), a.params)); }
 
 using Command = void (*)(const Args&);
@@ -172,7 +184,18 @@ std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app, Args& a) 
   batch->add_option("runs_dir", a.runs_dir, "directory of runs")->required();
   batch->add_option("-o,--output", a.report_path, "report to write (markdown)")->required();
   add_params(*batch, a.params);
-  return {{score, run_score}, {merge, run_merge},  {adversaries, run_adversaries},
+
+  auto* exporter = app.add_subcommand("export", "write episodes as another dataset format");
+  exporter->require_subcommand(1);
+  auto* lerobot = exporter->add_subcommand("lerobot", "a LeRobot v3.0 dataset (docs/recording.md, Export)");
+  lerobot->add_option("paths", a.export_paths, "EPISODE... OUT: episode folders, then the dataset folder to create")
+      ->required()
+      ->expected(2, -1);
+  lerobot->add_option("--task", a.lerobot.task, "task text of every episode (default: the task folder's name)");
+  lerobot->add_option("--parquet-writer", a.lerobot.parquet_writer,
+                      "the Parquet writer script (default: $AURA_PARQUET_WRITER, else tools/lerobot-parquet/write_parquet.mjs)");
+  lerobot->add_option("--node", a.lerobot.node, "the Node.js executable (default: node on PATH)");
+  return {{lerobot, run_export_lerobot}, {score, run_score}, {merge, run_merge},  {adversaries, run_adversaries},
           {intent, run_intent}, {plot, run_plot}, {batch, run_batch}};
 }
 
