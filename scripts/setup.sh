@@ -8,7 +8,7 @@ PACKAGES=(
   libboost-dev libboost-filesystem-dev
   libeigen3-dev nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   catch2 libcli11-dev libcurl4-openssl-dev libssl-dev libbenchmark-dev
-  libopencv-dev libhdf5-dev libopencv-contrib-dev ffmpeg graphviz
+  libopencv-dev libhdf5-dev hdf5-tools libopencv-contrib-dev ffmpeg graphviz
   libpocketsphinx-dev pocketsphinx-en-us espeak-ng libasound2-dev
   chromium
   libfcl-dev libompl-dev json-schema-test-suite
@@ -45,3 +45,13 @@ if [[ "$installed" != "$locked" ]]; then
   echo "setup: npm ci in tests/e2e/dashboard (playwright-core $locked)"
   (cd "$e2e" && npm ci --no-audit --no-fund --loglevel=error)
 fi
+
+# The LeRobot export's Parquet writer (tools/lerobot-parquet: apache-arrow, parquet-wasm) and
+# its test's independent reader (tests/integration/lerobot_export: hyparquet), as locked.
+root="$(cd "$(dirname "$0")/.." && pwd)"
+for dir in "$root/tools/lerobot-parquet" "$root/tests/integration/lerobot_export"; do
+  if ! (cd "$dir" && npm ls --all >/dev/null 2>&1); then
+    echo "setup: npm ci in ${dir#"$root"/}"
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+done

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
+#include <spdlog/spdlog.h>
 
 namespace aura::exporter {
 namespace {
@@ -223,6 +224,9 @@ Episode read_episode(const fs::path& dir) {
   if (samples.t.empty()) fail(robot_file, "no robot samples");
   if (!std::is_sorted(samples.t.begin(), samples.t.end())) fail(robot_file, "the sample times are not in order");
   if (ep.frame_time.size() != frames) {  // no per-frame times (or they disagree with the video): frame k at k/fps
+    if (!ep.frame_time.empty())
+      spdlog::warn("{}: /video/workspace/t has {} times, workspace.mp4 {} frames; the robot is sampled at frame k / fps",
+                   (dir / "signals.h5").string(), ep.frame_time.size(), frames);
     ep.frame_time.resize(frames);
     for (std::size_t k = 0; k < frames; ++k) ep.frame_time[k] = static_cast<double>(k) / ep.fps;
   }

@@ -10,7 +10,6 @@
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
 
 #include "episode.hpp"
 #include "parquet_tool.hpp"
@@ -280,6 +279,8 @@ json tasks_table(const fs::path& out, const std::vector<std::string>& tasks) {
 LeRobotExportSummary export_lerobot(const LeRobotExportOptions& options) {
   if (options.episodes.empty()) throw std::runtime_error("export lerobot: no episode given");
   check_out(options.out);
+  const fs::path writer = options.parquet_writer.empty() ? default_parquet_writer() : options.parquet_writer;
+  write_parquet_tables({{"tables", json::array()}}, options.out, writer, options.node);  // node and its packages are there
   std::vector<Episode> eps;
   for (const auto& dir : options.episodes) eps.push_back(read_episode(dir));
   check_compatible(eps);
@@ -312,15 +313,13 @@ LeRobotExportSummary export_lerobot(const LeRobotExportOptions& options) {
   write_json(options.out / "meta" / "stats.json", stats);
   const json spec = {{"tables", {data_table(options.out, frames), episodes_table(options.out, eps, ep_tasks, ep_stats),
                                  tasks_table(options.out, tasks)}}};
-  write_parquet_tables(spec, options.out, options.parquet_writer.empty() ? default_parquet_writer() : options.parquet_writer,
-                       options.node);
+  write_parquet_tables(spec, options.out, writer, options.node);
 
   LeRobotExportSummary summary;
   summary.episodes = eps.size();
   summary.frames = frames.index.size();
   summary.fps = eps.front().fps;
   for (const auto& cam : eps.front().cameras) summary.cameras.push_back(camera_key(cam.stream));
-  spdlog::info("{}: {} episodes, {} frames at {} fps", options.out.string(), summary.episodes, summary.frames, summary.fps);
   return summary;
 }
 

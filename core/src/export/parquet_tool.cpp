@@ -73,7 +73,7 @@ void write_parquet_tables(const nlohmann::json& spec, const fs::path& work_dir, 
   fs::remove(spec_file);
   fs::remove(log_file);
   if (status == -1 && spawn_error == ENOENT)
-    throw std::runtime_error("'" + node + "' (Node.js, needed to write the Parquet files) is not on PATH: install it " +
+    throw std::runtime_error("'" + node + "' (Node.js, needed to write the Parquet files) was not found: install it " +
                              "(Debian: apt-get install nodejs npm; scripts/setup.sh does), then run scripts/setup.sh " +
                              "for the writer's npm packages");
   if (status == -1)
