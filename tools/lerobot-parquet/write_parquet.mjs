@@ -4,7 +4,7 @@
 //
 // Usage: node write_parquet.mjs SPEC.json
 // SPEC: {"tables": [{"path": "out/data/chunk-000/file-000.parquet",
-//                    "metadata": {"key": "json text", ...},          (optional schema metadata)
+//                    "metadata": {"key": "text", ...},  (optional: the Arrow schema's and the file's key-value metadata)
 //                    "columns": [{"name": "...", "type": T, "size": n?, "values": [...]}]}]}
 // T: int64 | float32 | float64 | string | list<float32> | list<float64> | list<int64> | list<string>.
 // A "size" on a list type makes it a fixed-size list (Arrow FixedSizeList) of that size.
@@ -99,7 +99,9 @@ function writeTable(spec, index) {
   });
   const table = new arrow.Table(schema, new arrow.RecordBatch(schema, data));
   const wasmTable = parquet.Table.fromIPCStream(arrow.tableToIPC(table, 'stream'));
-  const properties = new parquet.WriterPropertiesBuilder().setCompression(parquet.Compression.SNAPPY).build();
+  // The metadata goes into the file's key-value metadata too, where pyarrow looks for "pandas".
+  const properties = new parquet.WriterPropertiesBuilder().setCompression(parquet.Compression.SNAPPY)
+    .setKeyValueMetadata(metadata).setCreatedBy('aura-eval export lerobot (parquet-wasm)').build();
   const bytes = parquet.writeParquet(wasmTable, properties);
   mkdirSync(dirname(spec.path), { recursive: true });
   writeFileSync(spec.path + '.tmp', bytes);

@@ -140,6 +140,11 @@ async function checkShipped(episode, out) {
     Number(e.dataset_to_index) === rows.length && near(e['videos/observation.images.workspace/to_timestamp'], rows.length / info.fps, 1e-9) &&
     e.tasks[0] === 'hand_layup' && tasks[0].task === 'hand_layup' && Number(tasks[0].task_index) === 0,
     'the episode row: length, data range, video range, task "hand_layup" (tasks.parquet)');
+  const taskBytes = readFileSync(join(out, 'meta/tasks.parquet'));
+  const taskMeta = hyparquet.parquetMetadata(taskBytes.buffer.slice(taskBytes.byteOffset, taskBytes.byteOffset + taskBytes.length));
+  const pandas = taskMeta.key_value_metadata?.find((kv) => kv.key === 'pandas');
+  check(pandas !== undefined && JSON.stringify(JSON.parse(pandas.value).index_columns) === '["task"]',
+    'tasks.parquet says pandas\' index is "task" (LeRobot looks tasks up by text)');
 }
 
 // A dataset of the h5dump'ed values of one signals.h5 dataset (hdf5-tools: an HDF5 reader
