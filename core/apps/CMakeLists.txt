@@ -9,7 +9,7 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/aura-eval.cpp)
   add_executable(aura-eval aura-eval.cpp)
   # aura_host: `aura-eval study` runs its conditions through the host's run_task.
-  target_link_libraries(aura-eval PRIVATE aura_eval aura_host aura_twin aura_task CLI11::CLI11 spdlog::spdlog)
+  target_link_libraries(aura-eval PRIVATE aura_eval aura_export aura_host aura_twin aura_task CLI11::CLI11 spdlog::spdlog)
   add_dependencies(aura-eval aura_plugins)
   install(TARGETS aura-eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -25,6 +25,7 @@
 #include "aura/eval/report.hpp"
 #include "aura/eval/study.hpp"
 #include "aura/eval/track.hpp"
+#include "aura/export/lerobot.hpp"
 #include "aura/host/study_run.hpp"
 
 namespace {
@@ -73,6 +74,8 @@ struct Args {
   std::string runs_dir, report_path;
   std::string study_path, study_out, study_cache;
   std::vector<std::string> plugin_paths;
+  std::vector<std::string> export_paths;  // EPISODE... OUT
+  aura::exporter::LeRobotExportOptions lerobot;
 };
 
 void run_score(const Args& a) {
@@ -134,6 +137,15 @@ void run_plot(const Args& a) {
     rows.push_back({path.substr(path.find_last_of('/') + 1), normalize_predictions(predictions, rows.front().track.duration)});
   }
   write_timeline(rows, a.plot_title, a.plot_output);
+}
+
+void run_export_lerobot(const Args& a) {
+  auto options = a.lerobot;
+  options.episodes.assign(a.export_paths.begin(), a.export_paths.end() - 1);
+  options.out = a.export_paths.back();
+  const auto summary = aura::exporter::export_lerobot(options);
+  std::cout << "exported " << summary.episodes << " episodes, " << summary.frames << " frames at " << summary.fps
+            << " fps to " << options.out.string() << "\n";
 }
 
 void run_batch(const Args& a) { write_file(a.report_path, format_batch_report(evaluate_runs(a.runs_dir, a.params), a.params)); }
@@ -201,8 +213,19 @@ std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app, Args& a) 
   study->add_option("-o,--output", a.report_path, "also write the report (markdown) to this file");
   study->add_option("--plugin-path", a.plugin_paths, "extra plugin directory (repeatable)")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  return {{score, run_score}, {merge, run_merge},  {adversaries, run_adversaries},
-          {intent, run_intent}, {plot, run_plot}, {batch, run_batch}, {study, run_study}};
+  auto* exporter = app.add_subcommand("export", "write episodes as another dataset format");
+  exporter->require_subcommand(1);
+  auto* lerobot = exporter->add_subcommand("lerobot", "a LeRobot v3.0 dataset (docs/recording.md, Export)");
+  lerobot->add_option("paths", a.export_paths, "EPISODE... OUT: episode folders, then the dataset folder to create")
+      ->required()
+      ->expected(2, -1);
+  lerobot->add_option("--task", a.lerobot.task, "task text of every episode (default: the task folder's name)");
+  lerobot->add_option("--parquet-writer", a.lerobot.parquet_writer,
+                      "the Parquet writer script (default: $AURA_PARQUET_WRITER, else tools/lerobot-parquet/write_parquet.mjs)");
+  lerobot->add_option("--node", a.lerobot.node, "the Node.js executable (default: node on PATH)");
+  return {{lerobot, run_export_lerobot}, {score, run_score}, {merge, run_merge},
+          {adversaries, run_adversaries}, {intent, run_intent}, {plot, run_plot},
+          {batch, run_batch}, {study, run_study}};
 }
 
 }  // namespace
