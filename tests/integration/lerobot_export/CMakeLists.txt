@@ -13,4 +13,4 @@ endif()
 add_test(NAME lerobot_export
          COMMAND ${AURA_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/check_export.mjs $<TARGET_FILE:aura-eval>
                  $<TARGET_FILE:aura-host> ${PROJECT_SOURCE_DIR}/tasks/hand_layup ${CMAKE_CURRENT_BINARY_DIR}/work)
-set_tests_properties(lerobot_export PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+set_tests_properties(lerobot_export PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 LABELS e2e)
