@@ -12,6 +12,7 @@ PACKAGES=(
   libpocketsphinx-dev pocketsphinx-en-us espeak-ng libasound2-dev
   chromium
   libfcl-dev libompl-dev json-schema-test-suite
+  mosquitto mosquitto-clients libmosquitto-dev
 )
 
 missing=()

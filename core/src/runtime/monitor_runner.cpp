@@ -41,6 +41,9 @@ void apply_capabilities(const std::string& instance, const nlohmann::json& caps,
     } else if (key == "typed_input") {
       if (!value.is_boolean()) throw bad_capability(instance, "typed_input must be a boolean");
       s.typed_input = value.get<bool>();
+    } else if (key == "recovers") {
+      if (!value.is_boolean()) throw bad_capability(instance, "recovers must be a boolean");
+      s.recovers = value.get<bool>();
     } else if (key == "streams") {
       if (!value.is_array() || value.empty())
         throw bad_capability(instance, "streams must be a non-empty array of strings");
@@ -52,7 +55,7 @@ void apply_capabilities(const std::string& instance, const nlohmann::json& caps,
     } else if (key.rfind("x-", 0) != 0) {
       throw bad_capability(instance, "unknown field \"" + key +
                                          "\" (allowed: every_n_frames, every_s, slow, gate, "
-                                         "latency_s, deadline_s, streams, typed_input)");
+                                         "latency_s, deadline_s, streams, typed_input, recovers)");
     }
   }
 }
@@ -104,7 +107,7 @@ bool MonitorRunner::due(const source::FrameSet& frames, double t, const world::W
   const std::uint64_t tick = ticks_seen_++;
   std::lock_guard lock(mutex_);
   if (!enabled_.load()) return false;
-  if (health_.degraded) {
+  if (health_.degraded && !(schedule_.recovers && !abandoned_.load())) {
     const auto isolation = fault_degraded_ ? instance_.isolation() : std::nullopt;
     if (!isolation || !isolation->retry_due) return false;
   }
@@ -233,6 +236,9 @@ void MonitorRunner::record(bool ok, double ms, const std::string& error) {
       fault_degraded_ = false;
       health_.degraded = false;
       spdlog::warn("monitor '{}' recovered: its isolated runner was restarted and the call succeeded", name());
+    } else if (health_.degraded && schedule_.recovers && !abandoned_.load()) {
+      health_.degraded = false;
+      spdlog::warn("monitor '{}' recovered: a call succeeded after '{}'", name(), health_.last_error);
     }
     return;
   }

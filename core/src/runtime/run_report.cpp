@@ -163,6 +163,7 @@ nlohmann::json RunReport::monitors_summary(nlohmann::json& timing) const {
                                 {"dropped_busy", h.dropped_busy},
                                 {"failures", h.failures},
                                 {"degraded", h.degraded},
+                                {"degradations", h.degradations},
                                 {"slow", runner->schedule().slow},
                                 {"last_error", h.last_error}};
     if (const auto iso = runner->instance().isolation())

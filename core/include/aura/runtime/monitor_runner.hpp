@@ -45,6 +45,9 @@ struct MonitorSchedule {
   std::optional<double> deadline_s;      // a call longer than this is stale
   std::vector<std::string> streams{"workspace"};
   bool typed_input = false;              // interprets typed text (capability "typed_input")
+  // Capability "recovers": a monitor degraded by failures in a row (e.g. its broker went
+  // away) stays due, and its first successful call clears the degradation.
+  bool recovers = false;
   bool fatal_when_degraded = false;
   bool safety_critical = false;          // the robot is stopped when it degrades
   int priority = 0;

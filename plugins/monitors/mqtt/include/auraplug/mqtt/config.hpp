@@ -1,0 +1,56 @@
+// auraplug/mqtt/config.hpp -- the mqtt monitor's config (docs/configuration.md, "mqtt").
+// The host validates it against kConfigSchema before create; parse_config() then fills
+// the defaults and resolves password_env. Throws std::runtime_error naming the field.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/mqtt/client.hpp"
+#include "auraplug/mqtt/remote_evidence.hpp"
+
+namespace aura::mqtt_monitor {
+
+inline constexpr const char* kConfigSchema = R"({
+  "type": "object",
+  "additionalProperties": false,
+  "required": ["cell"],
+  "properties": {
+    "host": {"type": "string", "minLength": 1, "default": "127.0.0.1"},
+    "port": {"type": "integer", "minimum": 1, "maximum": 65535, "default": 1883},
+    "username": {"type": "string", "default": ""},
+    "password": {"type": "string", "default": ""},
+    "password_env": {"type": "string", "minLength": 1},
+    "client_id": {"type": "string", "default": ""},
+    "prefix": {"type": "string", "minLength": 1, "pattern": "^[^#+]+$", "default": "aura"},
+    "cell": {"type": "string", "minLength": 1, "pattern": "^[^/#+]+$"},
+    "monitors": {"type": "array", "minItems": 1, "items": {"type": "string", "minLength": 1, "pattern": "^[^/#]+$"},
+                 "default": ["+"]},
+    "qos": {"enum": [0, 1, 2], "default": 1},
+    "max_age_s": {"type": "number", "exclusiveMinimum": 0, "default": 2.0},
+    "offset_window": {"type": "integer", "minimum": 1, "default": 64},
+    "clock_offset_s": {"type": "number"},
+    "connect_grace_s": {"type": "number", "minimum": 0, "default": 2.0},
+    "status_every_s": {"type": "number", "exclusiveMinimum": 0, "default": 1.0}
+  }
+})";
+
+struct Config {
+  mqtt::ClientOptions broker;
+  std::string prefix = "aura";
+  std::string cell;
+  std::vector<std::string> monitors{"+"};
+  int qos = 1;
+  RemoteEvidenceConfig evidence;
+  double connect_grace_s = 2.0;
+  double status_every_s = 1.0;
+
+  // <prefix>/<cell>/evidence/<monitor> for each configured monitor ('+' = any).
+  std::vector<std::string> topic_filters() const;
+};
+
+Config parse_config(const nlohmann::json& config);
+
+}  // namespace aura::mqtt_monitor

@@ -1,0 +1,46 @@
+#include "auraplug/mqtt/config.hpp"
+
+#include <cstdlib>
+#include <stdexcept>
+
+namespace aura::mqtt_monitor {
+
+std::vector<std::string> Config::topic_filters() const {
+  std::vector<std::string> out;
+  for (const std::string& m : monitors) out.push_back(prefix + "/" + cell + "/evidence/" + m);
+  return out;
+}
+
+Config parse_config(const nlohmann::json& config) {
+  Config c;
+  c.broker.host = config.value("host", c.broker.host);
+  c.broker.port = config.value("port", c.broker.port);
+  c.broker.username = config.value("username", std::string());
+  c.broker.password = config.value("password", std::string());
+  c.broker.client_id = config.value("client_id", std::string());
+  if (config.contains("password_env")) {
+    const std::string name = config["password_env"].get<std::string>();
+    const char* value = std::getenv(name.c_str());
+    if (value == nullptr)
+      throw std::runtime_error("config /password_env: the environment variable " + name + " is not set");
+    if (!c.broker.password.empty())
+      throw std::runtime_error("config: give \"password\" or \"password_env\", not both");
+    c.broker.password = value;
+  }
+  if (!c.broker.password.empty() && c.broker.username.empty())
+    throw std::runtime_error("config /username: a password needs a username");
+  c.prefix = config.value("prefix", c.prefix);
+  if (c.prefix.back() == '/') c.prefix.pop_back();
+  if (c.prefix.empty()) throw std::runtime_error("config /prefix: found \"/\", expected a topic prefix such as \"aura\"");
+  c.cell = config.at("cell").get<std::string>();
+  if (config.contains("monitors")) c.monitors = config["monitors"].get<std::vector<std::string>>();
+  c.qos = config.value("qos", c.qos);
+  c.evidence.max_age_s = config.value("max_age_s", c.evidence.max_age_s);
+  c.evidence.offset_window = config.value("offset_window", c.evidence.offset_window);
+  if (config.contains("clock_offset_s")) c.evidence.clock_offset_s = config["clock_offset_s"].get<double>();
+  c.connect_grace_s = config.value("connect_grace_s", c.connect_grace_s);
+  c.status_every_s = config.value("status_every_s", c.status_every_s);
+  return c;
+}
+
+}  // namespace aura::mqtt_monitor

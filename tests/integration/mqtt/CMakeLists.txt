@@ -1,0 +1,23 @@
+# MQTT (issue #22) with a real Mosquitto broker each test starts (tests/support/mosquitto_broker.hpp).
+# The mqtt monitor's message logic needs no broker.
+aura_add_test(test_remote_evidence SOURCES test_remote_evidence.cpp LIBRARIES aura_mqtt_monitor_core)
+
+find_program(AURA_MOSQUITTO mosquitto PATHS /usr/sbin)
+if(NOT AURA_MOSQUITTO)
+  message(STATUS "mqtt tests skipped: no mosquitto broker (scripts/setup.sh installs it)")
+  return()
+endif()
+
+aura_add_test(test_mqtt_client SOURCES test_mqtt_client.cpp LIBRARIES aura_mqtt)
+if(TARGET test_mqtt_client)
+  target_include_directories(test_mqtt_client PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  set_tests_properties(test_mqtt_client PROPERTIES TIMEOUT 300 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+endif()
+
+aura_add_test(test_mqtt_cells SOURCES test_mqtt_cells.cpp LIBRARIES aura_mqtt nlohmann_json::nlohmann_json)
+if(TARGET test_mqtt_cells AND TARGET aura-host)
+  add_dependencies(test_mqtt_cells aura-host aura_plugins)
+  target_include_directories(test_mqtt_cells PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_compile_definitions(test_mqtt_cells PRIVATE AURA_HOST_EXE="$<TARGET_FILE:aura-host>")
+  set_tests_properties(test_mqtt_cells PROPERTIES TIMEOUT 600 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+endif()

@@ -1,0 +1,226 @@
+// Two aura-host cells on the twin and remote monitors over a real Mosquitto broker
+// (issue #22): each cell's `mqtt` monitor subscribes to aura/<cell>/evidence/+; the test
+// publishes for both cells as a wearable would. Asserted:
+//  - each cell's evidence.jsonl holds its own remote evidence (source "remote") and never
+//    the other cell's, nor a publish the broker's ACL denies;
+//  - evidence older than max_age_s (after the clock offset learnt from fresh messages) is
+//    refused with a logged reason and never applied; the offset is reported in
+//    extensions.mqtt;
+//  - killing the broker mid-run degrades the monitor (logged) without ending the run;
+//    after a restart it reconnects, recovers, and new remote evidence is applied; the run
+//    ends normally on SIGINT with summary.json;
+//  - the no-SDK example (examples/remote_monitor/publish_heart_rate.sh) reaches cell_b.
+#include <catch2/catch.hpp>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "aura/mqtt/client.hpp"
+#include "mosquitto_broker.hpp"
+#include "temp_dir.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::string slurp(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Rows of evidence.jsonl from the mqtt monitor whose patch carries extensions.wearable.
+std::vector<json> wearable_rows(const fs::path& out) {
+  std::vector<json> rows;
+  std::ifstream in(out / "evidence.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    const json row = json::parse(line, nullptr, false);
+    if (row.is_object() && row.value("source", "") == "remote" && row["patch"].contains("extensions") &&
+        row["patch"]["extensions"].contains("wearable"))
+      rows.push_back(row);
+  }
+  return rows;
+}
+
+bool has_bpm(const fs::path& out, int bpm) {
+  for (const json& r : wearable_rows(out))
+    if (r["patch"]["extensions"]["wearable"].value("bpm", -1) == bpm) return true;
+  return false;
+}
+
+template <class Pred>
+bool eventually(Pred pred, double seconds) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
+}
+
+// A copy of hand_layup with profiles/<cell>.json: the task profile plus the mqtt monitor.
+fs::path task_with_cells(const fs::path& dir, int port) {
+  const fs::path task = dir / "hand_layup";
+  fs::copy(std::string(AURA_SOURCE_DIR) + "/tasks/hand_layup", task, fs::copy_options::recursive);
+  fs::create_directories(task / "profiles");
+  for (const std::string cell : {"cell_a", "cell_b"}) {
+    json profile;
+    std::ifstream(task / "task_profile.json") >> profile;
+    profile["workflow_config"]["monitors"].push_back(
+        {{"name", "remote"},
+         {"plugin", "mqtt"},
+         {"config",
+          {{"port", port}, {"username", "cell"}, {"password_env", "AURA_TEST_MQTT_PASSWORD"}, {"cell", cell},
+           {"max_age_s", 1.5}, {"connect_grace_s", 0.3}, {"status_every_s", 0.5}}}});
+    std::ofstream(task / "profiles" / (cell + ".json")) << profile.dump(2);
+  }
+  return task;
+}
+
+pid_t start_host(const fs::path& task, const std::string& cell, const fs::path& out, const fs::path& log) {
+  const pid_t child = ::fork();
+  if (child != 0) return child;
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ::dup2(fd, 1);
+  ::dup2(fd, 2);
+  ::setenv("AURA_TEST_MQTT_PASSWORD", "cell-secret", 1);
+  const std::string task_s = task.string(), out_s = out.string();
+  ::execl(AURA_HOST_EXE, AURA_HOST_EXE, "--task", task_s.c_str(), "--profile", cell.c_str(), "--source", "twin",
+          "--speed", "1", "--max-cycles", "3000", "--out", out_s.c_str(), static_cast<char*>(nullptr));
+  ::_exit(127);
+}
+
+int stop_host(pid_t child) {
+  ::kill(child, SIGINT);
+  int status = 0;
+  for (int i = 0; i < 1200 && ::waitpid(child, &status, WNOHANG) == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  if (::waitpid(child, &status, WNOHANG) == 0) {
+    ::kill(child, SIGKILL);
+    ::waitpid(child, &status, 0);
+    return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+}  // namespace
+
+TEST_CASE("mqtt: two aura-host cells get their own remote evidence, survive a broker restart") {
+  aura::test::MosquittoBroker broker({{"cell", "cell-secret", {"read aura/+/evidence/#", "write aura/+/status"}},
+                                      {"wearable", "hr-secret", {"write aura/cell_a/evidence/#",
+                                                                 "write aura/cell_b/evidence/wearable"}}});
+  aura::test::TempDir dir;
+  const fs::path task = task_with_cells(dir.path(), broker.port());
+  const fs::path out_a = dir.path() / "a", out_b = dir.path() / "b";
+  const pid_t host_a = start_host(task, "cell_a", out_a, dir.path() / "a.log");
+  const pid_t host_b = start_host(task, "cell_b", out_b, dir.path() / "b.log");
+
+  aura::mqtt::ClientOptions o;
+  o.port = broker.port();
+  o.username = "wearable";
+  o.password = "hr-secret";
+  o.reconnect_min_s = o.reconnect_max_s = 1;
+  aura::mqtt::Client wearable(o, {});
+  wearable.start();
+  std::atomic<int> bpm_a{71};
+  std::atomic<bool> publishing{true};
+  std::thread publisher([&] {
+    while (publishing.load()) {
+      const double now = unix_now();
+      auto msg = [&](int bpm, double sent) {
+        return json{{"sent_unix_s", sent}, {"extensions", {{"wearable", {{"bpm", bpm}}}}}}.dump();
+      };
+      wearable.publish("aura/cell_a/evidence/wearable", msg(bpm_a.load(), now), 1, false);
+      wearable.publish("aura/cell_b/evidence/wearable", msg(82, now), 1, false);
+      wearable.publish("aura/cell_b/evidence/vlm", msg(99, now), 1, false);          // outside the ACL
+      wearable.publish("aura/cell_a/evidence/wearable", msg(55, now - 30.0), 1, false);  // 30 s old
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  });
+  struct Cleanup {
+    std::function<void()> f;
+    ~Cleanup() { f(); }
+  } cleanup{[&] {
+    publishing = false;
+    if (publisher.joinable()) publisher.join();
+  }};
+
+  // Phase 1: each cell gets its own evidence.
+  REQUIRE(eventually([&] { return has_bpm(out_a, 71) && has_bpm(out_b, 82); }, 120.0));
+  // The no-SDK example publisher (examples/remote_monitor) reaches cell_b the same way.
+  const std::string example = "printf '64\\n' | AURA_MQTT_PORT=" + std::to_string(broker.port()) +
+                              " AURA_MQTT_USER=wearable AURA_MQTT_PASSWORD=hr-secret AURA_CELL=cell_b sh " +
+                              AURA_SOURCE_DIR + "/examples/remote_monitor/publish_heart_rate.sh";
+  REQUIRE(std::system(example.c_str()) == 0);
+  REQUIRE(eventually([&] { return has_bpm(out_b, 64); }, 60.0));
+
+  // Phase 2: the broker dies; the monitor degrades and the runs go on.
+  broker.kill();
+  REQUIRE(eventually([&] { return slurp(dir.path() / "a.log").find("'remote' is degraded") != std::string::npos; },
+                     60.0));
+  bpm_a = 72;  // published only once the broker is back
+  broker.start();
+  REQUIRE(eventually([&] { return has_bpm(out_a, 72); }, 60.0));
+  REQUIRE(eventually([&] { return slurp(dir.path() / "a.log").find("'remote' recovered") != std::string::npos; },
+                     60.0));
+  cleanup.f();
+  cleanup.f = [] {};
+
+  CHECK(stop_host(host_a) == 130);  // SIGINT: 128 + 2, a normal end of a live run
+  CHECK(stop_host(host_b) == 130);
+  const std::string log_a = slurp(dir.path() / "a.log");
+  CHECK_THAT(log_a, Catch::Contains("over max_age_s"));
+
+  for (const json& r : wearable_rows(out_a)) {
+    const int bpm = r["patch"]["extensions"]["wearable"]["bpm"];
+    CHECK((bpm == 71 || bpm == 72));  // never cell_b's 82, the denied 99 or the old 55
+  }
+  for (const json& r : wearable_rows(out_b)) {
+    const int bpm = r["patch"]["extensions"]["wearable"]["bpm"];
+    CHECK((bpm == 82 || bpm == 64));  // its own and the example's, never cell_a's
+  }
+
+  const json summary = json::parse(slurp(out_a / "summary.json"));
+  INFO(summary["monitors"].dump());
+  const json& remote = summary["monitors"]["remote"];
+  CHECK(remote["degradations"].get<int>() >= 1);
+  CHECK(remote["degraded"] == false);
+  // The status evidence reports the sender's clock offset (loopback: near zero).
+  bool offset_seen = false;
+  std::ifstream in(out_a / "evidence.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    const json row = json::parse(line, nullptr, false);
+    if (!row.is_object() || row.value("source", "") != "remote") continue;
+    const json* mqtt = row["patch"].contains("extensions") && row["patch"]["extensions"].contains("mqtt")
+                           ? &row["patch"]["extensions"]["mqtt"]
+                           : nullptr;
+    if (mqtt && mqtt->contains("senders") && (*mqtt)["senders"].contains("wearable")) {
+      const double offset = (*mqtt)["senders"]["wearable"]["clock_offset_s"];
+      CHECK(std::abs(offset) < 1.0);
+      CHECK((*mqtt)["senders"]["wearable"]["refused_old"].get<int>() >= 1);
+      offset_seen = true;
+    }
+  }
+  CHECK(offset_seen);
+}
