@@ -1,6 +1,7 @@
 // aura-host: runs an AURA task. A thin main: it parses the command line and calls the
 // library's commands (aura/host/host_commands.hpp, aura/host/host_run.hpp).
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -127,6 +128,8 @@ struct Flags {
   std::string http, http_token_env, record;
   std::vector<std::string> http_allow_hosts;
   bool http_linger = false;
+  std::string mqtt_publish, mqtt_cell, mqtt_user, mqtt_password_env, mqtt_prefix = "aura";
+  double mqtt_snapshot_every_s = 1.0;
 };
 
 void add_task_options(CLI::App& app, Flags& f) {
@@ -192,6 +195,49 @@ void add_http_options(CLI::App& app, Flags& f) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_flag("--http-linger", f.http_linger, "keep serving the API after the run has ended, until Ctrl-C")
       ->needs("--http");
+}
+
+void add_mqtt_options(CLI::App& app, Flags& f) {
+  app.add_option("--mqtt-publish", f.mqtt_publish,
+                 "publish decisions, status and snapshots on the MQTT broker HOST:PORT (docs/distributed.md)");
+  app.add_option("--cell", f.mqtt_cell, "with --mqtt-publish: this cell's name in the topics (default: the task's)")
+      ->needs("--mqtt-publish");
+  app.add_option("--mqtt-user", f.mqtt_user, "with --mqtt-publish: the broker user")->needs("--mqtt-publish");
+  app.add_option("--mqtt-password-env", f.mqtt_password_env,
+                 "with --mqtt-publish: read the broker password from this environment variable")
+      ->needs("--mqtt-user");
+  app.add_option("--mqtt-prefix", f.mqtt_prefix, "with --mqtt-publish: the topic prefix (default aura)")
+      ->needs("--mqtt-publish");
+  app.add_option("--mqtt-snapshot-every", f.mqtt_snapshot_every_s,
+                 "with --mqtt-publish: seconds of media time between published snapshots (default 1)")
+      ->needs("--mqtt-publish")
+      ->check(CLI::PositiveNumber);
+}
+
+// --mqtt-publish: false (with the error printed) when the flags are bad.
+bool set_up_mqtt(Flags& f) {
+  if (f.mqtt_publish.empty()) return true;
+  aura::host::MqttPublishOptions m;
+  try {
+    aura::host::parse_broker_address(f.mqtt_publish, m);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return false;
+  }
+  m.broker.username = f.mqtt_user;
+  if (!f.mqtt_password_env.empty()) {
+    const char* password = std::getenv(f.mqtt_password_env.c_str());
+    if (password == nullptr) {
+      std::cerr << "error: --mqtt-password-env: the environment variable " << f.mqtt_password_env << " is not set\n";
+      return false;
+    }
+    m.broker.password = password;
+  }
+  m.prefix = f.mqtt_prefix;
+  m.cell = f.mqtt_cell.empty() ? std::filesystem::path(f.task_dir).filename().string() : f.mqtt_cell;
+  m.snapshot_every_s = f.mqtt_snapshot_every_s;
+  f.o.mqtt_publish = m;
+  return true;
 }
 
 // The run's source, clock and outputs from the flags (the embedded default run without --source).
@@ -261,7 +307,7 @@ int dispatch(Flags& f, const CLI::App& app) {
     return 2;
   }
   set_up_run(f);
-  if (!set_up_http(f)) return 2;
+  if (!set_up_http(f) || !set_up_mqtt(f)) return 2;
   return aura::host::run_task(o, std::cout, std::cerr);
 }
 
@@ -280,6 +326,7 @@ int main(int argc, char** argv) {
   add_task_options(app, flags);
   add_run_options(app, flags);
   add_http_options(app, flags);
+  add_mqtt_options(app, flags);
   CLI11_PARSE(app, argc, argv);
   return dispatch(flags, app);
 }

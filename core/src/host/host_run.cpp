@@ -487,6 +487,7 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
     if (!options.mode.empty()) run.overrides.push_back("workflow_config.decision_engine.mode=" + options.mode);
     const std::shared_ptr<record::RecorderTap> recorder = start_recording(options, err);
     run.tap = recorder;
+    if (options.mqtt_publish) run.tap = std::make_shared<MqttPublisher>(*options.mqtt_publish, recorder);
     Runtime runtime(task, run, registry);
     if (recorder) recorder->set_source(runtime.source_info());
     if (service) {

@@ -42,7 +42,7 @@ RunReport::RunReport(const task::Task& task, const RunOptions& options, const Fr
       services_(services) {}
 
 void RunReport::write_snapshot(double t) {
-  if (!options_.out_dir) return;
+  if (!options_.out_dir && !options_.tap) return;  // a tap (the MQTT publisher) takes them without --out
   if (options_.snapshot_every_s > 0 && t - last_snapshot_t_ < options_.snapshot_every_s - 1e-9) return;
   last_snapshot_t_ = t;
   outputs_.snapshot(world_.to_json());

@@ -285,7 +285,10 @@ typedef struct aura_monitor_api {
    *   "gate": "activity.active", "streams": ["workspace"],
    *   "typed_input": true (1.2: typed text -- REST, stdin -- goes to this monitor as an
    *   on_event {"type": "typed_utterance", "text", "channel"} instead of a raw utterance
-   *   event; the first enabled monitor declaring it gets it)
+   *   event; the first enabled monitor declaring it gets it),
+   *   "recovers": true (a monitor degraded by failures in a row -- on_frame returning
+   *   non-OK, e.g. its broker unreachable -- stays due, and its next successful call clears
+   *   the degradation; without it a degraded monitor is not called again)
    * The task profile may override each scheduling key. An empty answer ({"", 0}) means
    * the defaults; a failure answers {NULL, 0} with the reason in last_error(self), and the
    * host then refuses the monitor. OWNERSHIP: the plugin's, valid until the next call into

@@ -4,7 +4,8 @@
 // message parsed, clock offset and age checked by RemoteEvidence) and the world model
 // applies it. Per message: publish -> applied, reported as median_us / p99_us counters.
 // Not included: the runtime's cycle, which applies queued evidence once per loop tick
-// (docs/performance.md). Run:
+// (docs/performance.md). BM_PublishedDecisions4Cells: the decision rate 4 cells'
+// --mqtt-publish sustain through one broker to one dashboard. Run:
 //   build/<dir>/bin/bench_mqtt --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
@@ -16,6 +17,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "aura/host/mqtt_publisher.hpp"
 #include "aura/mqtt/client.hpp"
 #include "aura/task/loader.hpp"
 #include "aura/world/task_adapter.hpp"
@@ -106,5 +108,74 @@ void BM_MqttEvidenceToWorld(benchmark::State& state) {
   state.counters["messages"] = static_cast<double>(latencies_us.size());
 }
 BENCHMARK(BM_MqttEvidenceToWorld)->UseManualTime()->Unit(benchmark::kMicrosecond)->Iterations(2000);
+
+// Published decision rate: 4 cells' publishers (aura/host/mqtt_publisher.hpp, what
+// aura-host --mqtt-publish runs) each hand it `per_cell` decisions.jsonl rows as fast as
+// their cycle threads can; a dashboard subscribed to aura/+/decisions counts them. Time:
+// first publish -> last decision received; decisions_per_s counts all 4 cells.
+void BM_PublishedDecisions4Cells(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::warn);
+  constexpr int kCells = 4;
+  const int per_cell = static_cast<int>(state.range(0));
+  std::vector<aura::test::BrokerUser> users{{"dashboard", "dash-secret", {"read aura/#"}}};
+  for (int c = 0; c < kCells; ++c)
+    users.push_back({"cell_" + std::to_string(c), "cell-secret", {"write aura/cell_" + std::to_string(c) + "/#"}});
+  aura::test::MosquittoBroker broker(users);
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::uint64_t received = 0;
+  aura::mqtt::Client dashboard(options(broker.port(), "dashboard", "dash-secret"), [&](const aura::mqtt::Message& m) {
+    if (m.topic.size() < 10 || m.topic.compare(m.topic.size() - 10, 10, "/decisions") != 0) return;
+    std::lock_guard lock(mutex);
+    ++received;
+    cv.notify_all();
+  });
+  dashboard.subscribe("aura/+/decisions", 1);
+  dashboard.start();
+  wait_connected(dashboard);
+  std::vector<std::unique_ptr<aura::host::MqttPublisher>> cells;
+  for (int c = 0; c < kCells; ++c) {
+    aura::host::MqttPublishOptions o;
+    o.broker = options(broker.port(), "cell_" + std::to_string(c), "cell-secret");
+    o.cell = "cell_" + std::to_string(c);
+    cells.push_back(std::make_unique<aura::host::MqttPublisher>(o, nullptr));
+  }
+  for (auto& c : cells)
+    for (int i = 0; i < 2000 && !c->connected(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the dashboard's subscription granted
+  const json row = {{"t", 12.5}, {"cycle", 125}, {"decision", "EXECUTE_ACTION"}, {"action", "move_resin_to_workplace"},
+                    {"confidence", 0.9}, {"trace", {"safety ok", "step add_resin done", "resin not at workplace"}}};
+  double total_s = 0;
+  std::uint64_t total = 0;
+  for (auto _ : state) {
+    std::uint64_t start_count = 0;
+    {
+      std::lock_guard lock(mutex);
+      start_count = received;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::thread> threads;
+    for (auto& c : cells)
+      threads.emplace_back([&, p = c.get()] {
+        for (int i = 0; i < per_cell; ++i) p->row("decisions.jsonl", row);
+      });
+    for (auto& t : threads) t.join();
+    std::unique_lock lock(mutex);
+    const std::uint64_t want = start_count + static_cast<std::uint64_t>(kCells * per_cell);
+    if (!cv.wait_for(lock, std::chrono::seconds(30), [&] { return received >= want; })) {
+      state.SkipWithError("not every decision arrived within 30 s");
+      break;
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    state.SetIterationTime(s);
+    total_s += s;
+    total += static_cast<std::uint64_t>(kCells * per_cell);
+  }
+  std::uint64_t dropped = 0;
+  for (auto& c : cells) dropped += c->dropped();
+  if (total_s > 0) state.counters["decisions_per_s"] = static_cast<double>(total) / total_s;
+  state.counters["dropped"] = static_cast<double>(dropped);
+}
+BENCHMARK(BM_PublishedDecisions4Cells)->Arg(2500)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
 
 }  // namespace

@@ -9,6 +9,9 @@
 //  - killing the broker mid-run degrades the monitor (logged) without ending the run;
 //    after a restart it reconnects, recovers, and new remote evidence is applied; the run
 //    ends normally on SIGINT with summary.json;
+//  - both runs are published (--mqtt-publish): each cell's decisions, snapshots and its
+//    retained status ("running", then "finished") reach a dashboard subscribed to aura/+/...,
+//    each under its own cell, through per-cell ACLs;
 //  - the no-SDK example (examples/remote_monitor/publish_heart_rate.sh) reaches cell_b.
 #include <catch2/catch.hpp>
 
@@ -24,6 +27,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -91,14 +96,14 @@ fs::path task_with_cells(const fs::path& dir, int port) {
         {{"name", "remote"},
          {"plugin", "mqtt"},
          {"config",
-          {{"port", port}, {"username", "cell"}, {"password_env", "AURA_TEST_MQTT_PASSWORD"}, {"cell", cell},
+          {{"port", port}, {"username", cell}, {"password_env", "AURA_TEST_MQTT_PASSWORD"}, {"cell", cell},
            {"max_age_s", 1.5}, {"connect_grace_s", 0.3}, {"status_every_s", 0.5}}}});
     std::ofstream(task / "profiles" / (cell + ".json")) << profile.dump(2);
   }
   return task;
 }
 
-pid_t start_host(const fs::path& task, const std::string& cell, const fs::path& out, const fs::path& log) {
+pid_t start_host(const fs::path& task, const std::string& cell, const fs::path& out, const fs::path& log, int port) {
   const pid_t child = ::fork();
   if (child != 0) return child;
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -106,8 +111,11 @@ pid_t start_host(const fs::path& task, const std::string& cell, const fs::path& 
   ::dup2(fd, 2);
   ::setenv("AURA_TEST_MQTT_PASSWORD", "cell-secret", 1);
   const std::string task_s = task.string(), out_s = out.string();
+  const std::string broker = "127.0.0.1:" + std::to_string(port);
   ::execl(AURA_HOST_EXE, AURA_HOST_EXE, "--task", task_s.c_str(), "--profile", cell.c_str(), "--source", "twin",
-          "--speed", "1", "--max-cycles", "3000", "--out", out_s.c_str(), static_cast<char*>(nullptr));
+          "--speed", "1", "--max-cycles", "3000", "--out", out_s.c_str(), "--mqtt-publish", broker.c_str(), "--cell",
+          cell.c_str(), "--mqtt-user", cell.c_str(), "--mqtt-password-env", "AURA_TEST_MQTT_PASSWORD",
+          "--mqtt-snapshot-every", "0.5", static_cast<char*>(nullptr));
   ::_exit(127);
 }
 
@@ -127,14 +135,45 @@ int stop_host(pid_t child) {
 }  // namespace
 
 TEST_CASE("mqtt: two aura-host cells get their own remote evidence, survive a broker restart") {
-  aura::test::MosquittoBroker broker({{"cell", "cell-secret", {"read aura/+/evidence/#", "write aura/+/status"}},
+  // Each cell reads its own evidence and writes its own published run; the dashboard reads all.
+  auto cell_rights = [](const std::string& cell) {
+    return std::vector<std::string>{"read aura/" + cell + "/evidence/#", "write aura/" + cell + "/decisions",
+                                    "write aura/" + cell + "/status", "write aura/" + cell + "/snapshot"};
+  };
+  aura::test::MosquittoBroker broker({{"cell_a", "cell-secret", cell_rights("cell_a")},
+                                      {"cell_b", "cell-secret", cell_rights("cell_b")},
+                                      {"dashboard", "dash-secret", {"read aura/#"}},
                                       {"wearable", "hr-secret", {"write aura/cell_a/evidence/#",
                                                                  "write aura/cell_b/evidence/wearable"}}});
   aura::test::TempDir dir;
   const fs::path task = task_with_cells(dir.path(), broker.port());
   const fs::path out_a = dir.path() / "a", out_b = dir.path() / "b";
-  const pid_t host_a = start_host(task, "cell_a", out_a, dir.path() / "a.log");
-  const pid_t host_b = start_host(task, "cell_b", out_b, dir.path() / "b.log");
+  // A site dashboard following both published runs.
+  std::mutex seen_mutex;
+  std::map<std::string, std::vector<json>> seen;  // topic -> bodies
+  aura::mqtt::ClientOptions d;
+  d.port = broker.port();
+  d.username = "dashboard";
+  d.password = "dash-secret";
+  aura::mqtt::Client dashboard(d, [&](const aura::mqtt::Message& m) {
+    std::lock_guard lock(seen_mutex);
+    seen[m.topic].push_back(json::parse(m.payload, nullptr, false));
+  });
+  for (const char* leaf : {"decisions", "status", "snapshot"}) dashboard.subscribe(std::string("aura/+/") + leaf, 1);
+  dashboard.start();
+  auto seen_on = [&](const std::string& topic, const std::function<bool(const json&)>& pred) {
+    std::lock_guard lock(seen_mutex);
+    for (const json& body : seen[topic])
+      if (pred(body)) return true;
+    return false;
+  };
+  const auto any = [](const json&) { return true; };
+  const auto state_is = [](const std::string& state) {
+    return [state](const json& b) { return b.is_object() && b.value("state", "") == state; };
+  };
+
+  const pid_t host_a = start_host(task, "cell_a", out_a, dir.path() / "a.log", broker.port());
+  const pid_t host_b = start_host(task, "cell_b", out_b, dir.path() / "b.log", broker.port());
 
   aura::mqtt::ClientOptions o;
   o.port = broker.port();
@@ -168,6 +207,12 @@ TEST_CASE("mqtt: two aura-host cells get their own remote evidence, survive a br
 
   // Phase 1: each cell gets its own evidence.
   REQUIRE(eventually([&] { return has_bpm(out_a, 71) && has_bpm(out_b, 82); }, 120.0));
+  // Both runs are published: decisions, the retained status, snapshots.
+  for (const std::string cell : {"cell_a", "cell_b"}) {
+    CHECK(eventually([&] { return seen_on("aura/" + cell + "/decisions", any); }, 60.0));
+    CHECK(eventually([&] { return seen_on("aura/" + cell + "/snapshot", any); }, 60.0));
+    CHECK(eventually([&] { return seen_on("aura/" + cell + "/status", state_is("running")); }, 60.0));
+  }
   // The no-SDK example publisher (examples/remote_monitor) reaches cell_b the same way.
   const std::string example = "printf '64\\n' | AURA_MQTT_PORT=" + std::to_string(broker.port()) +
                               " AURA_MQTT_USER=wearable AURA_MQTT_PASSWORD=hr-secret AURA_CELL=cell_b sh " +
@@ -189,6 +234,15 @@ TEST_CASE("mqtt: two aura-host cells get their own remote evidence, survive a br
 
   CHECK(stop_host(host_a) == 130);  // SIGINT: 128 + 2, a normal end of a live run
   CHECK(stop_host(host_b) == 130);
+  for (const std::string cell : {"cell_a", "cell_b"}) {
+    CHECK(eventually([&] { return seen_on("aura/" + cell + "/status", state_is("finished")); }, 30.0));
+    std::lock_guard lock(seen_mutex);
+    for (const json& body : seen["aura/" + cell + "/decisions"]) {
+      CHECK(body.value("cell", "") == cell);
+      CHECK(body["decision"].is_string());  // the decisions.jsonl row: WAIT, EXECUTE_ACTION, ...
+    }
+    for (const json& body : seen["aura/" + cell + "/snapshot"]) CHECK(body.is_object());
+  }
   const std::string log_a = slurp(dir.path() / "a.log");
   CHECK_THAT(log_a, Catch::Contains("over max_age_s"));
 

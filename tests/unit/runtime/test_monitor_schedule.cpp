@@ -37,6 +37,12 @@ TEST_CASE("without capabilities a monitor is fast, every frame, on the workspace
   CHECK_FALSE(s.every_s);
   CHECK(s.streams == std::vector<std::string>{"workspace"});
   CHECK_FALSE(s.typed_input);
+  CHECK_FALSE(s.recovers);
+}
+
+TEST_CASE("a monitor that declares \"recovers\" may come back from degraded (the mqtt monitor)") {
+  CHECK(resolve_schedule(use_named("m"), nlohmann::json{{"recovers", true}}).recovers);
+  CHECK_FALSE(resolve_schedule(use_named("m"), nlohmann::json{{"recovers", false}}).recovers);
 }
 
 TEST_CASE("declared capabilities set the schedule and the profile entry overrides them") {
@@ -63,5 +69,6 @@ TEST_CASE("malformed capabilities name the monitor and the field") {
         "monitor 'ears': capabilities: streams must be a non-empty array of strings");
   const std::string unknown = refusal({{"typed_inputs", true}});
   CHECK(unknown.find("unknown field \"typed_inputs\"") != std::string::npos);
-  CHECK(unknown.find("typed_input)") != std::string::npos);
+  CHECK(unknown.find("typed_input, recovers)") != std::string::npos);
+  CHECK(refusal({{"recovers", 1}}) == "monitor 'ears': capabilities: recovers must be a boolean");
 }

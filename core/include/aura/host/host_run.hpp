@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "aura/host/mqtt_publisher.hpp"
 #include "aura/runtime/run_observer.hpp"
 #include "aura/runtime/run_options.hpp"
 
@@ -37,6 +38,8 @@ struct HostRunOptions {
   // SPEC: a second camera recorded into its wrist.mp4.
   std::optional<std::filesystem::path> record_dir;
   std::string record_wrist;
+  // --mqtt-publish HOST:PORT: the run published under <prefix>/<cell>/ (mqtt_publisher.hpp).
+  std::optional<MqttPublishOptions> mqtt_publish;
   runtime::RunOptions run;
   runtime::RunObserverFactory observer;  // e.g. the REST API (aura-host --http); none when empty
 };

@@ -3,8 +3,8 @@
 //
 // The composition root puts one in RunOptions::tap; the runtime hands it every frame set it
 // takes from the source (before pacing, so a recording holds every frame the source gave),
-// every row it logs (decisions.jsonl, evidence.jsonl: the same rows --out writes, also when
-// there is no --out), and the result once the run's outputs are finalized.
+// every row it logs (decisions.jsonl, evidence.jsonl, snapshots.jsonl: the same rows --out
+// writes, also when there is no --out), and the result once the run's outputs are finalized.
 // Contract: the methods never throw and return quickly (a tap queues, it does not encode on
 // the cycle); a tap that fails stops doing its own work and the run goes on.
 // THREAD: the cycle thread only.

@@ -48,9 +48,12 @@ class RunOutputs {
     line(decisions_, row);
   }
   void evidence(const nlohmann::json& row);
-  // Also hands every decision and evidence row to `tap` (not owned; null: none).
+  // Also hands every decision, evidence and snapshot row to `tap` (not owned; null: none).
   void set_tap(CycleTap* tap) { tap_ = tap; }
-  void snapshot(const nlohmann::json& row) { line(snapshots_, row); }
+  void snapshot(const nlohmann::json& row) {
+    if (tap_) tap_->row("snapshots.jsonl", row);
+    line(snapshots_, row);
+  }
   void write_json(const std::string& file, const nlohmann::json& value);
   void flush();  // fdatasync every JSONL file now
 
