@@ -38,7 +38,9 @@ struct BrokerUser {
 
 class MosquittoBroker {
  public:
-  explicit MosquittoBroker(std::vector<BrokerUser> users) : users_(std::move(users)), port_(free_port()) {
+  // `extra_config`: more mosquitto.conf lines (e.g. "max_queued_messages 0\n").
+  explicit MosquittoBroker(std::vector<BrokerUser> users, std::string extra_config = "")
+      : users_(std::move(users)), extra_config_(std::move(extra_config)), port_(free_port()) {
     write_files();
     start();
   }
@@ -136,10 +138,12 @@ class MosquittoBroker {
          << "log_type error\nlog_type warning\nlog_type notice\nlog_type information\n";
     // As root the broker would drop to the user "mosquitto", who cannot read these files.
     if (::getuid() == 0) conf << "user root\n";
+    conf << extra_config_;
   }
 
   TempDir dir_;
   std::vector<BrokerUser> users_;
+  std::string extra_config_;
   int port_;
   pid_t pid_ = -1;
 };

@@ -120,7 +120,9 @@ void BM_PublishedDecisions4Cells(benchmark::State& state) {
   std::vector<aura::test::BrokerUser> users{{"dashboard", "dash-secret", {"read aura/#"}}};
   for (int c = 0; c < kCells; ++c)
     users.push_back({"cell_" + std::to_string(c), "cell-secret", {"write aura/cell_" + std::to_string(c) + "/#"}});
-  aura::test::MosquittoBroker broker(users);
+  // The broker's default keeps at most 1,000 QoS 1 messages queued per subscriber and drops
+  // the rest: a dashboard taking 10,000 decisions at once needs it unbounded (docs/distributed.md).
+  aura::test::MosquittoBroker broker(users, "max_queued_messages 0\n");
   std::mutex mutex;
   std::condition_variable cv;
   std::uint64_t received = 0;
