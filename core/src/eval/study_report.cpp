@@ -62,7 +62,9 @@ std::string notes(const Study& study, const StudyTableResult& result) {
       if (it == here.end()) here.push_back({key, {study.episodes[e].name}});
       else it->second.push_back(study.episodes[e].name);
     }
-    for (const auto& [key, episodes] : here) {
+    for (const auto& entry : here) {
+      const std::string& key = entry.first;  // not a structured binding: clang 14's lambdas cannot capture those
+      const auto& episodes = entry.second;
       std::string where = to_string(row.intent);
       if (result.table->kind == StudyTable::Kind::latency) where += fmt::format(" {:g} s", row.latency_s);
       else where += fmt::format("/{}/{}", to_string(row.memory), row.perception ? "on" : "off");
