@@ -18,7 +18,8 @@ Reply bad(const std::string& message) { return error_reply(400, "malformed_body"
 std::string found(const json& value) { return value.dump(-1, ' ', false, json::error_handler_t::replace); }
 
 std::optional<Reply> unknown_key(const json& body, std::initializer_list<const char*> allowed) {
-  for (const auto& [key, value] : body.items()) {
+  for (const auto& item : body.items()) {
+    const std::string& key = item.key();  // not a structured binding: clang 14's lambdas cannot capture those
     if (std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) continue;
     std::string expected;
     for (const char* a : allowed) expected += (expected.empty() ? "" : ", ") + std::string(a);
