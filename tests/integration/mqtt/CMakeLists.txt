@@ -19,5 +19,7 @@ if(TARGET test_mqtt_cells AND TARGET aura-host)
   add_dependencies(test_mqtt_cells aura-host aura_plugins)
   target_include_directories(test_mqtt_cells PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(test_mqtt_cells PRIVATE AURA_HOST_EXE="$<TARGET_FILE:aura-host>")
-  set_tests_properties(test_mqtt_cells PROPERTIES TIMEOUT 600 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+  # Alone: under a parallel ctest on 2 cores one CI run saw a host end with 1 (an error or a
+  # monitor past its stop deadline) instead of 130 after SIGINT; not reproduced alone (4/4).
+  set_tests_properties(test_mqtt_cells PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
 endif()
