@@ -143,6 +143,14 @@ void DecisionPipeline::start_skill(const Decision& d, double t) {
     ledger_.rejected(skill, why, t);
     return;
   }
+  if (monitor_hold_) {
+    // The stop sent when the monitor degraded holds until it recovers.
+    const std::string why = "refused: " + *monitor_hold_ + "; no motion starts until it recovers";
+    if (last_hold_refusal_ != skill + why) spdlog::warn("decision EXECUTE_ACTION {} {}", skill, why);
+    last_hold_refusal_ = skill + why;  // the engine asks again every cycle: logged once
+    ledger_.rejected(skill, why, t);
+    return;
+  }
   if (busy) interrupt(d, t);
   try {
     const nlohmann::json parameters = d.parameters.value_or(nlohmann::json::object());
@@ -205,6 +213,7 @@ CommandResult DecisionPipeline::execute(const ExecuteSkill& c, double t) {
   if (!skill) return {false, "unknown_skill", "no skill '" + c.skill + "' in this task"};
   // Never forced: a safety rule, a busy robot.
   if (auto violation = safety_violation()) return {false, "safety", "refused by safety rule " + *violation};
+  if (monitor_hold_) return {false, "safety", "refused: " + *monitor_hold_ + "; no motion starts until it recovers"};
   if (dispatcher_.busy()) return {false, "robot_busy", "the robot is running '" + dispatcher_.current()->skill + "'"};
   static const nlohmann::json kNoSnapshot = nlohmann::json::object();
   const auto snapshot = world_.snapshot();

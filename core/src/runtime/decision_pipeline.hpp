@@ -69,6 +69,11 @@ class DecisionPipeline {
   CommandResult execute(const ExecuteSkill& c, double t);
   // "<rule id>: <message>" of the first safety rule that holds now.
   std::optional<std::string> safety_violation() const;
+  // Why no motion may start now although no safety rule holds: a safety-critical monitor
+  // is degraded (set every cycle by the runtime). While it is set, EXECUTE_ACTION and
+  // operator triggers are refused; nullopt releases the robot.
+  void set_monitor_hold(std::optional<std::string> why) { monitor_hold_ = std::move(why); }
+  const std::optional<std::string>& monitor_hold() const { return monitor_hold_; }
 
   // Called after every decision is acted on (the runtime's voice and dialogue: SPEAK and
   // ASK_HUMAN spoken, an answer closing the question's context).
@@ -108,6 +113,8 @@ class DecisionPipeline {
   double last_decide_t_ = -1e300;
   std::string last_printed_;
   std::function<void(const decision::Decision&, double)> after_act_;
+  std::optional<std::string> monitor_hold_;
+  std::string last_hold_refusal_;
 };
 
 }  // namespace aura::runtime

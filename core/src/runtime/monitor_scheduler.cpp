@@ -234,6 +234,13 @@ std::vector<std::string> MonitorScheduler::check_degraded() {
   return stops;
 }
 
+std::optional<std::string> MonitorScheduler::safety_hold() const {
+  for (const auto& runner : runners_)
+    if (runner->schedule().safety_critical && runner->health().degraded)
+      return "safety-critical monitor '" + runner->name() + "' is degraded";
+  return std::nullopt;
+}
+
 std::string MonitorScheduler::describe_stall() const {
   std::string out;
   const std::int64_t now = steady_ns();

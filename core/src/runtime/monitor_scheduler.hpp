@@ -59,6 +59,9 @@ class MonitorScheduler {
   // for each safety_critical monitor that became degraded since the last call: the robot
   // is to be stopped for it.
   std::vector<std::string> check_degraded();
+  // "safety-critical monitor '<name>' is degraded" for the first such monitor degraded
+  // now; nullopt when none is. The runtime starts no motion while it is set.
+  std::optional<std::string> safety_hold() const;
 
   // What the cycle is stuck in, for the watchdog.
   std::string describe_stall() const;

@@ -99,7 +99,7 @@ CommandResult RobotControl::carry_out(const RobotCommand& c, double t, SkillDisp
   if (!executor_)
     return refusal("not_supported", "not supported: the task has no skill executor of the prog plugin to run robot commands on");
   const bool moves = c.kind != RobotCommand::Kind::teach;
-  if (moves && safety) return refusal("safety", describe(c) + " refused: safety rule " + *safety + " holds");
+  if (moves && safety) return refusal("safety", describe(c) + " refused: " + *safety);
   if (moves) {
     if (auto held = latched())
       return refusal("stop_latched", describe(c) + " refused: " + *held +

@@ -44,7 +44,8 @@ class RobotControl {
   void release();
   std::optional<std::string> latched() const;
 
-  // `safety`: the safety rule that holds now, if any.
+  // `safety`: why no motion may start now, if anything says so ("safety rule <id>: <message>
+  // holds", a degraded safety-critical monitor); moves are refused with it.
   CommandResult carry_out(const RobotCommand& command, double t, SkillDispatcher& dispatcher, SkillLedger& ledger,
                           const std::optional<std::string>& safety);
 

@@ -181,6 +181,7 @@ nlohmann::json RunReport::safety_summary() const {
   return {{"rules", task_.profile.safety_rules.size()},
           {"watchdog_s", safety_.watchdog_s},
           {"stops", safety_.stops},
+          {"holds", safety_.holds},
           {"latency", {{"stops_with_cause", safety_.latency_cycles.size()}, {"cycles", median_max(safety_.latency_cycles)}}}};
 }
 

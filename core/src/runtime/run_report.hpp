@@ -40,6 +40,7 @@ class MonitorScheduler;
 struct SafetyLog {
   double watchdog_s = 0.0;               // the watchdog's deadline (0: off)
   std::vector<nlohmann::json> stops;     // one per stop: origin, t, cycle, skill, ...
+  std::vector<nlohmann::json> holds;     // one per hold for a degraded monitor: reason, t, cycle, until_t
   std::vector<double> latency_ms;        // safety stops with a cause: wall ms from the write
   std::vector<double> latency_cycles;    // ... and cycles from it
 };

@@ -255,6 +255,7 @@ struct Runtime::State {
     for (const auto& record : services.take_evidence_log()) outputs.evidence(record.to_json());
     world.commit_cycle(n, t);
     for (const std::string& why : scheduler.check_degraded()) estop.trigger("monitor", why);
+    hold_for_monitors(t);
     if (watchdog) watchdog->beat();
     record_stops(t);
     const bool aborted = decisions.enforce_safety(t);
@@ -281,6 +282,24 @@ struct Runtime::State {
       return false;
     }
     return true;
+  }
+
+  // The stop sent when a safety-critical monitor degrades is not undone by the next
+  // decision: while any such monitor is degraded no motion starts (the engine's skills,
+  // operator triggers, robot commands, recoveries). Each hold is a line in summary.json
+  // safety.holds, with until_t null while it lasts.
+  void hold_for_monitors(double t) {
+    std::optional<std::string> hold = scheduler.safety_hold();
+    if (hold == decisions.monitor_hold()) return;
+    if (decisions.monitor_hold()) {
+      safety.holds.back()["until_t"] = t;
+      spdlog::info("robot released: {} no longer", *decisions.monitor_hold());
+    }
+    if (hold) {
+      safety.holds.push_back({{"reason", *hold}, {"t", t}, {"cycle", world.cycle()}, {"until_t", nullptr}});
+      spdlog::warn("robot held: {}; no motion starts until it recovers", *hold);
+    }
+    decisions.set_monitor_hold(std::move(hold));
   }
 
   RobotObservation robot_observation(double t) const {
@@ -355,7 +374,15 @@ struct Runtime::State {
   CommandResult command(const Utterance& c, double t) { return scheduler.utterance(c, t); }
   CommandResult command(const SetMonitorEnabled& c, double) { return scheduler.set_enabled(c); }
   CommandResult command(const RobotCommand& c, double t) {
-    return robot_control.carry_out(c, t, dispatcher, ledger, decisions.safety_violation());
+    return robot_control.carry_out(c, t, dispatcher, ledger, motion_refusal());
+  }
+
+  // Why no motion may start now: a safety rule that holds, else a safety-critical monitor
+  // that is degraded.
+  std::optional<std::string> motion_refusal() const {
+    if (auto violation = decisions.safety_violation()) return "safety rule " + *violation + " holds";
+    if (const auto& hold = decisions.monitor_hold()) return *hold + "; no motion starts until it recovers";
+    return std::nullopt;
   }
 
   CommandResult command(const StopRobot&, double t) {
@@ -373,6 +400,8 @@ struct Runtime::State {
     RecoveryOutcome outcome;
     if (auto violation = decisions.safety_violation()) {
       outcome = recovery_refused("safety", "recovery refused by safety rule " + *violation);
+    } else if (const auto& hold = decisions.monitor_hold()) {
+      outcome = recovery_refused("safety", "recovery refused: " + *hold + "; no motion starts until it recovers");
     } else if (dispatcher.busy()) {
       outcome = recovery_refused("robot_busy", "the robot is running '" + dispatcher.current()->skill +
                                                    "', so it is not stopped: nothing to recover");

@@ -21,6 +21,7 @@ constexpr const char* kSchema = R"JSON({
     "description": {"type": "string"},
     "seed": {"type": "integer", "minimum": 0, "maximum": 9007199254740991},
     "tail_s": {"type": "number", "minimum": 0, "maximum": 60},
+    "stall_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 86400},
     "emit_poses": {"type": "boolean"},
     "emit_attributes": {"type": "boolean"},
     "keypoints": {
@@ -351,6 +352,7 @@ Script parse_script(const nlohmann::json& doc, const std::string& file, const ta
   s.file = file;
   s.seed = doc.value("seed", std::uint64_t{1});
   s.tail_s = doc.value("tail_s", s.tail_s);
+  s.stall_s = doc.value("stall_s", s.stall_s);
   s.emit_poses = doc.value("emit_poses", false);
   s.emit_attributes = doc.value("emit_attributes", false);
   if (doc.contains("keypoints")) {

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 #include <random>
 #include <set>
 
@@ -34,6 +36,7 @@ struct Twin::Impl {
   std::optional<double> done_at;
   std::uint64_t ticks = 0;
   double now = 0.0;
+  double last_progress = 0.0;  // when a step last changed status (the stall check)
   bool gripper_was_closed = false;
   std::optional<std::string> held;  // object in the gripper
   std::vector<nlohmann::json> events;
@@ -86,6 +89,7 @@ struct Twin::Impl {
       if (o.id == id) return &o;
     return nullptr;
   }
+  const ObjectState* object(const std::string& id) const { return const_cast<Impl*>(this)->object(id); }
 
   std::string region_at(const Vec2& p) const {
     for (const auto& [id, r] : script.regions)
@@ -130,6 +134,7 @@ struct Twin::Impl {
   void set_status(const std::string& id, task::StepStatus s) {
     if (status.at(id) == s) return;
     status[id] = s;
+    last_progress = now;
     if (s == task::StepStatus::in_progress) started[id] = now;
     if (s == task::StepStatus::completed) {
       if (!started.count(id)) started[id] = now;
@@ -296,9 +301,21 @@ struct Twin::Impl {
     c.end = now + rule.fetch_s;
     c.carry.emplace_back(object_id, script.work_region);
     c.hand = nearest_hand(object(object_id)->position);
+    take_from_gripper(object_id);
     current = std::move(c);
     waiting.reset();
   }
+
+  // The person takes `object_id` out of the closed gripper of an idle (stopped) robot: it is
+  // no longer held, so the arm does not drag it back; the gripper grasps again only after
+  // it has opened.
+  void take_from_gripper(const std::string& object_id) {
+    if (held && *held == object_id) held.reset();
+  }
+
+  // An object in the gripper is on its way only while the robot runs a skill; a stopped
+  // robot holding it hands it over (the person takes it after the missing rule's wait).
+  bool robot_has_it_moving(const ObjectState& o) const { return o.location == "robot" && robot.busy(); }
 
   // A seeded initiative before `step`: carry its objects first.
   bool begin_initiative(const std::string& step) {
@@ -361,7 +378,8 @@ struct Twin::Impl {
     awaiting->gave_up = true;
     for (const auto& [o, region] : s.done_when) {
       ObjectState* obj = object(o);
-      if (obj->location == region || obj->location == "robot") continue;
+      if (obj->location == region || robot_has_it_moving(*obj)) continue;
+      take_from_gripper(o);
       CurrentActivity c;
       c.kind = PersonActivity::fetch;
       c.step = awaiting->step;
@@ -448,7 +466,7 @@ struct Twin::Impl {
         return;
       }
       if (!waiting || waiting->step != id || waiting->object != missing) waiting = WaitingFetch{id, missing, now, false};
-      if (robot_bringing(missing) || object(missing)->location == "robot") {
+      if (robot_bringing(missing) || robot_has_it_moving(*object(missing))) {
         waiting->since = now;  // the robot is on its way: wait as long as that takes
         return;
       }
@@ -505,12 +523,37 @@ struct Twin::Impl {
     last_status = status;
   }
 
+  // No step changed for stall_s while the person did nothing (an activity under way ends
+  // by itself): the scenario cannot finish; say where the person is stuck.
+  void check_stall() const {
+    if (done_at || current || now - last_progress + kEps < script.stall_s) return;
+    std::string where = "no step is ready";
+    if (waiting) {
+      const ObjectState* o = object(waiting->object);
+      where = "step '" + waiting->step + "' waits for " + waiting->object + " (at " + o->location + ")";
+    } else if (awaiting) {
+      where = "step '" + awaiting->step + "' waits for its done_when objects";
+    } else {
+      for (const auto& id : order)
+        if (status.at(id) == task::StepStatus::pending && deps_done(*task.dag.find(id))) {
+          const StepScript* st = script.step(id);
+          where = "step '" + id + "' is ready" +
+                  (st && st->by_skill ? " and waits for the robot's '" + *st->by_skill + "'" : std::string());
+          break;
+        }
+    }
+    char when[96];
+    std::snprintf(when, sizeof when, "%.1f s (twin.json stall_s %.1f)", now - last_progress, script.stall_s);
+    throw std::runtime_error(std::string("twin: the person made no progress for ") + when + ": " + where);
+  }
+
   std::vector<nlohmann::json> advance() {
     now = static_cast<double>(ticks) / render.fps;
     ++ticks;
     events.clear();
     robot_tick();
     human_tick();
+    check_stall();
     animate_hands();
     if (keypoints) events.push_back(keypoints->tick(now, scene.hands));
     emit_state_if_changed();

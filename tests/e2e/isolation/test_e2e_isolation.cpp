@@ -3,7 +3,8 @@
 // robot). For each fault -- SIGSEGV, abort(), a hang past the deadline, a leak past the
 // memory limit -- the run completes, the faults and restarts are in summary.json up to
 // max_restarts, the monitor's evidence reached evidence.jsonl, every JSONL output parses,
-// and where the monitor is safety_critical the robot was stopped once per degradation.
+// and where the monitor is safety_critical the robot was stopped once per degradation and
+// held while it lasted: no skill started from the last degradation (no restart left) on.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -76,6 +77,20 @@ std::size_t check_jsonl(const fs::path& dir) {
   return lines;
 }
 
+// The times of the runtime's skill_started events in evidence.jsonl.
+std::vector<double> skill_starts(const fs::path& evidence) {
+  std::vector<double> out;
+  std::ifstream in(evidence);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto row = nlohmann::json::parse(line, nullptr, false);
+    if (!row.is_object() || row.value("source", "") != "runtime") continue;
+    for (const auto& e : row["patch"].value("events", nlohmann::json::array()))
+      if (e.value("type", "") == "skill_started") out.push_back(row["t"].get<double>());
+  }
+  return out;
+}
+
 std::string read(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -135,6 +150,22 @@ TEST_CASE("a faulty isolated monitor in a full twin run: the run completes, rest
         ++monitor_stops;
       }
     CHECK(monitor_stops == (c.safety_critical ? 3 : 0));
+    // A safety-critical monitor holds the robot from each degradation until its restart
+    // succeeds; the last hold (no restart left) lasts to the end, so nothing starts after it.
+    const auto& holds = r.summary["safety"]["holds"];
+    INFO(holds.dump());
+    if (c.safety_critical) {
+      REQUIRE(holds.size() == 3);
+      CHECK(holds[0]["until_t"].is_number());
+      CHECK(holds[1]["until_t"].is_number());
+      CHECK(holds[2]["until_t"].is_null());
+      const double held_from = holds[2]["t"].get<double>();
+      const auto starts = skill_starts(out / "evidence.jsonl");
+      CHECK(!starts.empty());
+      for (double t : starts) CHECK(t < held_from);
+    } else {
+      CHECK(holds.empty());
+    }
     // The isolated monitor's evidence came back and was logged; every output parses.
     CHECK(read(out / "evidence.jsonl").find("fixture_frame") != std::string::npos);
     CHECK(check_jsonl(out) > 0);

@@ -232,8 +232,20 @@ TEST_CASE("mqtt: two aura-host cells get their own remote evidence, survive a br
   cleanup.f();
   cleanup.f = [] {};
 
-  CHECK(stop_host(host_a) == 130);  // SIGINT: 128 + 2, a normal end of a live run
-  CHECK(stop_host(host_b) == 130);
+  // SIGINT: 128 + 2, a normal end of a live run; otherwise the end of the host's log says why.
+  auto log_tail = [&](const std::string& name) {
+    const std::string log = slurp(dir.path() / name);
+    return log.substr(log.size() > 4000 ? log.size() - 4000 : 0);
+  };
+  const int rc_a = stop_host(host_a), rc_b = stop_host(host_b);
+  {
+    INFO("a.log ends:\n" << log_tail("a.log"));
+    CHECK(rc_a == 130);
+  }
+  {
+    INFO("b.log ends:\n" << log_tail("b.log"));
+    CHECK(rc_b == 130);
+  }
   for (const std::string cell : {"cell_a", "cell_b"}) {
     CHECK(eventually([&] { return seen_on("aura/" + cell + "/status", state_is("finished")); }, 30.0));
     std::lock_guard lock(seen_mutex);

@@ -7,5 +7,5 @@ if(TARGET test_study AND TARGET aura-eval)
   # 72 offline runs: about 2 minutes on two idle cores, far more under a sanitizer, so it is
   # an e2e test (the asan preset leaves those out; the host runs they make are the default
   # runs' code, which the sanitizer build covers elsewhere).
-  set_tests_properties(test_study PROPERTIES TIMEOUT 3600 LABELS e2e)
+  set_tests_properties(test_study PROPERTIES TIMEOUT 1200 LABELS e2e)
 endif()

@@ -139,6 +139,46 @@ TEST_CASE("a stopped robot run leaves the human to fetch the bottle") {
   CHECK(object(twin, "resin_bottle").location == "workplace");
 }
 
+TEST_CASE("a robot stopped with the bottle in its gripper hands it over after the missing rule's wait") {
+  const auto& script = aura::test::hand_layup_script();
+  Twin twin(aura::test::hand_layup(), script, options(RobotMode::follow));
+  std::vector<nlohmann::json> events;
+  while (first_time(events, "place_cup_on_scale", "completed") < 0)
+    for (auto& e : twin.advance()) events.push_back(e);
+  twin.robot_started("move_resin_to_workplace", nlohmann::json::object(), twin.t());
+  while (object(twin, "resin_bottle").location != "robot" && twin.ticks() < 400)
+    for (auto& e : twin.advance()) events.push_back(e);
+  REQUIRE(object(twin, "resin_bottle").location == "robot");
+  const double stopped = twin.t();
+  twin.robot_stopped(stopped);  // a protective stop: the gripper stays closed on the bottle
+  while (first_time(events, "add_resin", "in_progress") < 0 && twin.ticks() < 400)
+    for (auto& e : twin.advance()) events.push_back(e);
+  const double started = first_time(events, "add_resin", "in_progress");
+  REQUIRE(started > 0);
+  // The person waited after_s for the stopped robot, then took the bottle (fetch_s).
+  CHECK(started >= stopped + script.missing.after_s + script.missing.fetch_s - 1.01);
+  CHECK(object(twin, "resin_bottle").location == "workplace");
+  for (int i = 0; i < 4; ++i) twin.advance();
+  CHECK(object(twin, "resin_bottle").location != "robot");  // the arm does not take it back
+}
+
+TEST_CASE("a scenario that cannot finish ends with an error naming where the person is stuck") {
+  auto doc = aura::test::hand_layup_script_json();
+  doc["missing"] = {{"policy", "wait"}, {"after_s", 3}, {"fetch_s", 4}};
+  doc["stall_s"] = 30;
+  const auto script = aura::twin::parse_script(doc, "twin.json", aura::test::hand_layup());
+  Twin twin(aura::test::hand_layup(), script, options(RobotMode::none));
+  std::string error;
+  try {
+    for (int i = 0; i < 2000; ++i) twin.advance();
+  } catch (const std::runtime_error& e) {
+    error = e.what();
+  }
+  CHECK(error == "twin: the person made no progress for 30.0 s (twin.json stall_s 30.0): step 'add_resin' waits "
+                 "for resin_bottle (at storage_area)");
+  CHECK(twin.t() < 60.0);
+}
+
 TEST_CASE("the same seed gives the same run; another seed other step durations") {
   const auto& task = aura::test::hand_layup();
   Twin a(task, aura::test::hand_layup_script(), options(RobotMode::expert, 7));

@@ -149,6 +149,10 @@ struct Script {
   std::vector<InterventionScript> interventions;
   std::vector<InitiativeScript> initiatives;
   double tail_s = 3.0;  // frames rendered after the terminal step
+  // Simulated seconds without a step changing before the twin gives up: advance() throws,
+  // naming the step the person is stuck at, so a scenario that can never finish (a `wait`
+  // policy for an object nobody brings) ends the run with an error instead of running forever.
+  double stall_s = 600.0;
   bool emit_poses = false;  // also emit object_poses events (for the sim_poses monitor)
   bool emit_attributes = false;  // also emit object_attributes events (for the sim_poses monitor)
   std::optional<KeypointsScript> keypoints;  // also emit human_keypoints events
