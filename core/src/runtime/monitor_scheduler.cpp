@@ -182,19 +182,29 @@ void MonitorScheduler::run_monitors(const FrameSet& frames, double t) {
 }
 
 // Waits for the pooled calls; a call past its deadline (counted from posting) is
-// abandoned, and a stop signal abandons every call still in flight.
+// abandoned. A stop signal stops the robot at once; a call still in flight then has
+// kStopGraceS to return (a normal call does, and its monitor is stopped cleanly) before it
+// is abandoned as hung.
 void MonitorScheduler::await_calls(CallGroup& group, const std::vector<MonitorRunner*>& pooled) {
+  constexpr double kStopGraceS = 1.0;
   const std::int64_t posted = steady_ns();
+  std::int64_t stop_seen = 0;
   std::unique_lock lock(group.mutex);
   while (true) {
     bool waiting = false;
-    const double elapsed_s = static_cast<double>(steady_ns() - posted) * 1e-9;
+    const std::int64_t now = steady_ns();
+    const double elapsed_s = static_cast<double>(now - posted) * 1e-9;
+    if (stop_seen == 0 && options_.stop && options_.stop->requested()) {
+      stop_seen = now;
+      on_stop_signal_();  // the robot first
+    }
+    const bool grace_over = stop_seen != 0 && static_cast<double>(now - stop_seen) * 1e-9 > kStopGraceS;
     for (std::size_t i = 0; i < pooled.size(); ++i) {
       if (group.done[i] || pooled[i]->abandoned()) continue;
       const auto deadline = call_deadline_s(*pooled[i]);
-      if (options_.stop && options_.stop->requested()) {
-        on_stop_signal_();
-        pooled[i]->abandon("on_frame was still running when a stop signal ended the run");
+      if (grace_over) {
+        pooled[i]->abandon("on_frame was still running " + seconds_text(kStopGraceS) +
+                           " s after a stop signal ended the run");
       } else if (deadline && elapsed_s > *deadline) {
         pooled[i]->abandon("on_frame did not return within its deadline of " + seconds_text(*deadline) +
                            " s (a call that never returns cannot be ended in-process; run the monitor "

@@ -285,12 +285,22 @@ TEST_CASE("an operator stop during a hang reaches the executor at once") {
   CHECK(summary["skills"][0]["state"] == "cancelled");
 }
 
-TEST_CASE("SIGTERM ends aura-host while a monitor call hangs: robot stopped, outputs written, exit 1") {
-  aura::test::TempDir dir;
+namespace {
+
+struct SignalledRun {
+  int status = 0;
+  double exit_s = 0.0;  // from the signal to the exit
+  std::string log;
+  json summary;
+};
+
+// aura-host live on a pattern with the rt_hanging monitor, whose call on frame 90 takes
+// `hang_s`; SIGTERM `signal_after_ms` into that call.
+SignalledRun signal_during_call(const aura::test::TempDir& dir, double hang_s, int signal_after_ms) {
   const fs::path marker = dir.path() / "hanging";
   const fs::path task = safety_task(dir, json::array({{{"name", "hang"},
                                                        {"plugin", "rt_hanging"},
-                                                       {"config", {{"at_frame", 90}, {"hang_s", 15.0},
+                                                       {"config", {{"at_frame", 90}, {"hang_s", hang_s},
                                                                    {"marker", marker.string()}}}}}),
                                     [](json& p) {
                                       p["workflow_config"]["loop"]["watchdog_s"] = 0;
@@ -311,37 +321,61 @@ TEST_CASE("SIGTERM ends aura-host while a monitor call hangs: robot stopped, out
   }
   for (int i = 0; i < 3000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   REQUIRE(fs::exists(marker));
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::this_thread::sleep_for(std::chrono::milliseconds(signal_after_ms));
   const auto signalled = std::chrono::steady_clock::now();
   ::kill(child, SIGTERM);
-  int status = 0;
+  SignalledRun r;
   pid_t done = 0;
   for (int i = 0; i < 1000 && done == 0; ++i) {
-    done = ::waitpid(child, &status, WNOHANG);
+    done = ::waitpid(child, &r.status, WNOHANG);
     if (done == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   if (done == 0) {
     ::kill(child, SIGKILL);
-    ::waitpid(child, &status, 0);
+    ::waitpid(child, &r.status, 0);
   }
-  const double exit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+  r.exit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
   std::ifstream log_in(log);
-  const std::string log_text((std::istreambuf_iterator<char>(log_in)), std::istreambuf_iterator<char>());
-  INFO(log_text);
+  r.log.assign(std::istreambuf_iterator<char>(log_in), std::istreambuf_iterator<char>());
+  INFO(r.log);
   REQUIRE(done == child);
-  CHECK(exit_s < 5.0);  // not the 15 s the call hangs
-  REQUIRE(WIFEXITED(status));
-  CHECK(WEXITSTATUS(status) == 1);
-  const json summary = read_json(out / "summary.json");
-  CHECK(summary["stopped_by"] == "signal");
-  CHECK(summary["hung_monitors"] == json::array({"hang"}));
-  bool robot_stopped = false;
-  for (const auto& stop : summary["safety"]["stops"])
-    if (stop["origin"] == "signal" && stop["skill"] == "wave") robot_stopped = true;
-  CHECK(robot_stopped);
-  CHECK(summary["skills"][0]["state"] == "cancelled");
+  r.summary = read_json(out / "summary.json");
   CHECK(fs::exists(out / "decisions.jsonl"));
   CHECK(fs::exists(out / "predicted_track.json"));
+  return r;
+}
+
+bool signal_stopped(const json& summary, const std::string& skill) {
+  for (const auto& stop : summary["safety"]["stops"])
+    if (stop["origin"] == "signal" && stop["skill"] == skill) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("SIGTERM ends aura-host while a monitor call hangs: robot stopped, outputs written, exit 1") {
+  aura::test::TempDir dir;
+  const SignalledRun r = signal_during_call(dir, 15.0, 200);
+  INFO(r.log);
+  CHECK(r.exit_s < 5.0);  // not the 15 s the call hangs
+  REQUIRE(WIFEXITED(r.status));
+  CHECK(WEXITSTATUS(r.status) == 1);
+  CHECK(r.summary["stopped_by"] == "signal");
+  CHECK(r.summary["hung_monitors"] == json::array({"hang"}));
+  CHECK(signal_stopped(r.summary, "wave"));
+  CHECK(r.summary["skills"][0]["state"] == "cancelled");
+}
+
+TEST_CASE("SIGTERM during a monitor call that returns soon: the call ends, the monitor stops cleanly, exit 143") {
+  aura::test::TempDir dir;
+  const SignalledRun r = signal_during_call(dir, 0.4, 100);  // within the 1 s grace after the signal
+  INFO(r.log);
+  REQUIRE(WIFEXITED(r.status));
+  CHECK(WEXITSTATUS(r.status) == 143);
+  CHECK(r.summary["stopped_by"] == "signal");
+  CHECK(r.summary["hung_monitors"] == json::array());
+  CHECK(signal_stopped(r.summary, "wave"));  // the robot was stopped first, not after the call
+  CHECK(r.summary["skills"][0]["state"] == "cancelled");
 }
 
 TEST_CASE("on the workspace twin: the state variable stops the hand-layup robot mid-skill in that cycle") {
