@@ -25,7 +25,7 @@ set(AURA_LAYER_twin source task action json)
 set(AURA_LAYER_runtime decision plugin source voice world task json)
 set(AURA_LAYER_record runtime source voice action)
 set(AURA_LAYER_api runtime source eval world task json)
-set(AURA_LAYER_host runtime record twin plugin model eval action source task json mqtt)
+set(AURA_LAYER_host api runtime record twin plugin model eval action source task json mqtt)
 
 include(${PROJECT_SOURCE_DIR}/cmake/AuraLayering.cmake)
 aura_check_layering(${PROJECT_SOURCE_DIR} "${AURA_CORE_AREAS}" layering_problems)

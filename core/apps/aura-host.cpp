@@ -130,6 +130,7 @@ struct Flags {
   bool http_linger = false;
   std::string mqtt_publish, mqtt_cell, mqtt_user, mqtt_password_env, mqtt_prefix = "aura";
   double mqtt_snapshot_every_s = 1.0;
+  bool mqtt_commands = false;
 };
 
 void add_task_options(CLI::App& app, Flags& f) {
@@ -209,6 +210,10 @@ void add_mqtt_options(CLI::App& app, Flags& f) {
       ->needs("--mqtt-user");
   app.add_option("--mqtt-prefix", f.mqtt_prefix, "with --mqtt-publish: the topic prefix (default aura)")
       ->needs("--mqtt-publish");
+  app.add_flag("--mqtt-commands", f.mqtt_commands,
+               "with --mqtt-publish: take the REST API's commands as messages on <prefix>/<cell>/api/<path>, "
+               "answered on <prefix>/<cell>/api_reply; the broker's ACL says who may send which")
+      ->needs("--mqtt-publish");
   app.add_option("--mqtt-snapshot-every", f.mqtt_snapshot_every_s,
                  "with --mqtt-publish: seconds of media time between published snapshots (default 1)")
       ->needs("--mqtt-publish")
@@ -238,6 +243,7 @@ bool set_up_mqtt(Flags& f) {
   m.cell = f.mqtt_cell.empty() ? std::filesystem::path(f.task_dir).filename().string() : f.mqtt_cell;
   m.snapshot_every_s = f.mqtt_snapshot_every_s;
   f.o.mqtt_publish = m;
+  f.o.mqtt_commands = f.mqtt_commands;
   return true;
 }
 

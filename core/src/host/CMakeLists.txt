@@ -5,6 +5,7 @@ add_library(aura_host STATIC
   console.cpp
   host_commands.cpp
   host_run.cpp
+  mqtt_commands.cpp
   mqtt_publisher.cpp
   record_run.cpp
   study_run.cpp
@@ -13,7 +14,7 @@ add_library(aura_host STATIC
   task_report.cpp)
 target_include_directories(aura_host PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
 target_link_libraries(aura_host
-  PUBLIC aura_runtime aura_plugin aura_task aura_json aura_mqtt
+  PUBLIC aura_runtime aura_plugin aura_task aura_json aura_mqtt aura_api
   PRIVATE aura_record aura_twin aura_source aura_action aura_model aura_eval
           nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
 target_compile_definitions(aura_host PRIVATE AURA_VERSION="${PROJECT_VERSION}")

@@ -22,6 +22,7 @@
 #include "aura/eval/plot.hpp"
 #include "aura/eval/track.hpp"
 #include "aura/host/console.hpp"
+#include "aura/host/mqtt_commands.hpp"
 #include "aura/host/task_check.hpp"
 #include "aura/host/task_motions.hpp"
 #include "aura/host/task_report.hpp"
@@ -511,8 +512,13 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
     std::unique_ptr<aura::runtime::RunObserver> observer = options.observer ? options.observer(runtime, task) : nullptr;
     std::unique_ptr<StdinUtterances> typed =
         options.stdin_utterances ? std::make_unique<StdinUtterances>(runtime.control()) : nullptr;
+    std::unique_ptr<MqttCommands> commands = options.mqtt_publish && options.mqtt_commands
+                                                 ? std::make_unique<MqttCommands>(*options.mqtt_publish, runtime, task)
+                                                 : nullptr;
     RunResult result = runtime.run();
     typed.reset();
+    if (commands) commands->run_ended(result);
+    commands.reset();
     record_intent_source(result, options, task);
     if (observer) observer->run_ended(result);
     if (service) service->shutdown();

@@ -22,6 +22,36 @@ RecorderTap::RecorderTap(RecorderOptions options) : recorder_(std::move(options)
 RecorderTap::~RecorderTap() {
   stop_.store(true);
   if (wrist_thread_.joinable()) wrist_thread_.join();
+  stop_speech_writer();
+}
+
+// Writes the queued WAV files until stop_speech_writer(), then whatever is left.
+void RecorderTap::write_speech() {
+#ifdef AURA_HAS_VOICE
+  std::unique_lock lock(speech_mutex_);
+  while (true) {
+    speech_cv_.wait(lock, [this] { return speech_done_ || !speech_queue_.empty(); });
+    if (speech_queue_.empty()) return;
+    SpeechFile file = std::move(speech_queue_.front());
+    speech_queue_.pop_front();
+    lock.unlock();
+    try {
+      voice::write_wav(file.path, voice::Pcm{file.sample_rate, std::move(file.samples)});
+    } catch (const std::exception& e) {
+      spdlog::error("recording: the robot's speech {}: {}", file.path.string(), e.what());
+    }
+    lock.lock();
+  }
+#endif
+}
+
+void RecorderTap::stop_speech_writer() {
+  {
+    std::lock_guard lock(speech_mutex_);
+    speech_done_ = true;
+  }
+  speech_cv_.notify_all();
+  if (speech_thread_.joinable()) speech_thread_.join();
 }
 
 void RecorderTap::set_source(const source::SourceInfo& info) { recorder_.set_fps(info.fps); }
@@ -118,9 +148,14 @@ void RecorderTap::speech(const std::string& text, double t, int sample_rate,
     const std::filesystem::path dir = recorder_.dir() / "speech";
     std::filesystem::create_directories(dir);
     voice::Pcm pcm{sample_rate, samples};
-    voice::write_wav(dir / name, pcm);
     recorder_.session_event({{"type", "robot_speech_audio"}, {"t", t}, {"text", text},
                              {"wav", std::string("speech/") + name}, {"duration_s", pcm.duration_s()}});
+    {
+      std::lock_guard lock(speech_mutex_);
+      speech_queue_.push_back({dir / name, pcm.sample_rate, std::move(pcm.samples)});
+    }
+    speech_cv_.notify_one();
+    if (!speech_thread_.joinable()) speech_thread_ = std::thread([this] { write_speech(); });
   } catch (const std::exception& e) {
     spdlog::error("recording: the robot's speech \"{}\": {}", text, e.what());
   }
@@ -132,6 +167,7 @@ void RecorderTap::speech(const std::string& text, double t, int sample_rate,
 void RecorderTap::finished(const runtime::RunResult& result) noexcept {
   stop_.store(true);
   if (wrist_thread_.joinable()) wrist_thread_.join();
+  stop_speech_writer();  // every WAV the session names is on disk before the episode closes
   try {
     std::vector<Intervention> interventions;
     if (result.summary.contains("skills")) {

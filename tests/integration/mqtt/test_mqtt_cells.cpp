@@ -12,7 +12,11 @@
 //  - both runs are published (--mqtt-publish): each cell's decisions, snapshots and its
 //    retained status ("running", then "finished") reach a dashboard subscribed to aura/+/...,
 //    each under its own cell, through per-cell ACLs;
-//  - the no-SDK example (examples/remote_monitor/publish_heart_rate.sh) reaches cell_b.
+//  - the no-SDK example (examples/remote_monitor/publish_heart_rate.sh) reaches cell_b;
+//  - with --mqtt-commands, the REST API's commands arrive as messages on
+//    aura/<cell>/api/<path> and are answered on aura/<cell>/api_reply with the API's own
+//    status and body, behind the broker's ACL (a stop panel may only stop; a user without
+//    write rights reaches nothing), and a retained command is refused.
 #include <catch2/catch.hpp>
 
 #include <fcntl.h>
@@ -28,10 +32,13 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -103,19 +110,24 @@ fs::path task_with_cells(const fs::path& dir, int port) {
   return task;
 }
 
-pid_t start_host(const fs::path& task, const std::string& cell, const fs::path& out, const fs::path& log, int port) {
+pid_t start_host(const fs::path& task, const std::string& cell, const fs::path& out, const fs::path& log, int port,
+                 const std::vector<std::string>& extra = {}) {
+  const std::string broker = "127.0.0.1:" + std::to_string(port);
+  std::vector<std::string> args = {AURA_HOST_EXE, "--task", task.string(), "--profile", cell, "--source", "twin",
+                                   "--speed", "1", "--max-cycles", "3000", "--out", out.string(),
+                                   "--mqtt-publish", broker, "--cell", cell, "--mqtt-user", cell,
+                                   "--mqtt-password-env", "AURA_TEST_MQTT_PASSWORD", "--mqtt-snapshot-every", "0.5"};
+  args.insert(args.end(), extra.begin(), extra.end());
   const pid_t child = ::fork();
   if (child != 0) return child;
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   ::dup2(fd, 1);
   ::dup2(fd, 2);
   ::setenv("AURA_TEST_MQTT_PASSWORD", "cell-secret", 1);
-  const std::string task_s = task.string(), out_s = out.string();
-  const std::string broker = "127.0.0.1:" + std::to_string(port);
-  ::execl(AURA_HOST_EXE, AURA_HOST_EXE, "--task", task_s.c_str(), "--profile", cell.c_str(), "--source", "twin",
-          "--speed", "1", "--max-cycles", "3000", "--out", out_s.c_str(), "--mqtt-publish", broker.c_str(), "--cell",
-          cell.c_str(), "--mqtt-user", cell.c_str(), "--mqtt-password-env", "AURA_TEST_MQTT_PASSWORD",
-          "--mqtt-snapshot-every", "0.5", static_cast<char*>(nullptr));
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  ::execv(AURA_HOST_EXE, argv.data());
   ::_exit(127);
 }
 
@@ -289,4 +301,135 @@ TEST_CASE("mqtt: two aura-host cells get their own remote evidence, survive a br
     }
   }
   CHECK(offset_seen);
+}
+
+TEST_CASE("mqtt: the REST API's commands over MQTT, behind the broker's ACL") {
+  const std::string cell = "cell_a";
+  aura::test::MosquittoBroker broker(
+      {{cell, "cell-secret",
+        {"read aura/cell_a/api/#", "read aura/cell_a/evidence/#", "write aura/cell_a/api_reply", "write aura/cell_a/decisions",
+         "write aura/cell_a/status", "write aura/cell_a/snapshot"}},
+       {"operator", "op-secret", {"write aura/cell_a/api/#", "read aura/cell_a/api_reply"}},
+       {"panel", "panel-secret", {"write aura/cell_a/api/robot/stop", "read aura/cell_a/api_reply"}},
+       {"intruder", "in-secret", {"read aura/cell_a/api_reply"}}});
+  aura::test::TempDir dir;
+  const fs::path task = task_with_cells(dir.path(), broker.port());
+  const fs::path out = dir.path() / "out";
+
+  std::mutex replies_mutex;
+  std::vector<json> replies;  // every api_reply, as the operator sees it
+  auto client = [&](const std::string& user, const std::string& password) {
+    aura::mqtt::ClientOptions o;
+    o.port = broker.port();
+    o.username = user;
+    o.password = password;
+    auto c = std::make_unique<aura::mqtt::Client>(o, [&](const aura::mqtt::Message& m) {
+      std::lock_guard lock(replies_mutex);
+      replies.push_back(json::parse(m.payload, nullptr, false));
+    });
+    c->subscribe("aura/cell_a/api_reply", 1);
+    c->start();
+    return c;
+  };
+  auto op = client("operator", "op-secret");
+  aura::mqtt::ClientOptions quiet;
+  quiet.port = broker.port();
+  quiet.username = "panel";
+  quiet.password = "panel-secret";
+  aura::mqtt::Client panel(quiet, {});
+  panel.start();
+  quiet.username = "intruder";
+  quiet.password = "in-secret";
+  aura::mqtt::Client intruder(quiet, {});
+  intruder.start();
+  auto reply_to = [&](const json& id) -> std::optional<json> {
+    std::lock_guard lock(replies_mutex);
+    for (const json& r : replies)
+      if (r.is_object() && r.value("request_id", json()) == id) return r;
+    return std::nullopt;
+  };
+  auto send = [&](aura::mqtt::Client& c, const std::string& path, json body, const json& id, bool retain = false) {
+    body["request_id"] = id;
+    return c.publish("aura/cell_a/api/" + path, body.dump(), 1, retain);
+  };
+  auto answered = [&](const json& id, double seconds) {
+    std::optional<json> r;
+    eventually([&] { return (r = reply_to(id)).has_value(); }, seconds);
+    return r;
+  };
+  auto log = [&] { return slurp(dir.path() / "host.log"); };
+
+  // A retained stop on the broker before the host starts: its subscription gets it from
+  // the broker's store, which must never act.
+  REQUIRE(eventually([&] { return op->connected(); }, 30.0));
+  REQUIRE(send(*op, "robot/stop", json::object(), "retained", true));
+  const pid_t host = start_host(task, cell, out, dir.path() / "host.log", broker.port(), {"--mqtt-commands"});
+  struct KillOnFailure {
+    pid_t pid;
+    ~KillOnFailure() {
+      if (pid > 0 && ::waitpid(pid, nullptr, WNOHANG) == 0) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, nullptr, 0);
+      }
+    }
+  } guard{host};
+
+  // The API's own checks: an unknown field is 400 malformed_body. Sent until the host has
+  // subscribed (it answers nothing before).
+  std::optional<json> first;
+  for (int i = 0; i < 240 && !first; ++i) {
+    if (op->connected()) send(*op, "utterance", {{"text", "hello"}, {"bogus", 1}}, "ping-" + std::to_string(i));
+    first = answered("ping-" + std::to_string(i), 0.5);
+  }
+  if (!first) FAIL("no answer on aura/cell_a/api_reply; host.log:\n" << log());
+  CHECK((*first)["path"] == "/api/utterance");
+  CHECK((*first)["status"] == 400);
+  CHECK((*first)["reply"]["error"]["code"] == "malformed_body");
+  CHECK_THAT((*first)["reply"]["error"]["message"].get<std::string>(), Catch::Contains("unknown field \"bogus\""));
+
+  // A queued command, answered once the cycle has carried it out.
+  REQUIRE(send(*op, "utterance", {{"text", "bring the roller"}, {"source", "operator_panel"}}, 1));
+  const auto said = answered(1, 30.0);
+  if (!said) FAIL("the utterance was not answered; host.log:\n" << log());
+  CHECK((*said)["status"] == 200);
+  CHECK_THAT((*said)["reply"]["message"].get<std::string>(), Catch::Contains("utterance"));
+  // An unknown skill: the API's 404.
+  REQUIRE(send(*op, "skills/no_such_skill/execute", json::object(), "unknown"));
+  const auto unknown = answered("unknown", 30.0);
+  REQUIRE(unknown);
+  CHECK((*unknown)["status"] == 404);
+  CHECK((*unknown)["reply"]["error"]["code"] == "unknown_skill");
+  // The retained stop was refused when the subscription delivered it.
+  const auto retained = answered("retained", 30.0);
+  REQUIRE(retained);
+  INFO(retained->dump());
+  CHECK((*retained)["status"] == 409);
+  CHECK((*retained)["reply"]["error"]["code"] == "retained");
+
+  // The ACL: the intruder may publish nothing, the panel only a stop.
+  send(intruder, "robot/stop", json::object(), "intruder");
+  send(panel, "utterance", {{"text", "from the panel"}}, "panel-utterance");
+  REQUIRE(send(panel, "robot/stop", json::object(), "panel-stop"));
+  const auto stopped = answered("panel-stop", 30.0);
+  REQUIRE(stopped);
+  INFO(stopped->dump());
+  CHECK((*stopped)["status"] == 200);
+  const std::string message = (*stopped)["reply"].value("message", "");
+  CHECK((message == "the robot was idle" || message.rfind("stopped '", 0) == 0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // after the panel's answer, nothing else came
+  CHECK(!reply_to("intruder"));
+  CHECK(!reply_to("panel-utterance"));
+
+  const int rc = stop_host(host);
+  guard.pid = 0;
+  INFO("host.log:\n" << log());
+  CHECK(rc == 130);
+  const json summary = json::parse(slurp(out / "summary.json"));
+  int api_stops = 0;
+  for (const auto& stop : summary["safety"]["stops"])
+    if (stop["origin"] == "operator" && stop["reason"] == "POST /api/robot/stop") ++api_stops;
+  CHECK(api_stops == 1);  // the panel's, not the intruder's nor the retained one
+  const std::string events = slurp(out / "evidence.jsonl");
+  CHECK(events.find("bring the roller") != std::string::npos);
+  CHECK(events.find("from the panel") == std::string::npos);
 }

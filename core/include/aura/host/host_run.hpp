@@ -41,6 +41,9 @@ struct HostRunOptions {
   std::string record_wrist;
   // --mqtt-publish HOST:PORT: the run published under <prefix>/<cell>/ (mqtt_publisher.hpp).
   std::optional<MqttPublishOptions> mqtt_publish;
+  // --mqtt-commands (with --mqtt-publish): the REST API's commands on <prefix>/<cell>/api/#
+  // (mqtt_commands.hpp).
+  bool mqtt_commands = false;
   runtime::RunOptions run;
   runtime::RunObserverFactory observer;  // e.g. the REST API (aura-host --http); none when empty
 };

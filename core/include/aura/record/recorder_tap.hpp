@@ -7,15 +7,22 @@
 // stops, skill_started / skill_<state>, which become labeled interventions); every decision
 // (session.jsonl). At the run's end the interventions are the run's skill runs as
 // summary.json lists them (with their arguments), and the source's ground truth adds its steps.
-// A second camera (add_wrist_source) is read on its own thread into wrist.mp4.
+// A second camera (add_wrist_source) is read on its own thread into wrist.mp4. The robot's
+// speech audio is written to its WAV files on a thread of its own, so a slow disk never
+// holds the cycle; finished() waits for the last one.
 // THREAD: the CycleTap methods on the cycle thread (aura/runtime/cycle_tap.hpp).
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "aura/record/recorder.hpp"
 #include "aura/runtime/cycle_tap.hpp"
@@ -44,8 +51,16 @@ class RecorderTap final : public runtime::CycleTap {
   Recorder& recorder() { return recorder_; }
 
  private:
+  struct SpeechFile {
+    std::filesystem::path path;
+    int sample_rate = 0;
+    std::vector<std::int16_t> samples;
+  };
+
   void evidence(const nlohmann::json& row);
   void read_wrist();
+  void write_speech();
+  void stop_speech_writer();
 
   Recorder recorder_;
   std::unique_ptr<source::FrameSource> wrist_;
@@ -53,6 +68,11 @@ class RecorderTap final : public runtime::CycleTap {
   std::atomic<bool> stop_{false};
   std::atomic<bool> started_{false};
   std::thread wrist_thread_;
+  std::mutex speech_mutex_;
+  std::condition_variable speech_cv_;
+  std::deque<SpeechFile> speech_queue_;
+  bool speech_done_ = false;
+  std::thread speech_thread_;  // started with the first speech
 };
 
 }  // namespace aura::record
