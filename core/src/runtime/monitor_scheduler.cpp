@@ -313,6 +313,13 @@ CommandResult MonitorScheduler::utterance(const Utterance& c, double t) {
 CommandResult MonitorScheduler::set_enabled(const SetMonitorEnabled& c) {
   for (auto& runner : runners_) {
     if (runner->name() != c.monitor) continue;
+    if (!c.enabled && runner->schedule().safety_critical) {
+      spdlog::warn("monitor '{}': switching it off refused: it is safety_critical", c.monitor);
+      return {false, "safety",
+              "monitor '" + c.monitor +
+                  "' is safety_critical: it is not switched off during a run (the robot would move without it); "
+                  "turn it off in the profile"};
+    }
     runner->set_enabled(c.enabled);
     spdlog::info("monitor '{}' {} by the operator", c.monitor, c.enabled ? "enabled" : "disabled");
     return {true, "ok", std::string(c.enabled ? "enabled " : "disabled ") + c.monitor};

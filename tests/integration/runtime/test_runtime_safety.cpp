@@ -245,6 +245,30 @@ TEST_CASE("a monitor hung mid-skill: the watchdog stops the robot within its dea
   CHECK(stop_event);
 }
 
+TEST_CASE("a safety-critical monitor is not switched off during a run; another one is") {
+  aura::test::TempDir dir;
+  const fs::path task = safety_task(dir, json::array(), [](json& p) {
+    for (auto& m : p["workflow_config"]["monitors"])
+      if (m["name"] == "counter") m["safety_critical"] = true;
+  });
+  aura::runtime::RunOptions options;
+  options.source = "pattern:64x48@30:2";
+  options.clock = aura::runtime::ClockMode::live;
+  aura::runtime::CommandResult off, on;
+  const Run r = run(task, options, dir.path() / "out", [&](aura::runtime::Runtime& runtime) {
+    off = runtime.control().submit(aura::runtime::SetMonitorEnabled{"counter", false}).get();
+    on = runtime.control().submit(aura::runtime::SetMonitorEnabled{"counter", true}).get();
+  });
+  CHECK_FALSE(off.ok);
+  CHECK(off.code == "safety");
+  CHECK(off.message ==
+        "monitor 'counter' is safety_critical: it is not switched off during a run (the robot would move without it); "
+        "turn it off in the profile");
+  CHECK(on.ok);
+  const json summary = read_json(r.out / "summary.json");
+  CHECK(summary["monitors"]["counter"]["calls"].get<int>() >= summary["cycles"].get<int>() - 1);  // never off
+}
+
 TEST_CASE("an operator stop during a hang reaches the executor at once") {
   aura::test::TempDir dir;
   const fs::path marker = dir.path() / "hanging";
