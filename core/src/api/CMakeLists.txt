@@ -15,6 +15,7 @@ add_library(aura_api STATIC
   api.cpp
   auth.cpp
   robot_api.cpp
+  speech_api.cpp
   host_http.cpp
   server.cpp
   ${assets_cpp})

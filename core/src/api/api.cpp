@@ -11,6 +11,7 @@
 #include "aura/json/parse.hpp"
 #include "http_text.hpp"
 #include "robot_api.hpp"
+#include "speech_api.hpp"
 
 namespace aura::api {
 
@@ -126,7 +127,7 @@ json track_events(const std::vector<eval::Event>& events) {
 // The GET endpoints (/api/events is streamed by the server, the rest answered here).
 constexpr std::string_view kReadEndpoints[] = {"/api/health", "/api/state",    "/api/dag",      "/api/decisions",
                                                "/api/monitors", "/api/skills", "/api/robot",    "/api/timeline",
-                                               "/api/frame.jpg", "/api/events", "/api/robot/pose"};
+                                               "/api/frame.jpg", "/api/events", "/api/robot/pose", "/api/speech"};
 
 bool is_read_endpoint(std::string_view path) {
   return std::find(std::begin(kReadEndpoints), std::end(kReadEndpoints), path) != std::end(kReadEndpoints) ||
@@ -246,6 +247,7 @@ Reply Api::get(std::string_view path, std::string_view query) const {
   if (path == "/api/robot/pose") return robot_pose();
   if (path == "/api/timeline") return timeline();
   if (path == "/api/frame.jpg") return frame_jpeg();
+  if (auto speech = speech_reply(path, sources_.control)) return std::move(*speech);
   if (path.rfind("/api/", 0) != 0) {
     if (const Asset* asset = find_asset(path == "/" ? "/index.html" : path)) {
       Reply r;
@@ -577,6 +579,7 @@ std::string Api::stream_update() const {
                {"monitors", monitors},
                {"runs", member(*status, "runs").is_array() ? member(*status, "runs").size() : 0},
                {"decisions_next", member(*status, "decisions_total")},
+               {"speech", sources_.control.speech_total()},
                {"frame", frame ? json(frame->index) : json()}};
   return text_of(body);
 }

@@ -7,12 +7,14 @@
 namespace aura::runtime {
 
 Conversation::Conversation(const task::Task& task, const RunOptions& options, world::WorldModel& world,
-                           RunOutputs& outputs, MonitorScheduler& scheduler, DecisionPipeline& decisions)
+                           RunOutputs& outputs, MonitorScheduler& scheduler, DecisionPipeline& decisions,
+                           RuntimeControl& control)
     : options_(options),
       world_(world),
       outputs_(outputs),
       scheduler_(scheduler),
       decisions_(decisions),
+      control_(control),
       voice_(task, options.out_dir, options.tap != nullptr),
       dialogue_(task.profile.workflow.dialogue, world, outputs) {}
 
@@ -52,6 +54,7 @@ void Conversation::spoken(const SpokenLine& line, double t) {
   apply_runtime_patch(world_, outputs_, {{"events", nlohmann::json::array({event})}}, t);
   if (voice_.audible()) scheduler_.deliver({{"type", "robot_speech_end"}, {"text", line.text}});
   if (options_.tap && !line.samples.empty()) options_.tap->speech(line.text, line.t, line.sample_rate, line.samples);
+  if (line.wav_data) control_.publish_speech({0, line.text, line.kind, line.t, line.duration_s, line.wav_data});
 }
 
 }  // namespace aura::runtime

@@ -10,11 +10,12 @@
 // finished becomes a world event {"type": "robot_spoken", "text", "kind", "said_t",
 // "duration_s", "wav"?, "error"?}, the monitors get {"type": "robot_speech_end", "text"}
 // (when audible),
-// the recorder the audio; a question past its deadline times out (its default skill, if
+// the recorder and the API (RuntimeControl::publish_speech) the audio; a question past its deadline times out (its default skill, if
 // any, is requested like an operator's). THREAD: cycle thread only.
 #pragma once
 
 #include "aura/runtime/cycle_tap.hpp"
+#include "aura/runtime/runtime_control.hpp"
 #include "aura/task/task.hpp"
 #include "decision_pipeline.hpp"
 #include "dialogue.hpp"
@@ -26,7 +27,7 @@ namespace aura::runtime {
 class Conversation {
  public:
   Conversation(const task::Task& task, const RunOptions& options, world::WorldModel& world, RunOutputs& outputs,
-               MonitorScheduler& scheduler, DecisionPipeline& decisions);
+               MonitorScheduler& scheduler, DecisionPipeline& decisions, RuntimeControl& control);
 
   void after_act(const decision::Decision& d, double t);
   void cycle(double t);
@@ -40,6 +41,7 @@ class Conversation {
   RunOutputs& outputs_;
   MonitorScheduler& scheduler_;
   DecisionPipeline& decisions_;
+  RuntimeControl& control_;
   RobotVoice voice_;
   Dialogue dialogue_;
 };

@@ -32,6 +32,7 @@ struct SpokenLine {
   std::string error;
   int sample_rate = 0;                // the audio, for the recorder (empty when not spoken)
   std::vector<std::int16_t> samples;  // mono S16
+  std::shared_ptr<const std::string> wav_data;  // the same audio as a WAV file's bytes (GET /api/speech)
 };
 
 class RobotVoice {

@@ -116,7 +116,7 @@ struct Runtime::State {
         scheduler(task, options, plugins, services, world, *source, clock, [this] { stop_for_signal(); }),
         decisions(task, options, plugins.decision_engine.get(), services, world, outputs, dispatcher, ledger, guard,
                   safety),
-        conversation(task, options, world, outputs, scheduler, decisions),
+        conversation(task, options, world, outputs, scheduler, decisions, control),
         report(task, options, *source, world, clock, outputs, control, dispatcher, scheduler, decisions, safety,
                services) {
     configure_outputs();

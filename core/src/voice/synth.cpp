@@ -62,31 +62,38 @@ Pcm synthesize(const std::string& text, const Settings& settings) {
   return pcm;
 }
 
-void write_wav(const std::filesystem::path& file, const Pcm& pcm) {
-  const auto put32 = [](std::ofstream& out, std::uint32_t v) {
-    const char b[4] = {static_cast<char>(v), static_cast<char>(v >> 8), static_cast<char>(v >> 16), static_cast<char>(v >> 24)};
-    out.write(b, 4);
+std::string wav_bytes(const Pcm& pcm) {
+  std::string out;
+  const auto put32 = [&out](std::uint32_t v) {
+    for (int shift = 0; shift < 32; shift += 8) out.push_back(static_cast<char>(v >> shift));
   };
-  const auto put16 = [](std::ofstream& out, std::uint16_t v) {
-    const char b[2] = {static_cast<char>(v), static_cast<char>(v >> 8)};
-    out.write(b, 2);
+  const auto put16 = [&out](std::uint16_t v) {
+    out.push_back(static_cast<char>(v));
+    out.push_back(static_cast<char>(v >> 8));
   };
   const auto data = static_cast<std::uint32_t>(pcm.samples.size() * 2);
+  out.reserve(44 + data);
+  out.append("RIFF");
+  put32(36 + data);
+  out.append("WAVEfmt ");
+  put32(16);
+  put16(1);  // PCM
+  put16(1);  // mono
+  put32(static_cast<std::uint32_t>(pcm.sample_rate));
+  put32(static_cast<std::uint32_t>(pcm.sample_rate * 2));
+  put16(2);
+  put16(16);
+  out.append("data");
+  put32(data);
+  for (const std::int16_t s : pcm.samples) put16(static_cast<std::uint16_t>(s));
+  return out;
+}
+
+void write_wav(const std::filesystem::path& file, const Pcm& pcm) {
+  const std::string bytes = wav_bytes(pcm);
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
   if (!out) throw VoiceError("cannot write " + file.string() + ": " + std::strerror(errno));
-  out.write("RIFF", 4);
-  put32(out, 36 + data);
-  out.write("WAVEfmt ", 8);
-  put32(out, 16);
-  put16(out, 1);  // PCM
-  put16(out, 1);  // mono
-  put32(out, static_cast<std::uint32_t>(pcm.sample_rate));
-  put32(out, static_cast<std::uint32_t>(pcm.sample_rate * 2));
-  put16(out, 2);
-  put16(out, 16);
-  out.write("data", 4);
-  put32(out, data);
-  for (const std::int16_t s : pcm.samples) put16(out, static_cast<std::uint16_t>(s));
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   out.flush();
   if (!out) throw VoiceError("cannot write " + file.string() + ": " + std::strerror(errno));
 }

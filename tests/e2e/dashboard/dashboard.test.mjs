@@ -16,6 +16,9 @@
 // B. the default source, the workspace twin (a simulated operator doing the task, 4x real
 //   time): the DAG advances by itself, the engine's own decision appears with its trace,
 //   and the robot carries it out.
+// S. the robot's speech: a pattern run whose idle_check rule asks every 2 s, its voice
+//   written as WAV: each question shows in the speech panel with a play control whose audio
+//   the browser decodes (a duration > 0) from GET /api/speech/<id>.wav.
 // C. (with FAKE_UR) the prog executor on the fake UR controller, a process of its own: a
 //   protective stop raised mid-motion shows on the dashboard, the Recover button is refused
 //   within the controller's unlock delay and clears the stop after it, and the skill then
@@ -330,6 +333,30 @@ await scenario("twin", [], async (page) => {
 
   await step("the camera shows the twin's rendered frame", async () => {
     await page.waitForFunction(() => document.querySelector("#frame").naturalWidth > 0);
+  });
+});
+
+await scenario("speech", ["--source", "pattern:320x240@15:300", "--live", "--mode", "bt-only",
+  "--set", "workflow_config.monitors.perception.enabled=false",
+  "--set", 'workflow_config.voice={"output": "wav"}', "--set", "reactive_rules.idle_check.every_s=2",
+  "--out", path.join(outDir, "speech-run")], async (page) => {
+  await step("the robot's question shows in the speech panel, and its audio plays in the browser", async () => {
+    await page.waitForSelector('#speech li[data-kind="question"] audio');
+    const text = await page.textContent('#speech li[data-kind="question"] .text');
+    if (!text.includes("Do you need anything for the next step?")) throw new Error(`speech panel says "${text}"`);
+    await page.waitForFunction(() => {
+      const audio = document.querySelector('#speech li[data-kind="question"] audio');
+      return audio && audio.readyState >= 1 && audio.duration > 0.5;  // decoded: the sentence lasts over a second
+    });
+    const wav = await page.evaluate(async () => {
+      const src = document.querySelector('#speech li[data-kind="question"] audio').getAttribute("src");
+      const r = await fetch(src);
+      const bytes = new Uint8Array(await r.arrayBuffer());
+      return { status: r.status, type: r.headers.get("content-type"), riff: String.fromCharCode(...bytes.slice(0, 4)),
+               size: bytes.length };
+    });
+    if (wav.status !== 200 || wav.type !== "audio/wav" || wav.riff !== "RIFF" || wav.size < 20000)
+      throw new Error(`GET the clip: ${JSON.stringify(wav)}`);
   });
 });
 

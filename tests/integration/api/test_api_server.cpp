@@ -510,6 +510,37 @@ TEST_CASE("a cycle that does not take a command gets 504, a stop still answers; 
   CHECK(answer.find("\"too_many_connections\"") != std::string::npos);
 }
 
+TEST_CASE("the robot's speech: the last 32 lines listed, each one's WAV served, older ones 404") {
+  aura::runtime::RuntimeControl speaking;
+  for (int i = 1; i <= 33; ++i)
+    speaking.publish_speech({0, "line " + std::to_string(i), i % 2 ? "question" : "speech", i * 1.5, 1.0,
+                             std::make_shared<const std::string>("RIFF" + std::to_string(i))});
+  aura::api::Api api({speaking, fixture().runtime->world(), fixture().task, {}}, kToken);
+  const std::string bearer = std::string("Bearer ") + kToken;
+  auto get = [&](const char* target, const std::string& authorization) {
+    auto answer = api.handle({"GET", target, authorization, "", "", ""});
+    return std::get<aura::api::Reply>(std::move(answer));
+  };
+  const auto listed = get("/api/speech", bearer);
+  REQUIRE(listed.status == 200);
+  const json body = json::parse(listed.body);
+  CHECK(body["total"] == 33);
+  REQUIRE(body["speech"].size() == 32);
+  CHECK(body["speech"][0] == json{{"id", 2}, {"text", "line 2"}, {"kind", "speech"}, {"t", 3.0}, {"duration_s", 1.0},
+                                  {"url", "/api/speech/2.wav"}});
+  CHECK(body["speech"][31]["id"] == 33);
+  const auto clip = get("/api/speech/33.wav", bearer);
+  CHECK(clip.status == 200);
+  CHECK(clip.content_type == "audio/wav");
+  CHECK(clip.body == "RIFF33");
+  CHECK(get("/api/speech/1.wav", bearer).status == 404);  // no longer kept
+  CHECK(get("/api/speech/34.wav", bearer).status == 404);
+  CHECK(get("/api/speech/x.wav", bearer).status == 404);
+  CHECK(get("/api/speech/33.mp3", bearer).status == 404);
+  CHECK(get("/api/speech", "").status == 401);
+  CHECK(get("/api/speech/33.wav", "").status == 401);
+}
+
 TEST_CASE("after the run: reads still answer, mutations get 409") {
   fixture().end_run();
   CHECK(fixture().result.stopped_by == "signal");

@@ -11,6 +11,7 @@
 // THREAD: every member is safe from any thread.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <future>
 #include <memory>
@@ -66,6 +67,15 @@ struct SetMonitorEnabled {
 // robot_recovery_refused), and the run the stop interrupted no longer counts against the
 // skill's attempts, so the engine may dispatch it again (see docs/runtime.md).
 struct RecoverRobot {};
+
+// A line the robot said (SPEAK, ASK_HUMAN), kept for GET /api/speech: its text, its kind
+// ("speech" | "question"), the decision's time, and its audio as a WAV file (mono S16).
+struct SpeechClip {
+  std::uint64_t id = 0;  // 1, 2, ... in the order said (publish_speech numbers them)
+  std::string text, kind;
+  double t = 0.0, duration_s = 0.0;
+  std::shared_ptr<const std::string> wav;
+};
 
 using Command = std::variant<ExecuteSkill, StopRobot, Utterance, SetMonitorEnabled, RecoverRobot, RobotCommand>;
 
@@ -130,6 +140,23 @@ class RuntimeControl {
     frame_ = std::move(frame);
   }
 
+  // The robot's last kMaxSpeechClips lines, oldest first, and how many it said in all.
+  static constexpr std::size_t kMaxSpeechClips = 32;
+  void publish_speech(SpeechClip clip) {
+    std::lock_guard lock(speech_mutex_);
+    clip.id = ++speech_total_;
+    speech_.push_back(std::move(clip));
+    if (speech_.size() > kMaxSpeechClips) speech_.erase(speech_.begin());
+  }
+  std::vector<SpeechClip> speech() const {
+    std::lock_guard lock(speech_mutex_);
+    return speech_;
+  }
+  std::uint64_t speech_total() const {
+    std::lock_guard lock(speech_mutex_);
+    return speech_total_;
+  }
+
  private:
   mutable std::mutex mutex_;
   std::vector<Pending> queue_;
@@ -137,6 +164,9 @@ class RuntimeControl {
   std::shared_ptr<const nlohmann::json> status_ = std::make_shared<const nlohmann::json>(nlohmann::json::object());
   mutable std::mutex frame_mutex_;
   std::optional<world::Frame> frame_;
+  mutable std::mutex speech_mutex_;
+  std::vector<SpeechClip> speech_;
+  std::uint64_t speech_total_ = 0;
 };
 
 }  // namespace aura::runtime

@@ -44,7 +44,9 @@ Pcm synthesize(const std::string& text, const Settings& settings);
 // Throws VoiceError when `voice` is not an espeak-ng voice (the message lists how to see them).
 void check_voice(const std::string& voice);
 
-// 16-bit PCM mono RIFF/WAVE; throws VoiceError naming the file.
+// The bytes of a 16-bit PCM mono RIFF/WAVE file of `pcm`.
+std::string wav_bytes(const Pcm& pcm);
+// wav_bytes() into `file`; throws VoiceError naming the file.
 void write_wav(const std::filesystem::path& file, const Pcm& pcm);
 
 // Plays `pcm` on the ALSA PCM `device` (blocking until drained). `config_file`: an ALSA

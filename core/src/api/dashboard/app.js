@@ -253,6 +253,23 @@ async function refreshDecisions() {
   $("#decision-count").textContent = answer.next + " so far";
 }
 
+// ---- the robot's speech (SPEAK, ASK_HUMAN) with a play control ---------------------------
+async function refreshSpeech() {
+  const answer = await getJson("/api/speech");
+  const list = $("#speech");
+  const shown = new Set([...list.children].map((li) => li.dataset.id));
+  for (const s of answer.speech) {
+    if (shown.has(String(s.id))) continue;
+    const li = el("li", { class: "speech", "data-id": s.id, "data-kind": s.kind });
+    li.append(el("span", {}, `t=${fmt(s.t, 1)} `), el("span", { class: "type" }, s.kind === "question" ? "asks" : "says"),
+              el("span", { class: "text" }, " " + s.text));
+    li.appendChild(el("audio", { controls: "", preload: "metadata", src: s.url }));  // read by the session cookie
+    list.prepend(li);
+  }
+  while (list.children.length > 32) list.lastChild.remove();
+  $("#speech-count").textContent = answer.total + " so far";
+}
+
 // ---- robot, skills, monitors ------------------------------------------------------------
 function renderRobot(robot) {
   const status = robot.status || (robot.busy ? "busy" : "idle");
@@ -343,6 +360,7 @@ const slow = {
   monitors: throttle(() => refreshMonitors().catch(() => {}), 1000),
   timeline: throttle(() => refreshTimeline().catch(() => {}), 1000),
   decisions: throttle(() => refreshDecisions().catch(() => {}), 250),
+  speech: throttle(() => refreshSpeech().catch(() => {}), 500),
 };
 
 function onUpdate(u) {
@@ -360,6 +378,7 @@ function onUpdate(u) {
     renderDag();
   }
   if (u.decisions_next > state.cursor) slow.decisions();
+  if (u.speech !== state.last.speech) { state.last.speech = u.speech; slow.speech(); }
   const monitorsText = JSON.stringify(u.monitors);
   if (monitorsText !== state.last.monitors) { state.last.monitors = monitorsText; slow.monitors(); }
   if (u.runs !== state.last.runs || u.robot.busy !== state.last.busy) {
