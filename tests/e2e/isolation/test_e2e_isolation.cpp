@@ -160,11 +160,10 @@ TEST_CASE("a faulty isolated monitor in a full twin run: the run completes, rest
       CHECK(holds[1]["until_t"].is_number());
       CHECK(holds[2]["until_t"].is_null());
       const double held_from = holds[2]["t"].get<double>();
-      const auto starts = skill_starts(out / "evidence.jsonl");
-      CHECK(!starts.empty());
-      for (double t : starts) CHECK(t < held_from);
+      for (double t : skill_starts(out / "evidence.jsonl")) CHECK(t < held_from);  // often none: it faults early
     } else {
       CHECK(holds.empty());
+      CHECK(!skill_starts(out / "evidence.jsonl").empty());  // the robot helped throughout
     }
     // The isolated monitor's evidence came back and was logged; every output parses.
     CHECK(read(out / "evidence.jsonl").find("fixture_frame") != std::string::npos);
