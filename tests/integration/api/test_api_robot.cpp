@@ -21,10 +21,7 @@
 
 #include "../../support/temp_dir.hpp"
 #include "aura/api/api.hpp"
-#include "aura/api/server.hpp"
-#include "aura/plugin/registry.hpp"
-#include "aura/runtime/runtime.hpp"
-#include "aura/task/loader.hpp"
+#include "live_api_run.hpp"
 
 namespace beast = boost::beast;
 namespace http = beast::http;
@@ -44,85 +41,31 @@ fs::path copy_task(const fs::path& to) {
   return to;
 }
 
+// The task is a copy (teach-in writes named_positions.json); the simulated arm is fast.
 struct Fixture {
   aura::test::TempDir scratch;
-  aura::task::Task task;
-  aura::plugin::Registry registry;
-  aura::runtime::StopRequest stop;
-  std::unique_ptr<aura::runtime::Runtime> runtime;
-  std::unique_ptr<aura::api::Api> api;
-  std::unique_ptr<aura::api::Server> server;
-  std::thread cycle;
-
-  Fixture()
-      : task(aura::task::load_task(copy_task(scratch.path()).string(),
-                                   {"",
-                                    {"workflow_config.monitors.perception.enabled=false",
-                                     "workflow_config.monitors.sound.enabled=false",
-                                     "workflow_config.decision_engine.mode=bt-only",
-                                     "workflow_config.skill_executors.prog.config.joint_velocity=3.1",
-                                     "workflow_config.skill_executors.prog.config.joint_acceleration=30",
-                                     "workflow_config.skill_executors.prog.config.linear_velocity=1.0",
-                                     "workflow_config.skill_executors.prog.config.gripper_stroke_time_s=0.1"}})),
-        registry(aura::plugin::SearchPath::standard(task.dir, {AURA_BINARY_DIR "/lib/aura/plugins"}, "", {})) {
-    aura::runtime::RunOptions options;
-    options.stop = &stop;
-    options.source = "pattern:64x48@20:600";
-    options.clock = aura::runtime::ClockMode::live;
-    runtime = std::make_unique<aura::runtime::Runtime>(task, options, registry);
-    api = std::make_unique<aura::api::Api>(
-        aura::api::RunSources{runtime->control(), runtime->world(), task, runtime->source_info()}, kToken);
-    aura::api::ServerOptions server_options;
-    server_options.port = 0;
-    server = std::make_unique<aura::api::Server>(*api, server_options);
-    cycle = std::thread([this] {
-      const auto result = runtime->run();
-      api->mark_ended(result.stopped_by, result.error);
-    });
-  }
-  ~Fixture() {
-    stop.request();
-    if (cycle.joinable()) cycle.join();
-  }
+  aura::test::LiveApiRun run{copy_task(scratch.path()).string(),
+                             {"workflow_config.monitors.perception.enabled=false",
+                              "workflow_config.monitors.sound.enabled=false",
+                              "workflow_config.decision_engine.mode=bt-only",
+                              "workflow_config.skill_executors.prog.config.joint_velocity=3.1",
+                              "workflow_config.skill_executors.prog.config.joint_acceleration=30",
+                              "workflow_config.skill_executors.prog.config.linear_velocity=1.0",
+                              "workflow_config.skill_executors.prog.config.gripper_stroke_time_s=0.1"},
+                             "pattern:64x48@20:600",
+                             kToken};
 };
 
-Fixture& fixture() {
+aura::test::LiveApiRun& fixture() {
   static Fixture f;
-  return f;
+  return f.run;
 }
 
-struct Response {
-  unsigned status = 0;
-  std::string body;
-  json body_json() const { return json::parse(body); }
-  std::string code() const {
-    const json j = body_json();
-    return j.contains("error") ? j["error"]["code"].get<std::string>() : j["code"].get<std::string>();
-  }
-  std::string message() const {
-    const json j = body_json();
-    return j.contains("error") ? j["error"]["message"].get<std::string>() : j["message"].get<std::string>();
-  }
-};
+using Response = aura::test::ApiAnswer;
 
 Response request(http::verb method, const std::string& target, const std::string& body = "",
                  const std::string& token = kToken) {
-  net::io_context ioc;
-  beast::tcp_stream stream(ioc);
-  stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), fixture().server->port()));
-  http::request<http::string_body> req(method, target, 11);
-  req.set(http::field::host, "127.0.0.1:" + std::to_string(fixture().server->port()));
-  if (!token.empty()) req.set(http::field::authorization, "Bearer " + token);
-  if (!body.empty()) {
-    req.set(http::field::content_type, "application/json");
-    req.body() = body;
-  }
-  req.prepare_payload();
-  http::write(stream, req);
-  beast::flat_buffer buffer;
-  http::response<http::string_body> res;
-  http::read(stream, buffer, res);
-  return {res.result_int(), res.body()};
+  return aura::test::api_request(fixture().server->port(), method, target, body, token);
 }
 
 Response post(const std::string& target, const json& body) { return request(http::verb::post, target, body.dump()); }

@@ -24,6 +24,7 @@
 #include "aura/plugin/registry.hpp"
 #include "aura/runtime/runtime.hpp"
 #include "aura/task/loader.hpp"
+#include "live_api_run.hpp"
 
 namespace beast = boost::beast;
 namespace http = beast::http;
@@ -36,52 +37,22 @@ namespace {
 constexpr const char* kToken = "test-token-0123456789abcdef";
 
 // One run with its API for the whole test program (live; ends in the last test case).
-struct Fixture {
-  aura::task::Task task;
-  aura::plugin::Registry registry;
-  std::unique_ptr<aura::runtime::Runtime> runtime;
-  std::unique_ptr<aura::api::Api> api;
-  std::unique_ptr<aura::api::Server> server;
-  std::thread cycle;
-  aura::runtime::RunResult result;
-  aura::runtime::StopRequest stop;
-
-  Fixture()
-      : task(aura::task::load_task(AURA_SOURCE_DIR "/tasks/hand_layup",
-                                   {"",
-                                    {"workflow_config.monitors.perception.enabled=false",
-#ifdef AURA_SOUND_PLUGIN
-                                     "workflow_config.monitors.sound.enabled=true",
-#endif
-                                     "workflow_config.decision_engine.mode=bt-only"}})),
-        registry(aura::plugin::SearchPath::standard(task.dir, {AURA_BINARY_DIR "/lib/aura/plugins"}, "", {})) {
-    aura::runtime::RunOptions options;
-    options.stop = &stop;
-    options.source = "pattern:64x48@20:120";
-    options.clock = aura::runtime::ClockMode::live;
-    runtime = std::make_unique<aura::runtime::Runtime>(task, options, registry);
-    api = std::make_unique<aura::api::Api>(
-        aura::api::RunSources{runtime->control(), runtime->world(), task, runtime->source_info()}, kToken);
-    aura::api::ServerOptions server_options;
-    server_options.port = 0;
-    server_options.max_body_bytes = 4096;
-    server_options.max_header_bytes = 4096;
-    server = std::make_unique<aura::api::Server>(*api, server_options);
-    cycle = std::thread([this] {
-      result = runtime->run();
-      api->mark_ended(result.stopped_by, result.error);
-    });
-  }
-  void end_run() {
-    if (!cycle.joinable()) return;
-    stop.request();
-    cycle.join();
-  }
-  ~Fixture() { end_run(); }
-};
+using Fixture = aura::test::LiveApiRun;
 
 Fixture& fixture() {
-  static Fixture f;
+  static aura::api::ServerOptions limits = [] {
+    aura::api::ServerOptions o;
+    o.max_body_bytes = 4096;
+    o.max_header_bytes = 4096;
+    return o;
+  }();
+  static Fixture f(AURA_SOURCE_DIR "/tasks/hand_layup",
+                   {"workflow_config.monitors.perception.enabled=false",
+#ifdef AURA_SOUND_PLUGIN
+                    "workflow_config.monitors.sound.enabled=true",
+#endif
+                    "workflow_config.decision_engine.mode=bt-only"},
+                   "pattern:64x48@20:120", kToken, limits);
   return f;
 }
 

@@ -15,10 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aura/api/api.hpp"
-#include "aura/api/server.hpp"
-#include "aura/plugin/registry.hpp"
-#include "aura/runtime/runtime.hpp"
-#include "aura/task/loader.hpp"
+#include "live_api_run.hpp"
 
 namespace beast = boost::beast;
 namespace http = beast::http;
@@ -30,76 +27,19 @@ namespace {
 
 constexpr const char* kToken = "trigger-token-0123456789abcdef";
 
-struct Fixture {
-  aura::task::Task task;
-  aura::plugin::Registry registry;
-  aura::runtime::StopRequest stop;
-  std::unique_ptr<aura::runtime::Runtime> runtime;
-  std::unique_ptr<aura::api::Api> api;
-  std::unique_ptr<aura::api::Server> server;
-  std::thread cycle;
-
-  Fixture()
-      : task(aura::task::load_task(AURA_SOURCE_DIR "/tasks/hand_layup",
-                                   {"",
-                                    {"workflow_config.monitors.perception.enabled=false",
-                                     "workflow_config.monitors.sound.enabled=false",
-                                     "workflow_config.decision_engine.mode=bt-only"}})),
-        registry(aura::plugin::SearchPath::standard(task.dir, {AURA_BINARY_DIR "/lib/aura/plugins"}, "", {})) {
-    aura::runtime::RunOptions options;
-    options.stop = &stop;
-    options.source = "pattern:64x48@20:300";
-    options.clock = aura::runtime::ClockMode::live;
-    runtime = std::make_unique<aura::runtime::Runtime>(task, options, registry);
-    api = std::make_unique<aura::api::Api>(
-        aura::api::RunSources{runtime->control(), runtime->world(), task, runtime->source_info()}, kToken);
-    aura::api::ServerOptions server_options;
-    server_options.port = 0;
-    server = std::make_unique<aura::api::Server>(*api, server_options);
-    cycle = std::thread([this] {
-      const auto result = runtime->run();
-      api->mark_ended(result.stopped_by, result.error);
-    });
-  }
-  ~Fixture() {
-    stop.request();
-    if (cycle.joinable()) cycle.join();
-  }
-};
-
-Fixture& fixture() {
-  static Fixture f;
+aura::test::LiveApiRun& fixture() {
+  static aura::test::LiveApiRun f(AURA_SOURCE_DIR "/tasks/hand_layup",
+                                  {"workflow_config.monitors.perception.enabled=false",
+                                   "workflow_config.monitors.sound.enabled=false",
+                                   "workflow_config.decision_engine.mode=bt-only"},
+                                  "pattern:64x48@20:300", kToken);
   return f;
 }
 
-struct Response {
-  unsigned status = 0;
-  std::string body;
-  json body_json() const { return json::parse(body); }
-  std::string code() const { return body_json()["error"]["code"]; }
-  std::string message() const {
-    const json j = body_json();
-    return j.contains("error") ? j["error"]["message"].get<std::string>() : j["message"].get<std::string>();
-  }
-};
+using Response = aura::test::ApiAnswer;
 
 Response request(http::verb method, const std::string& target, const std::string& body = "") {
-  net::io_context ioc;
-  beast::tcp_stream stream(ioc);
-  stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), fixture().server->port()));
-  http::request<http::string_body> req(method, target, 11);
-  req.set(http::field::host, "127.0.0.1:" + std::to_string(fixture().server->port()));
-  req.set(http::field::authorization, std::string("Bearer ") + kToken);
-  if (!body.empty()) {
-    req.set(http::field::content_type, "application/json");
-    req.body() = body;
-  }
-  req.prepare_payload();
-  http::write(stream, req);
-  beast::flat_buffer buffer;
-  http::response<http::string_body> res;
-  http::read(stream, buffer, res);
-  return {res.result_int(), res.body()};
+  return aura::test::api_request(fixture().server->port(), method, target, body, kToken);
 }
 
 Response execute(const std::string& skill, const std::string& body = "") {
