@@ -298,7 +298,8 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
     case PostKind::stop:
       // Not queued behind the cycle: the stop reaches the executor from this thread.
       if (auto bad = only_keys(body, {})) return *bad;
-      return command_reply(sources_.control.stop_now("operator", "POST /api/robot/stop"));
+      return command_reply(
+          sources_.control.stop_now("operator", request.via.empty() ? "POST /api/robot/stop" : std::string(request.via)));
     case PostKind::recover:
       if (auto bad = only_keys(body, {})) return *bad;
       command = runtime::RecoverRobot{};

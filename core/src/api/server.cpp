@@ -188,7 +188,7 @@ class Session : public std::enable_shared_from_this<Session> {
     keep_alive_ = req.keep_alive() && !overflow_;  // an over-limit connection serves one request
     if (auto refusal = check_host(req)) return send(std::move(*refusal), version_, false);
     const Request request{view(req.method_string()), view(req.target()), view(req[http::field::authorization]),
-                          view(req[http::field::content_type]), view(req.body()), view(req[http::field::cookie])};
+                          view(req[http::field::content_type]), view(req.body()), view(req[http::field::cookie]), {}};
     if (overflow_ && !(req.method() == http::verb::post && shared_->api.authorized(request.authorization)))
       return send(full_reply(shared_->options), version_, false);
     if (req.method() == http::verb::get && request.target.substr(0, request.target.find('?')) == "/api/events")

@@ -69,7 +69,8 @@ void MqttCommands::on_message(const mqtt::Message& message) {
     return;
   }
   const std::string authorization = "Bearer " + token_;
-  api::Request request{"POST", path, authorization, "application/json", body, ""};
+  const std::string via = "MQTT " + message.topic;
+  api::Request request{"POST", path, authorization, "application/json", body, "", via};
   auto handled = api_.handle(request);
   if (auto* reply = std::get_if<api::Reply>(&handled)) {
     spdlog::info("mqtt commands: POST {}: {}", path, reply->status);

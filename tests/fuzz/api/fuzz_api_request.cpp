@@ -51,7 +51,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string authorization = (mode & 4) ? "Bearer fuzz-token-0123456789" : (mode & 8) ? "Bearer x" : "";
   const aura::api::Request request{kMethods[mode & 3], target, authorization,
                                    (mode & 16) ? "text/plain" : "application/json", body,
-                                   (mode & 64) ? "aura_read=wrong" : ""};
+                                   (mode & 64) ? "aura_read=wrong" : "", {}};
   auto outcome = setup->api.handle(request);
   if (auto* reply = std::get_if<aura::api::Reply>(&outcome)) {
     check_reply(*reply);

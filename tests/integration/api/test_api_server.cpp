@@ -489,7 +489,7 @@ TEST_CASE("the robot's speech: the last 32 lines listed, each one's WAV served, 
   aura::api::Api api({speaking, fixture().runtime->world(), fixture().task, {}}, kToken);
   const std::string bearer = std::string("Bearer ") + kToken;
   auto get = [&](const char* target, const std::string& authorization) {
-    auto answer = api.handle({"GET", target, authorization, "", "", ""});
+    auto answer = api.handle({"GET", target, authorization, "", "", "", ""});
     return std::get<aura::api::Reply>(std::move(answer));
   };
   const auto listed = get("/api/speech", bearer);

@@ -427,7 +427,7 @@ TEST_CASE("mqtt: the REST API's commands over MQTT, behind the broker's ACL") {
   const json summary = json::parse(slurp(out / "summary.json"));
   int api_stops = 0;
   for (const auto& stop : summary["safety"]["stops"])
-    if (stop["origin"] == "operator" && stop["reason"] == "POST /api/robot/stop") ++api_stops;
+    if (stop["origin"] == "operator" && stop["reason"] == "MQTT aura/cell_a/api/robot/stop") ++api_stops;
   CHECK(api_stops == 1);  // the panel's, not the intruder's nor the retained one
   const std::string events = slurp(out / "evidence.jsonl");
   CHECK(events.find("bring the roller") != std::string::npos);

@@ -61,6 +61,9 @@ struct Request {
   std::string_view content_type;   // the Content-Type header ("" when absent)
   std::string_view body;
   std::string_view cookie;  // the Cookie header ("" when absent): the dashboard's read session
+  // How the request came, for the record of what it did (a stop's reason): "" for HTTP,
+  // "MQTT <topic>" for the MQTT command bridge (aura/host/mqtt_commands.hpp).
+  std::string_view via;
 };
 
 // The cookie that authorizes reads for a browser (set by POST /api/session).

@@ -5,7 +5,7 @@
 // body, handled by the same api::Api as the HTTP server: the same checks, codes, messages
 // and the same path to the runtime (a skill trigger takes the engine's dispatch path and
 // gates; a stop reaches the executor at once, on the client's thread, without waiting for
-// the cycle). The answer is published on <prefix>/<cell>/api_reply, QoS 1, not retained:
+// the cycle; recorded with the reason "MQTT <topic>"). The answer is published on <prefix>/<cell>/api_reply, QoS 1, not retained:
 //   {"path": "/api/robot/stop", "request_id": <the body's "request_id", when given>,
 //    "status": 200, "reply": <the HTTP answer's JSON body>}
 // "request_id" (any JSON value) is taken out of the body before the API sees it. The
