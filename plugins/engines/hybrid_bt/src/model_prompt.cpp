@@ -212,6 +212,11 @@ nlohmann::json build_model_request(const CompiledTree& tree, const SnapshotView&
   }
   nlohmann::json user = nlohmann::json::object();
   user["situation"] = {{"why", to_string(situation.reason)}, {"detail", situation.detail}, {"asked_by_human", situation.asked_by_human}};
+  if (situation.answer)
+    user["dialogue"] = {{"question", situation.answer->question},
+                        {"answer", situation.answer->text},
+                        {"note", "the person's answer to the robot's question: choose the candidate it means, "
+                                 "or WAIT if it names none of them"}};
   if (task.profile.goal) {
     const task::Evaluation achieved = task.profile.goal->achieved.evaluate(view);
     user["goal"] = {{"description", task.profile.goal->description}, {"achieved", achieved.holds}};

@@ -129,7 +129,8 @@ bool Tick::fallback(const std::vector<std::size_t>& eligible) {
   if (found->reason != ModelReason::conflict && found->reason != ModelReason::goal)
     found->candidates = gates_.feasible(found->asked_by_human);
   if (found->reason == ModelReason::goal) memory_.goal_asked_t = view_.t();
-  ask_model(*found, label);
+  const bool answered = found->reason == ModelReason::conflict && free_answer(*found);
+  ask_model(*found, answered ? "dialogue:model" : label);  // "dialogue...": the runtime closes the question
   return true;
 }
 

@@ -61,6 +61,9 @@ class Tick {
   // tick_dialogue.cpp: an utterance of this cycle that answers the open question
   // (extensions.dialogue) by naming one candidate; decided when found.
   bool dialogue_answer(const ModelSituation& situation);
+  // Hybrid mode: otherwise the first utterance of this cycle, while the question is open,
+  // becomes `situation.answer` (and its detail) for the model; false when there is none.
+  bool free_answer(ModelSituation& situation);
   void llm_only();
   void ask_model(const ModelSituation& situation, std::string_view label);
   void run_answer(const ModelSituation& situation, const ModelAnswer& answer, std::string_view label);

@@ -6,7 +6,8 @@
 // ("move hardener to workplace"), or by a word of an object the skill touches that no other
 // candidate touches ("the hardener" -> hardener_bottle -> move_hardener_to_workplace).
 // "yes" chooses the only candidate. An answer that names none, or several, is not one: the
-// question stays.
+// question stays (bt-only), or, in hybrid mode, the words go to the model as the person's
+// answer to that question (free_answer), which says which candidate they mean, or WAIT.
 #include <cctype>
 #include <map>
 #include <set>
@@ -78,6 +79,21 @@ bool Tick::dialogue_answer(const ModelSituation& situation) {
     path_.decided = Branch::fallback;
     writer_.dialogue_answer(question->value("question", std::string()), text, leaf.skill->id);
     decide(DecisionType::execute_action, "dialogue:answer", text, 1.0, leaf.skill, &leaf.target);
+    return true;
+  }
+  return false;
+}
+
+bool Tick::free_answer(ModelSituation& situation) {
+  const nlohmann::json* question = open_question(view_.json(), view_.t());
+  if (!question) return false;
+  const auto& events = view_.events();
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    if (handled_[i] || event_string(events[i], "type") != "utterance") continue;
+    handled_[i] = true;
+    situation.answer = DialogueAnswer{question->value("question", std::string()), std::string(event_string(events[i], "text"))};
+    situation.detail = "answer \"" + situation.answer->text + "\" to \"" + situation.answer->question + "\"";
+    situation.asked_by_human = true;
     return true;
   }
   return false;

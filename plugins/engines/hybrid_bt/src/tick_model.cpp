@@ -18,7 +18,7 @@ std::optional<ModelSituation> Tick::situation(const std::vector<std::size_t>& el
     std::string detail;
     append_skill_ids(detail, tree_, eligible);
     detail += " eligible";
-    return ModelSituation{ModelReason::conflict, std::move(detail), eligible, false};
+    return ModelSituation{ModelReason::conflict, std::move(detail), eligible, false, std::nullopt};
   }
   if (auto found = unhandled_event("utterance", ModelReason::unhandled_utterance)) return found;
   if (auto found = unhandled_event("gesture", ModelReason::unhandled_gesture)) return found;
@@ -28,14 +28,14 @@ std::optional<ModelSituation> Tick::situation(const std::vector<std::size_t>& el
     append_number(detail, confidence.confidence);
     detail += " < ";
     append_number(detail, confidence.threshold);
-    return ModelSituation{ModelReason::low_confidence, std::move(detail), {}, false};
+    return ModelSituation{ModelReason::low_confidence, std::move(detail), {}, false, std::nullopt};
   }
   if (!goal) return std::nullopt;
   *goal = gates_.goal(memory_.goal_asked_t);
   if (!goal->ask()) return std::nullopt;
   std::string detail = "goal not achieved: ";
   append_facts(detail, goal->achieved.facts);
-  return ModelSituation{ModelReason::goal, std::move(detail), std::move(goal->candidates), false};
+  return ModelSituation{ModelReason::goal, std::move(detail), std::move(goal->candidates), false, std::nullopt};
 }
 
 std::optional<ModelSituation> Tick::unhandled_event(std::string_view type, ModelReason reason) const {
@@ -44,7 +44,7 @@ std::optional<ModelSituation> Tick::unhandled_event(std::string_view type, Model
     if (handled_[i] || event_string(events[i], "type") != type) continue;
     const std::string_view key = type == "utterance" ? "text" : "gesture";
     std::string detail = std::string(type) + " \"" + std::string(event_string(events[i], key)) + "\"";
-    return ModelSituation{reason, std::move(detail), {}, true};
+    return ModelSituation{reason, std::move(detail), {}, true, std::nullopt};
   }
   return std::nullopt;
 }
@@ -98,7 +98,8 @@ void Tick::ask_model(const ModelSituation& situation, std::string_view label) {
   memory_.goal_model_failed = false;
   const ParsedAnswer parsed = parse_model_answer(body);
   if (!parsed.answer) return refuse(label, situation, "malformed answer: " + parsed.error);
-  const ModelAnswer& answer = *parsed.answer;
+  ModelAnswer answer = *parsed.answer;
+  if (situation.answer) answer.message = situation.answer->text;  // the dialogue records the person's words
   if (answer.type == DecisionType::execute_action) return run_answer(situation, answer, label);
   writer_.model_answered(label, situation, answer);
   decide(answer.type, std::string(label), answer.message, answer.confidence);

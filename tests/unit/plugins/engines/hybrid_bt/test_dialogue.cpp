@@ -116,3 +116,61 @@ TEST_CASE("no context, a passed deadline or an answer naming no candidate is not
     CHECK(engine.decide(engine_test::snapshot(patches, 14.0)).action == "return_resin_to_storage");
   }
 }
+
+TEST_CASE("hybrid mode: an answer that names no candidate goes to the model as the answer to the question",
+          "[engine][dialogue][model]") {
+  auto patches = conflict();
+  patches.push_back(open_question(10.0, 30.0));
+  patches.push_back({{"events", json::array({{{"type", "utterance"}, {"text", "the one for the mixture"}}})}});
+  SECTION("the model says which candidate the words mean") {
+    engine_test::FakeModel model;
+    model.reply = [](const json&) {
+      return engine_test::answer("EXECUTE_ACTION", "move_hardener_to_workplace", "bringing the hardener", 0.7,
+                                 "the mixture needs the hardener");
+    };
+    Engine engine(engine_test::tree(Mode::hybrid), model.chat());
+    const auto d = engine.decide(engine_test::snapshot(patches, 14.0));
+    INFO(d.to_json(false).dump(2));
+    REQUIRE(model.requests.size() == 1);
+    const json user = json::parse(model.requests[0]["messages"][1]["content"].get<std::string>());
+    CHECK(user["dialogue"]["question"] == "Which one should I do?");
+    CHECK(user["dialogue"]["answer"] == "the one for the mixture");
+    CHECK(user["situation"]["why"] == "conflict");
+    CHECK(user["situation"]["asked_by_human"] == true);
+    CHECK(d.type == DecisionType::execute_action);
+    CHECK(d.action == "move_hardener_to_workplace");
+    CHECK(d.source == "dialogue:model");  // the runtime closes the question on it
+    CHECK(d.message == "the one for the mixture");
+    CHECK(trace_has(d, "dialogue:model ✓ conflict (answer \"the one for the mixture\" to \"Which one should I do?\")"));
+    CHECK(trace_has(d, "the mixture needs the hardener"));
+  }
+  SECTION("the model finds no candidate in them: WAIT, and the skill list stays untouched") {
+    engine_test::FakeModel model;
+    model.reply = [](const json&) { return engine_test::answer("WAIT", nullptr, "", 0.6, "names neither bottle"); };
+    Engine engine(engine_test::tree(Mode::hybrid), model.chat());
+    const auto d = engine.decide(engine_test::snapshot(patches, 14.0));
+    CHECK(d.type == DecisionType::wait);
+    CHECK(d.source == "dialogue:model");
+  }
+  SECTION("an answer the words settle never reaches the model") {
+    auto named = conflict();
+    named.push_back(open_question(10.0, 30.0));
+    named.push_back({{"events", json::array({{{"type", "utterance"}, {"text", "the hardener"}}})}});
+    engine_test::FakeModel model;  // throws if called
+    Engine engine(engine_test::tree(Mode::hybrid), model.chat());
+    const auto d = engine.decide(engine_test::snapshot(named, 14.0));
+    CHECK(d.source == "dialogue:answer");
+    CHECK(model.requests.empty());
+  }
+  SECTION("with no question open, the conflict is the model's as before (no dialogue in the request)") {
+    auto plain = conflict();
+    engine_test::FakeModel model;
+    model.reply = [](const json&) { return engine_test::answer("WAIT", nullptr); };
+    Engine engine(engine_test::tree(Mode::hybrid), model.chat());
+    const auto d = engine.decide(engine_test::snapshot(plain, 14.0));
+    REQUIRE(model.requests.size() == 1);
+    const json user = json::parse(model.requests[0]["messages"][1]["content"].get<std::string>());
+    CHECK_FALSE(user.contains("dialogue"));
+    CHECK(d.source == "fallback:llm");
+  }
+}

@@ -31,11 +31,19 @@ namespace aura::hybrid_bt {
 enum class ModelReason { conflict, unhandled_gesture, unhandled_utterance, low_confidence, goal, every_decision };
 const char* to_string(ModelReason reason);  // "conflict", "unhandled_gesture", ..., "goal", "llm_only"
 
+// The person's words in answer to the robot's open question (extensions.dialogue).
+struct DialogueAnswer {
+  std::string question, text;
+};
+
 struct ModelSituation {
   ModelReason reason = ModelReason::every_decision;
   std::string detail;                  // "move_a, move_b both eligible", "utterance \"...\""
   std::vector<std::size_t> candidates;  // indices into CompiledTree::skills the answer may run
   bool asked_by_human = false;          // a gesture or utterance led here
+  // A conflict's open question answered in words that name no candidate: the request
+  // carries them ("dialogue": {"question", "answer"}) for the model to say which it means.
+  std::optional<DialogueAnswer> answer;
 };
 
 // What an answer must satisfy: {"decision": WAIT|EXECUTE_ACTION|ASK_HUMAN|SPEAK,
