@@ -30,14 +30,20 @@ if(TARGET aura-host)
     COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/tea_preparation --speed 0
             --set model_endpoints.default.base_url=http://127.0.0.1:9/v1
             --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_tea)
-  # cuboid_sorting's default run with nothing at its model endpoint: the engine's planner
-  # sorts the four cuboids the person leaves (offline runs are deterministic: the A-Score
-  # the README quotes is pinned).
+  # cuboid_sorting's default run with nothing at its model endpoint: intent from the frames
+  # (observed_progress), and the engine's planner sorts the four cuboids the person leaves;
+  # then the same with the oracle replay (offline runs are deterministic: both A-Scores the
+  # README quotes are pinned).
   aura_add_cli_test(aura_host_default_run_cuboid_without_model RC 0
-    MATCH "fallback:planner.*run ended: terminal.*skills run: 4.*A-Score vs the twin's expert track: 0\\.948 "
+    MATCH "intent:    perception.*fallback:planner.*run ended: terminal.*skills run: 4.*A-Score vs the twin's expert track: 0\\.938 "
     COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/cuboid_sorting --speed 0
             --set model_endpoints.default.base_url=http://127.0.0.1:9/v1
             --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_cuboid)
+  aura_add_cli_test(aura_host_default_run_cuboid_oracle RC 0
+    MATCH "intent:    oracle.*fallback:planner.*run ended: terminal.*skills run: 4.*A-Score vs the twin's expert track: 0\\.948 "
+    COMMAND aura-host --task ${PROJECT_SOURCE_DIR}/tasks/cuboid_sorting --speed 0 --intent oracle
+            --set model_endpoints.default.base_url=http://127.0.0.1:9/v1
+            --out ${CMAKE_CURRENT_BINARY_DIR}/default_run_cuboid_oracle)
   # --intent noisy: the replay monitor on the twin's step states, delayed, jittered, with
   # drops and confidence 0.8 (host_run.hpp kNoisyReplayConfig); each task's figure pinned
   # beside the perception and oracle ones the README quotes (deterministic offline runs).

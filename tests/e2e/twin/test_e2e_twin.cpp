@@ -320,6 +320,7 @@ aura::host::HostRunOptions cuboid_run(const fs::path& out, const std::string& ba
   auto o = base(out, {"model_endpoints.default.base_url=" + base_url, "model_endpoints.default.max_retries=0",
                       "model_endpoints.default.timeout_s=5"});
   o.task_dir = fs::path(AURA_SOURCE_DIR) / "tasks/cuboid_sorting";
+  o.intent = "oracle";  // these cases are about the model and the planner, on the twin's step states
   std::ostringstream said;
   aura::host::use_default_run(o, 0.0, said);
   CHECK(said.str().find("replay monitor") != std::string::npos);
