@@ -2,6 +2,7 @@
 # renderer, the "twin" frame source and episode generation (docs/twin.md).
 add_library(aura_twin STATIC
   episode.cpp
+  hand_animation.cpp
   human_keypoints.cpp
   person_view.cpp
   renderer.cpp

@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <stdexcept>
 #include <random>
+#include <stdexcept>
 #include <set>
 
 namespace aura::twin {
@@ -393,46 +393,6 @@ struct Twin::Impl {
     return true;
   }
 
-  void animate_hands() {
-    scene.hands = script.human.rest;
-    const double wiggle = 0.01 * std::sin(now * 2.1);
-    scene.hands[0][1] += wiggle;
-    if (!current) return;
-    const double span = std::max(current->end - current->start, kEps);
-    const double s = std::clamp((now - current->start) / span, 0.0, 1.0);
-    Vec2& hand = scene.hands[static_cast<std::size_t>(current->hand)];
-    const Vec2 rest = script.human.rest[static_cast<std::size_t>(current->hand)];
-    if (!current->carry.empty()) {
-      const auto& [o, region] = current->carry.front();
-      ObjectState* obj = object(o);
-      const Vec2 from = obj->position;
-      const Vec2 to = script.objects.at(o).slots.at(region);
-      if (s < 0.35) {
-        hand = lerp(rest, from, smooth(s / 0.35));
-      } else if (s < 0.75) {
-        if (obj->location != "human") carry_origin_[o] = obj->position;
-        obj->location = "human";
-        hand = lerp(carry_origin_[o], to, smooth((s - 0.35) / 0.4));
-        obj->position = hand;
-      } else {
-        obj->position = to;
-        obj->location = region;
-        hand = lerp(to, rest, smooth((s - 0.75) / 0.25));
-      }
-      return;
-    }
-    if (current->touch.empty()) return;
-    const double n = static_cast<double>(current->touch.size());
-    const std::size_t i = std::min(current->touch.size() - 1, static_cast<std::size_t>(s * n));
-    const double local = s * n - static_cast<double>(i);
-    const Vec2 prev = i == 0 ? rest : current->touch[i - 1];
-    hand = lerp(prev, current->touch[i], smooth(local / 0.35));
-    if (local > 0.35) {
-      hand[0] += 0.015 * std::sin(now * 5.0);
-      hand[1] += 0.015 * std::cos(now * 4.0);
-    }
-  }
-
   const MissingRule& missing_rule(const StepScript& s) const { return s.missing ? *s.missing : script.missing; }
 
   void human_tick() {
@@ -554,21 +514,12 @@ struct Twin::Impl {
     robot_tick();
     human_tick();
     check_stall();
-    animate_hands();
+    animate_hands(scene, script, current ? &*current : nullptr, now, carry_origin_);
     if (keypoints) events.push_back(keypoints->tick(now, scene.hands));
     emit_state_if_changed();
     emit_poses_if_moved();
     emit_attributes_if_changed();
     return std::move(events);
-  }
-
-  // An annotations.json intervention; a template skill's arguments go with it, since the
-  // evaluation tells moves of different objects apart by them (docs/evaluation.md).
-  static nlohmann::json intervention(const std::string& skill, const nlohmann::json& parameters, double start,
-                                     double end) {
-    nlohmann::json out = {{"skill", skill}, {"start", start}, {"end", end}};
-    if (parameters.is_object() && !parameters.empty()) out["parameters"] = parameters;
-    return out;
   }
 
   nlohmann::json intervention_track() {

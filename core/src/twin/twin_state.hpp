@@ -1,10 +1,12 @@
 // twin_state.hpp -- the records the twin keeps of its person and its expert robot between
-// ticks, and the small geometry it animates them with (private to twin.cpp).
+// ticks, and the small geometry it animates them with (private to twin.cpp and
+// hand_animation.cpp).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <map>
 #include <string>
 #include <utility>
 #include <variant>
@@ -93,5 +95,20 @@ struct ExpertSkillRun {
   nlohmann::json parameters;
   double start = 0.0;
 };
+
+// An annotations.json intervention; a template skill's arguments go with it, since the
+// evaluation tells moves of different objects apart by them (docs/evaluation.md).
+inline nlohmann::json intervention(const std::string& skill, const nlohmann::json& parameters, double start, double end) {
+  nlohmann::json out = {{"skill", skill}, {"start", start}, {"end", end}};
+  if (parameters.is_object() && !parameters.empty()) out["parameters"] = parameters;
+  return out;
+}
+
+// The person's hands at `now` (hand_animation.cpp): at rest (one wiggling) with nothing under
+// way; otherwise the activity's hand reaches, dwells and returns, and a carried object follows
+// it from where it was picked up (`carry_origin`, per object) and lands on its slot, its
+// location "human" while in the hand.
+void animate_hands(SceneState& scene, const Script& script, const CurrentActivity* current, double now,
+                   std::map<std::string, Vec2>& carry_origin);
 
 }  // namespace aura::twin::detail
