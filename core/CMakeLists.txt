@@ -23,7 +23,7 @@ set(AURA_LAYER_world task)
 set(AURA_LAYER_plugin model task json sdk)
 set(AURA_LAYER_twin source task action json)
 set(AURA_LAYER_runtime decision plugin source voice world task json)
-set(AURA_LAYER_record runtime source voice action)
+set(AURA_LAYER_record runtime source action)
 set(AURA_LAYER_api runtime source eval world task json)
 set(AURA_LAYER_host api runtime record twin plugin model eval action source task json mqtt)
 

@@ -1,13 +1,11 @@
 #include "aura/record/recorder_tap.hpp"
 
-#include <cstdio>
-#include <filesystem>
-
-#ifdef AURA_HAS_VOICE
-#include "aura/voice/voice.hpp"
-#endif
-
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 
 #include <spdlog/spdlog.h>
 
@@ -27,7 +25,6 @@ RecorderTap::~RecorderTap() {
 
 // Writes the queued WAV files until stop_speech_writer(), then whatever is left.
 void RecorderTap::write_speech() {
-#ifdef AURA_HAS_VOICE
   std::unique_lock lock(speech_mutex_);
   while (true) {
     speech_cv_.wait(lock, [this] { return speech_done_ || !speech_queue_.empty(); });
@@ -35,14 +32,12 @@ void RecorderTap::write_speech() {
     SpeechFile file = std::move(speech_queue_.front());
     speech_queue_.pop_front();
     lock.unlock();
-    try {
-      voice::write_wav(file.path, voice::Pcm{file.sample_rate, std::move(file.samples)});
-    } catch (const std::exception& e) {
-      spdlog::error("recording: the robot's speech {}: {}", file.path.string(), e.what());
-    }
+    std::ofstream out(file.path, std::ios::binary | std::ios::trunc);
+    out.write(file.wav->data(), static_cast<std::streamsize>(file.wav->size()));
+    out.flush();
+    if (!out) spdlog::error("recording: the robot's speech {}: {}", file.path.string(), std::strerror(errno));
     lock.lock();
   }
-#endif
 }
 
 void RecorderTap::stop_speech_writer() {
@@ -139,29 +134,24 @@ void RecorderTap::evidence(const json& row) {
   }
 }
 
-void RecorderTap::speech(const std::string& text, double t, int sample_rate,
-                         const std::vector<std::int16_t>& samples) noexcept {
-#ifdef AURA_HAS_VOICE
+void RecorderTap::speech(const std::string& text, double t, double duration_s,
+                         std::shared_ptr<const std::string> wav) noexcept {
   try {
     char name[64];
     std::snprintf(name, sizeof name, "robot_%04llu_t%09.3f.wav", static_cast<unsigned long long>(++speech_count_), t);
     const std::filesystem::path dir = recorder_.dir() / "speech";
     std::filesystem::create_directories(dir);
-    voice::Pcm pcm{sample_rate, samples};
     recorder_.session_event({{"type", "robot_speech_audio"}, {"t", t}, {"text", text},
-                             {"wav", std::string("speech/") + name}, {"duration_s", pcm.duration_s()}});
+                             {"wav", std::string("speech/") + name}, {"duration_s", duration_s}});
     {
       std::lock_guard lock(speech_mutex_);
-      speech_queue_.push_back({dir / name, pcm.sample_rate, std::move(pcm.samples)});
+      speech_queue_.push_back({dir / name, std::move(wav)});
     }
     speech_cv_.notify_one();
     if (!speech_thread_.joinable()) speech_thread_ = std::thread([this] { write_speech(); });
   } catch (const std::exception& e) {
     spdlog::error("recording: the robot's speech \"{}\": {}", text, e.what());
   }
-#else
-  (void)text, (void)t, (void)sample_rate, (void)samples;
-#endif
 }
 
 void RecorderTap::finished(const runtime::RunResult& result) noexcept {

@@ -53,8 +53,9 @@ void Conversation::spoken(const SpokenLine& line, double t) {
   if (!line.error.empty()) event["error"] = line.error;
   apply_runtime_patch(world_, outputs_, {{"events", nlohmann::json::array({event})}}, t);
   if (voice_.audible()) scheduler_.deliver({{"type", "robot_speech_end"}, {"text", line.text}});
-  if (options_.tap && !line.samples.empty()) options_.tap->speech(line.text, line.t, line.sample_rate, line.samples);
-  if (line.wav_data) control_.publish_speech({0, line.text, line.kind, line.t, line.duration_s, line.wav_data});
+  if (!line.wav_data) return;
+  if (options_.tap) options_.tap->speech(line.text, line.t, line.duration_s, line.wav_data);
+  control_.publish_speech({0, line.text, line.kind, line.t, line.duration_s, line.wav_data});
 }
 
 }  // namespace aura::runtime

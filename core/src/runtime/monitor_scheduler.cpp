@@ -232,9 +232,12 @@ void MonitorScheduler::release_deferred(double t) {
 std::vector<std::string> MonitorScheduler::check_degraded() {
   std::vector<std::string> stops;
   degradations_seen_.resize(runners_.size(), 0);
+  safety_hold_.reset();
   for (std::size_t i = 0; i < runners_.size(); ++i) {
     const auto& runner = runners_[i];
     const auto health = runner->health();
+    if (health.degraded && runner->schedule().safety_critical && !safety_hold_)
+      safety_hold_ = "safety-critical monitor '" + runner->name() + "' is degraded";
     if (health.degraded && runner->schedule().fatal_when_degraded)
       world_.set_error("monitor '" + runner->name() + "' is degraded: " + health.last_error);
     if (health.degradations > degradations_seen_[i] && runner->schedule().safety_critical)
@@ -242,13 +245,6 @@ std::vector<std::string> MonitorScheduler::check_degraded() {
     degradations_seen_[i] = health.degradations;
   }
   return stops;
-}
-
-std::optional<std::string> MonitorScheduler::safety_hold() const {
-  for (const auto& runner : runners_)
-    if (runner->schedule().safety_critical && runner->health().degraded)
-      return "safety-critical monitor '" + runner->name() + "' is degraded";
-  return std::nullopt;
 }
 
 std::string MonitorScheduler::describe_stall() const {

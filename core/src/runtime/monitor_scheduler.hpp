@@ -59,9 +59,10 @@ class MonitorScheduler {
   // for each safety_critical monitor that became degraded since the last call: the robot
   // is to be stopped for it.
   std::vector<std::string> check_degraded();
-  // "safety-critical monitor '<name>' is degraded" for the first such monitor degraded
-  // now; nullopt when none is. The runtime starts no motion while it is set.
-  std::optional<std::string> safety_hold() const;
+  // "safety-critical monitor '<name>' is degraded" for the first such monitor degraded at
+  // the last check_degraded(); nullopt when none was. The runtime starts no motion while it
+  // is set.
+  const std::optional<std::string>& safety_hold() const { return safety_hold_; }
 
   // What the cycle is stuck in, for the watchdog.
   std::string describe_stall() const;
@@ -98,6 +99,7 @@ class MonitorScheduler {
   std::unique_ptr<boost::asio::thread_pool> pool_;
   std::vector<DeferredEvidence> deferred_;
   std::vector<std::uint64_t> degradations_seen_;  // per runner: health().degradations
+  std::optional<std::string> safety_hold_;         // check_degraded(): the first degraded safety-critical monitor
 };
 
 }  // namespace aura::runtime

@@ -29,12 +29,9 @@ RobotVoice::RobotVoice(const task::Task& task, const std::optional<std::filesyst
   }
   try {
     voice_ = std::make_unique<voice::Voice>(std::move(options), [this](const voice::Spoken& s) {
-      SpokenLine line{s.text, s.kind, s.t, s.duration_s, s.wav, s.error, 0, {}, nullptr};
-      if (s.pcm) {  // encoded here, on the voice's thread, not the cycle's
-        line.sample_rate = s.pcm->sample_rate;
-        line.samples = s.pcm->samples;
-        line.wav_data = std::make_shared<const std::string>(voice::wav_bytes(*s.pcm));
-      }
+      SpokenLine line{s.text, s.kind, s.t, s.duration_s, s.wav, s.error, nullptr};
+      // Encoded here, on the voice's thread, not the cycle's.
+      if (s.pcm) line.wav_data = std::make_shared<const std::string>(voice::wav_bytes(*s.pcm));
       std::lock_guard lock(mutex_);
       spoken_.push_back(std::move(line));
     });

@@ -30,9 +30,9 @@ struct SpokenLine {
   double duration_s = 0.0;
   std::optional<std::filesystem::path> wav;
   std::string error;
-  int sample_rate = 0;                // the audio, for the recorder (empty when not spoken)
-  std::vector<std::int16_t> samples;  // mono S16
-  std::shared_ptr<const std::string> wav_data;  // the same audio as a WAV file's bytes (GET /api/speech)
+  // The audio as a WAV file's bytes (mono S16), for the recorder and GET /api/speech; null
+  // when not spoken.
+  std::shared_ptr<const std::string> wav_data;
 };
 
 class RobotVoice {

@@ -289,8 +289,8 @@ struct Runtime::State {
   // operator triggers, robot commands, recoveries). Each hold is a line in summary.json
   // safety.holds, with until_t null while it lasts.
   void hold_for_monitors(double t) {
-    std::optional<std::string> hold = scheduler.safety_hold();
-    if (hold == decisions.monitor_hold()) return;
+    const std::optional<std::string>& hold = scheduler.safety_hold();
+    if (hold == decisions.monitor_hold()) return;  // the common case: nothing copied
     if (decisions.monitor_hold()) {
       safety.holds.back()["until_t"] = t;
       spdlog::info("robot released: {} no longer", *decisions.monitor_hold());
@@ -299,7 +299,7 @@ struct Runtime::State {
       safety.holds.push_back({{"reason", *hold}, {"t", t}, {"cycle", world.cycle()}, {"until_t", nullptr}});
       spdlog::warn("robot held: {}; no motion starts until it recovers", *hold);
     }
-    decisions.set_monitor_hold(std::move(hold));
+    decisions.set_monitor_hold(hold);
   }
 
   RobotObservation robot_observation(double t) const {

@@ -48,6 +48,9 @@ class MqttPublisher final : public runtime::CycleTap {
   void frames(const source::FrameSet& frames, double t) noexcept override;
   void row(std::string_view file, const nlohmann::json& row) noexcept override;
   void finished(const runtime::RunResult& result) noexcept override;
+  void speech(const std::string& text, double t, double duration_s, std::shared_ptr<const std::string> wav) noexcept override {
+    if (inner_) inner_->speech(text, t, duration_s, std::move(wav));  // the recorder's
+  }
 
   std::string topic(const std::string& leaf) const { return options_.prefix + "/" + options_.cell + "/" + leaf; }
   std::uint64_t published() const { return published_.load(); }

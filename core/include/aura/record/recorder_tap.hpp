@@ -46,15 +46,14 @@ class RecorderTap final : public runtime::CycleTap {
   void finished(const runtime::RunResult& result) noexcept override;
   // The robot's speech: speech/robot_<n>_t<t>.wav in the episode and a session event
   // {"type": "robot_speech_audio", "t", "text", "wav": "speech/...", "duration_s"}.
-  void speech(const std::string& text, double t, int sample_rate, const std::vector<std::int16_t>& samples) noexcept override;
+  void speech(const std::string& text, double t, double duration_s, std::shared_ptr<const std::string> wav) noexcept override;
 
   Recorder& recorder() { return recorder_; }
 
  private:
   struct SpeechFile {
     std::filesystem::path path;
-    int sample_rate = 0;
-    std::vector<std::int16_t> samples;
+    std::shared_ptr<const std::string> wav;  // the voice's WAV bytes
   };
 
   void evidence(const nlohmann::json& row);

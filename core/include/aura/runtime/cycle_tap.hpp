@@ -10,10 +10,9 @@
 // THREAD: the cycle thread only.
 #pragma once
 
-#include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
-#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -32,10 +31,12 @@ class CycleTap {
   virtual void frames(const source::FrameSet& frames, double t) noexcept = 0;
   // A row of `file` ("decisions.jsonl" or "evidence.jsonl"), as RunOutputs gets it.
   virtual void row(std::string_view file, const nlohmann::json& row) noexcept = 0;
-  // The robot said `text` (decided at `t`): its audio, mono S16 at `sample_rate`, when the
-  // run has a voice (docs/voice.md). The default ignores it.
-  virtual void speech(const std::string& text, double t, int sample_rate, const std::vector<std::int16_t>& samples) noexcept {
-    (void)text, (void)t, (void)sample_rate, (void)samples;
+  // The robot said `text` (decided at `t`), `duration_s` long, when the run has a voice
+  // (docs/voice.md): `wav`, its audio as the bytes of a WAV file (mono S16), encoded once on
+  // the voice's thread and shared, never changed. The default ignores it.
+  virtual void speech(const std::string& text, double t, double duration_s,
+                      std::shared_ptr<const std::string> wav) noexcept {
+    (void)text, (void)t, (void)duration_s, (void)wav;
   }
   // The run is over and its outputs are written (result.summary is summary.json).
   virtual void finished(const RunResult& result) noexcept = 0;
