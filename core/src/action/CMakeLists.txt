@@ -21,6 +21,7 @@ add_library(aura_action STATIC
   separation.cpp
   sim_robot.cpp
   task_motion_check.cpp
+  teleop_control.cpp
   ur_backend.cpp
   ur_io.cpp
   urscript.cpp)

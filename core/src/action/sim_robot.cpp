@@ -99,7 +99,7 @@ CommandId SimulatedUr5::fail(CommandId id, std::string why) {
 
 CommandId SimulatedUr5::move_joints(const Joints& target, double speed) {
   const CommandId id = next_id_++;
-  if (motion_) return fail(id, "a motion is already running");
+  if (motion_ || velocity_) return fail(id, "a motion is already running");
   if (!(speed > 0.0 && speed <= 1.0)) return fail(id, "speed outside (0, 1]");
   if (!config_.limits.contains(target)) return fail(id, "joint target outside the joint limits");
   auto m = std::make_unique<Motion>();
@@ -128,7 +128,7 @@ CommandId SimulatedUr5::move_joints(const Joints& target, double speed) {
 
 CommandId SimulatedUr5::move_linear(const Pose& target, double speed) {
   const CommandId id = next_id_++;
-  if (motion_) return fail(id, "a motion is already running");
+  if (motion_ || velocity_) return fail(id, "a motion is already running");
   if (!(speed > 0.0 && speed <= 1.0)) return fail(id, "speed outside (0, 1]");
   const Eigen::Isometry3d start = ur5::forward(state_.joints);
   const Eigen::Isometry3d goal = to_isometry(target);
@@ -186,6 +186,30 @@ CommandId SimulatedUr5::move_linear(const Pose& target, double speed) {
   return id;
 }
 
+CommandId SimulatedUr5::speed_joints(const Joints& velocity, double acceleration) {
+  const CommandId id = next_id_++;
+  if (motion_) return fail(id, "speed_joints: a move_* motion is running");
+  for (int i = 0; i < 6; ++i)
+    if (!(std::abs(velocity[i]) <= config_.limits.max_velocity[i] * (1.0 + 1e-9)))
+      return fail(id, "speed_joints: joint " + std::to_string(i + 1) + " velocity " + std::to_string(velocity[i]) +
+                          " rad/s exceeds its limit " + std::to_string(config_.limits.max_velocity[i]) + " rad/s");
+  const double max_acceleration = config_.limits.max_acceleration.minCoeff();
+  if (!(acceleration > 0.0 && acceleration <= max_acceleration * (1.0 + 1e-9)))
+    return fail(id, "speed_joints: acceleration " + std::to_string(acceleration) + " rad/s^2 outside (0, " +
+                        std::to_string(max_acceleration) + "]");
+  if (velocity_) state_.completed = std::max(state_.completed, velocity_->id);  // replaced
+  else joint_velocity_.setZero();  // no motion runs: the arm is at rest
+  if (velocity.isZero(0.0) && joint_velocity_.isZero(0.0)) {
+    velocity_.reset();
+    state_.moving = false;
+    state_.completed = std::max(state_.completed, id);
+    return id;
+  }
+  velocity_ = VelocityCommand{id, velocity, acceleration};
+  state_.moving = true;
+  return id;
+}
+
 CommandId SimulatedUr5::set_gripper(double position) {
   const CommandId id = next_id_++;
   if (!(position >= 0.0 && position <= 1.0)) return fail(id, "gripper position outside [0, 1]");
@@ -222,8 +246,11 @@ void SimulatedUr5::resume() {
 void SimulatedUr5::stop() {
   CommandId last = 0;
   if (motion_) last = std::max(last, motion_->id);
+  if (velocity_) last = std::max(last, velocity_->id);
   if (gripper_command_) last = std::max(last, gripper_command_);
   motion_.reset();
+  velocity_.reset();
+  joint_velocity_.setZero();
   gripper_command_ = 0;
   gripper_target_ = state_.gripper;
   state_.velocities.setZero();
@@ -241,6 +268,37 @@ void SimulatedUr5::finish_motion() {
   state_.completed = std::max(state_.completed, motion_->id);
   motion_.reset();
   state_.moving = false;
+}
+
+// One period of velocity mode (see the header): ramp, integrate, stop at a joint limit.
+void SimulatedUr5::step_velocity(double dt) {
+  const VelocityCommand c = *velocity_;
+  const double f = speed_fraction_;
+  const Joints goal = state_.paused ? Joints::Zero() : Joints(c.target * f);
+  const double dv = (state_.paused ? c.acceleration : c.acceleration * f * f) * dt;
+  Joints v = joint_velocity_;
+  for (int i = 0; i < 6; ++i) {
+    const double d = goal[i] - v[i];
+    v[i] = std::abs(d) <= dv ? goal[i] : v[i] + (d > 0.0 ? dv : -dv);
+  }
+  const Joints next = state_.joints + v * dt;
+  for (int i = 0; i < 6; ++i) {
+    const bool low = next[i] < config_.limits.lower[i], high = next[i] > config_.limits.upper[i];
+    if (!low && !high) continue;
+    velocity_.reset();
+    joint_velocity_.setZero();
+    state_.moving = false;
+    fail(c.id, "joint " + std::to_string(i + 1) + " would cross its " + (low ? "lower" : "upper") + " limit " +
+                   std::to_string(low ? config_.limits.lower[i] : config_.limits.upper[i]) + " rad");
+    return;
+  }
+  state_.joints = next;
+  joint_velocity_ = v;
+  if (c.target.isZero(0.0) && v.isZero(0.0)) {
+    velocity_.reset();
+    state_.moving = false;
+    state_.completed = std::max(state_.completed, c.id);
+  }
 }
 
 void SimulatedUr5::step() {
@@ -278,7 +336,9 @@ void SimulatedUr5::step() {
       state_.joints = m.at(m.s);
     }
   }
-  state_.velocities = (state_.joints - before) / dt;
+  const bool velocity_mode = velocity_.has_value();
+  if (velocity_mode) step_velocity(dt);
+  state_.velocities = velocity_mode ? joint_velocity_ : Joints((state_.joints - before) / dt);
   if (state_.gripper_moving && !state_.paused) {
     const double rate = dt / std::max(config_.gripper_stroke_time_s, 1e-9);
     const double diff = gripper_target_ - state_.gripper;

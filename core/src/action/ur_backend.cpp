@@ -56,6 +56,7 @@ const char* robot_mode_name(int mode) {
 struct UrBackend::Motion {
   CommandId id = 0;
   bool linear = false;
+  bool velocity = false;          // speed_joints: q is the joint velocity
   Joints q = Joints::Zero();
   Pose pose;
   std::string script;
@@ -77,6 +78,10 @@ UrBackend::UrBackend(UrConfig config, std::int64_t start_time_ns) : config_(std:
                                 urscript::number(config_.rtde_frequency) + " Hz), found " +
                                 (std::isfinite(config_.heartbeat_timeout_s) ? urscript::number(config_.heartbeat_timeout_s)
                                                                             : std::string("a non-finite number")));
+  if (!(config_.speedj_hold_s > 0.0 && config_.speedj_hold_s <= 1.0))
+    throw std::invalid_argument("ur: speedj_hold_s must be in (0, 1] s, found " +
+                                (std::isfinite(config_.speedj_hold_s) ? urscript::number(config_.speedj_hold_s)
+                                                                      : std::string("a non-finite number")));
   // The limits every movej / movel and stopj is sent with (motion_bounds.hpp).
   const auto& l = config_.limits;
   JointLimits joints = JointLimits::ur5();
@@ -167,6 +172,39 @@ CommandId UrBackend::move_linear(const Pose& target, double speed) {
   state_.moving = true;
   state_.paused = false;
   send_motion();
+  return id;
+}
+
+CommandId UrBackend::speed_joints(const Joints& velocity, double acceleration) {
+  const CommandId id = next_id_++;
+  if (motion_ && !motion_->velocity) return fail(id, "speed_joints: a move_* motion is running");
+  const auto& l = config_.limits;
+  for (int i = 0; i < 6; ++i)
+    if (!(std::abs(velocity[i]) <= l.joint_velocity * (1.0 + 1e-9)))
+      return fail(id, "speed_joints: joint " + std::to_string(i + 1) + " velocity " +
+                          (std::isfinite(velocity[i]) ? urscript::number(velocity[i]) : std::string("(not finite)")) +
+                          " rad/s exceeds the limit " + urscript::number(l.joint_velocity) + " rad/s");
+  if (!(acceleration > 0.0 && acceleration <= l.joint_acceleration * (1.0 + 1e-9)))
+    return fail(id, "speed_joints: acceleration outside (0, " + urscript::number(l.joint_acceleration) + "] rad/s^2");
+  if (!check_available(id)) return id;
+  const bool zero = velocity.isZero(0.0);
+  bool held = false;
+  if (motion_) {  // replaces the running velocity command, which ends here
+    state_.completed = std::max(state_.completed, motion_->id);
+    held = motion_->held && !zero;  // a zero velocity is the brake a held command is under anyway
+  } else {
+    state_.paused = false;
+  }
+  const std::string name = "aura_speed_" + std::to_string(id);
+  motion_ = std::make_unique<Motion>();
+  motion_->id = id;
+  motion_->velocity = true;
+  motion_->q = velocity;
+  motion_->held = held;
+  motion_->script = zero ? urscript::stopj(name, acceleration)
+                         : urscript::speedj(name, velocity, acceleration, config_.speedj_hold_s, watchdog_of(config_));
+  state_.moving = true;
+  if (!held) send_motion();
   return id;
 }
 
@@ -344,7 +382,9 @@ void UrBackend::check_motion(const UrSample& s) {
   if (s.runtime_state == kRuntimePlaying) m.seen_playing = true;
   const bool still = s.qd.cwiseAbs().maxCoeff() < config_.still_velocity;
   bool at = false;
-  if (m.linear) {
+  if (m.velocity) {
+    at = m.q.isZero(0.0);  // a zero velocity is done at rest
+  } else if (m.linear) {
     const Pose actual = urscript::from_ur_pose(s.tcp);
     at = (actual.position - m.pose.position).norm() <= config_.position_tolerance &&
          actual.orientation.angularDistance(m.pose.orientation) <= config_.orientation_tolerance;
@@ -361,11 +401,15 @@ void UrBackend::check_motion(const UrSample& s) {
   const bool ended = m.seen_playing && s.runtime_state == kRuntimeStopped && still;
   const bool never_ran = !m.seen_playing && static_cast<double>(samples) > 2.0 * config_.rtde_frequency;
   if (ended || never_ran) {
+    const std::string why =
+        !ended ? "the controller did not run the script within 2 s (is it in remote control mode?)"
+        : m.velocity ? "the speedj hold of " + urscript::number(config_.speedj_hold_s) +
+                           " s ran out with no new speed_joints: the controller stopped the arm"
+                     : "the controller's program ended before the target was reached";
     const CommandId id = m.id;
     motion_.reset();
     state_.moving = false;
-    fail(id, ended ? "the controller's program ended before the target was reached"
-                   : "the controller did not run the script within 2 s (is it in remote control mode?)");
+    fail(id, why);
   }
 }
 

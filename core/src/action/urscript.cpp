@@ -81,7 +81,8 @@ std::string watch(const std::string& condition, const Watchdog& w, const std::st
          "  end\n";
 }
 
-// `motion` (one statement) in the thread aura_motion, watched by the main loop until it ends.
+// `motion` (statements, one per line at the thread's indentation) in the thread aura_motion,
+// watched by the main loop until it ends.
 std::string watched_motion(const std::string& name, const std::string& motion, const Watchdog& w) {
   return program(name, "  global aura_done = False\n"
                        "  thread aura_motion():\n"
@@ -105,6 +106,13 @@ std::string movel(const std::string& name, const Pose& target, double speed, con
                   const Watchdog& watchdog) {
   return watched_motion(name, "movel(p" + list(to_ur_pose(target), 6) + ", a=" + number(speed * limits.linear_acceleration) +
                                   ", v=" + number(speed * limits.linear_velocity) + ")",
+                        watchdog);
+}
+
+std::string speedj(const std::string& name, const Joints& velocity, double acceleration, double hold_s,
+                   const Watchdog& watchdog) {
+  const std::string a = number(acceleration);
+  return watched_motion(name, "speedj(" + list(velocity, 6) + ", a=" + a + ", t=" + number(hold_s) + ")\n    stopj(" + a + ")",
                         watchdog);
 }
 

@@ -1,6 +1,6 @@
 aura_add_test(test_action
   SOURCES test_arm_model.cpp test_check.cpp test_kinematics.cpp test_named_positions.cpp test_program.cpp test_sim_robot.cpp test_interpreter.cpp
-          test_urscript.cpp test_rtde.cpp test_separation.cpp test_motion_bounds.cpp
+          test_urscript.cpp test_rtde.cpp test_separation.cpp test_motion_bounds.cpp test_teleop_control.cpp
   LIBRARIES aura_action)
 
 # The UR controller backend against a local fake controller (real sockets, real framing).

@@ -57,6 +57,8 @@ struct FakeUrController::Impl {
   Joints q, qd = Joints::Zero();
   std::optional<Joints> target;
   double joint_speed = 1.0;
+  std::optional<Joints> speed;  // a running speedj: its joint velocities
+  double speed_acceleration = 0.0, speed_left = 0.0;  // its a; simulated s of its hold left
   bool force = false;
   int safety = 1;
   double stop_age = 0.0;  // simulated s since the protective stop
@@ -186,6 +188,7 @@ struct FakeUrController::Impl {
   void run_script(const std::string& program) {
     scripts.push_back(program);
     target.reset();
+    speed.reset();
     force = false;
     watch.reset();
     if (safety != 1 || robot_mode != 7) return;  // no program runs during a protective stop or powered off
@@ -202,12 +205,18 @@ struct FakeUrController::Impl {
         target = action::ur5::closest_solution(action::to_isometry(pose), q, action::JointLimits::ur5());
       }
       joint_speed = keyword(script, "v=", 0.25) / 0.25 * 1.05;
+    } else if (const auto at = script.find("speedj("); at != std::string::npos) {
+      const auto v = list_after(script, at);
+      const std::string args = script.substr(at);
+      if (v.size() == 6) speed = Eigen::Map<const Joints>(v.data());
+      speed_acceleration = keyword(args, "a=", 1.4);
+      speed_left = keyword(args, "t=", 0.0);
     } else if (script.find("end_force_mode()") != std::string::npos) {
       force = false;
     } else if (script.find("force_mode(") != std::string::npos) {
       force = true;
     }
-    if (w && (target || force)) {
+    if (w && (target || force || speed)) {
       w->last = registers[w->reg];
       w->changed = FakeClock::now();
       watch = std::move(w);
@@ -217,7 +226,7 @@ struct FakeUrController::Impl {
   // One control cycle of the running program's watch loop.
   void check_watchdog(FakeClock::time_point now) {
     if (!watch) return;
-    if (!target && !force) {  // the program ended
+    if (!target && !force && !speed) {  // the program ended
       watch.reset();
       return;
     }
@@ -229,6 +238,7 @@ struct FakeUrController::Impl {
     if (now - watch->changed <= std::chrono::duration<double>(watch->timeout_s)) return;
     stops.push_back({now, watch->changed, watch->program, watch->ends_force_mode && force, q});
     target.reset();  // stopj, then halt: the program ends, and force mode with it
+    speed.reset();
     force = false;
     qd.setZero();
     watch.reset();
@@ -245,8 +255,9 @@ struct FakeUrController::Impl {
   std::string dashboard_reply(const std::string& cmd) {
     dashboard.push_back(cmd);
     if (cmd == "stop") {
-      const bool was = target.has_value() || force;
+      const bool was = target.has_value() || speed.has_value() || force;
       target.reset();
+      speed.reset();
       force = false;
       return was ? "Stopped" : "Failed to execute: stop";
     }
@@ -317,6 +328,17 @@ struct FakeUrController::Impl {
         q += delta * (reach / far);
       }
     }
+    if (speed && safety == 1 && robot_mode == 7) {
+      if (speed_left <= 0.0) {  // the hold ran out: the program's stopj, then it ends
+        speed.reset();
+      } else {
+        const double f = slider();
+        const double dv = speed_acceleration * f * f * dt;
+        for (int i = 0; i < 6; ++i) qd[i] += std::clamp((*speed)[i] * f - qd[i], -dv, dv);
+        q += qd * dt;
+        speed_left -= dt;
+      }
+    }
     qd = (q - before) / dt;
     if (safety == 3) stop_age += dt;
     if (sta == 1 && (activation_left -= dt) <= 0) sta = 3;
@@ -334,7 +356,7 @@ struct FakeUrController::Impl {
       const auto p = action::urscript::to_ur_pose(action::to_pose(action::ur5::forward(q)));
       return {p.begin(), p.end()};
     }
-    if (name == "runtime_state") return {(target || force) ? 2.0 : 1.0};
+    if (name == "runtime_state") return {(target || force || speed) ? 2.0 : 1.0};
     if (name == "robot_mode") return {static_cast<double>(robot_mode)};
     if (name == "safety_mode") return {static_cast<double>(safety)};
     if (name == "speed_scaling") return {slider()};
@@ -437,6 +459,7 @@ void FakeUrController::protective_stop() {
   impl_->safety = 3;
   impl_->stop_age = 0.0;
   impl_->target.reset();
+  impl_->speed.reset();
   impl_->force = false;
 }
 
@@ -445,6 +468,7 @@ void FakeUrController::emergency_stop() {
   impl_->safety = 7;  // ROBOT_EMERGENCY_STOP
   impl_->robot_mode = 3;
   impl_->target.reset();
+  impl_->speed.reset();
   impl_->force = false;
 }
 
@@ -462,6 +486,7 @@ void FakeUrController::power_off() {
   std::lock_guard lock(impl_->m);
   impl_->robot_mode = 3;
   impl_->target.reset();
+  impl_->speed.reset();
   impl_->force = false;
 }
 
@@ -488,7 +513,7 @@ Joints FakeUrController::joints() const {
 }
 bool FakeUrController::moving() const {
   std::lock_guard lock(impl_->m);
-  return impl_->target.has_value();
+  return impl_->target.has_value() || impl_->speed.has_value();
 }
 bool FakeUrController::force_mode() const {
   std::lock_guard lock(impl_->m);

@@ -3,10 +3,13 @@
 // It listens on four ephemeral ports of 127.0.0.1 and speaks the real protocols: RTDE v2
 // (handshake, output recipe, DATA_PACKAGEs at the requested frequency, a TEXT_MESSAGE on
 // connect, an input recipe of input_int_register_N and the client's data packages for it),
-// URScript programs on a secondary-interface port (movej, movel, stopj, force_mode,
+// URScript programs on a secondary-interface port (movej, movel, speedj, stopj, force_mode,
 // end_force_mode), dashboard lines and the gripper's ASCII commands. One thread simulates
 // the arm each RTDE period: joints move toward the scripted target at the script's speed,
-// all arriving together; the TCP pose is the UR5 forward kinematics.
+// all arriving together; the TCP pose is the UR5 forward kinematics. speedj(qd, a=A, t=T)
+// ramps every joint's velocity toward qd at A (times the speed slider, like the sim twin:
+// velocity f, acceleration f^2) from the arm's velocity when the program starts, holds it
+// for T simulated seconds, then the arm stops (the program's stopj) and the program ends.
 // Heartbeat watchdog: a program that declares one (the register its loop reads with
 // read_input_integer_register, the timeout its unchanged time is compared with after
 // get_steptime(), and the statements of its timeout branch) is watched as the controller
@@ -94,7 +97,7 @@ class FakeUrController {
   void send_malformed_rtde();
 
   action::Joints joints() const;
-  bool moving() const;
+  bool moving() const;  // a movej / movel target or a speedj runs
   bool force_mode() const;
   int gripper_position() const;  // 0..255
   int safety_mode() const;

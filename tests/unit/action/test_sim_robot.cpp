@@ -205,3 +205,111 @@ TEST_CASE("the twin is deterministic whatever the sync pattern") {
   CHECK(a.time_ns == b.time_ns);
   CHECK(a.joints == b.joints);  // bit for bit
 }
+
+TEST_CASE("velocity mode ramps at the acceleration, holds the velocity and integrates in whole periods") {
+  SimulatedUr5 sim(SimConfig{}, 0);
+  Recorder rec;
+  rec.attach(sim);
+  Joints v = Joints::Zero();
+  v[0] = 0.5;
+  v[2] = -0.25;
+  const CommandId id = sim.speed_joints(v, 1.0);
+  CHECK(sim.state().moving);
+  sim.sync(1 * kS);
+  REQUIRE(rec.samples.size() == 125);
+  // Joint 0 ramps 0.008 rad/s per period to 0.5 (63 periods), joint 2 reaches -0.25 sooner.
+  CHECK(rec.samples[0].velocities[0] == Approx(0.008));
+  CHECK(rec.samples[0].velocities[2] == Approx(-0.008));
+  CHECK(rec.samples[40].velocities[0] == Approx(0.328));
+  CHECK(rec.samples[40].velocities[2] == -0.25);
+  CHECK(rec.samples.back().velocities == v);
+  for (std::size_t k = 1; k < rec.samples.size(); ++k) {
+    const Joints dq = rec.samples[k].joints - rec.samples[k - 1].joints;
+    REQUIRE((dq - rec.samples[k].velocities * 0.008).cwiseAbs().maxCoeff() < 1e-12);  // q += v dt
+    REQUIRE((rec.samples[k].velocities - rec.samples[k - 1].velocities).cwiseAbs().maxCoeff() <= 0.008 + 1e-12);
+  }
+  CHECK(sim.state().completed < id);  // it holds until replaced
+  CHECK(sim.state().failed == 0);
+}
+
+TEST_CASE("a new speed_joints replaces the running one; zero decelerates to rest and completes") {
+  SimulatedUr5 sim(SimConfig{}, 0);
+  Joints v = Joints::Zero();
+  v[1] = 0.4;
+  const CommandId first = sim.speed_joints(v, 1.4);
+  sim.sync(1 * kS);
+  const CommandId second = sim.speed_joints(-v, 1.4);  // reverses without failing
+  CHECK(sim.state().completed >= first);
+  CHECK(sim.state().failed == 0);
+  CHECK(sim.state().completed < second);
+  sim.sync(2 * kS);
+  CHECK(sim.state().velocities == -v);
+  const CommandId halt = sim.speed_joints(Joints::Zero(), 1.4);
+  CHECK(sim.state().completed >= second);
+  sim.sync(2 * kS + 200 * kMs);  // 0.4 / 1.4 = 0.29 s to rest
+  CHECK(sim.state().moving);
+  CHECK(sim.state().completed < halt);
+  sim.sync(2 * kS + 320 * kMs);
+  CHECK_FALSE(sim.state().moving);
+  CHECK(sim.state().completed >= halt);
+  CHECK(sim.state().velocities.isZero());
+  CHECK(sim.state().failed == 0);
+}
+
+TEST_CASE("velocity mode stops the arm at a joint limit and is exclusive with move_*") {
+  SimConfig config;
+  config.limits.upper[3] = config.initial_joints[3] + 0.05;
+  SimulatedUr5 sim(config, 0);
+  Joints v = Joints::Zero();
+  v[3] = 0.5;
+  const CommandId id = sim.speed_joints(v, 1.4);
+  const CommandId move = sim.move_joints(home(), 1.0);
+  CHECK(sim.state().failed == move);
+  CHECK_THAT(sim.state().fault, Catch::Contains("already running"));
+  sim.sync(2 * kS);
+  CHECK(sim.state().failed == id);
+  CHECK_THAT(sim.state().fault, Catch::Contains("joint 4 would cross its upper limit"));
+  CHECK_FALSE(sim.state().moving);
+  CHECK(sim.state().velocities.isZero());
+  CHECK(sim.state().joints[3] <= config.limits.upper[3]);
+  CHECK(sim.state().joints[3] > config.limits.upper[3] - 0.5 * 0.008);
+
+  Joints target = home();
+  target[0] += 0.5;
+  sim.move_joints(target, 1.0);
+  const CommandId refused = sim.speed_joints(v, 1.0);
+  CHECK(sim.state().failed == refused);
+  CHECK_THAT(sim.state().fault, Catch::Contains("move_* motion is running"));
+  Joints fast = Joints::Zero();
+  fast[0] = 2.0;
+  sim.stop();
+  const CommandId too_fast = sim.speed_joints(fast, 1.0);
+  CHECK(sim.state().failed == too_fast);
+  CHECK_THAT(sim.state().fault, Catch::Contains("joint 1 velocity"));
+  const CommandId bad_acceleration = sim.speed_joints(v, 5.0);
+  CHECK(sim.state().failed == bad_acceleration);
+}
+
+TEST_CASE("velocity mode: stop within one period, pause brakes and holds, the speed fraction scales it") {
+  SimulatedUr5 sim(SimConfig{}, 0);
+  Joints v = Joints::Zero();
+  v[0] = 0.5;
+  const CommandId id = sim.speed_joints(v, 1.4);
+  sim.sync(1 * kS);
+  sim.pause();
+  sim.sync(2 * kS);
+  CHECK(sim.state().velocities.isZero());
+  CHECK(sim.state().moving);  // held, not finished
+  CHECK(sim.state().completed < id);
+  sim.resume();
+  sim.set_speed_fraction(0.5);
+  sim.sync(3 * kS);
+  CHECK(sim.state().velocities[0] == Approx(0.25));  // f * v
+  const Joints at_stop = sim.state().joints;
+  sim.stop();
+  CHECK(sim.state().failed == id);
+  CHECK(sim.state().fault == "stopped");
+  sim.sync(3 * kS + 8 * kMs);
+  CHECK(sim.state().velocities.isZero());
+  CHECK(sim.state().joints == at_stop);
+}

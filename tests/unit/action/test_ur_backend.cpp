@@ -306,3 +306,94 @@ TEST_CASE("a malformed RTDE stream is a lost connection with the decoder's reaso
   CHECK(named);
   REQUIRE(sync_until(robot, [&] { return robot.state().available; }));  // the fake accepts again
 }
+
+TEST_CASE("speed_joints sends a watched speedj; the controller holds it speedj_hold_s, then stops the arm") {
+  FakeUrController fake;
+  UrConfig config = fake.backend_config();
+  config.speedj_hold_s = 0.3;
+  UrBackend robot(config, host_now());
+  REQUIRE(sync_until(robot, [&] { return robot.state().available; }));
+  const Joints start = fake.joints();
+  Joints v = Joints::Zero();
+  v[0] = 0.3;
+  const CommandId id = robot.speed_joints(v, 1.4);
+  CHECK(robot.state().moving);
+  REQUIRE(sync_until(robot, [&] { return robot.state().failed == id; }));
+  CHECK_THAT(robot.state().fault, Catch::Contains("speedj hold of 0.3 s ran out"));
+  CHECK_FALSE(robot.state().moving);
+  const std::string script = fake.scripts().back();
+  CHECK_THAT(script, Catch::Contains("speedj([0.3, 0.0, 0.0, 0.0, 0.0, 0.0], a=1.4, t=0.3)"));
+  CHECK_THAT(script, Catch::Contains("stopj(1.4)"));
+  CHECK_THAT(script, Catch::Contains("read_input_integer_register(24)"));  // the heartbeat watch
+  // Ramped to 0.3 rad/s at 1.4 rad/s^2 (0.21 s) and held it until 0.3 s: 0.058 rad.
+  const Joints halted = fake.joints();
+  CHECK(halted[0] - start[0] == Approx(0.3 * 0.3 - 0.3 * 0.3 / (2 * 1.4)).margin(0.004));
+  CHECK((halted.tail<5>() - start.tail<5>()).norm() == 0.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  CHECK_FALSE(fake.moving());
+  CHECK(fake.joints() == halted);
+}
+
+TEST_CASE("a stream of speed_joints replaces one another; a zero velocity stops the arm and completes") {
+  FakeUrController fake;
+  UrConfig config = fake.backend_config();
+  config.speedj_hold_s = 0.3;  // lenient: a loaded test machine may pause the stream
+  UrBackend robot(config, host_now());
+  REQUIRE(sync_until(robot, [&] { return robot.state().available; }));
+  const Joints start = fake.joints();
+  Joints v = Joints::Zero();
+  v[1] = -0.2;
+  CommandId last = 0;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(400);
+  while (std::chrono::steady_clock::now() < end) {
+    const CommandId id = robot.speed_joints(v, 1.4);
+    REQUIRE(robot.state().completed >= last);  // the one it replaced
+    last = id;
+    sync_until(robot, [] { return false; }, 0.01);
+    REQUIRE(robot.state().failed == 0);
+  }
+  CHECK(robot.state().moving);
+  CHECK(robot.state().velocities[1] < -0.1);
+  const CommandId refused = robot.move_joints(kTarget, 0.5);
+  CHECK(robot.state().failed == refused);
+  CHECK_THAT(robot.state().fault, Catch::Contains("already running"));
+  const CommandId halt = robot.speed_joints(Joints::Zero(), 1.4);
+  CHECK(robot.state().completed >= last);
+  REQUIRE(sync_until(robot, [&] { return robot.state().completed >= halt; }));
+  CHECK(robot.state().failed == refused);  // nothing failed since
+  CHECK_FALSE(robot.state().moving);
+  CHECK(robot.state().velocities.cwiseAbs().maxCoeff() < robot.config().still_velocity);
+  CHECK_THAT(fake.scripts().back(), Catch::Contains("stopj(1.4)"));
+  CHECK(fake.joints()[1] - start[1] < -0.03);
+  CHECK_FALSE(fake.moving());
+
+  // Exclusive with move_*, and refused beyond the limits.
+  robot.move_joints(kTarget, 1.0);
+  const CommandId during = robot.speed_joints(v, 1.4);
+  CHECK(robot.state().failed == during);
+  CHECK_THAT(robot.state().fault, Catch::Contains("move_* motion is running"));
+  REQUIRE(sync_until(robot, [&] { return !robot.state().moving; }));
+  Joints fast = Joints::Zero();
+  fast[2] = 2.0;
+  const CommandId too_fast = robot.speed_joints(fast, 1.4);
+  CHECK(robot.state().failed == too_fast);
+  CHECK_THAT(robot.state().fault, Catch::Contains("joint 3 velocity 2.0 rad/s exceeds the limit 1.05"));
+  const CommandId too_sharp = robot.speed_joints(v, 3.0);
+  CHECK(robot.state().failed == too_sharp);
+  CHECK_THAT(robot.state().fault, Catch::Contains("acceleration outside (0, 1.4]"));
+}
+
+TEST_CASE("stop ends a velocity command at once") {
+  FakeUrController fake;
+  UrBackend robot(fake.backend_config(), host_now());
+  REQUIRE(sync_until(robot, [&] { return robot.state().available; }));
+  Joints v = Joints::Zero();
+  v[0] = 0.2;
+  const CommandId id = robot.speed_joints(v, 1.4);
+  REQUIRE(sync_until(robot, [&] { return fake.moving(); }));
+  robot.stop();
+  CHECK(robot.state().failed == id);
+  CHECK(robot.state().fault == "stopped");
+  REQUIRE(sync_until(robot, [&] { return !fake.moving(); }));
+  CHECK_THAT(fake.scripts().back(), Catch::Contains("stopj("));
+}

@@ -16,6 +16,15 @@
 //  - pause() brings the arm to rest within its acceleration limits and holds the rest of
 //    the command; resume() continues it. stop() halts everything within one control
 //    period (the safety path) and ends the current commands as failed with fault "stopped".
+//  - speed_joints(velocity, a) is joint velocity mode (URScript speedj): every joint
+//    accelerates toward `velocity` (rad/s) at most `a` (rad/s^2) and holds it until the next
+//    speed_joints, stop() or a joint limit (the command then fails: the twin names the joint
+//    and the limit; on a real controller it is a protective stop, a safety fault). A new
+//    speed_joints replaces the running velocity command (which completes) instead of
+//    failing; it fails with a fault while a move_* motion runs, and a move_* fails while a
+//    velocity command runs. speed_joints(0) decelerates to rest and then completes. moving
+//    is true while a velocity command runs; velocities reports the joints' velocity.
+//    pause() brakes it to rest and holds it, resume() accelerates again.
 //  - Not thread-safe: one owner calls it (the interpreter, under the executor's lock).
 #pragma once
 
@@ -65,6 +74,9 @@ class RobotBackend {
   virtual CommandId move_joints(const Joints& target, double speed) = 0;
   // Straight-line Cartesian move of the flange to `target` at `speed`.
   virtual CommandId move_linear(const Pose& target, double speed) = 0;
+  // Joint velocity mode (see the contract above): `velocity` rad/s per joint, within the
+  // backend's velocity limits; `acceleration` rad/s^2 in (0, the backend's limit].
+  virtual CommandId speed_joints(const Joints& velocity, double acceleration) = 0;
   // Gripper closure 0 (open) .. 1 (closed).
   virtual CommandId set_gripper(double position) = 0;
   virtual CommandId set_compliant(bool on) = 0;

@@ -17,14 +17,23 @@
 //  - pause() decelerates s at the profile's own deceleration (within every joint's limit),
 //    resume() re-plans a trapezoid over the rest of the path. stop() freezes the arm within
 //    one period.
+//  - speed_joints(v, a) (velocity mode) runs in whole periods: each period every joint's
+//    velocity moves toward its target by at most a * dt, then q += v * dt. A joint that
+//    would cross its position limit in that period stops the arm where it is (velocities
+//    zero) and fails the command ("joint 2 would cross its lower limit -6.283185 rad"). The
+//    command is refused (fails at once) when a target exceeds the joint's max_velocity or
+//    `a` is outside (0, the smallest max_acceleration]. A zero target completes when every
+//    joint is at rest; pause() brakes at `a` and holds, resume() accelerates again.
 //  - set_speed_fraction(f) runs the motion profile's clock at f times real time (so
 //    velocities scale by f and accelerations by f^2, like the UR speed slider); a change
-//    takes effect in the next period without a ramp. Braking and the gripper are not scaled.
+//    takes effect in the next period without a ramp. Velocity mode scales the same way
+//    (target f * v, acceleration f^2 * a). Braking and the gripper are not scaled.
 //  - The gripper moves at a constant rate: a full stroke takes gripper_stroke_time_s.
 #pragma once
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "aura/action/robot_backend.hpp"
@@ -62,6 +71,7 @@ class SimulatedUr5 final : public RobotBackend {
 
   CommandId move_joints(const Joints& target, double speed) override;
   CommandId move_linear(const Pose& target, double speed) override;
+  CommandId speed_joints(const Joints& velocity, double acceleration) override;
   CommandId set_gripper(double position) override;
   CommandId set_compliant(bool on) override;
   void pause() override;
@@ -78,13 +88,22 @@ class SimulatedUr5 final : public RobotBackend {
 
  private:
   struct Motion;
+  // The running speed_joints command.
+  struct VelocityCommand {
+    CommandId id = 0;
+    Joints target = Joints::Zero();  // rad/s at speed fraction 1
+    double acceleration = 0.0;       // rad/s^2 at speed fraction 1
+  };
   CommandId fail(CommandId id, std::string why);
   void finish_motion();
+  void step_velocity(double dt);
 
   SimConfig config_;
   RobotState state_;
   CommandId next_id_ = 1;
   std::unique_ptr<Motion> motion_;
+  std::optional<VelocityCommand> velocity_;
+  Joints joint_velocity_ = Joints::Zero();  // velocity mode: the joints' velocity now
   CommandId gripper_command_ = 0;
   double gripper_target_ = 0.0;
   double speed_fraction_ = 1.0;

@@ -8,14 +8,22 @@
 //    input_int_register_<heartbeat_register>: the heartbeat; with speed_slider also
 //    speed_slider_mask (1) and speed_slider_fraction, the pendant's speed slider, which
 //    set_speed_fraction() sets (sent with every heartbeat).
-//  - Secondary client interface (30002): each motion is one URScript program (urscript.hpp).
+//  - Secondary client interface (30002): each motion is one URScript program (urscript.hpp);
+//    so is each speed_joints: speedj(qd, a, speedj_hold_s) in a watched thread, so the
+//    controller itself brakes the arm when no new program follows within the hold.
 //  - Dashboard server (29999): `stop`; on the operator's request `close safety popup`,
 //    `unlock protective stop`, `power on`, `brake release`.
 //  - Robotiq URCap socket (63352, optional): activation, SET POS/SPE/FOR/GTO, GET POS/OBJ.
 //
 // Completion: a motion is complete when a sample newer than its script shows the arm at the
 // target (joints within joint_tolerance, or the TCP within position/orientation tolerance)
-// and every joint slower than still_velocity. A safety mode other than normal/reduced
+// and every joint slower than still_velocity. A velocity command (speed_joints) runs until
+// the next speed_joints replaces it (it completes then) or its program ends: a zero velocity
+// is a stopj(a) program that completes when a sample shows every joint slower than
+// still_velocity; a non-zero one fails when its hold ran out (no speed_joints followed in
+// speedj_hold_s) and the controller stopped the arm. Joint limits are the controller's: a
+// joint at its limit is a protective stop (below). The speed slider scales speedj as it
+// scales every motion. A safety mode other than normal/reduced
 // (protective stop, emergency stop, ...) fails the running command and queues a "safety"
 // event; the backend never clears it itself (clear_protective_stop() is for the operator).
 // When the controller reports normal or reduced again a "safety_cleared" event follows.
@@ -67,6 +75,7 @@ struct UrConfig {
   double orientation_tolerance = 0.01; // rad
   double still_velocity = 0.005;       // rad/s, every joint
   double stop_deceleration = 3.0;      // rad/s^2 of stopj on pause/stop
+  double speedj_hold_s = 0.05;         // s, (0, 1]: a speed_joints program holds its velocity this long
   std::uint8_t gripper_speed = 255, gripper_force = 100;
   double gripper_tolerance = 3;        // of 255: at the requested position
   double connect_timeout_s = 1.0;
@@ -120,7 +129,7 @@ class UrBackend final : public RobotBackend {
   // Starts the I/O thread, which connects in the background (state().available is false
   // until it has). start_time_ns is the host time of the first state. Throws
   // std::invalid_argument naming the field when rtde_frequency, heartbeat_register or
-  // heartbeat_timeout_s is out of range.
+  // heartbeat_timeout_s or speedj_hold_s is out of range.
   UrBackend(UrConfig config, std::int64_t start_time_ns);
   ~UrBackend() override;
 
@@ -131,6 +140,8 @@ class UrBackend final : public RobotBackend {
 
   CommandId move_joints(const Joints& target, double speed) override;
   CommandId move_linear(const Pose& target, double speed) override;
+  // Velocities within limits.joint_velocity, acceleration in (0, limits.joint_acceleration].
+  CommandId speed_joints(const Joints& velocity, double acceleration) override;
   CommandId set_gripper(double position) override;
   CommandId set_compliant(bool on) override;
   void pause() override;

@@ -6,7 +6,10 @@
 //  - Scripts: each command is one complete program `def NAME(): ... end` sent to the
 //    secondary client interface (TCP 30002); a new program replaces the one running.
 //    Speeds and accelerations are the configured limits times the motion's speed fraction.
-//  - Heartbeat watchdog: every program that moves the arm (movej, movel, force_mode) watches
+//  - Velocity mode: speedj(qd, a, t) accelerates to the joint velocities `qd` and holds them
+//    for the hold time t, then the program decelerates (stopj(a)) and ends: a host that stops
+//    sending programs leaves the arm moving for at most t. A new program replaces it sooner.
+//  - Heartbeat watchdog: every program that moves the arm (movej, movel, speedj, force_mode) watches
 //    input_int_register_<register_index>, which the host counts up every control period over
 //    RTDE. When the register has not changed for `timeout_s` of controller time the program
 //    stops the arm -- end_force_mode() in force mode, stopj(deceleration) -- and halts, so a
@@ -63,6 +66,9 @@ std::string movej(const std::string& name, const Joints& target, double speed, c
                   const Watchdog& watchdog);
 std::string movel(const std::string& name, const Pose& target, double speed, const MotionLimits& limits,
                   const Watchdog& watchdog);
+// Joint velocity mode for `hold_s` seconds (then stopj(acceleration)), watched like a motion.
+std::string speedj(const std::string& name, const Joints& velocity, double acceleration, double hold_s,
+                   const Watchdog& watchdog);
 // Enters force mode and keeps the program running, watching the heartbeat (force mode ends
 // with its program).
 std::string force_mode(const std::string& name, const ForceMode& force, const Watchdog& watchdog);
