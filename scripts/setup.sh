@@ -13,6 +13,7 @@ PACKAGES=(
   chromium
   libfcl-dev libompl-dev json-schema-test-suite
   mosquitto mosquitto-clients libmosquitto-dev
+  libspnav-dev
 )
 
 missing=()
