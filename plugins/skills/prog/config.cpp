@@ -6,6 +6,7 @@
 #include <aura/plugin.hpp>
 
 #include "aura/json/schema.hpp"
+#include "teleop_session.hpp"
 
 namespace prog {
 
@@ -42,6 +43,7 @@ act::UrConfig read_ur(const json& u, const act::SimConfig& sim) {
   c.stream_timeout_s = u.value("stream_timeout_s", c.stream_timeout_s);
   c.reply_timeout_s = u.value("reply_timeout_s", c.reply_timeout_s);
   c.heartbeat_register = u.value("heartbeat_register", c.heartbeat_register);
+  c.speedj_hold_s = u.value("speedj_hold_s", c.speedj_hold_s);
   c.heartbeat_timeout_s = u.value("heartbeat_timeout_s", c.heartbeat_timeout_s);
   if (c.heartbeat_timeout_s < 5.0 / c.rtde_frequency)
     throw Error(AURA_INVALID_ARGUMENT, "prog: invalid config:\n  /backend/ur/heartbeat_timeout_s: found number " +
@@ -111,6 +113,13 @@ Config read_config(std::string_view text) {
                                                ": applies to the \"sim\" backend only (the real arm starts where it is "
                                                "and runs at its controller's rate)");
     c.ur = read_ur(config["backend"]["ur"], c.sim);
+  }
+  if (config.contains("teleop")) {
+    c.teleop = read_teleop_limits(config["teleop"]);
+    for (int i = 0; i < 3; ++i)
+      if (!(c.teleop.workspace_min[i] < c.teleop.workspace_max[i]))
+        throw Error(AURA_INVALID_ARGUMENT, "prog: invalid config:\n  /teleop/workspace: min " + config["teleop"]["workspace"]["min"].dump() +
+                                               " must be below max " + config["teleop"]["workspace"]["max"].dump() + " on every axis");
   }
   if (config.contains("separation")) {
     c.separation = config["separation"];

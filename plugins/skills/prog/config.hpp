@@ -10,6 +10,7 @@
 
 #include "aura/action/motion_guard.hpp"
 #include "aura/action/sim_robot.hpp"
+#include "aura/action/teleop_control.hpp"
 #include "aura/action/ur_backend.hpp"
 
 #include <nlohmann/json.hpp>
@@ -43,6 +44,17 @@ inline constexpr const char* kSchema = R"schema({
     "programs": {"type": "string", "minLength": 1},
     "named_positions": {"type": "string", "minLength": 1},
     "separation": {"$ref": "#/definitions/separation"},
+    "teleop": {"description": "teleoperation: the limits of the velocity control (docs/teleop.md)",
+               "type": "object", "additionalProperties": false, "properties": {
+      "max_linear_velocity": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+      "max_angular_velocity": {"type": "number", "exclusiveMinimum": 0, "maximum": 3.15},
+      "damping": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+      "joint_velocity_fraction": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+      "joint_acceleration_fraction": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+      "input_timeout_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 2},
+      "workspace": {"description": "the box the flange stays in, base frame (m)",
+                    "type": "object", "additionalProperties": false, "required": ["min", "max"], "properties": {
+        "min": {"$ref": "#/definitions/three"}, "max": {"$ref": "#/definitions/three"}}}}},
     "planning": {"description": "joint moves that collide with the task's collision scene: plan around it with OMPL (docs/programs.md)",
                  "type": "object", "additionalProperties": false, "properties": {
       "default": {"description": "plan a colliding joint move that has no plan= argument", "type": "boolean"},
@@ -83,6 +95,7 @@ inline constexpr const char* kSchema = R"schema({
     "seconds": {"type": "number", "exclusiveMinimum": 0, "maximum": 60},
     "positive": {"type": "number", "exclusiveMinimum": 0},
     "six": {"type": "array", "items": {"type": "number"}, "minItems": 6, "maxItems": 6},
+    "three": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
     "ur": {
       "type": "object", "additionalProperties": false, "required": ["host"],
       "properties": {
@@ -97,6 +110,8 @@ inline constexpr const char* kSchema = R"schema({
         "gripper_speed": {"$ref": "#/definitions/byte"}, "gripper_force": {"$ref": "#/definitions/byte"},
         "connect_timeout_s": {"$ref": "#/definitions/seconds"}, "reconnect_interval_s": {"$ref": "#/definitions/seconds"},
         "stream_timeout_s": {"$ref": "#/definitions/seconds"}, "reply_timeout_s": {"$ref": "#/definitions/seconds"},
+        "speedj_hold_s": {"description": "teleoperation: each speedj holds this long unless the next replaces it (the controller stops a stream that stops)",
+                          "type": "number", "exclusiveMinimum": 0, "maximum": 1},
         "heartbeat_register": {"description": "input_int_register_N the host counts up; every moving program watches it",
                                "type": "integer", "minimum": 0, "maximum": 47},
         "heartbeat_timeout_s": {"description": "the arm stops when the heartbeat has not changed this long (at least 5 control periods)",
@@ -123,6 +138,7 @@ struct Config {
   std::string named_positions;
   std::optional<nlohmann::json> separation;  // the "separation" block (separation_guard.hpp reads it)
   aura::action::MotionGuardOptions planning;  // used when the task has a collision scene
+  aura::action::TeleopLimits teleop;          // the "teleop" block (teleop_session.hpp)
 };
 
 Config read_config(std::string_view text);

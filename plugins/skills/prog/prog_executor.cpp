@@ -32,6 +32,11 @@
 // arm's pose under a name (position_store.hpp); every start() reads named_positions.json
 // again when it changed, so programs see a taught name at once.
 //
+// Teleoperation (teleop_session.hpp, docs/teleop.md): an invocation with "teleop": true is a
+// run without a program; maintain {"action": "teleop_input", "run", "twist", "deadman",
+// "gripper"} steers the arm, {"action": "teleop_end", "run"} ends the run (succeeded),
+// cancel() ends it cancelled. A teach-in may come during it.
+//
 // Separation (config "separation", docs/robot.md): every control period the human keypoints
 // of the world model are measured against the arm's capsules (separation_guard.hpp); the
 // speed fraction goes to the backend, a protective stop pauses the program (auto_resume) or
@@ -69,7 +74,9 @@
 #include "maintenance.hpp"
 #include "position_store.hpp"
 #include "robot_json.hpp"
+#include "robot_events.hpp"
 #include "separation_guard.hpp"
+#include "teleop_session.hpp"
 #include "skill_program.hpp"
 
 namespace {
@@ -91,7 +98,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   static constexpr const char* kConfigSchema = kSchema;
 
   ProgExecutor(aura::sdk::Host host, std::string_view config_json)
-      : SkillExecutor(host), config_(read_config(config_json)) {
+      : SkillExecutor(host), config_(read_config(config_json)), events_(host) {
     const json task = json::parse(host.read_task(), nullptr, false);
     if (task.is_discarded() || !task.is_object()) throw Error(AURA_ERROR, "prog: read_task did not return a JSON object");
     task_dir_ = task.value("task_dir", std::string("."));
@@ -152,6 +159,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
       guard_.emplace(prog::read_separation(*config_.separation));
       host.info("prog: speed and separation monitoring on, keypoints from " + guard_->config().keypoints);
     }
+    if (const auto run = host.read_run()) live_clock_ = json::parse(*run, nullptr, false).value("clock", "") == "live";
     if (config_.live_thread) worker_ = std::thread([this] { live_loop(); });
   }
 
@@ -162,7 +170,9 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     }
     wake_.notify_all();
     if (worker_.joinable()) worker_.join();
+    if (teleop_worker_.joinable()) teleop_worker_.join();
     std::lock_guard lock(mutex_);
+    if (teleop_) teleop_->stop(*robot_, "the executor is unloaded");
     if (interpreter_ && !act::is_terminal(interpreter_->state())) {
       interpreter_->stop();
       finish();
@@ -176,9 +186,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     advance();
     if (interpreter_ && !act::is_terminal(interpreter_->state()))
       throw Error(AURA_BUSY, "prog: run " + std::to_string(current_run_) + " is still running");
+    if (teleop_) throw Error(AURA_BUSY, "prog: teleoperation (run " + std::to_string(teleop_->run()) + ") has the arm");
     if (!robot_->state().available)
       throw Error(AURA_BUSY, "prog: the robot is unavailable (" +
-                                 (unavailable_reason_.empty() ? std::string("not connected to its controller yet") : unavailable_reason_) +
+                                 (events_.unavailable_reason().empty() ? std::string("not connected to its controller yet") : events_.unavailable_reason()) +
                                  "); nothing is dispatched until it is back");
     if (ur_) {
       const int safety = ur_->last_sample().safety_mode;
@@ -195,6 +206,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     if (!inv.contains("skill") || !inv["skill"].is_string())
       throw Error(AURA_INVALID_ARGUMENT, "prog: invocation /skill: expected the skill id (a string)");
     const std::string skill = inv["skill"].get<std::string>();
+    if (inv.value("teleop", false)) return start_teleop(skill);
     json definition = inv.value("skill_definition", json());
     if (!definition.is_object()) definition = find_skill(skill);
     const aura::task::SkillEntry entry = prog::resolve_skill(skills_, skill, definition);
@@ -211,7 +223,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     options.positions = &positions_;
     options.parameters = parameters;
     act::ParseResult parsed;
-    if (const auto file = program_file(inv, entry)) {
+    if (const auto file = prog::program_file(inv, entry, task_dir_)) {
       parsed = act::load_program(*file, options);
     } else if (const json* inline_program = entry.field("x-inline-program")) {
       const std::string text = prog::inline_program_text(*inline_program, skill);
@@ -265,6 +277,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
       finish();
       return;
     }
+    if (teleop_ && run == teleop_->run()) return end_teleop(AURA_RUN_CANCELLED, "teleoperation cancelled");
     (void)status_of(run);  // throws NOT_FOUND for an unknown run
   }
 
@@ -278,38 +291,17 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
                       std::string(request_json));
     const std::string action = request["action"].get<std::string>();
     if (action == "teach") return teach(request).dump();
+    if (action == "teleop_input" || action == "teleop_end") return teleop_request(action, request).dump();
     if (action != "clear_protective_stop" && action != "robot_state")
       throw Error(AURA_NOT_SUPPORTED, "prog: maintain: unknown action '" + action +
-                                          "' (this executor knows clear_protective_stop, robot_state and teach)");
-    json answer = {{"action", action}, {"backend", ur_ ? "ur" : "sim"}, {"cleared", false}, {"done", json::array()},
-                   {"interrupted_run", interrupted_run_ ? json(interrupted_run_) : json(nullptr)}};
-    if (guard_ && action == "clear_protective_stop" && guard_->latched()) {
-      if (!guard_->clear())
-        throw Error(AURA_BUSY, "prog: the separation stop cannot be cleared: " + guard_->describe().dump());
-      answer["cleared"] = true;
-      answer["done"].push_back("separation stop cleared");
-      host().info("prog: the separation protective stop was cleared by an operator");
-    }
-    if (!ur_) {
-      answer.update({{"safety_mode", "NORMAL"}, {"robot_mode", "RUNNING"},
-                     {"message", "nothing to clear: the simulated twin has no protective or emergency stop"}});
-      return answer.dump();
-    }
-    if (action == "robot_state") {
-      answer.update(prog::ur_robot_state(*ur_, robot_->state().available));
-      return answer.dump();
-    }
-    if (interpreter_ && !act::is_terminal(interpreter_->state()))
-      throw Error(AURA_BUSY, "prog: run " + std::to_string(current_run_) + " (" + current_skill_ +
-                                 ") is running, so the robot is not stopped: nothing to clear");
-    try {
-      answer.update(prog::ur_clear_protective_stop(*ur_));
-    } catch (const Error& e) {
-      host().warn(e.what());
-      throw;
-    }
+                                          "' (this executor knows clear_protective_stop, robot_state, teach, teleop_input and teleop_end)");
+    const bool running = (interpreter_ && !act::is_terminal(interpreter_->state())) || teleop_;
+    json answer = prog::maintain_robot(action, ur_, robot_->state().available, guard_ ? &*guard_ : nullptr,
+                                       events_.interrupted_run(), running ? "run " + std::to_string(current_run_) + " (" + current_skill_ + ")" : "",
+                                       host());
+    if (!ur_ || action == "robot_state") return answer.dump();
     host().info("prog: " + answer["message"].get<std::string>());
-    interrupted_run_ = 0;  // answered once: the robot is ready, the host may retry that run
+    events_.clear_interrupted();  // answered once: the robot is ready, the host may retry that run
     advance();  // the safety_cleared event reaches the world now
     return answer.dump();
   }
@@ -330,13 +322,54 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     return answer;
   }
 
-  std::optional<fs::path> program_file(const json& inv, const aura::task::SkillEntry& entry) const {
-    fs::path file;
-    const json* program = entry.field("program");
-    if (inv.contains("program") && inv["program"].is_string()) file = inv["program"].get<std::string>();
-    else if (program && program->is_string()) file = program->get<std::string>();
-    else return std::nullopt;
-    return file.is_absolute() ? file : fs::path(task_dir_) / file;
+  // Teleoperation (teleop_session.hpp): a run with no program; the arm follows the inputs.
+  std::uint64_t start_teleop(const std::string& label) {
+    interpreter_.reset();
+    current_run_ = ++last_run_;
+    current_skill_ = label;
+    teleop_.emplace(current_run_, config_.teleop, config_.sim.limits, [this](const json& stop) {
+      host().info("prog: teleoperation stopped the arm: " + stop["reason"].get<std::string>());
+      emit_evidence(json{{"events", json::array({stop})}});
+    });
+    host().info("prog: run " + std::to_string(current_run_) + " is teleoperation ('" + label + "'): the arm follows teleop_input");
+    // A live run steps the arm every control period of wall time while teleoperated, so a
+    // lost input stream stops it within a period even without live_thread.
+    if (live_clock_ && !config_.live_thread && !teleop_worker_.joinable())
+      teleop_worker_ = std::thread([this] { teleop_loop(); });
+    wake_.notify_all();
+    emit();
+    return current_run_;
+  }
+
+  json teleop_request(const std::string& action, const json& request) {
+    const std::uint64_t run = request.value("run", std::uint64_t{0});
+    if (!teleop_ || run != teleop_->run())
+      throw Error(AURA_BUSY, "prog: " + action + ": run " + std::to_string(run) + " is not the teleoperation run" +
+                                 (teleop_ ? " (that is run " + std::to_string(teleop_->run()) + ")" : " (none is running)"));
+    if (action == "teleop_end") {
+      end_teleop(AURA_RUN_SUCCEEDED, "teleoperation ended by the operator");
+      return {{"action", action}, {"run", run}, {"ended", true}};
+    }
+    try {
+      teleop_->input(request, *robot_, host().now_ns());
+    } catch (const std::invalid_argument& e) {
+      throw Error(AURA_INVALID_ARGUMENT, std::string("prog: ") + e.what());
+    }
+    return {{"action", action}, {"run", run}, {"moving", robot_->state().moving}};
+  }
+
+  void end_teleop(aura_run_state state, const std::string& message) {
+    teleop_->stop(*robot_, message);
+    aura::sdk::RunStatus st;
+    st.state = state;
+    st.progress = 1.0;
+    st.message = message;
+    const std::uint64_t run = teleop_->run();
+    finished_[run] = st;
+    teleop_.reset();
+    host().info("prog: run " + std::to_string(run) + " (teleoperation) ended: " + message);
+    host().run_finished(run, state, message);
+    emit();
   }
 
   // Brings the twin and the program up to host time (offline mode; live mode's thread does it).
@@ -347,7 +380,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
 
   void step_to(std::int64_t now) {
     const bool running = interpreter_ && !reported_;
-    if (guard_) {
+    if (teleop_) {
+      if (guard_) guard_->observe_world(host().read_world());
+      teleop_->advance(*robot_, now, guard_ ? &*guard_ : nullptr);
+    } else if (guard_) {
       step_guarded(now);
     } else if (running) {
       interpreter_->advance_to(now);
@@ -355,8 +391,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     } else {
       robot_->sync(now);
     }
-    report_backend_events(running);
-    report_unavailable(now);
+    events_.report(*robot_, running || teleop_ ? current_run_ : 0, current_skill_, now);
     maybe_emit();
   }
 
@@ -415,7 +450,23 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     }
   }
 
+  void teleop_loop() {
+    std::unique_lock lock(mutex_);
+    const auto period = std::chrono::nanoseconds(robot_->control_period_ns());
+    while (!quit_) {
+      if (teleop_) step_to(host().now_ns());
+      if (teleop_) wake_.wait_for(lock, period, [this] { return quit_; });
+      else wake_.wait(lock, [this] { return quit_ || teleop_; });
+    }
+  }
+
   aura::sdk::RunStatus status_of(std::uint64_t run) {
+    if (teleop_ && run == teleop_->run()) {
+      aura::sdk::RunStatus st;
+      st.state = AURA_RUN_RUNNING;
+      st.message = "teleoperation: " + teleop_->describe().dump();
+      return st;
+    }
     if (run == current_run_ && interpreter_) {
       aura::sdk::RunStatus st;
       st.state = run_state(interpreter_->state());
@@ -444,47 +495,6 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     emit();
   }
 
-  // Connection and safety events of a real controller: log lines, world events, and
-  // robot.status "unavailable" while it is unreachable. A safety stop during a run (it
-  // failed the run) names that run, so a recovery can say which run it interrupted.
-  void report_backend_events(bool was_running) {
-    for (const act::BackendEvent& e : robot_->take_events()) {
-      json event = {{"type", "robot_" + e.type}, {"message", e.message}};
-      if (e.type == "safety" && was_running) {
-        interrupted_run_ = current_run_;
-        event["run"] = current_run_;
-        event["skill"] = current_skill_;
-      }
-      json patch = {{"events", json::array({event})}};
-      if (e.type == "connection_lost") {
-        unavailable_reason_ = e.message;
-        patch["robot"] = {{"status", "unavailable"}};
-        host().error("prog: " + e.message + "; the robot is unavailable until it reconnects");
-      } else if (e.type == "connected") {
-        unavailable_reason_.clear();
-        patch["robot"] = {{"status", "idle"}};
-        host().info("prog: " + e.message);
-      } else if (e.type == "safety_cleared") {
-        host().info("prog: " + e.message);
-      } else {
-        host().error("prog: " + e.message);
-      }
-      emit_evidence(patch);
-    }
-  }
-
-  // While the robot is unavailable, robot.status says so once a second of host time, so a
-  // run's end (which the runtime reports as "idle") does not hide it.
-  void report_unavailable(std::int64_t now) {
-    if (robot_->state().available) {
-      last_unavailable_ns_.reset();
-      return;
-    }
-    if (last_unavailable_ns_ && now < *last_unavailable_ns_ + 1'000'000'000) return;
-    last_unavailable_ns_ = now;
-    emit_evidence(json{{"robot", {{"status", "unavailable"}}}});
-  }
-
   void maybe_emit() {
     if (config_.evidence_rate_hz <= 0) return;
     const auto period = static_cast<std::int64_t>(1e9 / config_.evidence_rate_hz);
@@ -504,15 +514,9 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     }
     if (store_->version() != positions_emitted_) robot["positions"] = store_->names();
     positions_emitted_ = store_->version();
-    if (interpreter_) {
-      robot["run"] = current_run_;
-      robot["skill"] = current_skill_;
-      robot["program_state"] = act::to_string(interpreter_->state());
-      const act::Step* step = act::is_terminal(interpreter_->state()) ? nullptr : interpreter_->current_step();
-      robot["program"] = step ? json(step->program) : json(nullptr);
-      robot["instruction"] = step ? json(step->text) : json(nullptr);
-      robot["line"] = step ? json(step->line) : json(nullptr);
-    }
+    robot["mode"] = teleop_ ? "teleop" : "program";
+    robot["teleop"] = teleop_ ? teleop_->describe() : json(nullptr);
+    if (interpreter_) prog::add_program_state(robot, *interpreter_, current_run_, current_skill_);
     last_evidence_ns_ = s.time_ns;
     // Telemetry has no typed field in the scene schema: it goes to the untyped, key-wise
     // merged extensions (a null removes a key, as RFC 7386 says).
@@ -566,11 +570,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   std::uint64_t positions_emitted_ = 0;              // the store's version the telemetry last listed
   std::unique_ptr<act::RobotBackend> robot_;
   act::UrBackend* ur_ = nullptr;  // robot_ when it is the real controller
-  std::uint64_t interrupted_run_ = 0;  // the run the last safety stop ended, until it is cleared
-  std::string unavailable_reason_;
-  std::optional<std::int64_t> last_unavailable_ns_;
+  prog::RobotEventReporter events_;
   std::unique_ptr<act::Interpreter> interpreter_;
   std::optional<prog::SeparationGuard> guard_;
+  std::optional<prog::TeleopSession> teleop_;  // while a teleoperation run has the arm
   bool paused_by_guard_ = false;
   double applied_fraction_ = 1.0;
   std::uint64_t current_run_ = 0, last_run_ = 0;
@@ -585,6 +588,8 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   std::condition_variable wake_;
   bool quit_ = false;
   std::thread worker_;
+  std::thread teleop_worker_;  // live runs without live_thread: steps while teleoperated
+  bool live_clock_ = false;    // read_run's clock is "live"
 };
 
 }  // namespace

@@ -13,6 +13,16 @@ json joints_json(const act::Joints& q) {
   return a;
 }
 
+void add_program_state(json& robot, const act::Interpreter& interpreter, std::uint64_t run, const std::string& skill) {
+  robot["run"] = run;
+  robot["skill"] = skill;
+  robot["program_state"] = act::to_string(interpreter.state());
+  const act::Step* step = act::is_terminal(interpreter.state()) ? nullptr : interpreter.current_step();
+  robot["program"] = step ? json(step->program) : json(nullptr);
+  robot["instruction"] = step ? json(step->text) : json(nullptr);
+  robot["line"] = step ? json(step->line) : json(nullptr);
+}
+
 json pose_json(const act::Pose& p) {
   return json{{"position", {p.position.x(), p.position.y(), p.position.z()}},
               {"orientation", {p.orientation.w(), p.orientation.x(), p.orientation.y(), p.orientation.z()}}};

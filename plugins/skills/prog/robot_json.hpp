@@ -19,6 +19,10 @@ nlohmann::json pose_json(const aura::action::Pose& p);
 // joints, tcp (the flange pose, FK of the joints, in the base frame), gripper, compliant,
 // moving (arm or gripper), available.
 nlohmann::json robot_state_json(const aura::action::RobotState& s);
+// The program fields of the telemetry: run, skill, program_state, and the current step's
+// program, instruction and line (null once the program has ended).
+void add_program_state(nlohmann::json& robot, const aura::action::Interpreter& interpreter, std::uint64_t run,
+                       const std::string& skill);
 // One event_log line: run, skill, program, file, line, instruction, start, end, result,
 // and the planned path when the step had one.
 nlohmann::json event_line(const aura::action::ProgramEvent& e, std::uint64_t run, const std::string& skill);

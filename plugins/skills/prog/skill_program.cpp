@@ -36,4 +36,14 @@ std::string inline_program_text(const json& inline_program, const std::string& s
   return text;
 }
 
+std::optional<std::filesystem::path> program_file(const nlohmann::json& inv, const aura::task::SkillEntry& entry,
+                                                  const std::filesystem::path& task_dir) {
+  std::filesystem::path file;
+  const nlohmann::json* program = entry.field("program");
+  if (inv.contains("program") && inv["program"].is_string()) file = inv["program"].get<std::string>();
+  else if (program && program->is_string()) file = program->get<std::string>();
+  else return std::nullopt;
+  return file.is_absolute() ? file : task_dir / file;
+}
+
 }  // namespace prog

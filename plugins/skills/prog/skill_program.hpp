@@ -4,6 +4,8 @@
 // API) come as such an inline program in the invocation's skill_definition.
 #pragma once
 
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -19,6 +21,11 @@ const nlohmann::json* find_skill_entry(const nlohmann::json& skills, std::string
 // `definition` with its template; throws aura::sdk::Error (AURA_INVALID_ARGUMENT) naming the
 // known templates when instance_of is wrong. `definition` and `skills` must outlive the entry.
 aura::task::SkillEntry resolve_skill(const nlohmann::json& skills, const std::string& skill, const nlohmann::json& definition);
+
+// The program file an invocation runs: the invocation's "program", else the entry's, relative
+// to `task_dir`; nullopt when neither names one.
+std::optional<std::filesystem::path> program_file(const nlohmann::json& invocation, const aura::task::SkillEntry& entry,
+                                                  const std::filesystem::path& task_dir);
 
 // The program text of x-inline-program; throws aura::sdk::Error when it is neither a string
 // nor an array (a non-string line becomes a comment line, so the parser reports it).
