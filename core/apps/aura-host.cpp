@@ -183,6 +183,9 @@ void add_run_options(CLI::App& app, Flags& f) {
   app.add_flag("--stdin", f.o.stdin_utterances,
                "read typed utterances from standard input, one a line (as POST /api/utterance; EOF ends reading, "
                "not the run); a line /recover or /stop is an operator command");
+  app.add_option("--spacemouse", f.o.spacemouse,
+                 "teleoperate with a SpaceMouse through spacenavd's socket PATH (e.g. /var/run/spnav.sock; "
+                 "docs/teleop.md); teleoperation itself starts with POST /api/teleop/start or /teleop start");
 }
 
 void add_http_options(CLI::App& app, Flags& f) {

@@ -16,6 +16,7 @@ add_library(aura_api STATIC
   auth.cpp
   robot_api.cpp
   speech_api.cpp
+  teleop_api.cpp
   host_http.cpp
   server.cpp
   ${assets_cpp})

@@ -11,6 +11,7 @@
 #include "aura/json/parse.hpp"
 #include "http_text.hpp"
 #include "robot_api.hpp"
+#include "teleop_api.hpp"
 #include "speech_api.hpp"
 
 namespace aura::api {
@@ -127,14 +128,15 @@ json track_events(const std::vector<eval::Event>& events) {
 // The GET endpoints (/api/events is streamed by the server, the rest answered here).
 constexpr std::string_view kReadEndpoints[] = {"/api/health", "/api/state",    "/api/dag",      "/api/decisions",
                                                "/api/monitors", "/api/skills", "/api/robot",    "/api/timeline",
-                                               "/api/frame.jpg", "/api/events", "/api/robot/pose", "/api/speech"};
+                                               "/api/frame.jpg", "/api/events", "/api/robot/pose", "/api/speech",
+                                               "/api/teleop"};
 
 bool is_read_endpoint(std::string_view path) {
   return std::find(std::begin(kReadEndpoints), std::end(kReadEndpoints), path) != std::end(kReadEndpoints) ||
          (path.rfind("/api/", 0) != 0 && find_asset(path == "/" ? "/index.html" : path));
 }
 
-enum class PostKind { none, execute, stop, recover, utterance, monitor, session, robot_move, robot_gripper, robot_teach };
+enum class PostKind { none, execute, stop, recover, utterance, monitor, session, robot_move, robot_gripper, robot_teach, teleop };
 
 // Which action a POST path names; `parts` are its decoded segments.
 PostKind post_kind(const std::vector<std::string>& parts) {
@@ -146,6 +148,7 @@ PostKind post_kind(const std::vector<std::string>& parts) {
   if (parts.size() == 3 && parts[1] == "robot" && parts[2] == "gripper") return PostKind::robot_gripper;
   if (parts.size() == 3 && parts[1] == "robot" && parts[2] == "teach") return PostKind::robot_teach;
   if (parts.size() == 2 && parts[1] == "utterance") return PostKind::utterance;
+  if (parts.size() == 3 && parts[1] == "teleop" && is_teleop_post("/api/teleop/" + parts[2])) return PostKind::teleop;
   if (parts.size() == 2 && parts[1] == "session") return PostKind::session;
   if (parts.size() == 4 && parts[1] == "monitors" && (parts[3] == "enable" || parts[3] == "disable"))
     return PostKind::monitor;
@@ -174,7 +177,8 @@ Reply command_reply(const runtime::CommandResult& result) {
   if (result.code == "unknown_skill" || result.code == "unknown_monitor") status = 404;
   else if (result.code == "robot_busy" || result.code == "safety" || result.code == "stopped" || result.code == "refused" ||
            result.code == "recovery_refused" || result.code == "stop_latched" || result.code == "robot_unavailable" ||
-           result.code == "duplicate_position")
+           result.code == "duplicate_position" || result.code == "not_teleop" || result.code == "label_open" ||
+           result.code == "no_label")
     status = 409;
   else if (result.code == "not_supported") status = 501;
   else if (result.code == "error") status = 500;
@@ -245,6 +249,7 @@ Reply Api::get(std::string_view path, std::string_view query) const {
   if (path == "/api/skills") return skills();
   if (path == "/api/robot") return robot();
   if (path == "/api/robot/pose") return robot_pose();
+  if (path == "/api/teleop") return json_reply(teleop_state_json(snapshot_json(sources_.world.snapshot())));
   if (path == "/api/timeline") return timeline();
   if (path == "/api/frame.jpg") return frame_jpeg();
   if (auto speech = speech_reply(path, sources_.control)) return std::move(*speech);
@@ -332,6 +337,12 @@ std::variant<Reply, PendingCommand> Api::post(std::string_view path, const Reque
                                                           : teach_body(body);
       if (auto* bad = std::get_if<Reply>(&robot)) return std::move(*bad);
       command = std::get<runtime::RobotCommand>(std::move(robot));
+      break;
+    }
+    case PostKind::teleop: {
+      auto teleop = teleop_post(path, body, sources_.control, request.via.empty() ? "api" : "mqtt");
+      if (auto* reply = std::get_if<Reply>(&teleop)) return std::move(*reply);
+      command = std::get<runtime::Command>(std::move(teleop));
       break;
     }
     case PostKind::none:

@@ -8,13 +8,14 @@ add_library(aura_host STATIC
   mqtt_commands.cpp
   mqtt_publisher.cpp
   record_run.cpp
+  spacemouse_bridge.cpp
   study_run.cpp
   task_check.cpp
   task_motions.cpp
   task_report.cpp)
 target_include_directories(aura_host PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
 target_link_libraries(aura_host
-  PUBLIC aura_runtime aura_plugin aura_task aura_json aura_mqtt aura_api
+  PUBLIC aura_runtime aura_plugin aura_task aura_json aura_mqtt aura_api aura_teleop
   PRIVATE aura_record aura_twin aura_source aura_action aura_model aura_eval
           nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
 target_compile_definitions(aura_host PRIVATE AURA_VERSION="${PROJECT_VERSION}")

@@ -23,6 +23,7 @@
 #include "aura/eval/track.hpp"
 #include "aura/host/console.hpp"
 #include "aura/host/mqtt_commands.hpp"
+#include "aura/host/spacemouse_bridge.hpp"
 #include "aura/host/task_check.hpp"
 #include "aura/host/task_motions.hpp"
 #include "aura/host/task_report.hpp"
@@ -515,7 +516,14 @@ int run_task(const HostRunOptions& options, std::ostream& out, std::ostream& err
     std::unique_ptr<MqttCommands> commands = options.mqtt_publish && options.mqtt_commands
                                                  ? std::make_unique<MqttCommands>(*options.mqtt_publish, runtime, task)
                                                  : nullptr;
+    std::unique_ptr<SpaceMouseBridge> spacemouse;
+    if (options.spacemouse) {
+      teleop::SpaceMouseConfig config;
+      config.socket = *options.spacemouse;
+      spacemouse = std::make_unique<SpaceMouseBridge>(config, runtime.control());
+    }
     RunResult result = runtime.run();
+    spacemouse.reset();
     typed.reset();
     if (commands) commands->run_ended(result);
     commands.reset();

@@ -129,7 +129,8 @@ void RecorderTap::evidence(const json& row) {
     const std::string type = event.value("type", "");
     const std::string skill = event.value("skill", "");
     if (source != "runtime" || skill.empty()) continue;
-    if (type == "skill_started") recorder_.intervention_start(skill, t);
+    if (type == "skill_started" || type == "intervention_label_start") recorder_.intervention_start(skill, t);
+    else if (type == "intervention_label_end") recorder_.intervention_end(skill, t, "labeled");
     else if (type.rfind("skill_", 0) == 0 && type != "skill_rejected") recorder_.intervention_end(skill, t, type.substr(6));
   }
 }
@@ -162,8 +163,17 @@ void RecorderTap::finished(const runtime::RunResult& result) noexcept {
     std::vector<Intervention> interventions;
     if (result.summary.contains("skills")) {
       for (const auto& run : result.summary["skills"]) {
+        if (run.value("operator", false)) continue;  // an operator's robot command or teleoperation
         Intervention i{run.value("skill", ""), run.value("start", 0.0), run.value("end", 0.0),
                        run.value("parameters", json::object())};
+        if (i.end > i.start) interventions.push_back(std::move(i));
+      }
+    }
+    // The teleoperator's labeled interventions (docs/teleop.md), after the skill runs.
+    if (const json* labeled = result.summary.contains("teleop") ? &result.summary["teleop"] : nullptr;
+        labeled && labeled->contains("interventions")) {
+      for (const auto& label : (*labeled)["interventions"]) {
+        Intervention i{label.value("skill", ""), label.value("start", 0.0), label.value("end", 0.0), json::object()};
         if (i.end > i.start) interventions.push_back(std::move(i));
       }
     }

@@ -12,6 +12,7 @@ add_library(aura_runtime STATIC
   monitor_scheduler.cpp
   operator_commands.cpp
   robot_control.cpp
+  teleop_control.cpp
   robot_recovery.cpp
   run_outputs.cpp
   run_report.cpp

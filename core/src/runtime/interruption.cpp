@@ -21,6 +21,7 @@ std::string decision_origin(const decision::Decision& d) {
 bool DecisionPipeline::may_interrupt(const decision::Decision& d) const {
   const auto& running = dispatcher_.current();
   if (!running) return true;
+  if (running->operator_motion) return false;  // the operator's run (a robot command, teleoperation) is theirs to end
   const auto named = d.extra.find("interrupts");
   if (named == d.extra.end() || !named->is_string() || named->get_ref<const std::string&>() != running->skill) return false;
   if (running->skill == d.skill()) return false;

@@ -196,6 +196,7 @@ nlohmann::json RunReport::summary(const RunResult& result, double duration) cons
     nlohmann::json entry = {{"skill", run.skill}, {"start", run.start_t}, {"end", run.end_t},
                             {"state", run_state_name(run.state)}, {"message", run.message}};
     if (auto arguments = chosen_arguments(task_, run); !arguments.empty()) entry["parameters"] = std::move(arguments);
+    if (run.operator_motion) entry["operator"] = true;  // a robot command or teleoperation: no intervention
     skills.push_back(std::move(entry));
   }
   nlohmann::json sources = nlohmann::json::object();
@@ -220,6 +221,7 @@ nlohmann::json RunReport::summary(const RunResult& result, double duration) cons
       {"evidence_sources", sources},
       {"evidence", evidence_summary()},
       {"safety", safety_summary()},
+      {"teleop", teleop_},
       {"timing",
        {{"wall_s", std::chrono::duration<double>(clock_.wall_elapsed()).count()},
         {"cycle_us", {{"p50", percentile(cycle_us_, 50)}, {"p99", percentile(cycle_us_, 99)}, {"max", max_of(cycle_us_)}}},

@@ -62,6 +62,8 @@ class RunReport {
   void checkpoint(std::uint64_t cycles, double t);
   // Evidence emitted after the last commit, per source (never folded), for the summary.
   void set_after_last_commit(std::map<std::string, std::uint64_t> counts) { after_last_commit_ = std::move(counts); }
+  // summary.json's "teleop" (TeleopControl::summary), as of the last change.
+  void set_teleop(nlohmann::json teleop) { teleop_ = std::move(teleop); }
   // The last snapshot, predicted_track.json and summary.json (also result.summary).
   void finish(RunResult& result, double last_t);
 
@@ -84,6 +86,7 @@ class RunReport {
   const SafetyLog& safety_;
   const RuntimeServices& services_;
   std::map<std::string, std::uint64_t> after_last_commit_;
+  nlohmann::json teleop_ = {{"sessions", nlohmann::json::array()}, {"interventions", nlohmann::json::array()}};
   std::chrono::steady_clock::time_point next_checkpoint_{};  // {}: no cycle yet
   bool checkpoint_failed_ = false;
   std::vector<double> cycle_us_;  // the framework's own time per cycle (no decode, no pacing)

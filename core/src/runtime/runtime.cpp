@@ -26,6 +26,7 @@
 #include "robot_control.hpp"
 #include "run_report.hpp"
 #include "skill_ledger.hpp"
+#include "teleop_control.hpp"
 
 namespace aura::runtime {
 
@@ -87,6 +88,7 @@ struct Runtime::State {
   EmergencyStop estop;  // before the dispatcher, which arms it, and the watchdog
   SkillDispatcher dispatcher;
   RobotControl robot_control;  // the External Control API's moves and teach-in
+  TeleopControl teleop;        // teleoperation and its labeled interventions
   RuntimeControl control;
   SafetyGuard guard;
   SafetyLog safety;
@@ -111,6 +113,7 @@ struct Runtime::State {
                                                             task.files.profile.string(), registry, services))),
         dispatcher(task, executors(), estop),
         robot_control(executors(), options.clock == ClockMode::live),
+        teleop(task, executors(), world, outputs),
         guard(task),
         ledger(task, world, outputs),
         scheduler(task, options, plugins, services, world, *source, clock, [this] { stop_for_signal(); }),
@@ -128,6 +131,7 @@ struct Runtime::State {
       if (!sent.error.empty()) return CommandResult{false, "error", "the stop failed: " + sent.error};
       return CommandResult{true, "ok", sent.skill.empty() ? "the robot was idle" : "stopped '" + sent.skill + "'"};
     });
+    control.set_teleop_handler([this](const TeleopMotion& motion) { return teleop.input(motion); });
   }
 
   // The outputs' cadence and cap and the monitors' evidence rates (workflow_config); runs
@@ -250,7 +254,7 @@ struct Runtime::State {
     scheduler.release_deferred(t);
     services.take_finished_runs();  // status() is the truth; the report only says "poll now"
     const std::optional<SkillRun> done = dispatcher.poll(t);
-    if (done) ledger.finished(*done, t);
+    if (done) run_ended(*done, t);
     robot_control.tick(t, !dispatcher.busy());
     for (const auto& record : services.take_evidence_log()) outputs.evidence(record.to_json());
     world.commit_cycle(n, t);
@@ -266,6 +270,7 @@ struct Runtime::State {
                           : timer_due                     ? "timer"
                                                           : nullptr;
     if (trigger && !aborted) decisions.decide(t, trigger);
+    teleop.sync(dispatcher, t);
     source->observe(robot_observation(t));
     report.write_snapshot(t);
     report.publish_status(t);
@@ -337,7 +342,10 @@ struct Runtime::State {
   void finish(RunResult& result, std::uint64_t cycles) {
     // The robot first: nothing below (joining background calls, stopping monitors) may
     // keep it moving.
-    if (auto cancelled = dispatcher.cancel(last_t, "run ended")) ledger.finished(*cancelled, last_t);
+    if (auto cancelled = dispatcher.cancel(last_t, "run ended")) run_ended(*cancelled, last_t);
+    control.set_teleop_handler({});
+    teleop.finish(last_t);
+    report.set_teleop(teleop.summary());
     record_stops(last_t);
     watchdog.reset();  // no cycle commits from here on
     conversation.finish(last_t);  // what the voice still says (it may take a few seconds)
@@ -377,6 +385,17 @@ struct Runtime::State {
     return robot_control.carry_out(c, t, dispatcher, ledger, motion_refusal());
   }
 
+  CommandResult command(const Teleop& c, double t) {
+    CommandResult result = teleop.carry_out(c, t, dispatcher, ledger, motion_refusal(), robot_control.latched());
+    report.set_teleop(teleop.summary());
+    return result;
+  }
+
+  void run_ended(const SkillRun& run, double t) {
+    ledger.finished(run, t);
+    teleop.finished(run, t);
+  }
+
   // Why no motion may start now: a safety rule that holds, else a safety-critical monitor
   // that is degraded.
   std::optional<std::string> motion_refusal() const {
@@ -387,7 +406,7 @@ struct Runtime::State {
 
   CommandResult command(const StopRobot&, double t) {
     if (auto cancelled = dispatcher.cancel(t, "stopped by the operator")) {
-      ledger.finished(*cancelled, t);
+      run_ended(*cancelled, t);
       return {true, "ok", "stopped '" + cancelled->skill + "'"};
     }
     return {true, "ok", "the robot was idle"};

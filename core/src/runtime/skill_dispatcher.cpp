@@ -118,13 +118,22 @@ const SkillRun& SkillDispatcher::start_run(const std::string& skill_id, const nl
 
 const SkillRun& SkillDispatcher::start_program(plugin::SkillExecutorInstance& executor, const std::string& label,
                                                const std::vector<std::string>& lines, double t) {
+  return start_operator(executor, label,
+                        {{"skill", label},
+                         {"parameters", nlohmann::json::object()},
+                         {"program", nullptr},
+                         {"skill_definition",
+                          {{"id", label}, {"description", "an operator's robot command"}, {"x-inline-program", lines}}}},
+                        t);
+}
+
+const SkillRun& SkillDispatcher::start_teleop(plugin::SkillExecutorInstance& executor, const std::string& label, double t) {
+  return start_operator(executor, label, {{"skill", label}, {"parameters", nlohmann::json::object()}, {"teleop", true}}, t);
+}
+
+const SkillRun& SkillDispatcher::start_operator(plugin::SkillExecutorInstance& executor, const std::string& label,
+                                                const nlohmann::json& invocation, double t) {
   if (current_) throw std::runtime_error("cannot start " + label + ": the robot is running '" + current_->skill + "'");
-  const nlohmann::json invocation = {
-      {"skill", label},
-      {"parameters", nlohmann::json::object()},
-      {"program", nullptr},
-      {"skill_definition", {{"id", label}, {"description", "an operator's robot command"}, {"x-inline-program", lines}}},
-  };
   SkillRun run;
   run.skill = label;
   run.executor = executor.name();

@@ -315,7 +315,8 @@ typedef struct aura_skill_executor_api {
   aura_string_view (*served)(aura_instance *self);
 
   /* REQUIRED. Starts a skill. `invocation_json` = {"skill": id, "parameters": {...}, "program":
-   * path or null, "skill_definition": {...}}. Writes a run id (never 0) to `out_run`.
+   * path or null, "skill_definition": {...}}, or {"skill": label, "teleop": true} for a
+   * teleoperation run (an executor that has none refuses it). Writes a run id (never 0) to `out_run`.
    * AURA_BUSY when it cannot take another run now. OWNERSHIP: borrowed for the call.
    * THREAD: serialized per instance. */
   aura_status (*start)(aura_instance *self, aura_string_view invocation_json, uint64_t *out_run);
@@ -335,6 +336,9 @@ typedef struct aura_skill_executor_api {
    *   "clear_protective_stop": clear a protective stop, and whatever the robot then needs to
    *       run again (close the safety popup, power on, release the brakes);
    *   "robot_state": only report the robot's state.
+   *   "teleop_input" {"run", "twist": [6], "deadman", "gripper"} and "teleop_end" {"run"}: steer
+   *       and end a teleoperation run (an invocation with "teleop": true; docs/teleop.md); these
+   *       two act on that run while it runs, and AURA_BUSY means it is not running.
    * On AURA_OK the answer (JSON) goes to `callback`:
    *   {"action": ..., "cleared": true|false (false: there was nothing to clear),
    *    "done": ["what was done, with the robot's reply", ...], "safety_mode": "NORMAL",

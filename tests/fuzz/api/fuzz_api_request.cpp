@@ -62,6 +62,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             using C = std::decay_t<decltype(c)>;
             if constexpr (std::is_same_v<C, aura::runtime::ExecuteSkill>) return c.parameters.is_object();
             if constexpr (std::is_same_v<C, aura::runtime::Utterance>) return !c.text.empty();
+            if constexpr (std::is_same_v<C, aura::runtime::Teleop>)
+              return c.kind != aura::runtime::Teleop::Kind::label_start || !c.skill.empty();
             return true;
           },
           pending.command);

@@ -26,3 +26,13 @@ aura_add_test(test_prog_live_scene SOURCES test_prog_live_scene.cpp prog_harness
 if(TARGET test_prog_live_scene)
   add_dependencies(test_prog_live_scene aura_plugin_prog)
 endif()
+
+# Teleoperation runs: the twin on the test's clock, and the velocity stream to the fake controller.
+aura_add_test(test_prog_teleop
+  SOURCES test_prog_teleop.cpp prog_harness.cpp ${PROJECT_SOURCE_DIR}/tests/unit/action/fake_ur_controller.cpp
+          ${PROJECT_SOURCE_DIR}/tests/unit/action/fake_ur_wire.cpp
+  LIBRARIES Aura::sdk aura_action nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+if(TARGET test_prog_teleop)
+  target_include_directories(test_prog_teleop PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/action)
+  add_dependencies(test_prog_teleop aura_plugin_prog)
+endif()

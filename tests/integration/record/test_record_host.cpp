@@ -28,6 +28,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "child_process.hpp"
 #include "h5_read.hpp"
 #include "temp_dir.hpp"
 
@@ -38,49 +39,12 @@ namespace {
 
 const std::string kTask = std::string(AURA_SOURCE_DIR) + "/tasks/hand_layup";
 
-struct Process {
-  pid_t pid = -1;
-  fs::path out, err;
-};
+using Process = aura::test::ChildProcess;
+using aura::test::slurp;
+using aura::test::wait_exit;
 
 Process start(const std::string& exe, const std::vector<std::string>& args, const fs::path& log_stem) {
-  Process p;
-  p.out = log_stem.string() + ".out";
-  p.err = log_stem.string() + ".err";
-  p.pid = ::fork();
-  if (p.pid != 0) return p;
-  const int out = ::open(p.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  const int err = ::open(p.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  const int in = ::open("/dev/null", O_RDONLY);
-  ::dup2(out, 1);
-  ::dup2(err, 2);
-  ::dup2(in, 0);
-  std::vector<char*> argv{const_cast<char*>(exe.c_str())};
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  ::execv(exe.c_str(), argv.data());
-  ::_exit(127);
-}
-
-int wait_exit(const Process& p, double timeout_s) {
-  int status = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (::waitpid(p.pid, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(p.pid, SIGKILL);
-      ::waitpid(p.pid, &status, 0);
-      return -1000;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-}
-
-std::string slurp(const fs::path& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return aura::test::start_process(exe, args, log_stem);
 }
 
 json read_json(const fs::path& file) { return json::parse(slurp(file)); }

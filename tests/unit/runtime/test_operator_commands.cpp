@@ -30,8 +30,27 @@ TEST_CASE("operator lines: an unknown /word is an error naming the known command
     auto parsed = parse_operator_line(line, "stdin");
     REQUIRE(std::holds_alternative<OperatorLineError>(parsed));
     CHECK_THAT(std::get<OperatorLineError>(parsed).message,
-               Catch::Contains("a line that starts with / is a command (known: /recover, /stop)"));
+               Catch::Contains("a line that starts with / is a command (known: /recover, /stop, /teleop, /label)"));
   }
   CHECK(std::get<OperatorLineError>(parse_operator_line("/reboot now", "stdin")).message.rfind(
             "unknown operator command '/reboot':", 0) == 0);
+}
+
+TEST_CASE("operator lines: /teleop and /label switch the controller and label interventions") {
+  const auto teleop = [](const char* line) { return std::get<Teleop>(std::get<Command>(parse_operator_line(line, "stdin"))); };
+  CHECK(teleop("/teleop start").kind == Teleop::Kind::start);
+  CHECK_FALSE(teleop("/teleop start").cancel_running);
+  CHECK(teleop("/teleop start cancel").cancel_running);
+  CHECK(teleop("/teleop end").kind == Teleop::Kind::end);
+  CHECK(teleop("/teleop start").origin == "stdin");
+  const Teleop label = teleop("/label add_resin");
+  CHECK(label.kind == Teleop::Kind::label_start);
+  CHECK(label.skill == "add_resin");
+  CHECK(teleop("/label end").kind == Teleop::Kind::label_end);
+  for (const char* line : {"/teleop", "/teleop go", "/label", "/label two words"}) {
+    INFO(line);
+    const auto parsed = parse_operator_line(line, "stdin");
+    REQUIRE(std::holds_alternative<OperatorLineError>(parsed));
+    CHECK_THAT(std::get<OperatorLineError>(parsed).message, Catch::Contains(std::string(line)));
+  }
 }

@@ -35,6 +35,9 @@ struct HostRunOptions {
   // as the runtime's Utterance command (source "stdin"), or an operator command ("/recover",
   // "/stop"; operator_commands.hpp); EOF ends the reading, not the run.
   bool stdin_utterances = false;
+  // --spacemouse PATH: a SpaceMouse through spacenavd's socket at PATH is the run's
+  // teleoperation device (spacemouse_bridge.hpp, docs/teleop.md).
+  std::optional<std::string> spacemouse;
   // --record DIR: record the run as an episode folder (docs/recording.md); --record-wrist
   // SPEC: a second camera recorded into its wrist.mp4.
   std::optional<std::filesystem::path> record_dir;

@@ -4,9 +4,10 @@
 // workspace, wrist), the source's events (events.jsonl); from the evidence rows the robot's
 // telemetry (extensions.robot.joints / gripper, which the prog executor reports at its
 // evidence_rate_hz: the robot state rate) and the world events (utterances, gestures, robot
-// stops, skill_started / skill_<state>, which become labeled interventions); every decision
-// (session.jsonl). At the run's end the interventions are the run's skill runs as
-// summary.json lists them (with their arguments), and the source's ground truth adds its steps.
+// stops, skill_started / skill_<state> and the teleoperator's intervention_label_start /
+// _end, which become labeled interventions); every decision (session.jsonl). At the run's
+// end the interventions are the run's skill runs as summary.json lists them (with their
+// arguments) and its teleop.interventions, and the source's ground truth adds its steps.
 // A second camera (add_wrist_source) is read on its own thread into wrist.mp4. The robot's
 // speech audio is written to its WAV files on a thread of its own, so a slow disk never
 // holds the cycle; finished() waits for the last one.

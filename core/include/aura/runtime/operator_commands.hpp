@@ -4,6 +4,8 @@
 //   /recover   RecoverRobot (clear a protective stop; POST /api/robot/recover)
 //   /stop      StopRobot (POST /api/robot/stop; aura-host sends it to the executor at once,
 //              RuntimeControl::stop_now, not through the cycle)
+//   /teleop start | start cancel | end   Teleop start (cancel: a running skill first) / end
+//   /label SKILL | end                   a labeled intervention starts / ends (Teleop)
 // A line that starts with "//" is the utterance after the first "/". Any other "/word" is
 // an error that names the known commands. Every other line is an Utterance.
 #pragma once

@@ -11,6 +11,7 @@
 // THREAD: every member is safe from any thread.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <future>
@@ -77,7 +78,30 @@ struct SpeechClip {
   std::shared_ptr<const std::string> wav;
 };
 
-using Command = std::variant<ExecuteSkill, StopRobot, Utterance, SetMonitorEnabled, RecoverRobot, RobotCommand>;
+// Teleoperation (docs/teleop.md): the operator takes the arm as a run of the robot's
+// executor (start: refused while a skill runs unless cancel_running, while a safety rule or
+// hold says no motion, and while a stop is latched), gives it back (end), and labels what
+// they do: label_start with a task skill opens a labeled intervention, label_end closes it.
+// label_toggle (a device button) ends the open label, else starts the last label's skill.
+// Labels are the ground truth a recording's annotations.json holds; they need no teleop.
+struct Teleop {
+  enum class Kind { start, end, label_start, label_end, label_toggle };
+  Kind kind = Kind::start;
+  std::string skill;            // label_start: the task skill of the intervention
+  bool cancel_running = false;  // start: cancel a running skill first
+  std::string origin = "api";   // "api", "stdin", "spacemouse", "mqtt"
+};
+
+// One reading of a teleoperation device, sent with RuntimeControl::teleop_input from the
+// device's thread: the twist of the flange, the deadman (held = true), and a gripper
+// closure when a button asks for one.
+struct TeleopMotion {
+  std::array<double, 6> twist{};  // vx vy vz (m/s), wx wy wz (rad/s), robot base frame
+  bool deadman = false;
+  std::optional<double> gripper;  // 0 open .. 1 closed
+};
+
+using Command = std::variant<ExecuteSkill, StopRobot, Utterance, SetMonitorEnabled, RecoverRobot, RobotCommand, Teleop>;
 
 class RuntimeControl {
  public:
@@ -116,6 +140,24 @@ class RuntimeControl {
   void set_stop_handler(std::function<CommandResult(const std::string&, const std::string&)> handler) {
     std::lock_guard lock(mutex_);
     stop_handler_ = std::move(handler);
+  }
+
+  // A teleoperation input goes to the executor from the calling thread, not through the
+  // cycle (a released deadman stops the arm before this returns). Refused with code
+  // "not_teleop" while no teleoperation runs; "stopped" before a runtime installed its
+  // handler or after the run.
+  CommandResult teleop_input(const TeleopMotion& motion) {
+    std::function<CommandResult(const TeleopMotion&)> handler;
+    {
+      std::lock_guard lock(mutex_);
+      handler = teleop_handler_;
+    }
+    if (!handler) return {false, "stopped", "no run is in progress"};
+    return handler(motion);
+  }
+  void set_teleop_handler(std::function<CommandResult(const TeleopMotion&)> handler) {
+    std::lock_guard lock(mutex_);
+    teleop_handler_ = std::move(handler);
   }
 
   // The runtime's status (monitors, robot, recent decisions), republished every cycle.
@@ -161,6 +203,7 @@ class RuntimeControl {
   mutable std::mutex mutex_;
   std::vector<Pending> queue_;
   std::function<CommandResult(const std::string&, const std::string&)> stop_handler_;
+  std::function<CommandResult(const TeleopMotion&)> teleop_handler_;
   std::shared_ptr<const nlohmann::json> status_ = std::make_shared<const nlohmann::json>(nlohmann::json::object());
   mutable std::mutex frame_mutex_;
   std::optional<world::Frame> frame_;

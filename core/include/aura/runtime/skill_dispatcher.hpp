@@ -64,6 +64,10 @@ class SkillDispatcher {
   const SkillRun& start_program(plugin::SkillExecutorInstance& executor, const std::string& label,
                                 const std::vector<std::string>& lines, double t);
 
+  // Starts teleoperation on `executor` as the run `label` (invocation {"skill": label,
+  // "teleop": true}, docs/teleop.md); throws like start_program.
+  const SkillRun& start_teleop(plugin::SkillExecutorInstance& executor, const std::string& label, double t);
+
   // Polls the running run; returns it once when it has finished.
   std::optional<SkillRun> poll(double t);
 
@@ -74,6 +78,8 @@ class SkillDispatcher {
 
  private:
   const SkillRun& start_run(const std::string& skill, const nlohmann::json& parameters, double t);
+  const SkillRun& start_operator(plugin::SkillExecutorInstance& executor, const std::string& label,
+                                 const nlohmann::json& invocation, double t);
 
   const task::Task& task_;
   EmergencyStop& stop_;
