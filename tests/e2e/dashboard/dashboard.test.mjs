@@ -12,6 +12,9 @@
 //      refused while the Stop is latched, Recover releases it, Move reaches the named
 //      position (joints and TCP change), Close / Open move the gripper, Teach saves the pose
 //      under a name (a duplicate is refused) and a move to the taught name comes back to it.
+//   6. the teleoperation panel: Take the arm switches the mode, holding the deadman button
+//      with W held moves the flange along +x, letting go of the deadman stops the arm at
+//      once (the TCP stays put), a label opens and closes, Give it back ends it.
 //   The pattern run uses a copy of the task folder, so teach-in writes there.
 // B. the default source, the workspace twin (a simulated operator doing the task, 4x real
 //   time): the DAG advances by itself, the engine's own decision appears with its trace,
@@ -242,7 +245,48 @@ await scenario("pattern", patternArgs, async (page) => {
   });
 
   await robotControl(page);
+  await teleopPanel(page);
 }, patternTask);
+
+// The teleoperation panel against the simulated arm (the pattern run, after robotControl).
+async function teleopPanel(page) {
+  const tcp = () => page.$eval("#robot-tcp", (e) => (e.dataset.position ? JSON.parse(e.dataset.position) : null));
+  await step("Take the arm switches the controller to teleoperation", async () => {
+    await page.click("#teleop-start");
+    await page.waitForSelector('#teleop-mode[data-mode="teleop"]');
+  });
+
+  await step("holding the deadman with W held moves the flange along +x; letting go stops the arm at once", async () => {
+    const before = await tcp();
+    const box = await page.locator("#teleop-deadman").boundingBox();
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    await page.mouse.down();
+    await page.keyboard.down("w");
+    await page.waitForTimeout(1200);
+    await page.mouse.up();  // the deadman first, while W still asks for motion
+    await page.keyboard.up("w");
+    await page.waitForFunction(() => document.querySelector("#teleop-stop").textContent === "deadman released");
+    await page.waitForTimeout(400);
+    const a = await tcp();
+    await page.waitForTimeout(500);
+    const b = await tcp();
+    const dx = a[0] - before[0];
+    if (!(dx > 0.02 && dx < 0.08)) throw new Error(`the flange moved ${dx} m along x for 1.2 s at 0.05 m/s`);
+    if (Math.abs(a[1] - before[1]) > 0.01 || Math.abs(a[2] - before[2]) > 0.01)
+      throw new Error(`the flange left the x axis: ${JSON.stringify(before)} -> ${JSON.stringify(a)}`);
+    if (b.some((v, i) => Math.abs(v - a[i]) > 1e-6)) throw new Error(`the arm moved after the release: ${a} -> ${b}`);
+  });
+
+  await step("a label opens and closes an intervention; Give it back ends teleoperation", async () => {
+    await page.selectOption("#teleop-skill", "move_resin_to_workplace");
+    await page.click("#label-start");
+    await page.waitForFunction(() => document.querySelector("#teleop-label").dataset.skill === "move_resin_to_workplace");
+    await page.click("#label-end");
+    await page.waitForFunction(() => /\(1 labeled\)/.test(document.querySelector("#teleop-label").textContent));
+    await page.click("#teleop-end");
+    await page.waitForSelector('#teleop-mode[data-mode="program"]');
+  });
+}
 
 // The robot control panel against the simulated arm (the pattern run; Stop was pressed last).
 async function robotControl(page) {

@@ -303,6 +303,8 @@ async function refreshSkills() {
     return tr;
   });
   $("#skills tbody").replaceChildren(...rows);
+  const labels = $("#teleop-skill");
+  if (!labels.options.length) labels.replaceChildren(...answer.skills.map((k) => el("option", { value: k.id }, k.id)));
 }
 
 async function refreshMonitors() {
@@ -400,6 +402,7 @@ function renderControl(report) {
     joints.textContent = r.joints.map((q) => fmt(q, 3)).join("  ");
   }
   if (r.tcp && Array.isArray(r.tcp.position)) {
+    $("#robot-tcp").dataset.position = JSON.stringify(r.tcp.position);
     $("#robot-tcp").textContent = `xyz ${r.tcp.position.map((v) => fmt(v, 3)).join(" ")} · q ${r.tcp.orientation.map((v) => fmt(v, 3)).join(" ")}`;
   }
   if (typeof r.gripper === "number") {
@@ -431,6 +434,97 @@ function initControl() {
   });
 }
 
+// ---- teleoperation (docs/teleop.md): the controller switch, a held deadman, twists from the
+// keyboard or a gamepad streamed to POST /api/teleop/input, and the labels ---------------
+const teleop = { active: false, held: false, sent: false, keys: new Set(), timer: null };
+const TELEOP_KEYS = { w: [0, 1], s: [0, -1], a: [1, 1], d: [1, -1], r: [2, 1], f: [2, -1] };  // axis, sign
+
+function gamepad() {
+  return navigator.getGamepads ? [...navigator.getGamepads()].find((p) => p && p.connected) : null;
+}
+
+function teleopTwist() {
+  const v = Math.min(Math.max(Number($("#teleop-speed").value) || 0.05, 0.005), 0.25);
+  const twist = [0, 0, 0, 0, 0, 0];
+  for (const k of teleop.keys) twist[TELEOP_KEYS[k][0]] += TELEOP_KEYS[k][1] * v;
+  const pad = gamepad();
+  if (pad) {  // left stick: x forward, y left; right stick vertical: z
+    const axis = (i) => (Math.abs(pad.axes[i] || 0) < 0.1 ? 0 : pad.axes[i]);
+    twist[0] -= axis(1) * v;
+    twist[1] -= axis(0) * v;
+    twist[2] -= axis(3) * v;
+  }
+  return twist;
+}
+
+function teleopHeld() {
+  const pad = gamepad();
+  return teleop.held || Boolean(pad && pad.buttons[0] && pad.buttons[0].pressed);
+}
+
+function sendTeleop(deadman) {
+  const headers = { ...authHeaders(), "Content-Type": "application/json" };
+  const body = JSON.stringify({ twist: deadman ? teleopTwist() : [0, 0, 0, 0, 0, 0], deadman });
+  return fetch("/api/teleop/input", { method: "POST", headers, body }).catch(() => {});
+}
+
+// Every 50 ms while teleoperated: the twist while the deadman is held, one release after.
+function teleopTick() {
+  const held = teleop.active && teleopHeld();
+  if (held || teleop.sent) sendTeleop(held);
+  teleop.sent = held;
+  $("#teleop-deadman").dataset.held = String(held);
+}
+
+function holdDeadman(on) {
+  if (teleop.held === on) return;
+  teleop.held = on;
+  teleopTick();  // at once, not at the next tick: a release stops the arm now
+}
+
+async function refreshTeleop() {
+  const t = await getJson("/api/teleop");
+  teleop.active = t.active;
+  const mode = $("#teleop-mode");
+  mode.dataset.mode = t.mode;
+  mode.textContent = t.active ? `teleop (run ${t.run})` : t.mode;
+  $("#teleop-stop").textContent = t.arm && t.arm.last_stop ? t.arm.last_stop : "—";
+  const label = $("#teleop-label");
+  label.dataset.skill = t.label ? t.label.skill : "";
+  label.textContent = t.label ? `${t.label.skill} since t = ${fmt(t.label.start, 1)} s` : `none open (${t.interventions} labeled)`;
+  if (teleop.active && !teleop.timer) teleop.timer = setInterval(teleopTick, 50);
+  if (!teleop.active && teleop.timer) {
+    clearInterval(teleop.timer);
+    teleop.timer = null;
+    teleop.sent = false;
+  }
+}
+
+function initTeleop() {
+  $("#teleop-start").addEventListener("click", () =>
+    act("/api/teleop/start", { cancel_running: $("#teleop-cancel").checked }).then(refreshTeleop));
+  $("#teleop-end").addEventListener("click", () => act("/api/teleop/end", {}).then(refreshTeleop));
+  $("#label-start").addEventListener("click", () => act("/api/teleop/label", { skill: $("#teleop-skill").value }));
+  $("#label-end").addEventListener("click", () => act("/api/teleop/label", { end: true }));
+  const deadman = $("#teleop-deadman");
+  deadman.addEventListener("pointerdown", (e) => { deadman.setPointerCapture(e.pointerId); holdDeadman(true); });
+  for (const type of ["pointerup", "pointercancel", "lostpointercapture"]) deadman.addEventListener(type, () => holdDeadman(false));
+  const typing = (e) => e.target.closest("input, select, textarea");
+  document.addEventListener("keydown", (e) => {
+    if (typing(e)) return;
+    if (e.key === " ") { e.preventDefault(); holdDeadman(true); }
+    else if (TELEOP_KEYS[e.key.toLowerCase()]) teleop.keys.add(e.key.toLowerCase());
+  });
+  document.addEventListener("keyup", (e) => {
+    if (e.key === " ") holdDeadman(false);
+    teleop.keys.delete(e.key.toLowerCase());
+  });
+  // A page that loses the focus lets go of everything.
+  window.addEventListener("blur", () => { teleop.keys.clear(); holdDeadman(false); });
+  document.addEventListener("visibilitychange", () => { if (document.hidden) { teleop.keys.clear(); holdDeadman(false); } });
+  setInterval(() => refreshTeleop().catch(() => {}), 500);
+}
+
 function connect() {
   const source = new EventSource("/api/events");
   source.addEventListener("update", (e) => onUpdate(JSON.parse(e.data)));
@@ -445,6 +539,7 @@ async function start() {
   $("#stop").addEventListener("click", () => act("/api/robot/stop"));
   $("#recover").addEventListener("click", () => act("/api/robot/recover"));
   initControl();
+  initTeleop();
   $("#utterance-form").addEventListener("submit", (e) => {
     e.preventDefault();
     const text = $("#utterance").value.trim();
