@@ -330,6 +330,7 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     teleop_.emplace(current_run_, config_.teleop, config_.sim.limits, [this](const json& stop) {
       host().info("prog: teleoperation stopped the arm: " + stop["reason"].get<std::string>());
       emit_evidence(json{{"events", json::array({stop})}});
+      emit();  // the telemetry says so now, not at the next evidence period
     });
     host().info("prog: run " + std::to_string(current_run_) + " is teleoperation ('" + label + "'): the arm follows teleop_input");
     // A live run steps the arm every control period of wall time while teleoperated, so a
