@@ -159,7 +159,8 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
       guard_.emplace(prog::read_separation(*config_.separation));
       host.info("prog: speed and separation monitoring on, keypoints from " + guard_->config().keypoints);
     }
-    if (const auto run = host.read_run()) live_clock_ = json::parse(*run, nullptr, false).value("clock", "") == "live";
+    const json run = json::parse(host.read_run().value_or("{}"), nullptr, false);
+    live_clock_ = run.is_object() && run.contains("clock") && run["clock"] == "live";
     if (config_.live_thread) worker_ = std::thread([this] { live_loop(); });
   }
 
