@@ -3,6 +3,7 @@
 // the destructor) stops it. api_request() is a blocking one-shot HTTP client for it.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <thread>
@@ -100,6 +101,21 @@ inline ApiAnswer api_request(std::uint16_t port, boost::beast::http::verb method
   http::response<http::string_body> res;
   http::read(stream, buffer, res);
   return {res.result_int(), res.body()};
+}
+
+// Polls GET `target` every 20 ms until `ready(answer)` holds or `limit` has passed, and
+// returns the last answer either way (the caller checks `ready` on it once more).
+template <class Ready>
+nlohmann::json poll_json(std::uint16_t port, const std::string& target, const std::string& token, Ready ready,
+                         std::chrono::milliseconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  nlohmann::json last;
+  while (std::chrono::steady_clock::now() < deadline) {
+    last = api_request(port, boost::beast::http::verb::get, target, "", token).body_json();
+    if (ready(last)) return last;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return last;
 }
 
 }  // namespace aura::test

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fake_ur_controller.hpp"
+#include "ur_fixture.hpp"
 #include "prog_harness.hpp"
 
 using nlohmann::json;
@@ -262,19 +263,7 @@ TEST_CASE("live mode steps the twin on its own thread and stops it in destroy") 
 namespace {
 
 std::string ur_config(const aura::test::FakeUrController& fake) {
-  const auto c = fake.backend_config();
-  return json{{"live_thread", true},
-              {"evidence_rate_hz", 20},
-              {"backend",
-               {{"ur",
-                 {{"host", c.host},
-                  {"rtde_port", c.rtde_port},
-                  {"secondary_port", c.secondary_port},
-                  {"dashboard_port", c.dashboard_port},
-                  {"gripper_port", c.gripper_port},
-                  {"rtde_frequency", 500},
-                  {"reconnect_interval_s", 0.05}}}}}}
-      .dump();
+  return json{{"live_thread", true}, {"evidence_rate_hz", 20}, {"backend", ur_backend(fake)}}.dump();
 }
 
 json ur_invocation() {
@@ -411,7 +400,7 @@ TEST_CASE("maintain: the twin has nothing to clear; an unknown action is not sup
   CHECK(answer["backend"] == "sim");
   CHECK(answer["message"] == "nothing to clear: the simulated twin has no protective or emergency stop");
   CHECK(maintain(in, "reboot", answer) == AURA_NOT_SUPPORTED);
-  CHECK(answer == "prog: maintain: unknown action 'reboot' (this executor knows clear_protective_stop, robot_state and teach)");
+  CHECK(answer == "prog: maintain: unknown action 'reboot' (this executor knows clear_protective_stop, robot_state, teach, teleop_input and teleop_end)");
 }
 
 TEST_CASE("backend ur: a protective stop mid-run is cleared through maintain once the controller allows it") {

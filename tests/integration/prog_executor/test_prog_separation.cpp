@@ -18,6 +18,7 @@
 
 #include "aura/action/separation.hpp"
 #include "fake_ur_controller.hpp"
+#include "ur_fixture.hpp"
 #include "prog_harness.hpp"
 
 using nlohmann::json;
@@ -202,21 +203,10 @@ TEST_CASE("separation without auto_resume: the stop fails the run and holds unti
 namespace {
 
 std::string ur_config(const aura::test::FakeUrController& fake, bool auto_resume) {
-  const auto c = fake.backend_config();
   return json{{"live_thread", true},
               {"evidence_rate_hz", 50},
               {"separation", separation(auto_resume)},
-              {"backend",
-               {{"ur",
-                 {{"host", c.host},
-                  {"rtde_port", c.rtde_port},
-                  {"secondary_port", c.secondary_port},
-                  {"dashboard_port", c.dashboard_port},
-                  {"gripper_port", c.gripper_port},
-                  {"rtde_frequency", 500},
-                  {"heartbeat_timeout_s", 1.0},
-                  {"stream_timeout_s", 1.0},
-                  {"reconnect_interval_s", 0.05}}}}}}
+              {"backend", ur_backend(fake, {{"heartbeat_timeout_s", 1.0}, {"stream_timeout_s", 1.0}})}}
       .dump();
 }
 

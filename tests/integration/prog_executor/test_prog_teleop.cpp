@@ -16,6 +16,7 @@
 
 #include "aura/action/kinematics.hpp"
 #include "fake_ur_controller.hpp"
+#include "ur_fixture.hpp"
 #include "prog_harness.hpp"
 
 using nlohmann::json;
@@ -132,19 +133,7 @@ TEST_CASE("teleoperation on a UR controller: the velocity stream arrives as spee
   aura::test::FakeUrController fake(fo);
   Host host(fixture_task());
   host.wall_clock = true;
-  const auto c = fake.backend_config();
-  Instance in(host, json{{"live_thread", true},
-                         {"evidence_rate_hz", 50},
-                         {"backend",
-                          {{"ur",
-                            {{"host", c.host},
-                             {"rtde_port", c.rtde_port},
-                             {"secondary_port", c.secondary_port},
-                             {"dashboard_port", c.dashboard_port},
-                             {"gripper_port", c.gripper_port},
-                             {"rtde_frequency", 125},
-                             {"reconnect_interval_s", 0.05}}}}}}
-                        .dump());
+  Instance in(host, json{{"live_thread", true}, {"evidence_rate_hz", 50}, {"backend", ur_backend(fake, {{"rtde_frequency", 125}})}}.dump());
   std::uint64_t run = 0;
   for (int i = 0; i < 400 && in.start(kTeleop, run) != AURA_OK; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   REQUIRE(run != 0);

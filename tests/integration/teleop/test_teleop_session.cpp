@@ -48,14 +48,8 @@ struct Session {
   }
   template <class Pred>
   json wait_for(const std::string& target, Pred pred, std::chrono::seconds limit = 20s) const {
-    const auto deadline = std::chrono::steady_clock::now() + limit;
-    json last;
-    while (std::chrono::steady_clock::now() < deadline) {
-      last = get(target);
-      if (pred(last)) return last;
-      std::this_thread::sleep_for(20ms);
-    }
-    FAIL("timed out waiting on " << target << "; last answer: " << last.dump());
+    const json last = aura::test::poll_json(port, target, kToken, pred, limit);
+    if (!pred(last)) FAIL("timed out waiting on " << target << "; last answer: " << last.dump());
     return last;
   }
   std::array<double, 3> tcp() const {
