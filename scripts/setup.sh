@@ -8,7 +8,7 @@ PACKAGES=(
   libboost-dev libboost-filesystem-dev
   libeigen3-dev nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   catch2 libcli11-dev libcurl4-openssl-dev libssl-dev libbenchmark-dev
-  libopencv-dev libhdf5-dev hdf5-tools libopencv-contrib-dev ffmpeg graphviz
+  libopencv-dev libavformat-dev libavcodec-dev libhdf5-dev hdf5-tools libopencv-contrib-dev ffmpeg graphviz
   libpocketsphinx-dev pocketsphinx-en-us espeak-ng libespeak-ng-dev libasound2-dev
   chromium
   libfcl-dev libompl-dev json-schema-test-suite

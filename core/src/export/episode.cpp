@@ -206,6 +206,9 @@ Episode read_episode(const fs::path& dir) {
   Episode ep;
   ep.dir = dir;
   const fs::path annotations = required(dir, "annotations.json", "the episode's labeled interventions");
+  if (!fs::is_regular_file(dir / "workspace.mp4") && fs::is_regular_file(dir / "workspace.mkv"))
+    fail(dir, "has workspace.mkv but no workspace.mp4: a recording killed before its end (docs/recording.md); LeRobot's "
+              "videos are MP4, so rewrite it first: ffmpeg -i workspace.mkv -c copy workspace.mp4");
   const fs::path workspace = required(dir, "workspace.mp4", "the workspace video");
   const bool has_signals = fs::is_regular_file(dir / "signals.h5");
   if (!has_signals && !fs::is_regular_file(dir / "joints.jsonl"))

@@ -3,9 +3,13 @@
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
+#include "mkv_writer.hpp"
+#include "remux.hpp"
+
 namespace aura::record {
 
-VideoTrack::VideoTrack(VideoTrackOptions options) : options_(std::move(options)), thread_([this] { run(); }) {}
+VideoTrack::VideoTrack(VideoTrackOptions options)
+    : options_(std::move(options)), writer_(std::make_unique<MkvWriter>()), thread_([this] { run(); }) {}
 
 VideoTrack::~VideoTrack() { close(); }
 
@@ -36,27 +40,27 @@ bool VideoTrack::push(const cv::Mat& image, double t) {
 }
 
 void VideoTrack::encode(Item& item) {
-  if (!writer_.isOpened()) {
-    size_ = item.image.size();
-    writer_.open(options_.file.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), options_.fps,
-                 size_, true);
-    if (!writer_.isOpened()) {
-      std::lock_guard lock(mutex_);
-      error_ = options_.file.string() + ": FFmpeg cannot write an mp4v video here";
-      ++dropped_;
-      room_.notify_all();
-      return;
+  try {
+    if (!writer_->is_open()) {
+      writer_->open(recording_file(), item.image.size(), options_.fps);
+      size_ = writer_->size();
     }
+    cv::Mat frame = item.image;
+    if (frame.size() != size_) cv::resize(item.image, frame, size_);
+    if (frame.type() != CV_8UC3) {
+      cv::Mat converted;
+      if (frame.channels() == 1) cv::cvtColor(frame, converted, cv::COLOR_GRAY2BGR);
+      else frame.convertTo(converted, CV_8UC3);
+      frame = converted;
+    }
+    writer_->write(frame);
+  } catch (const std::exception& e) {
+    std::lock_guard lock(mutex_);
+    if (!error_) error_ = e.what();
+    ++dropped_;
+    room_.notify_all();
+    return;
   }
-  cv::Mat frame = item.image;
-  if (frame.size() != size_) cv::resize(item.image, frame, size_);
-  if (frame.type() != CV_8UC3) {
-    cv::Mat converted;
-    if (frame.channels() == 1) cv::cvtColor(frame, converted, cv::COLOR_GRAY2BGR);
-    else frame.convertTo(converted, CV_8UC3);
-    frame = converted;
-  }
-  writer_.write(frame);
   std::lock_guard lock(mutex_);
   ++written_;
   timestamps_.push_back(item.t);
@@ -82,7 +86,33 @@ void VideoTrack::run() {
     }
     encode(item);
   }
-  if (writer_.isOpened()) writer_.release();  // writes the MP4's index
+  if (!writer_->is_open()) return;
+  try {
+    writer_->close();
+  } catch (const std::exception& e) {
+    std::lock_guard lock(mutex_);
+    if (!error_) error_ = e.what();
+  }
+  finalize();
+}
+
+std::filesystem::path VideoTrack::recording_file() const {
+  std::filesystem::path mkv = options_.file;
+  return mkv.replace_extension(".mkv");
+}
+
+// The closed Matroska file becomes the MP4; a failed remux keeps the .mkv (nothing lost).
+void VideoTrack::finalize() {
+  const std::filesystem::path mkv = recording_file();
+  if (const auto problem = remux_to_mp4(mkv, options_.file, options_.fps)) {
+    std::error_code ec;
+    std::filesystem::remove(options_.file, ec);
+    std::lock_guard lock(mutex_);
+    if (!error_) error_ = "the MP4 could not be written (" + *problem + "); the recording stays in " + mkv.string();
+    return;
+  }
+  std::error_code ec;
+  std::filesystem::remove(mkv, ec);
 }
 
 std::vector<double> VideoTrack::take_timestamps() {

@@ -4,6 +4,8 @@
 //    own annotations.json: the replay makes the same interventions (A-Score 1);
 //  - SIGINT mid-recording: exit 130, and the folder is an episode --source and aura-eval
 //    both read (the MP4 decodes to as many frames as signals.h5 has timestamps);
+//  - SIGKILL mid-recording: no MP4, but the workspace.mkv being written decodes to within a
+//    second of the frame times signals.h5 had flushed, and --source DIR replays it;
 //  - an unwritable folder, and a full disk (a 1 MiB tmpfs, when this process may mount one):
 //    a clear error, and the run goes on to its end.
 #include <catch2/catch.hpp>
@@ -139,6 +141,30 @@ TEST_CASE("SIGINT mid-recording leaves an episode --source and aura-eval both re
   CHECK(wait_exit(eval, 60) == 0);
   INFO(slurp(eval.err));
   CHECK(ascore(slurp(eval.out)) >= 0.0);
+}
+
+TEST_CASE("SIGKILL mid-recording leaves a workspace.mkv that --source replays, up to about its last second") {
+  aura::test::TempDir tmp;
+  const fs::path rec = tmp.path() / "rec";
+  const Process run = start(AURA_HOST_EXE, {"--task", kTask, "--speed", "4", "--record", rec.string()}, tmp.path() / "run");
+  for (int i = 0; i < 6000 && slurp(rec / "session.jsonl").find("intervention_start") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  ::kill(run.pid, SIGKILL);
+  REQUIRE(wait_exit(run, 30) == -SIGKILL);
+  CHECK_FALSE(fs::exists(rec / "workspace.mp4"));  // never closed: no MP4 was written
+  REQUIRE(fs::exists(rec / "workspace.mkv"));
+  const auto times = aura::test::read_h5(rec / "signals.h5", "/video/workspace/t").values;  // flushed once a second
+  REQUIRE(times.size() > 50);
+  const int frames = decoded_frames(rec / "workspace.mkv");
+  INFO(frames << " frames decode, " << times.size() << " frame times flushed");
+  CHECK(frames >= static_cast<int>(times.size()) - 10);  // the twin's 10 fps: at most a second behind
+
+  const Process replay = start(AURA_HOST_EXE, replay_args(rec, tmp.path() / "replay"), tmp.path() / "replay");
+  REQUIRE(wait_exit(replay, 300) == 0);
+  const json summary = read_json(tmp.path() / "replay" / "summary.json");
+  CHECK(summary["cycles"].get<int>() >= frames - 1);
+  CHECK(summary["source"]["location"] == rec.string());
 }
 
 TEST_CASE("an unwritable --record folder is a clear error and the run goes on") {

@@ -1,20 +1,22 @@
 // aura/record/recorder.hpp -- the episode recorder (aura-host ... --record DIR; docs/recording.md).
 //
 // Writes an episode folder that `aura-host --source DIR` and `aura-eval` read as they are:
-//   workspace.mp4, wrist.mp4  each camera stream (VideoTrack: FFmpeg, mp4v), one file a stream
+//   workspace.mp4, wrist.mp4  each camera stream (VideoTrack: MPEG-4 part 2), one file a stream
+//                             (<stream>.mkv while recording)
 //   signals.h5                /robot/{t, joint_positions, joint_velocities, tcp_pose, gripper}
 //                             at the robot state rate, and /video/<stream>/t, the media time
 //                             of every frame in the MP4 (SignalFile)
 //   events.jsonl              the source's timed events (what --source DIR delivers again)
 //   session.jsonl             what happened in the run: world events, decisions, skill runs
 //                             as labeled intervention_start / intervention_end
-//   annotations.json          duration and the interventions (the skill runs), the format
+//   annotations.json          duration and the interventions (the skill runs and the teleoperator's labels), the format
 //                             aura-eval and --source read (docs/evaluation.md)
 //   summary.json              frames written and dropped per stream, robot samples, events,
 //                             and the error that stopped the recording, if one did
 // Durability: JSONL lines go to the kernel whole as they come; signals.h5 and
-// annotations.json are flushed / rewritten (tmp + rename) every flush period; the MP4s are
-// finalized by finish() (on the run's end, Ctrl-C and SIGTERM included).
+// annotations.json are flushed / rewritten (tmp + rename) every flush period; the videos are
+// Matroska flushed every packet while recording (a killed process leaves them readable up
+// to about the last second) and become MP4s in finish() (the run's end, Ctrl-C, SIGTERM).
 // Failures: the folder or a file that cannot be created throws from the constructor. Later,
 // a failed write, an encoder that cannot open, or less than min_free_bytes left on the disk
 // stops the recording (error(), logged once, in summary.json when it can still be written);

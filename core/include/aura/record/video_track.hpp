@@ -1,15 +1,19 @@
-// aura/record/video_track.hpp -- one camera stream written to an MP4 on its own thread.
+// aura/record/video_track.hpp -- one camera stream written to video on its own thread.
 //
 // push() hands a frame (copied: the source may reuse its buffer) and its media time to a
-// bounded queue; the track's thread encodes it through OpenCV's FFmpeg writer (fourcc mp4v,
-// the rate given), opened on the first frame with that frame's size (later frames of
+// bounded queue; the track's thread encodes it (MPEG-4 part 2, libavcodec, the rate given)
+// into `file` with the extension .mkv: Matroska, flushed every packet with a cluster a
+// second, so a killed process leaves a file FFmpeg reads up to about its last second. It is
+// opened on the first frame with that frame's size (rounded down to even; later frames of
 // another size are scaled to it). When the queue is full, push() either waits for room
 // (block_when_full: offline runs, where every frame must land) or drops the frame and counts
 // it (live runs: the cycle never waits for the encoder). take_timestamps() returns the media
 // times of the frames encoded since the last call, frame k of the file being the k-th time.
-// close() drains the queue and finalizes the file (the MP4 index is written then: a file not
-// closed is not readable). A writer that cannot open sets error() and drops everything
-// after; so does abort(), which the recorder calls when it stops recording.
+// close() drains the queue, closes the .mkv and rewrites it as `file` (MP4, no re-encoding,
+// frame k at k / fps: remux.hpp), removing the .mkv; when that fails the .mkv stays and
+// error() says so. A writer that cannot open sets error() and drops everything after; so
+// does abort(), which the recorder calls when it stops recording (what was written is still
+// finalized).
 // THREAD: push(), take_timestamps(), close(), abort() from any thread.
 #pragma once
 
@@ -23,10 +27,13 @@
 #include <thread>
 #include <vector>
 
+#include <memory>
+
 #include <opencv2/core.hpp>
-#include <opencv2/videoio.hpp>
 
 namespace aura::record {
+
+class MkvWriter;
 
 struct VideoTrackOptions {
   std::filesystem::path file;
@@ -60,6 +67,8 @@ class VideoTrack {
   };
   void run();
   void encode(Item& item);
+  std::filesystem::path recording_file() const;  // `file` with the extension .mkv
+  void finalize();
 
   VideoTrackOptions options_;
   mutable std::mutex mutex_;
@@ -69,7 +78,7 @@ class VideoTrack {
   std::uint64_t written_ = 0, dropped_ = 0;
   std::optional<std::string> error_;
   bool closing_ = false, aborted_ = false;
-  cv::VideoWriter writer_;  // the thread's
+  std::unique_ptr<MkvWriter> writer_;  // the thread's
   cv::Size size_;
   std::thread thread_;  // last: starts once the rest is built
 };
