@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <thread>
@@ -21,6 +22,15 @@
 #include "aura/task/loader.hpp"
 
 namespace aura::test {
+
+// A copy of the task folder `from` in `to` without its recorded episodes, for a run that
+// writes into its task (teach-in); returns `to`.
+inline std::filesystem::path copy_task_dir(const std::filesystem::path& from, const std::filesystem::path& to) {
+  for (const auto& entry : std::filesystem::directory_iterator(from))
+    if (entry.path().filename() != "episodes")
+      std::filesystem::copy(entry.path(), to / entry.path().filename(), std::filesystem::copy_options::recursive);
+  return to;
+}
 
 struct LiveApiRun {
   // `task_dir` loaded with `overrides` (--set style), run live from `source`; the API takes

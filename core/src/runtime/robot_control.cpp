@@ -105,7 +105,9 @@ CommandResult RobotControl::carry_out(const RobotCommand& c, double t, SkillDisp
       return refusal("stop_latched", describe(c) + " refused: " + *held +
                                          " holds robot commands until the operator recovers the robot (POST /api/robot/recover)");
   }
-  if (dispatcher.busy())
+  // A teach-in may come while the operator teleoperates: it saves where they brought the arm.
+  const bool teleoperated = dispatcher.busy() && dispatcher.current()->skill == kTeleopRunLabel;
+  if (dispatcher.busy() && (moves || !teleoperated))
     return refusal("robot_busy", describe(c) + " refused: the robot is running '" + dispatcher.current()->skill + "'");
   return moves ? move(c, t, dispatcher, ledger) : teach(c);
 }

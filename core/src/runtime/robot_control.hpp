@@ -4,7 +4,8 @@
 // The robot is the task's first skill executor of the "prog" plugin (the generated programs
 // are .prog text); without one every command is "not_supported". A move or gripper command
 // passes the gates -- no safety rule holds ("safety"), no stop is latched ("stop_latched"),
-// the robot is idle ("robot_busy") -- and then starts as a run of its generated program
+// the robot is idle ("robot_busy"; a teach-in may also come during teleoperation) -- and
+// then starts as a run of its generated program
 // (SkillDispatcher::start_program); the executor's refusal (the program's parse, joint
 // limits, reach, collision: AURA_INVALID_ARGUMENT) is "motion_refused", a robot that cannot
 // take it now (unavailable, a protective stop: AURA_BUSY) "robot_unavailable". A teach-in

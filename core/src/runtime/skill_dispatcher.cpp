@@ -127,8 +127,9 @@ const SkillRun& SkillDispatcher::start_program(plugin::SkillExecutorInstance& ex
                         t);
 }
 
-const SkillRun& SkillDispatcher::start_teleop(plugin::SkillExecutorInstance& executor, const std::string& label, double t) {
-  return start_operator(executor, label, {{"skill", label}, {"parameters", nlohmann::json::object()}, {"teleop", true}}, t);
+const SkillRun& SkillDispatcher::start_teleop(plugin::SkillExecutorInstance& executor, double t) {
+  return start_operator(executor, kTeleopRunLabel,
+                        {{"skill", kTeleopRunLabel}, {"parameters", nlohmann::json::object()}, {"teleop", true}}, t);
 }
 
 const SkillRun& SkillDispatcher::start_operator(plugin::SkillExecutorInstance& executor, const std::string& label,

@@ -8,8 +8,6 @@ namespace {
 
 using nlohmann::json;
 
-constexpr const char* kLabel = "operator:teleop";
-
 CommandResult refusal(std::string code, std::string message) {
   spdlog::warn("teleoperation refused ({}): {}", code, message);
   return {false, std::move(code), std::move(message)};
@@ -78,7 +76,7 @@ CommandResult TeleopControl::start(const Teleop& request, double t, SkillDispatc
     spdlog::info("teleoperation: '{}' cancelled first, as asked", skill);
   }
   try {
-    const SkillRun& run = dispatcher.start_teleop(*executor_, kLabel, t);
+    const SkillRun& run = dispatcher.start_teleop(*executor_, t);
     ledger.motion_started(run, t);
     run_.store(run.run);
   } catch (const plugin::PluginCallError& e) {
@@ -94,7 +92,7 @@ CommandResult TeleopControl::start(const Teleop& request, double t, SkillDispatc
 }
 
 void TeleopControl::finished(const SkillRun& run, double t) {
-  if (run_.load() == 0 || run.run != run_.load() || run.skill != kLabel) return;
+  if (run_.load() == 0 || run.run != run_.load() || run.skill != kTeleopRunLabel) return;
   run_.store(0);
   sessions_.push_back({{"run", run.run},
                        {"start", session_start_.value_or(run.start_t)},
@@ -111,7 +109,7 @@ void TeleopControl::sync(const SkillDispatcher& dispatcher, double t) {
   const std::uint64_t run = run_.load();
   if (run == 0 || (dispatcher.current() && dispatcher.current()->run == run)) return;
   for (auto it = dispatcher.finished().rbegin(); it != dispatcher.finished().rend(); ++it)
-    if (it->run == run && it->skill == kLabel) return finished(*it, t);
+    if (it->run == run && it->skill == kTeleopRunLabel) return finished(*it, t);
 }
 
 CommandResult TeleopControl::input(const TeleopMotion& motion) {

@@ -34,17 +34,10 @@ namespace {
 
 constexpr const char* kToken = "robot-token-0123456789abcdef";
 
-fs::path copy_task(const fs::path& to) {
-  const fs::path from = AURA_SOURCE_DIR "/tasks/hand_layup";
-  for (const auto& entry : fs::directory_iterator(from))
-    if (entry.path().filename() != "episodes") fs::copy(entry.path(), to / entry.path().filename(), fs::copy_options::recursive);
-  return to;
-}
-
 // The task is a copy (teach-in writes named_positions.json); the simulated arm is fast.
 struct Fixture {
   aura::test::TempDir scratch;
-  aura::test::LiveApiRun run{copy_task(scratch.path()).string(),
+  aura::test::LiveApiRun run{aura::test::copy_task_dir(AURA_SOURCE_DIR "/tasks/hand_layup", scratch.path()).string(),
                              {"workflow_config.monitors.perception.enabled=false",
                               "workflow_config.monitors.sound.enabled=false",
                               "workflow_config.decision_engine.mode=bt-only",

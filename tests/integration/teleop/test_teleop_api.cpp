@@ -2,18 +2,21 @@
 // perception and sound off, the bt-only engine, the prog executor's simulated UR5): the
 // controller switch is explicit and gated (busy robot, a latched stop), a twist streamed with
 // the deadman held moves the flange along it, a released deadman stops the arm at once, an
-// input stream that stops is caught by the executor's own clock, skills and robot commands
-// find the robot busy, and labeled interventions reach summary.json.
+// input stream that stops is caught by the executor's own clock, skills and robot moves
+// find the robot busy while a teach-in saves the pose, and labeled interventions reach
+// summary.json. The task is a copy (the teach-in writes named_positions.json).
 #include <catch2/catch.hpp>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "live_api_run.hpp"
+#include "temp_dir.hpp"
 
 namespace http = boost::beast::http;
 using nlohmann::json;
@@ -23,8 +26,10 @@ namespace {
 
 constexpr const char* kToken = "teleop-token-0123456789abcdef";
 
-aura::test::LiveApiRun& fixture() {
-  static aura::test::LiveApiRun run{AURA_SOURCE_DIR "/tasks/hand_layup",
+// A copy of the task: the teach-in case writes named_positions.json.
+struct Fixture {
+  aura::test::TempDir scratch;
+  aura::test::LiveApiRun run{aura::test::copy_task_dir(AURA_SOURCE_DIR "/tasks/hand_layup", scratch.path()).string(),
                                     {"workflow_config.monitors.perception.enabled=false",
                                      "workflow_config.monitors.sound.enabled=false",
                                      "workflow_config.decision_engine.mode=bt-only",
@@ -33,7 +38,11 @@ aura::test::LiveApiRun& fixture() {
                                      "workflow_config.skill_executors.prog.config.joint_acceleration=30"},
                                     "pattern:64x48@20:600",
                                     kToken};
-  return run;
+};
+
+aura::test::LiveApiRun& fixture() {
+  static Fixture f;
+  return f.run;
 }
 
 aura::test::ApiAnswer post(const std::string& target, const json& body) {
@@ -151,6 +160,21 @@ TEST_CASE("while teleoperated, skills and robot commands find the robot busy; a 
   CHECK(move.message().find("operator:teleop") != std::string::npos);
   teleop_off();
   CHECK(post("/api/teleop/end", json::object()).code() == "not_teleop");
+}
+
+TEST_CASE("a teach-in during teleoperation saves where the operator brought the arm") {
+  teleop_on();
+  stream(input(0.03, 0.0, 0.0, true), 400ms);
+  (void)post("/api/teleop/input", input(0.0, 0.0, 0.0, false));
+  const json pose = wait_for("/api/robot/pose", [](const json& p) { return p["joints"].is_array(); });
+  const auto taught = post("/api/robot/teach", {{"name", "teleop_taught"}});
+  REQUIRE(taught.status == 200);
+  std::ifstream in(fixture().task.dir / "named_positions.json");
+  const json saved = json::parse(in)["positions"]["teleop_taught"]["joints"];
+  REQUIRE(saved.size() == 6);
+  for (std::size_t i = 0; i < 6; ++i) CHECK(saved[i].get<double>() == Approx(pose["joints"][i].get<double>()).margin(1e-3));
+  CHECK(post("/api/robot/move", {{"position", "teleop_taught"}}).code() == "robot_busy");  // a move still is not
+  teleop_off();
 }
 
 TEST_CASE("a running skill is cancelled first only when asked") {

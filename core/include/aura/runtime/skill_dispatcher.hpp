@@ -42,6 +42,9 @@ struct SkillRun {
 
 const char* run_state_name(std::int32_t state);  // "running", "succeeded", ...
 
+// The name of a teleoperation run (an operator run: no skill, no intervention).
+inline constexpr const char* kTeleopRunLabel = "operator:teleop";
+
 class SkillDispatcher {
  public:
   // Throws std::runtime_error listing every skill whose executor is missing or does not
@@ -64,9 +67,9 @@ class SkillDispatcher {
   const SkillRun& start_program(plugin::SkillExecutorInstance& executor, const std::string& label,
                                 const std::vector<std::string>& lines, double t);
 
-  // Starts teleoperation on `executor` as the run `label` (invocation {"skill": label,
-  // "teleop": true}, docs/teleop.md); throws like start_program.
-  const SkillRun& start_teleop(plugin::SkillExecutorInstance& executor, const std::string& label, double t);
+  // Starts teleoperation on `executor` as the run kTeleopRunLabel (invocation {"skill":
+  // label, "teleop": true}, docs/teleop.md); throws like start_program.
+  const SkillRun& start_teleop(plugin::SkillExecutorInstance& executor, double t);
 
   // Polls the running run; returns it once when it has finished.
   std::optional<SkillRun> poll(double t);
