@@ -9,7 +9,8 @@
 // to save the arm's pose under a name (maintain {"action": "teach"}).
 // The runtime's gates, in this order (robot_control.hpp): the run has not ended, no safety
 // rule of the task holds (moves only), no operator stop is latched (moves only; POST
-// /api/robot/recover releases it), the robot is idle. THREAD: value types.
+// /api/robot/recover releases it), the robot is idle (a teach-in: or teleoperated). THREAD:
+// value types.
 #pragma once
 
 #include <optional>
