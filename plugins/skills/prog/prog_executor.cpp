@@ -209,7 +209,8 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     const std::string skill = inv["skill"].get<std::string>();
     if (inv.value("teleop", false)) return start_teleop(skill);
     json definition = inv.value("skill_definition", json());
-    if (!definition.is_object()) definition = find_skill(skill);
+    if (const json* found = definition.is_object() ? nullptr : prog::find_skill_entry(skills_, skill)) definition = *found;
+    if (!definition.is_object()) definition = json::object();
     const aura::task::SkillEntry entry = prog::resolve_skill(skills_, skill, definition);
     store_->refresh();  // a name taught or added by hand since the last run
 
@@ -308,11 +309,6 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
   }
 
  private:
-  json find_skill(const std::string& id) const {
-    const json* found = prog::find_skill_entry(skills_, id);
-    return found ? *found : json::object();
-  }
-
   // Teach-in (position_store.hpp): never while a program runs.
   json teach(const json& request) {
     if (interpreter_ && !act::is_terminal(interpreter_->state()))
@@ -328,11 +324,13 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     interpreter_.reset();
     current_run_ = ++last_run_;
     current_skill_ = label;
-    teleop_.emplace(current_run_, config_.teleop, config_.sim.limits, [this](const json& stop) {
+    const auto on_stop = [this](const json& stop) {
       host().info("prog: teleoperation stopped the arm: " + stop["reason"].get<std::string>());
       emit_evidence(json{{"events", json::array({stop})}});
       emit();  // the telemetry says so now, not at the next evidence period
-    });
+    };
+    teleop_.emplace(current_run_, config_.teleop, config_.sim.limits, on_stop,
+                    [this]() -> const act::CollisionChecker& { return checker_now(); });
     host().info("prog: run " + std::to_string(current_run_) + " is teleoperation ('" + label + "'): the arm follows teleop_input");
     // A live run steps the arm every control period of wall time while teleoperated, so a
     // lost input stream stops it within a period even without live_thread.
@@ -531,19 +529,20 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
       host().warn(std::string("prog: the host refused the evidence with ") + aura::sdk::status_name(s));
   }
 
+  // The task's collision checker with the held object as the gripper is now.
+  const act::CollisionChecker& checker_now() {
+    act::CollisionChecker& c = motions_->checker();
+    const auto& held = motions_->options().held_when_closed;
+    const bool closed = held && robot_->state().gripper > motions_->options().gripper_closed_threshold;
+    if (closed != c.scene().held.has_value()) c.set_held(closed ? held : std::nullopt);
+    return c;
+  }
+
   // Joint moves at run time (motion_guard.hpp): checked against the scene with the held
   // object as the gripper is now, planned round it when allowed; a planned path is logged
   // and emitted as robot evidence ("planned_path") before the arm takes it.
   act::JointMoveGuard planning_guard() {
-    auto guard = act::make_motion_guard(
-        [this]() -> const act::CollisionChecker& {
-          act::CollisionChecker& c = motions_->checker();
-          const auto& held = motions_->options().held_when_closed;
-          const bool closed = held && robot_->state().gripper > motions_->options().gripper_closed_threshold;
-          if (closed != c.scene().held.has_value()) c.set_held(closed ? held : std::nullopt);
-          return c;
-        },
-        config_.planning);
+    auto guard = act::make_motion_guard([this]() -> const act::CollisionChecker& { return checker_now(); }, config_.planning);
     return [this, guard = std::move(guard)](const act::Step& step, const act::Joints& from, const act::Joints& to,
                                             std::optional<bool> plan) {
       act::JointMove m = guard(step, from, to, plan);

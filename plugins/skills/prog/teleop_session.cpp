@@ -1,5 +1,6 @@
 #include "teleop_session.hpp"
 
+#include <cstdio>
 #include <stdexcept>
 
 namespace prog {
@@ -35,8 +36,8 @@ act::TeleopLimits read_teleop_limits(const json& block) {
 }
 
 TeleopSession::TeleopSession(std::uint64_t run, const act::TeleopLimits& limits, const act::JointLimits& joints,
-                             std::function<void(const json&)> on_stop)
-    : run_(run), controller_(limits, joints), on_stop_(std::move(on_stop)) {}
+                             std::function<void(const json&)> on_stop, CheckerFn checker)
+    : run_(run), controller_(limits, joints), on_stop_(std::move(on_stop)), checker_(std::move(checker)) {}
 
 void TeleopSession::input(const json& request, act::RobotBackend& robot, std::int64_t now_ns) {
   const json& twist = request.contains("twist") ? request["twist"] : json();
@@ -86,6 +87,13 @@ void TeleopSession::apply(const act::TeleopCommand& command, act::RobotBackend& 
       streaming_ = false;
       return;
     case act::TeleopCommand::Kind::velocity:
+      if (const auto hit = collision_ahead(command, robot)) {
+        if (!blocked_) stop(robot, *hit);
+        blocked_ = true;
+        streaming_ = false;
+        return;
+      }
+      blocked_ = false;
       (void)robot.speed_joints(command.velocity, command.acceleration);
       streaming_ = true;
       return;
@@ -93,6 +101,31 @@ void TeleopSession::apply(const act::TeleopCommand& command, act::RobotBackend& 
       stop(robot, command.reason);
       return;
   }
+}
+
+std::optional<std::string> TeleopSession::collision_ahead(const act::TeleopCommand& command,
+                                                         const act::RobotBackend& robot) const {
+  if (!checker_ || command.velocity.isZero(0.0)) return std::nullopt;
+  const act::Joints& q = robot.state().joints;
+  const double period = static_cast<double>(robot.control_period_ns()) * 1e-9;
+  const double a = command.acceleration > 0.0 ? command.acceleration : 1.0;
+  // The next period at this velocity and the braking from it, per joint.
+  const act::Joints ahead = q + command.velocity * period + command.velocity.cwiseProduct(command.velocity.cwiseAbs()) / (2.0 * a);
+  const act::CollisionChecker& checker = checker_();
+  const act::CollisionReport here = checker.check(q);
+  act::CollisionReport hit;
+  if (here.collides) {  // already in contact: only a motion that gains clearance
+    const act::CollisionReport there = checker.check(ahead);
+    if (there.clearance > here.clearance) return std::nullopt;
+    hit = there;
+  } else {
+    const act::SegmentReport segment = checker.check_segment(q, ahead);
+    if (!segment.collides) return std::nullopt;
+    hit = segment.closest;
+  }
+  char clearance[32];
+  std::snprintf(clearance, sizeof clearance, "%.3f", hit.clearance);
+  return "collision ahead: " + hit.body_a + " would reach " + hit.body_b + " (clearance " + clearance + " m)";
 }
 
 void TeleopSession::stop(act::RobotBackend& robot, const std::string& why) {

@@ -8,8 +8,13 @@
 // (aura/action/teleop_control.hpp) for the joint velocities and streams them to the backend
 // (speed_joints). A released deadman stops the arm in the call that carries it; an input
 // stream that stops (input_timeout_s) stops it in the first control period past the
-// timeout. Either stop leaves the run going: the next input with the deadman held moves
-// the arm again. The run ends when the host ends it (maintain {"action": "teleop_end"}:
+// timeout. Each velocity command is first checked against the task's collision scene
+// (when a checker is given): the joint-space line from the arm's joints over the next
+// period and the braking distance at that velocity; one that collides is not sent, the arm
+// is stopped ("collision ahead: ...") and stays stopped while the operator pushes on into
+// the obstacle, and a command away from it moves again (from a pose already in contact, one
+// whose end has more clearance). Every such stop leaves the run going: the next input with
+// the deadman held moves the arm again. The run ends when the host ends it (maintain {"action": "teleop_end"}:
 // succeeded) or cancels it (cancelled); the arm is stopped first in both cases.
 // THREAD: not thread-safe; the executor calls it under its own lock.
 #pragma once
@@ -21,6 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "aura/action/collision.hpp"
 #include "aura/action/robot_backend.hpp"
 #include "aura/action/teleop_control.hpp"
 #include "separation_guard.hpp"
@@ -34,8 +40,11 @@ class TeleopSession {
  public:
   // `on_stop` hears every stop the session makes, as a world event {"type": "teleop_stop",
   // "reason", "run"}.
+  // `checker` (may be empty: no collision check) gives the checker of the arm's scene as it
+  // is now (the held object when the gripper is closed).
+  using CheckerFn = std::function<const aura::action::CollisionChecker&()>;
   TeleopSession(std::uint64_t run, const aura::action::TeleopLimits& limits, const aura::action::JointLimits& joints,
-                std::function<void(const nlohmann::json&)> on_stop);
+                std::function<void(const nlohmann::json&)> on_stop, CheckerFn checker = {});
 
   std::uint64_t run() const { return run_; }
 
@@ -58,6 +67,9 @@ class TeleopSession {
 
  private:
   void apply(const aura::action::TeleopCommand& command, aura::action::RobotBackend& robot);
+  // Why `command` may not be sent (a collision within its lookahead), if it may not.
+  std::optional<std::string> collision_ahead(const aura::action::TeleopCommand& command,
+                                             const aura::action::RobotBackend& robot) const;
 
   std::uint64_t run_;
   aura::action::TeleopController controller_;
@@ -65,6 +77,8 @@ class TeleopSession {
   bool streaming_ = false;  // a velocity command is out
   std::string last_stop_;
   std::function<void(const nlohmann::json&)> on_stop_;
+  CheckerFn checker_;
+  bool blocked_ = false;  // stopped by a collision ahead; said once
 };
 
 }  // namespace prog

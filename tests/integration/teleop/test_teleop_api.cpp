@@ -35,7 +35,9 @@ struct Fixture {
                                      "workflow_config.decision_engine.mode=bt-only",
                                      "workflow_config.skill_executors.prog.config.evidence_rate_hz=50",
                                      "workflow_config.skill_executors.prog.config.joint_velocity=3.1",
-                                     "workflow_config.skill_executors.prog.config.joint_acceleration=30"},
+                                     "workflow_config.skill_executors.prog.config.joint_acceleration=30",
+                                     // below the base's plane too, so the table is what stops a push down
+                                     R"(workflow_config.skill_executors.prog.config.teleop={"workspace": {"min": [-0.9, -0.9, -0.6], "max": [0.9, 0.9, 1.0]}})"},
                                     "pattern:64x48@20:600",
                                     kToken};
 };
@@ -165,8 +167,9 @@ TEST_CASE("while teleoperated, skills and robot commands find the robot busy; a 
 TEST_CASE("a teach-in during teleoperation saves where the operator brought the arm") {
   teleop_on();
   stream(input(0.03, 0.0, 0.0, true), 400ms);
-  (void)post("/api/teleop/input", input(0.0, 0.0, 0.0, false));
-  const json pose = wait_for("/api/robot/pose", [](const json& p) { return p["joints"].is_array(); });
+  (void)post("/api/teleop/input", input(0.03, 0.0, 0.0, false));
+  std::this_thread::sleep_for(300ms);  // the telemetry of the stopped arm
+  const json pose = get("/api/robot/pose");
   const auto taught = post("/api/robot/teach", {{"name", "teleop_taught"}});
   REQUIRE(taught.status == 200);
   std::ifstream in(fixture().task.dir / "named_positions.json");
@@ -185,6 +188,39 @@ TEST_CASE("a running skill is cancelled first only when asked") {
   CHECK(refused.message().find("cancel_running") != std::string::npos);
   REQUIRE(post("/api/teleop/start", {{"cancel_running", true}}).status == 200);
   wait_for("/api/teleop", [](const json& t) { return t["active"].get<bool>(); });
+  teleop_off();
+}
+
+TEST_CASE("a push down onto the workplace table stops the arm before it; pushing on does not move it, up does") {
+  REQUIRE(post("/api/robot/move", {{"position", "mold_above"}}).status == 200);
+  std::ifstream positions(fixture().task.dir / "named_positions.json");
+  const json target = json::parse(positions)["positions"]["mold_above"]["joints"];
+  wait_for("/api/robot/pose", [&](const json& p) {
+    if (p["busy"].get<bool>() || !p["joints"].is_array()) return false;
+    for (std::size_t i = 0; i < 6; ++i)
+      if (std::abs(p["joints"][i].get<double>() - target[i].get<double>()) > 1e-3) return false;
+    return true;
+  });
+  teleop_on();
+  const auto start = tcp(get("/api/robot/pose"));
+  json state;
+  for (int i = 0; i < 300; ++i) {  // at most 6 s at 0.1 m/s
+    REQUIRE(post("/api/teleop/input", input(0.0, 0.0, -0.1, true)).status == 200);
+    std::this_thread::sleep_for(20ms);
+    state = get("/api/teleop");
+    if (state["arm"].is_object() && state["arm"].value("last_stop", std::string()).rfind("collision ahead", 0) == 0) break;
+  }
+  INFO(state.dump());
+  REQUIRE(state["arm"].value("last_stop", std::string()).rfind("collision ahead: ", 0) == 0);
+  std::this_thread::sleep_for(100ms);
+  const auto stopped = tcp(get("/api/robot/pose"));
+  CHECK(start[2] - stopped[2] > 0.02);  // it went down first
+  stream(input(0.0, 0.0, -0.1, true), 300ms);
+  std::this_thread::sleep_for(100ms);
+  CHECK(tcp(get("/api/robot/pose"))[2] == Approx(stopped[2]).margin(1e-6));
+  stream(input(0.0, 0.0, 0.05, true), 400ms);
+  CHECK(tcp(wait_for("/api/robot/pose", [&](const json& p) { return tcp(p)[2] > stopped[2] + 0.005; }))[2] > stopped[2]);
+  (void)post("/api/teleop/input", input(0.0, 0.0, 0.0, false));
   teleop_off();
 }
 
