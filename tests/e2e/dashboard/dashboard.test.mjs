@@ -14,7 +14,8 @@
 //      under a name (a duplicate is refused) and a move to the taught name comes back to it.
 //   6. the teleoperation panel: Take the arm switches the mode, holding the deadman button
 //      with W held moves the flange along +x, letting go of the deadman stops the arm at
-//      once (the TCP stays put), a label opens and closes, Give it back ends it.
+//      once (the TCP stays put), G closes and opens the gripper, a label opens and closes,
+//      Give it back ends it.
 //   The pattern run uses a copy of the task folder, so teach-in writes there.
 // B. the default source, the workspace twin (a simulated operator doing the task, 4x real
 //   time): the DAG advances by itself, the engine's own decision appears with its trace,
@@ -275,6 +276,17 @@ async function teleopPanel(page) {
     if (Math.abs(a[1] - before[1]) > 0.01 || Math.abs(a[2] - before[2]) > 0.01)
       throw new Error(`the flange left the x axis: ${JSON.stringify(before)} -> ${JSON.stringify(a)}`);
     if (b.some((v, i) => Math.abs(v - a[i]) > 1e-6)) throw new Error(`the arm moved after the release: ${a} -> ${b}`);
+  });
+
+  await step("G with the deadman held closes the gripper, and again opens it", async () => {
+    const box = await page.locator("#teleop-deadman").boundingBox();
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    await page.mouse.down();
+    await page.keyboard.press("g");
+    await page.waitForFunction(() => Number(document.querySelector("#robot-gripper").dataset.gripper) > 0.99);
+    await page.keyboard.press("g");
+    await page.waitForFunction(() => Number(document.querySelector("#robot-gripper").dataset.gripper) < 0.01);
+    await page.mouse.up();
   });
 
   await step("a label opens and closes an intervention; Give it back ends teleoperation", async () => {

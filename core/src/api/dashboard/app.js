@@ -436,7 +436,7 @@ function initControl() {
 
 // ---- teleoperation (docs/teleop.md): the controller switch, a held deadman, twists from the
 // keyboard or a gamepad streamed to POST /api/teleop/input, and the labels ---------------
-const teleop = { active: false, held: false, sent: false, keys: new Set(), timer: null };
+const teleop = { active: false, held: false, sent: false, keys: new Set(), timer: null, gripper: null };
 const TELEOP_KEYS = { w: [0, 1], s: [0, -1], a: [1, 1], d: [1, -1], r: [2, 1], f: [2, -1] };  // axis, sign
 
 function gamepad() {
@@ -464,7 +464,12 @@ function teleopHeld() {
 
 function sendTeleop(deadman) {
   const headers = { ...authHeaders(), "Content-Type": "application/json" };
-  const body = JSON.stringify({ twist: deadman ? teleopTwist() : [0, 0, 0, 0, 0, 0], deadman });
+  const input = { twist: deadman ? teleopTwist() : [0, 0, 0, 0, 0, 0], deadman };
+  if (deadman && teleop.gripper !== null) {  // G toggled the gripper: sent once, with the deadman held
+    input.gripper = teleop.gripper;
+    teleop.gripper = null;
+  }
+  const body = JSON.stringify(input);
   return fetch("/api/teleop/input", { method: "POST", headers, body }).catch(() => {});
 }
 
@@ -514,6 +519,10 @@ function initTeleop() {
     if (typing(e)) return;
     if (e.key === " ") { e.preventDefault(); holdDeadman(true); }
     else if (TELEOP_KEYS[e.key.toLowerCase()]) teleop.keys.add(e.key.toLowerCase());
+    else if (e.key.toLowerCase() === "g" && !e.repeat) {
+      const closed = Number($("#robot-gripper").dataset.gripper) > 0.5;
+      teleop.gripper = closed ? 0 : 1;
+    }
   });
   document.addEventListener("keyup", (e) => {
     if (e.key === " ") holdDeadman(false);
