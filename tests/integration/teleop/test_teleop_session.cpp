@@ -111,10 +111,12 @@ TEST_CASE("a SpaceMouse-teleoperated, labeled session records an episode that re
   std::this_thread::sleep_for(400ms);
   const auto moved = s.tcp();
   INFO("moved by " << moved[0] - start[0] << " " << moved[1] - start[1] << " " << moved[2] - start[2]);
-  // 0.1 m/s for 1 s of wall time; the twin's clock (paced at 1x) may run slower than the
-  // wall under a sanitizer, so the lower bound only says it clearly moved.
+  // 0.1 m/s for 1 s of wall time (1.4 s to this reading). The twin's clock, paced at 1x,
+  // may run slower or catch up faster than the wall under a sanitizer (0.137 m was seen
+  // there), so the bounds say it clearly moved, and at about the SpaceMouse's scale rather
+  // than the executor's 0.25 m/s maximum.
   CHECK(moved[0] - start[0] > 0.02);
-  CHECK(moved[0] - start[0] < 0.12);
+  CHECK(moved[0] - start[0] < 0.2);
   CHECK(std::abs(moved[1] - start[1]) < 0.01);
   CHECK(std::abs(moved[2] - start[2]) < 0.01);
 
