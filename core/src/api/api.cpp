@@ -54,18 +54,6 @@ std::variant<json, Reply> body_object(const Request& request) {
   return body;
 }
 
-std::optional<Reply> only_keys(const json& body, std::initializer_list<std::string_view> allowed) {
-  for (const auto& [key, value] : body.items()) {
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-      std::string expected;
-      for (auto a : allowed) expected += (expected.empty() ? "" : ", ") + std::string(a);
-      return error_reply(400, "malformed_body", "unknown field \"" + key + "\" in the body; expected only: " +
-                                                    (expected.empty() ? "nothing" : expected));
-    }
-  }
-  return std::nullopt;
-}
-
 // A parameter the skill does not declare in parameter_kinds (what a caller may set) is
 // refused, naming the ones it takes.
 std::optional<Reply> unknown_parameter(const task::Skill& skill, const json& parameters) {
@@ -162,6 +150,18 @@ Reply wrong_method(std::string_view path, std::string_view allow) {
 }
 
 }  // namespace
+
+std::optional<Reply> only_keys(const json& body, std::initializer_list<std::string_view> allowed) {
+  for (const auto& [key, value] : body.items()) {
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      std::string expected;
+      for (auto a : allowed) expected += (expected.empty() ? "" : ", ") + std::string(a);
+      return error_reply(400, "malformed_body", "unknown field \"" + key + "\" in the body; expected only: " +
+                                                    (expected.empty() ? "nothing" : expected));
+    }
+  }
+  return std::nullopt;
+}
 
 Reply error_reply(unsigned status, std::string_view code, std::string_view message) {
   return json_reply({{"error", {{"code", std::string(code)}, {"message", std::string(message)}}}}, status);

@@ -1,7 +1,6 @@
 #include "robot_api.hpp"
 
 #include <algorithm>
-#include <initializer_list>
 #include <string>
 
 namespace aura::api {
@@ -16,17 +15,6 @@ constexpr std::size_t kMaxNameChars = 64;
 Reply bad(const std::string& message) { return error_reply(400, "malformed_body", message); }
 
 std::string found(const json& value) { return value.dump(-1, ' ', false, json::error_handler_t::replace); }
-
-std::optional<Reply> unknown_key(const json& body, std::initializer_list<const char*> allowed) {
-  for (const auto& item : body.items()) {
-    const std::string& key = item.key();  // not a structured binding: clang 14's lambdas cannot capture those
-    if (std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) continue;
-    std::string expected;
-    for (const char* a : allowed) expected += (expected.empty() ? "" : ", ") + std::string(a);
-    return bad("unknown field \"" + key + "\" in the body; expected only: " + expected);
-  }
-  return std::nullopt;
-}
 
 // A position name as the program language reads one (letters, digits, _ - .).
 std::optional<Reply> check_name(const json& name, const char* field) {
@@ -64,7 +52,7 @@ std::optional<Reply> read_speed(const json& body, RobotCommand& c) {
 }  // namespace
 
 RobotBody move_body(const json& body) {
-  if (auto wrong = unknown_key(body, {"position", "linear", "pose", "joints", "speed"})) return *wrong;
+  if (auto wrong = only_keys(body, {"position", "linear", "pose", "joints", "speed"})) return *wrong;
   const int targets = int(body.contains("position")) + int(body.contains("pose")) + int(body.contains("joints"));
   if (targets != 1)
     return bad("give exactly one target: \"position\" (a named position), \"pose\" ({\"position\": [x, y, z], "
@@ -95,7 +83,7 @@ RobotBody move_body(const json& body) {
 }
 
 RobotBody gripper_body(const json& body) {
-  if (auto wrong = unknown_key(body, {"action", "closure", "speed"})) return *wrong;
+  if (auto wrong = only_keys(body, {"action", "closure", "speed"})) return *wrong;
   RobotCommand c;
   c.kind = RobotCommand::Kind::gripper;
   if (auto wrong = read_speed(body, c)) return *wrong;
@@ -115,7 +103,7 @@ RobotBody gripper_body(const json& body) {
 }
 
 RobotBody teach_body(const json& body) {
-  if (auto wrong = unknown_key(body, {"name", "replace"})) return *wrong;
+  if (auto wrong = only_keys(body, {"name", "replace"})) return *wrong;
   RobotCommand c;
   c.kind = RobotCommand::Kind::teach;
   if (auto wrong = check_name(body.contains("name") ? body["name"] : json(), "name")) return *wrong;

@@ -11,20 +11,8 @@ using runtime::Teleop;
 
 Reply bad(const std::string& message) { return error_reply(400, "malformed_body", message); }
 
-std::optional<Reply> only(const json& body, std::initializer_list<const char*> allowed) {
-  for (const auto& item : body.items()) {
-    bool known = false;
-    for (const char* a : allowed) known = known || item.key() == a;
-    if (known) continue;
-    std::string expected;
-    for (const char* a : allowed) expected += (expected.empty() ? "" : ", ") + std::string(a);
-    return bad("unknown field \"" + item.key() + "\" in the body; expected only: " + (expected.empty() ? "none" : expected));
-  }
-  return std::nullopt;
-}
-
 std::variant<runtime::TeleopMotion, Reply> motion_of(const json& body) {
-  if (auto wrong = only(body, {"twist", "deadman", "gripper"})) return *wrong;
+  if (auto wrong = only_keys(body, {"twist", "deadman", "gripper"})) return *wrong;
   runtime::TeleopMotion m;
   const json twist = body.value("twist", json());
   if (!twist.is_array() || twist.size() != 6)
@@ -65,16 +53,16 @@ std::variant<runtime::Command, Reply> teleop_post(std::string_view path, const j
   Teleop request;
   request.origin = origin;
   if (path == "/api/teleop/start") {
-    if (auto wrong = only(body, {"cancel_running"})) return *wrong;
+    if (auto wrong = only_keys(body, {"cancel_running"})) return *wrong;
     const json cancel = body.value("cancel_running", json(false));
     if (!cancel.is_boolean()) return bad("\"cancel_running\" must be true or false, found " + cancel.dump());
     request.kind = Teleop::Kind::start;
     request.cancel_running = cancel.get<bool>();
   } else if (path == "/api/teleop/end") {
-    if (auto wrong = only(body, {})) return *wrong;
+    if (auto wrong = only_keys(body, {})) return *wrong;
     request.kind = Teleop::Kind::end;
   } else {
-    if (auto wrong = only(body, {"skill", "end"})) return *wrong;
+    if (auto wrong = only_keys(body, {"skill", "end"})) return *wrong;
     const bool end = body.contains("end");
     if (end == body.contains("skill"))
       return bad("give either \"skill\": the task skill whose intervention starts, or \"end\": true");

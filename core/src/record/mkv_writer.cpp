@@ -1,9 +1,10 @@
 #include "mkv_writer.hpp"
 
+#include "libav_text.hpp"
+
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
-#include <libavutil/error.h>
 #include <libavutil/imgutils.h>
 }
 
@@ -12,16 +13,6 @@ extern "C" {
 #include <opencv2/imgproc.hpp>
 
 namespace aura::record {
-
-namespace {
-
-std::string av_text(int code) {
-  char buffer[AV_ERROR_MAX_STRING_SIZE] = {};
-  av_strerror(code, buffer, sizeof buffer);
-  return buffer;
-}
-
-}  // namespace
 
 struct MkvWriter::State {
   std::filesystem::path file;

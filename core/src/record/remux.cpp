@@ -1,9 +1,10 @@
 #include "remux.hpp"
 
+#include "libav_text.hpp"
+
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
-#include <libavutil/error.h>
 #include <libavutil/mathematics.h>
 }
 
@@ -13,12 +14,6 @@ extern "C" {
 namespace aura::record {
 
 namespace {
-
-std::string av_text(int code) {
-  char buffer[AV_ERROR_MAX_STRING_SIZE] = {};
-  av_strerror(code, buffer, sizeof buffer);
-  return buffer;
-}
 
 struct InputCloser {
   void operator()(AVFormatContext* c) const { avformat_close_input(&c); }

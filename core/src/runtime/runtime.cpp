@@ -254,7 +254,7 @@ struct Runtime::State {
     scheduler.release_deferred(t);
     services.take_finished_runs();  // status() is the truth; the report only says "poll now"
     const std::optional<SkillRun> done = dispatcher.poll(t);
-    if (done) run_ended(*done, t);
+    if (done) ledger.finished(*done, t);
     robot_control.tick(t, !dispatcher.busy());
     for (const auto& record : services.take_evidence_log()) outputs.evidence(record.to_json());
     world.commit_cycle(n, t);
@@ -342,8 +342,9 @@ struct Runtime::State {
   void finish(RunResult& result, std::uint64_t cycles) {
     // The robot first: nothing below (joining background calls, stopping monitors) may
     // keep it moving.
-    if (auto cancelled = dispatcher.cancel(last_t, "run ended")) run_ended(*cancelled, last_t);
+    if (auto cancelled = dispatcher.cancel(last_t, "run ended")) ledger.finished(*cancelled, last_t);
     control.set_teleop_handler({});
+    teleop.sync(dispatcher, last_t);
     teleop.finish(last_t);
     report.set_teleop(teleop.summary());
     record_stops(last_t);
@@ -391,11 +392,6 @@ struct Runtime::State {
     return result;
   }
 
-  void run_ended(const SkillRun& run, double t) {
-    ledger.finished(run, t);
-    teleop.finished(run, t);
-  }
-
   // Why no motion may start now: a safety rule that holds, else a safety-critical monitor
   // that is degraded.
   std::optional<std::string> motion_refusal() const {
@@ -406,7 +402,7 @@ struct Runtime::State {
 
   CommandResult command(const StopRobot&, double t) {
     if (auto cancelled = dispatcher.cancel(t, "stopped by the operator")) {
-      run_ended(*cancelled, t);
+      ledger.finished(*cancelled, t);
       return {true, "ok", "stopped '" + cancelled->skill + "'"};
     }
     return {true, "ok", "the robot was idle"};

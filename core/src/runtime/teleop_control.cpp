@@ -27,6 +27,7 @@ TeleopControl::TeleopControl(const task::Task& task, const std::vector<plugin::S
 
 CommandResult TeleopControl::carry_out(const Teleop& request, double t, SkillDispatcher& dispatcher, SkillLedger& ledger,
                                        const std::optional<std::string>& safety, const std::optional<std::string>& latched) {
+  sync(dispatcher, t);  // a stop earlier in this cycle may have ended the run
   switch (request.kind) {
     case Teleop::Kind::start: return start(request, t, dispatcher, ledger, safety, latched);
     case Teleop::Kind::end: {

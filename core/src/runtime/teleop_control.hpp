@@ -43,10 +43,8 @@ class TeleopControl {
   CommandResult carry_out(const Teleop& request, double t, SkillDispatcher& dispatcher, SkillLedger& ledger,
                           const std::optional<std::string>& safety, const std::optional<std::string>& latched);
 
-  // A run the dispatcher finished (polled or cancelled): the teleoperation run ends here.
-  void finished(const SkillRun& run, double t);
-  // Once a cycle: a teleoperation run that something else ended (an ABORT, a safety rule)
-  // ends here too.
+  // Once a cycle and at the run's end: a teleoperation run the dispatcher no longer runs
+  // (ended, polled finished, cancelled by a stop, an ABORT or a safety rule) ends here.
   void sync(const SkillDispatcher& dispatcher, double t);
 
   CommandResult input(const TeleopMotion& motion);
@@ -59,6 +57,7 @@ class TeleopControl {
  private:
   CommandResult start(const Teleop& request, double t, SkillDispatcher& dispatcher, SkillLedger& ledger,
                       const std::optional<std::string>& safety, const std::optional<std::string>& latched);
+  void finished(const SkillRun& run, double t);
   CommandResult label_start(const Teleop& request, double t);
   CommandResult label_end(const Teleop& request, double t, const std::string& closed_by);
   void publish(nlohmann::json event, double t);

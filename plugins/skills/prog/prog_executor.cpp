@@ -209,8 +209,10 @@ class ProgExecutor final : public aura::sdk::SkillExecutor {
     const std::string skill = inv["skill"].get<std::string>();
     if (inv.value("teleop", false)) return start_teleop(skill);
     json definition = inv.value("skill_definition", json());
-    if (const json* found = definition.is_object() ? nullptr : prog::find_skill_entry(skills_, skill)) definition = *found;
-    if (!definition.is_object()) definition = json::object();
+    if (!definition.is_object()) {
+      const json* found = prog::find_skill_entry(skills_, skill);
+      definition = found ? *found : json::object();
+    }
     const aura::task::SkillEntry entry = prog::resolve_skill(skills_, skill, definition);
     store_->refresh();  // a name taught or added by hand since the last run
 

@@ -112,16 +112,13 @@ std::optional<std::string> TeleopSession::collision_ahead(const act::TeleopComma
   // The next period at this velocity and the braking from it, per joint.
   const act::Joints ahead = q + command.velocity * period + command.velocity.cwiseProduct(command.velocity.cwiseAbs()) / (2.0 * a);
   const act::CollisionChecker& checker = checker_();
-  const act::CollisionReport here = checker.check(q);
-  act::CollisionReport hit;
-  if (here.collides) {  // already in contact: only a motion that gains clearance
+  const act::SegmentReport segment = checker.check_segment(q, ahead);  // its first sample is q itself
+  if (!segment.collides) return std::nullopt;
+  act::CollisionReport hit = segment.closest;
+  if (segment.t == 0.0) {  // already in contact: only a motion that gains clearance
     const act::CollisionReport there = checker.check(ahead);
-    if (there.clearance > here.clearance) return std::nullopt;
+    if (there.clearance > hit.clearance) return std::nullopt;
     hit = there;
-  } else {
-    const act::SegmentReport segment = checker.check_segment(q, ahead);
-    if (!segment.collides) return std::nullopt;
-    hit = segment.closest;
   }
   char clearance[32];
   std::snprintf(clearance, sizeof clearance, "%.3f", hit.clearance);

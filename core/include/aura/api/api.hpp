@@ -17,6 +17,7 @@
 #include <future>
 #include <memory>
 #include <mutex>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -71,6 +72,8 @@ inline constexpr std::string_view kReadCookie = "aura_read";
 
 // The JSON error body and reply.
 Reply error_reply(unsigned status, std::string_view code, std::string_view message);
+// 400 malformed_body naming the first key of `body` not in `allowed` and the ones allowed.
+std::optional<Reply> only_keys(const nlohmann::json& body, std::initializer_list<std::string_view> allowed);
 // 401 with WWW-Authenticate; the message says whether the header was missing or wrong.
 Reply unauthorized_reply(std::string_view authorization);
 // A queued command's outcome: 200 when ok, else 404 / 409 / 422 / 500 by its code.
