@@ -6,7 +6,8 @@
 // Started by the host with the command channel on fd 3, the service channel on fd 4 and
 // the frame memfd on fd 5 (aura/plugin/isolation_protocol.hpp). It loads and negotiates
 // the unmodified .so as the host would (load_plugin_library), answers a Hello describing
-// it, then runs the host's commands against one MonitorInstance whose host services are
+// it, then runs the host's commands against one instance of its kind (monitor, skill
+// executor, decision engine) whose host services are
 // forwarded back over the service channel. It exits when the command channel closes: at
 // the host's request, or when the host is gone -- a watcher thread sees the hang-up even
 // while the plugin is stuck in a call. (Not PR_SET_PDEATHSIG: it fires when the host
@@ -105,27 +106,39 @@ class Runner {
     try {
       switch (m.op) {
         case Op::create:
-          instance_ = std::make_unique<aura::plugin::MonitorInstance>(plugin_, instance_name_,
-                                                                      nlohmann::json::parse(m.body), services_);
+          create(nlohmann::json::parse(m.body));
           return reply(AURA_OK, {});
         case Op::destroy:
+          monitor_ = nullptr;
+          executor_ = nullptr;
+          engine_ = nullptr;
           instance_.reset();
           reply(AURA_OK, {});
           return false;
-        case Op::start:
-          need().start();
-          return reply(AURA_OK, {});
-        case Op::stop:
-          need().stop();
-          return reply(AURA_OK, {});
-        case Op::on_frame:
-          return on_frame(m.body);
-        case Op::on_event:
-          need().on_event(m.body);
-          return reply(AURA_OK, {});
+        case Op::start: need(monitor_).start(); return reply(AURA_OK, {});
+        case Op::stop: need(monitor_).stop(); return reply(AURA_OK, {});
+        case Op::on_frame: return on_frame(m.body);
+        case Op::on_event: need(monitor_).on_event(m.body); return reply(AURA_OK, {});
         case Op::capabilities: {
-          const auto caps = need().capabilities();
+          const auto caps = need(monitor_).capabilities();
           return reply(AURA_OK, caps ? caps->dump() : std::string());
+        }
+        case Op::served: return reply(AURA_OK, need(executor_).served().dump());
+        case Op::skill_start: {
+          const std::uint64_t run = need(executor_).start(m.body);
+          return reply(AURA_OK, {}, static_cast<std::int64_t>(run));
+        }
+        case Op::skill_status: return status(static_cast<std::uint64_t>(m.a));
+        case Op::skill_cancel: need(executor_).cancel(static_cast<std::uint64_t>(m.a)); return reply(AURA_OK, {});
+        case Op::maintain: {
+          const auto answer = need(executor_).maintain(nlohmann::json::parse(m.body));
+          return answer ? reply(AURA_OK, answer->dump()) : reply(AURA_NOT_SUPPORTED, "maintain is not offered");
+        }
+        case Op::decide: return reply(AURA_OK, need(engine_).decide(m.body));
+        case Op::reset: need(engine_).reset(); return reply(AURA_OK, {});
+        case Op::describe: {
+          const auto text = need(engine_).describe(m.body);
+          return text ? reply(AURA_OK, *text) : reply(AURA_NOT_SUPPORTED, "describe is not offered");
         }
         default:
           return reply(AURA_INVALID_ARGUMENT, "unknown command " + std::to_string(static_cast<std::uint32_t>(m.op)));
@@ -138,13 +151,47 @@ class Runner {
   }
 
  private:
-  aura::plugin::MonitorInstance& need() {
-    if (!instance_) throw std::runtime_error("the runner holds no instance (create first)");
-    return *instance_;
+  // The one instance of the runner, of its plugin's kind.
+  void create(const nlohmann::json& config) {
+    using aura::plugin::Kind;
+    switch (plugin_->info().kind) {
+      case Kind::monitor: {
+        auto m = std::make_unique<aura::plugin::MonitorInstance>(plugin_, instance_name_, config, services_);
+        monitor_ = m.get();
+        instance_ = std::move(m);
+        break;
+      }
+      case Kind::skill_executor: {
+        auto e = std::make_unique<aura::plugin::SkillExecutorInstance>(plugin_, instance_name_, config, services_);
+        executor_ = e.get();
+        instance_ = std::move(e);
+        break;
+      }
+      case Kind::decision_engine: {
+        auto e = std::make_unique<aura::plugin::DecisionEngineInstance>(plugin_, instance_name_, config, services_);
+        engine_ = e.get();
+        instance_ = std::move(e);
+        break;
+      }
+    }
   }
 
-  static bool reply(aura_status status, const std::string& body) {
-    return wire::send(wire::kCommandFd, Op::result, status, 0, body);
+  template <class T>
+  static T& need(T* instance) {
+    if (!instance) throw std::runtime_error("the runner holds no instance of that kind (create first)");
+    return *instance;
+  }
+
+  static bool reply(aura_status status, const std::string& body, std::int64_t b = 0) {
+    return wire::send(wire::kCommandFd, Op::result, status, b, body);
+  }
+
+  bool status(std::uint64_t run) {
+    const aura::plugin::RunStatus s = need(executor_).status(run);
+    std::string body(sizeof(double), '\0');
+    std::memcpy(body.data(), &s.progress, sizeof(double));
+    body += s.message;
+    return reply(AURA_OK, body, s.state);
   }
 
   bool on_frame(const std::string& body) {
@@ -173,14 +220,17 @@ class Runner {
     v.sequence = meta.sequence;
     v.stream = std::string_view(body).substr(sizeof meta);
     v.data = static_cast<const std::uint8_t*>(map_);
-    need().on_frame(v);
+    need(monitor_).on_frame(v);
     return reply(AURA_OK, {});
   }
 
   std::shared_ptr<const aura::plugin::LoadedPlugin> plugin_;
   std::string instance_name_;
   RemoteServices services_;
-  std::unique_ptr<aura::plugin::MonitorInstance> instance_;
+  std::unique_ptr<aura::plugin::Instance> instance_;
+  aura::plugin::MonitorInstance* monitor_ = nullptr;  // the instance, by kind
+  aura::plugin::SkillExecutorInstance* executor_ = nullptr;
+  aura::plugin::DecisionEngineInstance* engine_ = nullptr;
   void* map_ = nullptr;
   std::size_t mapped_ = 0;
 };
@@ -188,13 +238,16 @@ class Runner {
 nlohmann::json describe(const aura::plugin::LoadedPlugin& plugin) {
   const auto& info = plugin.info();
   const auto& m = plugin.monitor();
+  const auto& e = plugin.skill_executor();
+  const auto& d = plugin.decision_engine();
   const int kind = info.kind == aura::plugin::Kind::monitor          ? AURA_KIND_MONITOR
                    : info.kind == aura::plugin::Kind::skill_executor ? AURA_KIND_SKILL_EXECUTOR
                                                                      : AURA_KIND_DECISION_ENGINE;
   return {{"name", info.name},       {"version", info.version},        {"description", info.description},
           {"kind", kind},            {"abi_major", info.abi_major},    {"abi_minor", info.abi_minor},
           {"sdk_abi_minor", info.sdk_abi_minor}, {"path", info.path.string()}, {"config_schema", info.config_schema},
-          {"has_on_event", m.on_event != nullptr}, {"has_capabilities", m.capabilities != nullptr}};
+          {"has_on_event", m.on_event != nullptr}, {"has_capabilities", m.capabilities != nullptr},
+          {"has_maintain", e.maintain != nullptr}, {"has_describe", d.describe != nullptr}};
 }
 
 // Ends the process when the host's end of the command channel closes.

@@ -50,7 +50,7 @@ class Proxy {
   }
 
   // A command to the runner; a runner that is down is restarted first when it is due.
-  aura_status command(wire::Op op, std::int64_t a, const std::string& body, std::string* answer, const char* what) {
+  aura_status command(wire::Op op, std::int64_t a, const std::string& body, wire::Message* answer, const char* what) {
     if (!runner_ && !restart(what)) return AURA_ERROR;
     return call(op, a, body, answer, what, isolation_.deadline_s);
   }
@@ -72,7 +72,9 @@ class Proxy {
   bool down() const { return !runner_; }
   void set_started(bool started) { started_ = started; }
   const std::string& last_error() const { return last_error_; }
-  std::string& capabilities_text() { return capabilities_; }
+  // What a call's answer lends the plugin's caller until the next call (plugin.h OWNERSHIP:
+  // valid until the next call into the instance).
+  std::string& kept_text() { return kept_; }
 
   IsolationState state() const {
     std::lock_guard lock(state_mutex_);
@@ -98,7 +100,7 @@ class Proxy {
   }
 
  private:
-  aura_status call(wire::Op op, std::int64_t a, const std::string& body, std::string* answer, const char* what,
+  aura_status call(wire::Op op, std::int64_t a, const std::string& body, wire::Message* answer, const char* what,
                    double deadline_s) {
     wire::Message m;
     int status = 0;
@@ -125,9 +127,10 @@ class Proxy {
                      ", over its memory_limit_mb of " + seconds(*isolation_.memory_limit_mb) + "; it was killed");
       }
     }
-    if (m.a != AURA_OK) last_error_ = m.body;
-    else if (answer) *answer = m.body;
-    return static_cast<aura_status>(m.a);
+    const auto answered = static_cast<aura_status>(m.a);
+    if (answered != AURA_OK) last_error_ = m.body;
+    else if (answer) *answer = std::move(m);
+    return answered;
   }
 
   aura_status fault(const std::string& reason) {
@@ -200,7 +203,7 @@ class Proxy {
   std::unique_ptr<RunnerProcess> runner_;
   bool started_ = false;
   std::string last_error_;
-  std::string capabilities_;
+  std::string kept_;
   mutable std::mutex state_mutex_;  // state_ and next_restart_: read from other threads
   IsolationState state_;
   Clock::time_point next_restart_{};
@@ -303,14 +306,115 @@ aura_status proxy_on_event(aura_instance* self, aura_string_view event_json) noe
   }
 }
 
+// A command whose answer's body is lent to the caller (kept until the next call).
+aura_string_view kept_answer(Proxy& p, wire::Op op, std::int64_t a, const std::string& body, const char* what) {
+  wire::Message m;
+  if (p.command(op, a, body, &m, what) != AURA_OK) return aura_string_view{nullptr, 0};
+  p.kept_text() = std::move(m.body);
+  return view(p.kept_text());
+}
+
 aura_string_view proxy_capabilities(aura_instance* self) noexcept {
   try {
-    Proxy& p = proxy(self);
-    if (p.command(wire::Op::capabilities, 0, {}, &p.capabilities_text(), "capabilities") != AURA_OK)
-      return aura_string_view{nullptr, 0};
-    return view(p.capabilities_text());
+    return kept_answer(proxy(self), wire::Op::capabilities, 0, {}, "capabilities");
   } catch (...) {
     return aura_string_view{nullptr, 0};
+  }
+}
+
+// ---- skill executors
+
+aura_string_view proxy_served(aura_instance* self) noexcept {
+  try {
+    return kept_answer(proxy(self), wire::Op::served, 0, {}, "served");
+  } catch (...) {
+    return aura_string_view{nullptr, 0};
+  }
+}
+
+aura_status proxy_skill_start(aura_instance* self, aura_string_view invocation, std::uint64_t* out_run) noexcept {
+  try {
+    wire::Message m;
+    const aura_status s = proxy(self).command(wire::Op::skill_start, 0, text(invocation), &m, "start");
+    if (s == AURA_OK) *out_run = static_cast<std::uint64_t>(m.b);
+    return s;
+  } catch (...) {
+    return AURA_ERROR;
+  }
+}
+
+aura_status proxy_skill_status(aura_instance* self, std::uint64_t run, aura_run_status* out) noexcept {
+  try {
+    Proxy& p = proxy(self);
+    wire::Message m;
+    const aura_status s = p.command(wire::Op::skill_status, static_cast<std::int64_t>(run), {}, &m, "status");
+    if (s != AURA_OK) return s;
+    if (m.body.size() < sizeof(double)) return AURA_ERROR;
+    double progress = 0;
+    std::memcpy(&progress, m.body.data(), sizeof progress);
+    p.kept_text() = m.body.substr(sizeof(double));
+    out->state = static_cast<aura_run_state>(m.b);
+    out->progress = progress;
+    out->message = view(p.kept_text());
+    return AURA_OK;
+  } catch (...) {
+    return AURA_ERROR;
+  }
+}
+
+aura_status proxy_skill_cancel(aura_instance* self, std::uint64_t run) noexcept {
+  try {
+    return proxy(self).command(wire::Op::skill_cancel, static_cast<std::int64_t>(run), {}, nullptr, "cancel");
+  } catch (...) {
+    return AURA_ERROR;
+  }
+}
+
+aura_status proxy_maintain(aura_instance* self, aura_string_view request, aura_string_callback callback,
+                           void* user) noexcept {
+  try {
+    wire::Message m;
+    const aura_status s = proxy(self).command(wire::Op::maintain, 0, text(request), &m, "maintain");
+    if (s == AURA_OK) callback(user, view(m.body));
+    return s;
+  } catch (...) {
+    return AURA_ERROR;
+  }
+}
+
+// ---- decision engines
+
+aura_status proxy_decide(aura_instance* self, aura_string_view world, aura_string_view* out) noexcept {
+  try {
+    Proxy& p = proxy(self);
+    wire::Message m;
+    const aura_status s = p.command(wire::Op::decide, 0, text(world), &m, "decide");
+    if (s != AURA_OK) return s;
+    p.kept_text() = std::move(m.body);
+    *out = view(p.kept_text());
+    return AURA_OK;
+  } catch (...) {
+    return AURA_ERROR;
+  }
+}
+
+aura_status proxy_reset(aura_instance* self) noexcept {
+  try {
+    return proxy(self).command(wire::Op::reset, 0, {}, nullptr, "reset");
+  } catch (...) {
+    return AURA_ERROR;
+  }
+}
+
+aura_status proxy_describe(aura_instance* self, aura_string_view format, aura_string_callback callback,
+                           void* user) noexcept {
+  try {
+    wire::Message m;
+    const aura_status s = proxy(self).command(wire::Op::describe, 0, text(format), &m, "describe");
+    if (s == AURA_OK) callback(user, view(m.body));
+    return s;
+  } catch (...) {
+    return AURA_ERROR;
   }
 }
 
@@ -320,7 +424,12 @@ PluginInfo info_from(const nlohmann::json& j) {
   info.name = j.at("name").get<std::string>();
   info.version = j.at("version").get<std::string>();
   info.description = j.at("description").get<std::string>();
-  info.kind = task::Kind::monitor;
+  switch (j.at("kind").get<int>()) {
+    case AURA_KIND_MONITOR: info.kind = task::Kind::monitor; break;
+    case AURA_KIND_SKILL_EXECUTOR: info.kind = task::Kind::skill_executor; break;
+    case AURA_KIND_DECISION_ENGINE: info.kind = task::Kind::decision_engine; break;
+    default: throw std::invalid_argument("an unknown plugin kind " + j.at("kind").dump());
+  }
   info.abi_major = j.at("abi_major").get<std::uint32_t>();
   info.abi_minor = j.at("abi_minor").get<std::uint32_t>();
   info.sdk_abi_minor = j.at("sdk_abi_minor").get<std::uint32_t>();
@@ -340,8 +449,7 @@ std::filesystem::path plugin_runner_path() {
 }
 
 std::shared_ptr<const LoadedPlugin> load_isolated_plugin(const std::filesystem::path& path,
-                                                         const std::string& expected_name,
-                                                         const task::Isolation& isolation) {
+                                                         const std::string& expected_name, Kind kind) {
   RunnerLaunch launch{plugin_runner_path(), path, expected_name, "(describe)"};
   wire::Message hello;
   std::string why;
@@ -357,33 +465,59 @@ std::shared_ptr<const LoadedPlugin> load_isolated_plugin(const std::filesystem::
                                                    e.what());
   }
   const nlohmann::json described = nlohmann::json::parse(hello.body);
-  if (described.value("kind", 0) != AURA_KIND_MONITOR) {
-    throw PluginError(ErrorCode::wrong_kind, "plugin \"" + info.name + "\" (" + path.string() +
-                                                 "): isolation \"process\" is built for monitors only");
+  if (info.kind != kind) {
+    throw PluginError(ErrorCode::wrong_kind, "plugin \"" + info.name + "\" (" + path.string() + ") is a " +
+                                                 to_string(info.kind) + ", not a " + to_string(kind));
   }
-  (void)isolation;
   aura::json::Schema schema = aura::json::Schema::compile(info.config_schema);
   std::shared_ptr<LoadedPlugin> plugin = LoadedPlugin::make_isolated(std::move(info), std::move(schema));
   plugin->host_abi_ = HostAbi{};
-  aura_monitor_api& m = plugin->monitor_;
-  m.struct_size = sizeof(aura_monitor_api);
-  m.start = proxy_start;
-  m.stop = proxy_stop;
-  m.on_frame = proxy_on_frame;
-  m.on_event = described.value("has_on_event", false) ? proxy_on_event : nullptr;
-  m.capabilities = described.value("has_capabilities", false) ? proxy_capabilities : nullptr;
   aura_plugin_descriptor& d = plugin->descriptor_;
+  switch (plugin->info_.kind) {
+    case Kind::monitor: {
+      aura_monitor_api& m = plugin->monitor_;
+      m.struct_size = sizeof(aura_monitor_api);
+      m.start = proxy_start;
+      m.stop = proxy_stop;
+      m.on_frame = proxy_on_frame;
+      m.on_event = described.value("has_on_event", false) ? proxy_on_event : nullptr;
+      m.capabilities = described.value("has_capabilities", false) ? proxy_capabilities : nullptr;
+      d.kind = AURA_KIND_MONITOR;
+      d.monitor = &m;
+      break;
+    }
+    case Kind::skill_executor: {
+      aura_skill_executor_api& e = plugin->skill_executor_;
+      e.struct_size = sizeof(aura_skill_executor_api);
+      e.served = proxy_served;
+      e.start = proxy_skill_start;
+      e.status = proxy_skill_status;
+      e.cancel = proxy_skill_cancel;
+      e.maintain = described.value("has_maintain", false) ? proxy_maintain : nullptr;
+      d.kind = AURA_KIND_SKILL_EXECUTOR;
+      d.skill_executor = &e;
+      break;
+    }
+    case Kind::decision_engine: {
+      aura_decision_engine_api& e = plugin->decision_engine_;
+      e.struct_size = sizeof(aura_decision_engine_api);
+      e.decide = proxy_decide;
+      e.reset = proxy_reset;
+      e.describe = described.value("has_describe", false) ? proxy_describe : nullptr;
+      d.kind = AURA_KIND_DECISION_ENGINE;
+      d.decision_engine = &e;
+      break;
+    }
+  }
   d.struct_size = sizeof(aura_plugin_descriptor);
   d.abi_major = plugin->info_.abi_major;
   d.abi_minor = plugin->info_.abi_minor;
-  d.kind = AURA_KIND_MONITOR;
   d.name = plugin->info_.name.c_str();
   d.version = plugin->info_.version.c_str();
   d.description = plugin->info_.description.c_str();
   d.config_schema = "{}";  // the schema is the plugin's, in info().config_schema
   d.destroy = proxy_destroy;
   d.last_error = proxy_last_error;
-  d.monitor = &plugin->monitor_;
   d.create_with_error = proxy_create;
   d.sdk_abi_minor = plugin->info_.sdk_abi_minor;
   return plugin;
@@ -405,7 +539,7 @@ nlohmann::json isolated_config(const LoadedPlugin& isolated, const std::string& 
 
 IsolationState isolation_state(aura_instance* self) { return proxy(self).state(); }
 
-std::optional<IsolationState> MonitorInstance::isolation() const {
+std::optional<IsolationState> Instance::isolation() const {
   if (!library().isolated()) return std::nullopt;
   return isolation_state(self());
 }

@@ -11,19 +11,18 @@ namespace {
 
 void create_instance(const PluginUse& use, const nlohmann::json& config, std::shared_ptr<const LoadedPlugin> plugin,
                      HostServices& services, TaskPlugins& out) {
+  // An isolated plugin's instance gets the config its runner needs, the use's inside.
+  const nlohmann::json created = plugin->isolated() ? isolated_config(*plugin, use.name, config, use.isolation) : config;
   switch (use.kind) {
-    case Kind::monitor: {
-      // An isolated plugin's instance gets the config its runner needs, the use's inside.
-      const nlohmann::json created =
-          plugin->isolated() ? isolated_config(*plugin, use.name, config, use.isolation) : config;
+    case Kind::monitor:
       out.monitors.push_back(std::make_unique<MonitorInstance>(std::move(plugin), use.name, created, services));
       break;
-    }
     case Kind::skill_executor:
-      out.skill_executors.push_back(std::make_unique<SkillExecutorInstance>(std::move(plugin), use.name, config, services));
+      out.skill_executors.push_back(
+          std::make_unique<SkillExecutorInstance>(std::move(plugin), use.name, created, services));
       break;
     case Kind::decision_engine:
-      out.decision_engine = std::make_unique<DecisionEngineInstance>(std::move(plugin), use.name, config, services);
+      out.decision_engine = std::make_unique<DecisionEngineInstance>(std::move(plugin), use.name, created, services);
       break;
   }
 }
@@ -60,8 +59,8 @@ TaskPlugins instantiate_task_plugins(const WorkflowConfig& workflow, const std::
     row.status = "error";
     const std::string where = profile_file + ": " + use->pointer + ": ";
     try {
-      auto plugin = use->kind == Kind::monitor && use->isolation.process
-                        ? load_isolated_plugin(registry.search_path().find(use->plugin), use->plugin, use->isolation)
+      auto plugin = use->isolation.process
+                        ? load_isolated_plugin(registry.search_path().find(use->plugin), use->plugin, use->kind)
                         : registry.load(use->plugin);
       row.version = plugin->info().version;
       row.path = plugin->info().path.string();

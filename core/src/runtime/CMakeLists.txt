@@ -21,7 +21,8 @@ add_library(aura_runtime STATIC
   safety_guard.cpp
   skill_dispatcher.cpp
   skill_ledger.cpp
-  interruption.cpp)
+  interruption.cpp
+  isolation_watch.cpp)
 target_include_directories(aura_runtime PUBLIC ${PROJECT_SOURCE_DIR}/core/include)
 target_link_libraries(aura_runtime PUBLIC aura_decision aura_plugin aura_source aura_task aura_world aura_json aura_opencv
   nlohmann_json::nlohmann_json spdlog::spdlog Boost::headers Threads::Threads)

@@ -22,6 +22,7 @@
 #include "aura/world/task_adapter.hpp"
 #include "conversation.hpp"
 #include "decision_pipeline.hpp"
+#include "isolation_watch.hpp"
 #include "monitor_scheduler.hpp"
 #include "robot_control.hpp"
 #include "run_report.hpp"
@@ -89,6 +90,7 @@ struct Runtime::State {
   SkillDispatcher dispatcher;
   RobotControl robot_control;  // the External Control API's moves and teach-in
   TeleopControl teleop;        // teleoperation and its labeled interventions
+  IsolationWatch isolation;    // isolated executors and engine: their faults
   RuntimeControl control;
   SafetyGuard guard;
   SafetyLog safety;
@@ -114,6 +116,7 @@ struct Runtime::State {
         dispatcher(task, executors(), estop),
         robot_control(executors(), options.clock == ClockMode::live),
         teleop(task, executors(), world, outputs),
+        isolation(executors(), plugins.decision_engine.get()),
         guard(task),
         ledger(task, world, outputs),
         scheduler(task, options, plugins, services, world, *source, clock, [this] { stop_for_signal(); }),
@@ -255,6 +258,7 @@ struct Runtime::State {
     services.take_finished_runs();  // status() is the truth; the report only says "poll now"
     const std::optional<SkillRun> done = dispatcher.poll(t);
     if (done) ledger.finished(*done, t);
+    watch_isolation(t, done);
     robot_control.tick(t, !dispatcher.busy());
     for (const auto& record : services.take_evidence_log()) outputs.evidence(record.to_json());
     world.commit_cycle(n, t);
@@ -320,6 +324,28 @@ struct Runtime::State {
     return o;
   }
 
+  // Faults of the isolated executors and engine since the last cycle, each a plugin_fault
+  // event. An executor's process held the arm: its end stopped it (the twin with it, a UR
+  // controller by its heartbeat watchdog), so it is a stop, latched like any other, with
+  // the run it ended (`done`, failed by its status call) as its skill.
+  void watch_isolation(double t, const std::optional<SkillRun>& done) {
+    if (isolation.empty()) return;
+    for (const IsolationFault& f : isolation.take_faults()) {
+      nlohmann::json events = nlohmann::json::array(
+          {{{"type", "plugin_fault"}, {"instance", f.instance}, {"kind", task::to_string(f.kind)}, {"reason", f.reason}}});
+      if (f.kind == task::Kind::skill_executor) {
+        const std::string reason = "skill executor '" + f.instance + "' faulted: " + f.reason;
+        const nlohmann::json skill = done && done->executor == f.instance ? nlohmann::json(done->skill) : nlohmann::json();
+        robot_control.latch("isolation", reason);
+        events.push_back({{"type", "robot_stop"}, {"origin", "isolation"}, {"reason", reason}, {"skill", skill}, {"error", ""}});
+        safety.stops.push_back({{"origin", "isolation"}, {"reason", reason}, {"t", t}, {"cycle", world.cycle()},
+                                {"skill", skill}, {"error", ""}});
+      }
+      apply_runtime_patch(world, outputs, {{"events", std::move(events)}}, t);
+    }
+    report.set_isolation(isolation.summary());
+  }
+
   // Stops sent from other threads (an operator, the watchdog, a signal) since the last
   // cycle: each becomes a robot_stop event in the world model and a line in the summary;
   // the cancelled run itself is recorded by the next poll.
@@ -348,6 +374,7 @@ struct Runtime::State {
     teleop.finish(last_t);
     report.set_teleop(teleop.summary());
     record_stops(last_t);
+    watch_isolation(last_t, std::nullopt);
     watchdog.reset();  // no cycle commits from here on
     conversation.finish(last_t);  // what the voice still says (it may take a few seconds)
     control.set_stop_handler({});

@@ -17,6 +17,19 @@ const char* const kSchemaText = R"({
   "$defs": {
     "instance_name": {"type": "string", "pattern": "^[A-Za-z0-9_.-]+$"},
     "plugin_name": {"type": "string", "pattern": "^[a-z0-9_]+$"},
+    "isolation": {"oneOf": [
+      {"enum": ["none", "process"]},
+      {"type": "object",
+       "properties": {
+         "mode": {"enum": ["none", "process"]},
+         "deadline_s": {"type": "number", "exclusiveMinimum": 0},
+         "max_restarts": {"type": "integer", "minimum": 0, "maximum": 1000},
+         "restart_backoff_s": {"type": "number", "minimum": 0, "maximum": 3600},
+         "memory_limit_mb": {"type": "number", "exclusiveMinimum": 0}
+       },
+       "required": ["mode"],
+       "additionalProperties": false}
+    ]},
     "monitor": {
       "type": "object",
       "properties": {
@@ -31,19 +44,7 @@ const char* const kSchemaText = R"({
         "gate": {"type": "string", "minLength": 1},
         "fatal_when_degraded": {"type": "boolean"},
         "safety_critical": {"type": "boolean"},
-        "isolation": {"oneOf": [
-          {"enum": ["none", "process"]},
-          {"type": "object",
-           "properties": {
-             "mode": {"enum": ["none", "process"]},
-             "deadline_s": {"type": "number", "exclusiveMinimum": 0},
-             "max_restarts": {"type": "integer", "minimum": 0, "maximum": 1000},
-             "restart_backoff_s": {"type": "number", "minimum": 0, "maximum": 3600},
-             "memory_limit_mb": {"type": "number", "exclusiveMinimum": 0}
-           },
-           "required": ["mode"],
-           "additionalProperties": false}
-        ]},
+        "isolation": {"$ref": "#/$defs/isolation"},
         "step_states": {"type": "boolean"},
         "writes": {"type": "array", "uniqueItems": true, "items": {"type": "string", "minLength": 1}},
         "max_evidence_hz": {"type": "number", "minimum": 0, "maximum": 1000000}
@@ -58,7 +59,8 @@ const char* const kSchemaText = R"({
         "name": {"$ref": "#/$defs/instance_name"},
         "plugin": {"$ref": "#/$defs/plugin_name"},
         "enabled": {"type": "boolean"},
-        "config": {"type": "object"}
+        "config": {"type": "object"},
+        "isolation": {"$ref": "#/$defs/isolation"}
       },
       "patternProperties": {"^x-": true},
       "required": ["plugin"],
@@ -71,7 +73,8 @@ const char* const kSchemaText = R"({
         "plugin": {"$ref": "#/$defs/plugin_name"},
         "enabled": {"type": "boolean"},
         "config": {"type": "object"},
-        "mode": {"enum": ["hybrid", "bt-only", "llm-only"]}
+        "mode": {"enum": ["hybrid", "bt-only", "llm-only"]},
+        "isolation": {"$ref": "#/$defs/isolation"}
       },
       "patternProperties": {"^x-": true},
       "required": ["plugin"],
@@ -158,6 +161,7 @@ PluginUse parse_use(Kind kind, const json& entry, const std::string& pointer) {
   use.name = entry.value("name", use.plugin);
   use.enabled = entry.value("enabled", true);
   if (auto it = entry.find("config"); it != entry.end()) use.config = *it;
+  if (auto it = entry.find("isolation"); it != entry.end()) use.isolation = parse_isolation(*it);
   if (kind == Kind::monitor) {
     use.priority = entry.value("priority", 0);
     if (entry.contains("slow")) use.slow = entry.at("slow").get<bool>();
@@ -166,7 +170,6 @@ PluginUse parse_use(Kind kind, const json& entry, const std::string& pointer) {
     if (entry.contains("gate")) use.gate = entry.at("gate").get<std::string>();
     use.fatal_when_degraded = entry.value("fatal_when_degraded", false);
     use.safety_critical = entry.value("safety_critical", false);
-    if (auto it = entry.find("isolation"); it != entry.end()) use.isolation = parse_isolation(*it);
     use.step_states = entry.value("step_states", false);
     if (auto it = entry.find("writes"); it != entry.end()) use.writes = it->get<std::vector<std::string>>();
     use.max_evidence_hz = entry.value("max_evidence_hz", kDefaultMaxEvidenceHz);

@@ -8,3 +8,14 @@ if(TARGET test_e2e_isolation)
     add_dependencies(test_e2e_isolation aura_plugins)
   endif()
 endif()
+
+# The same for skill executors and decision engines: the real prog executor and hybrid
+# engine isolated (identical outputs), and faulty fixtures of both kinds.
+aura_add_test(test_e2e_isolated_kinds SOURCES test_e2e_isolated_kinds.cpp LIBRARIES aura_host aura_runtime aura_twin)
+if(TARGET test_e2e_isolated_kinds)
+  set_tests_properties(test_e2e_isolated_kinds PROPERTIES TIMEOUT 600)
+  add_dependencies(test_e2e_isolated_kinds aura_fixture_plugins aura-plugin-runner)
+  if(TARGET aura_plugins)
+    add_dependencies(test_e2e_isolated_kinds aura_plugins)
+  endif()
+endif()

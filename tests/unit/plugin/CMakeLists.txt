@@ -6,7 +6,7 @@ if(TARGET test_plugin)
 endif()
 
 # Process isolation: the fixture monitors (and the faulty ones) in aura-plugin-runner.
-aura_add_test(test_plugin_isolation SOURCES isolation_test.cpp LIBRARIES aura_plugin)
+aura_add_test(test_plugin_isolation SOURCES isolation_test.cpp isolation_kinds_test.cpp LIBRARIES aura_plugin)
 if(TARGET test_plugin_isolation)
   add_dependencies(test_plugin_isolation aura_fixture_plugins aura-plugin-runner)
 endif()

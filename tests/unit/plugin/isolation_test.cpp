@@ -29,7 +29,7 @@ aura::task::Isolation isolation(double deadline_s = 5.0, int max_restarts = 3, d
 
 struct Isolated {
   Isolated(const std::string& plugin, const nlohmann::json& config, const aura::task::Isolation& iso)
-      : loaded(load_isolated_plugin(fixtures::plugin(plugin), plugin, iso)),
+      : loaded(load_isolated_plugin(fixtures::plugin(plugin), plugin, Kind::monitor)),
         instance(loaded, "iso", isolated_config(*loaded, "iso", config, iso), services) {}
   DefaultHostServices services{R"({"cycle": 7})"};
   std::shared_ptr<const LoadedPlugin> loaded;
@@ -97,13 +97,13 @@ TEST_CASE("an isolated monitor is the same plugin: description, evidence, errors
 
 TEST_CASE("a plugin that is not one is refused by the runner with the loader's message") {
   try {
-    load_isolated_plugin(fixtures::plugin("fixture_no_entry"), "fixture_no_entry", isolation());
+    load_isolated_plugin(fixtures::plugin("fixture_no_entry"), "fixture_no_entry", Kind::monitor);
     FAIL("expected a PluginError");
   } catch (const PluginError& e) {
     CHECK(e.code() == ErrorCode::not_a_plugin);
     CHECK(std::string(e.what()).find("does not export aura_plugin_entry") != std::string::npos);
   }
-  CHECK_THROWS_AS(load_isolated_plugin(fixtures::plugin("fixture_engine"), "fixture_engine", isolation()), PluginError);
+  CHECK_THROWS_AS(load_isolated_plugin(fixtures::plugin("fixture_engine"), "fixture_engine", Kind::monitor), PluginError);
 }
 
 TEST_CASE("a segfault or an abort in an isolated monitor fails the call with the signal, then it restarts") {

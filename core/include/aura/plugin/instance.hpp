@@ -69,6 +69,9 @@ class Instance {
   const std::string& name() const { return name_; }
   const PluginInfo& plugin() const { return plugin_->info(); }
   EmitCounters emit_counters() const;
+  // Process isolation (aura/plugin/isolation.hpp): the runner's state; nullopt for an
+  // instance in the host's process. Any thread, also while a call is in flight.
+  std::optional<IsolationState> isolation() const;
 
  protected:
   // Creates the plugin object. Throws PluginError (wrong_kind, create_failed).
@@ -123,9 +126,6 @@ class MonitorInstance : public Instance {
   bool on_event(std::string_view event_json);
   // The plugin's scheduling needs; nullopt when it declares none (absent or empty).
   std::optional<nlohmann::json> capabilities();
-  // Process isolation (aura/plugin/isolation.hpp): the runner's state; nullopt for an
-  // instance in the host's process. Any thread, also while a call is in flight.
-  std::optional<IsolationState> isolation() const;
 
  private:
   std::atomic<bool> running_{false};

@@ -1,21 +1,22 @@
-// aura/plugin/isolation.hpp -- monitors in their own process (workflow_config
-// "isolation": "process").
+// aura/plugin/isolation.hpp -- plugins in their own process (workflow_config
+// "isolation": "process"): monitors, skill executors and decision engines alike.
 //
 // load_isolated_plugin() starts aura-plugin-runner once to load and negotiate the
 // unmodified .so there (the same checks as load_plugin_library) and to describe it; the
 // LoadedPlugin it returns is a proxy: its C ABI tables are host functions that forward
-// each call to a runner process of the instance's own. A MonitorInstance is created from
-// it as from any plugin, with the config isolated_config() wraps (the plugin gets the use's
-// own config). The plugin cannot tell the difference: its host-service calls (log,
+// each call to a runner process of the instance's own. An instance of its kind is created
+// from it as from any plugin, with the config isolated_config() wraps (the plugin gets the
+// use's own config). The plugin cannot tell the difference: its host-service calls (log,
 // now_ns, emit_evidence, read_*, model_chat) come back to the host's table of that
 // instance; frames go through shared memory.
 // Faults: a runner that dies (signal or exit) during a call, a call past the deadline
 // (the runner is killed), or a runner over its memory limit (killed) fail that call with
-// AURA_ERROR and leave the instance "down"; the next on_frame after the backoff
+// AURA_ERROR and leave the instance "down"; the next call after the backoff
 // (restart_backoff_s, doubling with each restart) starts a new runner, creates the plugin
-// again with the same config and starts it, up to max_restarts; every fault and restart
-// is logged (spdlog, logger "plugin") with the signal or the reason. Nothing throws
-// across the C ABI.
+// again with the same config (and starts it, a monitor that was started), up to
+// max_restarts; every fault and restart is logged (spdlog) with the signal or the reason.
+// A restarted plugin starts from its config: what it held (an executor's runs and its
+// simulated arm, an engine's timers) is gone. Nothing throws across the C ABI.
 // THREAD: isolation_state() from any thread; the rest as plugin.h.
 #pragma once
 
@@ -45,10 +46,10 @@ struct IsolationState {
 };
 
 // Loads `path` in a runner to describe it. Throws PluginError (what load_plugin_library
-// throws, as the runner reported it; not_a_plugin when the runner cannot be started).
+// throws, as the runner reported it; not_a_plugin when the runner cannot be started;
+// wrong_kind when the plugin is not a `kind`).
 std::shared_ptr<const LoadedPlugin> load_isolated_plugin(const std::filesystem::path& path,
-                                                         const std::string& expected_name,
-                                                         const task::Isolation& isolation);
+                                                         const std::string& expected_name, Kind kind);
 
 // The config a MonitorInstance of an isolated plugin is created with: the use's config
 // and what the runner needs (the file, the instance name, the isolation settings).

@@ -1,6 +1,6 @@
 // aura/plugin/isolation_protocol.hpp -- the wire between the host and aura-plugin-runner.
 //
-// A process-isolated plugin (workflow_config "isolation": "process") runs in its own
+// A process-isolated plugin (workflow_config "isolation": "process"; any kind) runs in its own
 // aura-plugin-runner process. The host starts it with three inherited descriptors:
 //   fd 3  the command channel (stream socket): host -> runner calls (create, start,
 //         on_frame, ...), runner -> host results (one result per call, in order);
@@ -36,6 +36,19 @@ enum class Op : std::uint32_t {
   on_event = 7,
   capabilities = 8,
   result = 9,
+  // skill executors: served, start (result b = the run), status (a = the run; result b =
+  // the state, body = the progress as a double then the message), cancel (a = the run),
+  // maintain (body = the request; result body = the answer)
+  served = 10,
+  skill_start = 11,
+  skill_status = 12,
+  skill_cancel = 13,
+  maintain = 14,
+  // decision engines: decide (body = the world; result body = the decision), reset,
+  // describe (body = the format; result body = the description)
+  decide = 15,
+  reset = 16,
+  describe = 17,
   // host services (runner -> host); replies use the same op
   log = 20,
   now_ns = 21,

@@ -75,7 +75,7 @@ class LoadedPlugin {
   friend std::shared_ptr<const LoadedPlugin> load_plugin_library(const std::filesystem::path&,
                                                                  const std::string&, HostAbi);
   friend std::shared_ptr<const LoadedPlugin> load_isolated_plugin(const std::filesystem::path&, const std::string&,
-                                                                  const task::Isolation&);
+                                                                  Kind);
   LoadedPlugin(std::unique_ptr<Library> library, PluginInfo info, aura::json::Schema schema);
   // A proxy without a library handle (isolated_proxy.cpp fills its tables).
   static std::shared_ptr<LoadedPlugin> make_isolated(PluginInfo info, aura::json::Schema schema);

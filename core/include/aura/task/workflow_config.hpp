@@ -33,7 +33,7 @@ const char* to_string(Kind kind);
 // The default of a monitor's "max_evidence_hz".
 inline constexpr double kDefaultMaxEvidenceHz = 1000.0;
 
-// A monitor's "isolation" (docs/configuration.md): "none" (the default, in the host's own
+// An entry's "isolation" (any kind; docs/configuration.md): "none" (the default, in the host's own
 // process) or "process" (its own aura-plugin-runner process; aura/plugin/isolation.hpp),
 // given as the string or as {"mode": "process", "deadline_s", "max_restarts",
 // "restart_backoff_s", "memory_limit_mb"}.
