@@ -256,6 +256,13 @@ Instance::~Instance() {
   }
 }
 
+bool Instance::interrupt_if_busy(std::chrono::milliseconds grace, const std::string& why) {
+  if (!plugin_->isolated()) return false;
+  std::unique_lock lock(mutex_, std::defer_lock);
+  if (lock.try_lock_for(grace)) return false;
+  return kill_isolated_runner(self_, why);
+}
+
 EmitCounters Instance::emit_counters() const {
   return EmitCounters{context_->accepted.load(), context_->refused_after_stop.load(), context_->invalid.load()};
 }

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <mutex>
 
+#include <signal.h>
+
 #include <spdlog/spdlog.h>
 
 #include "aura/plugin/errors.hpp"
@@ -70,6 +72,16 @@ class Proxy {
   }
 
   bool down() const { return !runner_; }
+
+  // From another thread, during a call: SIGKILL the runner (the call then sees it die).
+  bool kill_now(const std::string& why) {
+    std::lock_guard lock(state_mutex_);
+    if (state_.pid <= 0) return false;
+    killed_by_ = why;
+    spdlog::error("isolated instance \"{}\": a stop kills its runner (pid {}) inside a call: {}", launch_.instance,
+                  state_.pid, why);
+    return ::kill(static_cast<pid_t>(state_.pid), SIGKILL) == 0;
+  }
   void set_started(bool started) { started_ = started; }
   const std::string& last_error() const { return last_error_; }
   // What a call's answer lends the plugin's caller until the next call (plugin.h OWNERSHIP:
@@ -108,8 +120,16 @@ class Proxy {
     switch (runner_->call(op, a, body, Clock::now() + to_ms(deadline_s), m, &status)) {
       case RunnerProcess::Outcome::answered:
         break;
-      case RunnerProcess::Outcome::died:
+      case RunnerProcess::Outcome::died: {
+        std::string killer;
+        {
+          std::lock_guard lock(state_mutex_);
+          killer.swap(killed_by_);
+        }
+        if (!killer.empty())
+          return fault("its runner (pid " + std::to_string(pid) + ") was killed by a stop (" + killer + ") during " + what);
         return fault("its runner (pid " + std::to_string(pid) + ") " + describe_wait_status(status) + " during " + what);
+      }
       case RunnerProcess::Outcome::timed_out:
         runner_->kill();
         return fault(std::string(what) + " did not return within its deadline of " + seconds(deadline_s) +
@@ -204,7 +224,8 @@ class Proxy {
   bool started_ = false;
   std::string last_error_;
   std::string kept_;
-  mutable std::mutex state_mutex_;  // state_ and next_restart_: read from other threads
+  mutable std::mutex state_mutex_;  // state_, next_restart_, killed_by_: used from other threads
+  std::string killed_by_;           // why a stop killed the runner during the current call
   IsolationState state_;
   Clock::time_point next_restart_{};
 };
@@ -364,7 +385,9 @@ aura_status proxy_skill_status(aura_instance* self, std::uint64_t run, aura_run_
 
 aura_status proxy_skill_cancel(aura_instance* self, std::uint64_t run) noexcept {
   try {
-    return proxy(self).command(wire::Op::skill_cancel, static_cast<std::int64_t>(run), {}, nullptr, "cancel");
+    Proxy& p = proxy(self);
+    if (p.down()) return AURA_OK;  // the process that ran it is gone, and the arm stopped with it
+    return p.command(wire::Op::skill_cancel, static_cast<std::int64_t>(run), {}, nullptr, "cancel");
   } catch (...) {
     return AURA_ERROR;
   }
@@ -538,6 +561,8 @@ nlohmann::json isolated_config(const LoadedPlugin& isolated, const std::string& 
 }
 
 IsolationState isolation_state(aura_instance* self) { return proxy(self).state(); }
+
+bool kill_isolated_runner(aura_instance* self, const std::string& why) { return proxy(self).kill_now(why); }
 
 std::optional<IsolationState> Instance::isolation() const {
   if (!library().isolated()) return std::nullopt;

@@ -8,6 +8,14 @@
 #include "aura/plugin/instance.hpp"
 
 namespace aura::runtime {
+namespace {
+
+// How long a stop waits for an isolated executor that is inside another call before it
+// kills the executor's process (the arm stops with it): far above a status poll (tens of
+// µs), below a human's reaction time.
+constexpr std::chrono::milliseconds kIsolatedStopGrace{250};
+
+}  // namespace
 
 std::int64_t steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
@@ -33,6 +41,7 @@ StopSent EmergencyStop::trigger(std::string origin, std::string reason) {
   StopSent sent{std::move(origin), std::move(reason), skill_, run_, 0, {}};
   if (executor_) {
     try {
+      executor_->interrupt_if_busy(kIsolatedStopGrace, sent.origin + ": " + sent.reason);
       executor_->cancel(run_);
     } catch (const std::exception& e) {
       sent.error = e.what();

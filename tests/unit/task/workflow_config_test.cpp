@@ -91,7 +91,7 @@ TEST_CASE("workflow_config: mistakes are reported with file and pointer, all at 
             "t/task_profile.json: /workflow_config/monitors/0/slow: found string \"yes\", expected boolean",
             "t/task_profile.json: /workflow_config/monitors/1: missing required field \"plugin\"",
             "t/task_profile.json: /workflow_config/skill_executors/0/every_s: unknown field \"every_s\" (allowed: "
-            "config, enabled, name, plugin, names matching \"^x-\")",
+            "config, enabled, isolation, name, plugin, names matching \"^x-\")",
         });
 }
 
@@ -183,6 +183,26 @@ TEST_CASE("workflow_config: a monitor's isolation and safety_critical, as a stri
     REQUIRE_FALSE(errors.empty());
     CHECK(messages(errors)[0].find("/workflow_config/monitors/0/isolation") != std::string::npos);
   }
+}
+
+TEST_CASE("workflow_config: a skill executor's and the decision engine's isolation") {
+  const json value = json::parse(R"({
+    "skill_executors": [{"name": "prog", "plugin": "prog", "isolation": {"mode": "process", "deadline_s": 2}},
+                        {"name": "other", "plugin": "p"}],
+    "decision_engine": {"plugin": "hybrid_bt", "isolation": "process"}})");
+  std::vector<Diagnostic> diagnostics;
+  const auto config = parse_workflow_config(value, "task_profile.json", "/workflow_config", diagnostics);
+  REQUIRE(diagnostics.empty());
+  CHECK(config.skill_executors[0].isolation.process);
+  CHECK(config.skill_executors[0].isolation.deadline_s == 2.0);
+  CHECK_FALSE(config.skill_executors[1].isolation.process);
+  REQUIRE(config.decision_engine);
+  CHECK(config.decision_engine->isolation.process);
+  std::vector<Diagnostic> errors;
+  parse_workflow_config(json::parse(R"({"decision_engine": {"plugin": "p", "isolation": {"mode": "fork"}}})"),
+                        "task_profile.json", "/workflow_config", errors);
+  REQUIRE_FALSE(errors.empty());
+  CHECK(messages(errors)[0].find("/workflow_config/decision_engine/isolation") != std::string::npos);
 }
 
 TEST_CASE("workflow_config: voice and dialogue, their defaults and their mistakes") {

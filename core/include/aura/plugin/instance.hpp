@@ -16,6 +16,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -72,6 +73,11 @@ class Instance {
   // Process isolation (aura/plugin/isolation.hpp): the runner's state; nullopt for an
   // instance in the host's process. Any thread, also while a call is in flight.
   std::optional<IsolationState> isolation() const;
+  // Process isolation, for a stop: when another call holds the instance longer than
+  // `grace`, kills its runner at once (SIGKILL; that call then fails "killed by a stop
+  // (<why>)") instead of waiting out its deadline, and returns true. False, doing nothing,
+  // for an instance in the host's process or one that is free within `grace`. Any thread.
+  bool interrupt_if_busy(std::chrono::milliseconds grace, const std::string& why);
 
  protected:
   // Creates the plugin object. Throws PluginError (wrong_kind, create_failed).
@@ -97,7 +103,7 @@ class Instance {
   std::unique_ptr<aura_host_context> context_;
   aura_host_api host_api_{};  // the table this instance's plugin gets: its host ABI's minor
   aura_instance* self_ = nullptr;
-  mutable std::mutex mutex_;
+  mutable std::timed_mutex mutex_;
 };
 
 // A frame as the host hands it to monitors; pixels borrowed for the call.

@@ -59,6 +59,11 @@ nlohmann::json isolated_config(const LoadedPlugin& isolated, const std::string& 
 // The state of an instance of an isolated plugin (`self` is its aura_instance).
 IsolationState isolation_state(aura_instance* self);
 
+// Kills the current runner of an isolated instance now (SIGKILL), from any thread, while a
+// call may be in flight: that call fails with "killed by a stop (<why>)". False when no
+// runner is up.
+bool kill_isolated_runner(aura_instance* self, const std::string& why);
+
 // The runner executable: $AURA_PLUGIN_RUNNER, else aura-plugin-runner beside the running
 // executable, else <executable dir>/../bin/aura-plugin-runner.
 std::filesystem::path plugin_runner_path();

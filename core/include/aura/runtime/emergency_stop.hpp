@@ -8,8 +8,10 @@
 // the run cancelled at its next poll and records it; take_sent() tells it why.
 // A trigger while nothing runs is recorded too (nothing to cancel).
 // Calls into the executor are serialized by its instance (plugin.h); a hung monitor or a
-// stuck cycle does not hold them. An executor that itself hangs in a call cannot be
-// stopped from here: that is what the controller-side heartbeat is for (docs/robot.md).
+// stuck cycle does not hold them. An in-process executor that itself hangs in a call
+// cannot be stopped from here: that is what the controller-side heartbeat is for
+// (docs/robot.md). A process-isolated one that is still inside another call after 250 ms
+// is killed (its process held the arm, so the arm stops), and the cancel then returns.
 // THREAD: every member is safe from any thread.
 #pragma once
 
