@@ -12,7 +12,7 @@ PACKAGES=(
   libpocketsphinx-dev pocketsphinx-en-us espeak-ng libespeak-ng-dev libasound2-dev
   chromium
   libfcl-dev libompl-dev json-schema-test-suite
-  mosquitto mosquitto-clients libmosquitto-dev
+  mosquitto mosquitto-clients libmosquitto-dev openssl
   libspnav-dev
 )
 

@@ -129,8 +129,9 @@ struct Flags {
   std::vector<std::string> http_allow_hosts;
   bool http_linger = false;
   std::string mqtt_publish, mqtt_cell, mqtt_user, mqtt_password_env, mqtt_prefix = "aura";
+  std::string mqtt_ca, mqtt_cert, mqtt_key;
   double mqtt_snapshot_every_s = 1.0;
-  bool mqtt_commands = false;
+  bool mqtt_commands = false, mqtt_tls = false, mqtt_tls_insecure = false;
 };
 
 void add_task_options(CLI::App& app, Flags& f) {
@@ -221,6 +222,32 @@ void add_mqtt_options(CLI::App& app, Flags& f) {
                  "with --mqtt-publish: seconds of media time between published snapshots (default 1)")
       ->needs("--mqtt-publish")
       ->check(CLI::PositiveNumber);
+  app.add_flag("--mqtt-tls", f.mqtt_tls,
+               "with --mqtt-publish: connect over TLS, the broker's certificate checked against the system's CAs "
+               "(or --mqtt-ca's)")
+      ->needs("--mqtt-publish");
+  app.add_option("--mqtt-ca", f.mqtt_ca, "with --mqtt-publish: connect over TLS, trusting the CAs in this PEM FILE")
+      ->needs("--mqtt-publish");
+  app.add_option("--mqtt-cert", f.mqtt_cert,
+                 "with --mqtt-publish: over TLS, present this PEM client certificate FILE (with --mqtt-key)")
+      ->needs("--mqtt-publish");
+  app.add_option("--mqtt-key", f.mqtt_key, "with --mqtt-cert: the client certificate's unencrypted PEM key FILE")
+      ->needs("--mqtt-cert");
+  app.add_flag("--mqtt-tls-insecure", f.mqtt_tls_insecure,
+               "with --mqtt-publish: over TLS, skip the check that the broker's certificate names HOST")
+      ->needs("--mqtt-publish");
+}
+
+// The TLS flags into `broker`: false (with the error, naming the flag) when a file is unusable.
+bool set_up_mqtt_tls(const Flags& f, aura::mqtt::ClientOptions& broker) {
+  if (!f.mqtt_tls && f.mqtt_ca.empty() && f.mqtt_cert.empty() && !f.mqtt_tls_insecure) return true;
+  broker.tls = aura::mqtt::Tls{f.mqtt_ca, f.mqtt_cert, f.mqtt_key, f.mqtt_tls_insecure};
+  const auto problem = aura::mqtt::check_tls(*broker.tls);
+  if (!problem) return true;
+  const std::string flag = problem->field == "ca_file" ? "--mqtt-ca" : problem->field == "cert_file" ? "--mqtt-cert"
+                                                                                                    : "--mqtt-key";
+  std::cerr << "error: " << flag << ": " << problem->message << "\n";
+  return false;
 }
 
 // --mqtt-publish: false (with the error printed) when the flags are bad.
@@ -242,6 +269,7 @@ bool set_up_mqtt(Flags& f) {
     }
     m.broker.password = password;
   }
+  if (!set_up_mqtt_tls(f, m.broker)) return false;
   m.prefix = f.mqtt_prefix;
   m.cell = f.mqtt_cell.empty() ? std::filesystem::path(f.task_dir).filename().string() : f.mqtt_cell;
   m.snapshot_every_s = f.mqtt_snapshot_every_s;

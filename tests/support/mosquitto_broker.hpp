@@ -6,6 +6,10 @@
 // broker and waits until it accepts connections; kill() ends it with SIGKILL (a crash as
 // the clients see it); start() again brings it back on the same port. The destructor
 // kills it. Throws std::runtime_error when the broker or mosquitto_passwd cannot run.
+// With a BrokerTls it also listens on tls_port() (a second loopback port) for TLS with
+// the given CA, certificate and key (tests/support/test_certs.hpp makes them), optionally
+// demanding a client certificate signed by that CA (require_certificate true); the users,
+// passwords and ACL are the same on both listeners.
 #pragma once
 
 #include <arpa/inet.h>
@@ -21,6 +25,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -36,11 +41,23 @@ struct BrokerUser {
   std::vector<std::string> acl;  // e.g. "readwrite aura/cell_a/#", "write aura/+/evidence/hr"
 };
 
+struct BrokerTls {
+  std::filesystem::path ca_file;
+  std::filesystem::path cert_file;
+  std::filesystem::path key_file;
+  bool require_certificate = false;
+};
+
 class MosquittoBroker {
  public:
   // `extra_config`: more mosquitto.conf lines (e.g. "max_queued_messages 0\n").
-  explicit MosquittoBroker(std::vector<BrokerUser> users, std::string extra_config = "")
-      : users_(std::move(users)), extra_config_(std::move(extra_config)), port_(free_port()) {
+  explicit MosquittoBroker(std::vector<BrokerUser> users, std::string extra_config = "",
+                           std::optional<BrokerTls> tls = std::nullopt)
+      : users_(std::move(users)),
+        extra_config_(std::move(extra_config)),
+        tls_(std::move(tls)),
+        port_(free_port()),
+        tls_port_(tls_ ? free_port() : -1) {
     write_files();
     start();
   }
@@ -49,6 +66,7 @@ class MosquittoBroker {
   MosquittoBroker& operator=(const MosquittoBroker&) = delete;
 
   int port() const { return port_; }
+  int tls_port() const { return tls_port_; }  // -1 without a BrokerTls
   const std::filesystem::path& dir() const { return dir_.path(); }
   std::filesystem::path log_file() const { return dir_.path() / "mosquitto.log"; }
   bool running() const { return pid_ > 0; }
@@ -69,7 +87,7 @@ class MosquittoBroker {
       ::_exit(127);
     }
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (!accepts()) {
+    while (!accepts(port_) || (tls_ && !accepts(tls_port_))) {
       int status = 0;
       if (::waitpid(pid_, &status, WNOHANG) == pid_) {
         pid_ = -1;
@@ -77,7 +95,8 @@ class MosquittoBroker {
                                  log_file().string());
       }
       if (std::chrono::steady_clock::now() > deadline)
-        throw std::runtime_error("mosquitto did not listen on port " + std::to_string(port_));
+        throw std::runtime_error("mosquitto did not listen on port " + std::to_string(port_) +
+                                 (tls_ ? " and " + std::to_string(tls_port_) : ""));
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
@@ -104,12 +123,12 @@ class MosquittoBroker {
     return ntohs(addr.sin_port);
   }
 
-  bool accepts() const {
+  static bool accepts(int port) {
     const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
     addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    addr.sin_port = htons(static_cast<std::uint16_t>(port_));
+    addr.sin_port = htons(static_cast<std::uint16_t>(port));
     const bool ok = ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
     ::close(fd);
     return ok;
@@ -139,12 +158,22 @@ class MosquittoBroker {
     // As root the broker would drop to the user "mosquitto", who cannot read these files.
     if (::getuid() == 0) conf << "user root\n";
     conf << extra_config_;
+    if (!tls_) return;
+    // Last, so that the lines above (and extra_config's) stay the plain listener's.
+    conf << (extra_config_.empty() || extra_config_.back() == '\n' ? "" : "\n")
+         << "listener " << tls_port_ << " 127.0.0.1\n"
+         << "cafile " << tls_->ca_file.string() << "\n"
+         << "certfile " << tls_->cert_file.string() << "\n"
+         << "keyfile " << tls_->key_file.string() << "\n"
+         << "require_certificate " << (tls_->require_certificate ? "true" : "false") << "\n";
   }
 
   TempDir dir_;
   std::vector<BrokerUser> users_;
   std::string extra_config_;
+  std::optional<BrokerTls> tls_;
   int port_;
+  int tls_port_;
   pid_t pid_ = -1;
 };
 

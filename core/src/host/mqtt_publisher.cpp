@@ -38,8 +38,8 @@ MqttPublisher::MqttPublisher(MqttPublishOptions options, std::shared_ptr<runtime
       spdlog::warn("mqtt publish: {}:{}: {}", options_.broker.host, options_.broker.port, e.reason);
       return;
     }
-    spdlog::info("mqtt publish: connected to {}:{}, cell '{}' under {}", options_.broker.host, options_.broker.port,
-                 options_.cell, topic(""));
+    spdlog::info("mqtt publish: connected to {}:{}{}, cell '{}' under {}", options_.broker.host, options_.broker.port,
+                 options_.broker.tls ? " over TLS" : "", options_.cell, topic(""));
     std::lock_guard lock(mutex_);
     publish("status", status("online"), 1, true);
   });

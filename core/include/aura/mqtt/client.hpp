@@ -1,8 +1,8 @@
 // aura/mqtt/client.hpp -- an RAII MQTT 3.1.1 client over libmosquitto.
 //
-// A Client connects to one broker (username/password, optional last will) and keeps
-// itself connected: libmosquitto's network thread (mosquitto_loop_start) runs the
-// connection and reconnects with a bounded exponential backoff after the broker goes
+// A Client connects to one broker (username/password, optional TLS, optional last will)
+// and keeps itself connected: libmosquitto's network thread (mosquitto_loop_start) runs
+// the connection and reconnects with a bounded exponential backoff after the broker goes
 // away; every subscription made through subscribe() is renewed on each (re)connect.
 // publish() queues a message (QoS 0/1/2, retained or not) and never blocks on the
 // network. The destructor disconnects (the will is not sent then) and joins the thread.
@@ -32,6 +32,26 @@ struct Will {
   bool retain = true;
 };
 
+// TLS to the broker (a mosquitto listener with cafile/certfile/keyfile). The broker's
+// certificate must chain to a CA in ca_file (empty: the system's trusted CAs) and, unless
+// `insecure`, name `host`. cert_file and key_file (PEM, the key unencrypted) go together:
+// the client certificate a listener with require_certificate asks for.
+struct Tls {
+  std::string ca_file;
+  std::string cert_file;
+  std::string key_file;
+  bool insecure = false;  // true: no check that the broker's certificate names `host`
+};
+
+// What makes the files of `tls` unusable: the field ("ca_file", "cert_file" or
+// "key_file") and why, naming the file (unreadable, no PEM certificate or key in it, an
+// encrypted key, a key that does not match the certificate, one given without the other).
+struct TlsProblem {
+  std::string field;
+  std::string message;
+};
+std::optional<TlsProblem> check_tls(const Tls& tls);
+
 struct ClientOptions {
   std::string host = "127.0.0.1";
   int port = 1883;
@@ -40,6 +60,7 @@ struct ClientOptions {
   std::string password;
   int keepalive_s = 5;
   std::optional<Will> will;
+  std::optional<Tls> tls;  // nullopt: plain TCP
   int reconnect_min_s = 1;   // backoff after a lost connection, doubling up to the max
   int reconnect_max_s = 4;
 };
@@ -54,7 +75,9 @@ struct Message {
 // Why the connection changed: connected, or the broker's/socket's reason for not being.
 struct ConnectionEvent {
   bool connected = false;
-  std::string reason;  // "" when connected; e.g. "Connection Refused: not authorised."
+  // "" when connected; e.g. "Connection Refused: not authorised.", or for a failed TLS
+  // handshake "TLS: OpenSSL Error[0]: error:0A000086:SSL routines::certificate verify failed".
+  std::string reason;
 };
 
 class Client {
@@ -63,7 +86,8 @@ class Client {
   using ConnectionHandler = std::function<void(const ConnectionEvent&)>;
 
   // Throws std::runtime_error (with libmosquitto's reason) when the options are unusable
-  // (empty host, port out of range, a will topic with wildcards). Does not connect yet.
+  // (empty host, port out of range, a will topic with wildcards, TLS files that
+  // check_tls refuses: "mqtt: tls.ca_file: cannot read ..."). Does not connect yet.
   Client(ClientOptions options, MessageHandler on_message, ConnectionHandler on_connection = {});
   ~Client();
   Client(const Client&) = delete;
@@ -86,6 +110,9 @@ class Client {
   static void on_connect(mosquitto*, void* self, int rc);
   static void on_disconnect(mosquitto*, void* self, int rc);
   static void on_message(mosquitto*, void* self, const mosquitto_message* message);
+  static void on_log(mosquitto*, void* self, int level, const char* text);
+  void set_tls();
+  std::string take_log_error();  // " (<log_error_>)" or "", clearing it
   void set_state(bool connected, const std::string& reason);
 
   ClientOptions options_;
@@ -94,9 +121,11 @@ class Client {
   mosquitto* handle_ = nullptr;
   std::atomic<bool> connected_{false};
   bool started_ = false;
-  mutable std::mutex mutex_;  // subscriptions_, last_error_, started_
+  mutable std::mutex mutex_;  // subscriptions_, last_error_, started_, the log errors
   std::vector<std::pair<std::string, int>> subscriptions_;
   std::string last_error_;
+  std::string log_error_;           // libmosquitto's last error line (OpenSSL's reason), until reported
+  std::string reported_log_error_;  // the last one on_log reported as an event, until connected
 };
 
 // Whether `topic` matches the MQTT filter `filter` ('+' one level, '#' the rest).

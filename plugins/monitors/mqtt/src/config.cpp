@@ -11,7 +11,23 @@ std::vector<std::string> Config::topic_filters() const {
   return out;
 }
 
-Config parse_config(const nlohmann::json& config) {
+namespace {
+
+mqtt::Tls parse_tls(const nlohmann::json& tls, const std::filesystem::path& task_dir) {
+  const auto file = [&](const char* field) {
+    if (!tls.contains(field)) return std::string();
+    const std::filesystem::path path = tls[field].get<std::string>();
+    return (path.is_relative() ? task_dir / path : path).string();
+  };
+  mqtt::Tls t{file("ca_file"), file("cert_file"), file("key_file"), tls.value("insecure", false)};
+  if (const auto problem = mqtt::check_tls(t))
+    throw std::runtime_error("config /tls/" + problem->field + ": " + problem->message);
+  return t;
+}
+
+}  // namespace
+
+Config parse_config(const nlohmann::json& config, const std::filesystem::path& task_dir) {
   Config c;
   c.broker.host = config.value("host", c.broker.host);
   c.broker.port = config.value("port", c.broker.port);
@@ -29,6 +45,7 @@ Config parse_config(const nlohmann::json& config) {
   }
   if (!c.broker.password.empty() && c.broker.username.empty())
     throw std::runtime_error("config /username: a password needs a username");
+  if (config.contains("tls")) c.broker.tls = parse_tls(config["tls"], task_dir);
   c.prefix = config.value("prefix", c.prefix);
   if (c.prefix.back() == '/') c.prefix.pop_back();
   if (c.prefix.empty()) throw std::runtime_error("config /prefix: found \"/\", expected a topic prefix such as \"aura\"");

@@ -22,10 +22,18 @@
 #include "auraplug/mqtt/config.hpp"
 #include "auraplug/mqtt/remote_evidence.hpp"
 #include "auraplug/support/json.hpp"
+#include "auraplug/support/run.hpp"
 
 namespace aura::mqtt_monitor {
 
 namespace {
+
+// The task folder, against which relative tls files resolve ("": the working directory,
+// for a host that predates read_run).
+std::string task_dir(const sdk::Host& host, std::string_view who) {
+  const std::optional<nlohmann::json> run = support::read_run_if_any(host, who);
+  return run ? support::run_task_dir(*run, "") : "";
+}
 
 double unix_now_s() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -44,7 +52,7 @@ class MqttMonitor final : public sdk::Monitor {
 
   MqttMonitor(sdk::Host host, std::string_view config_json)
       : Monitor(host),
-        config_(parse_config(support::parse_object_or_throw(config_json, kName, "config"))),
+        config_(parse_config(support::parse_object_or_throw(config_json, kName, "config"), task_dir(host, kName))),
         evidence_(config_.evidence) {}
 
   ~MqttMonitor() override { stop(); }
@@ -101,7 +109,9 @@ class MqttMonitor final : public sdk::Monitor {
   }
 
  private:
-  std::string broker_name() const { return config_.broker.host + ":" + std::to_string(config_.broker.port); }
+  std::string broker_name() const {
+    return (config_.broker.tls ? "tls://" : "") + config_.broker.host + ":" + std::to_string(config_.broker.port);
+  }
 
   void on_connection(const mqtt::ConnectionEvent& e) {
     if (e.connected) host().info("mqtt: connected to " + broker_name());

@@ -1,8 +1,10 @@
 // auraplug/mqtt/config.hpp -- the mqtt monitor's config (docs/configuration.md, "mqtt").
 // The host validates it against kConfigSchema before create; parse_config() then fills
-// the defaults and resolves password_env. Throws std::runtime_error naming the field.
+// the defaults, resolves password_env, and resolves the tls files against the task folder
+// and loads them (mqtt::check_tls). Throws std::runtime_error naming the field.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -33,7 +35,17 @@ inline constexpr const char* kConfigSchema = R"({
     "offset_window": {"type": "integer", "minimum": 1, "default": 64},
     "clock_offset_s": {"type": "number"},
     "connect_grace_s": {"type": "number", "minimum": 0, "default": 2.0},
-    "status_every_s": {"type": "number", "exclusiveMinimum": 0, "default": 1.0}
+    "status_every_s": {"type": "number", "exclusiveMinimum": 0, "default": 1.0},
+    "tls": {"type": "object", "additionalProperties": false,
+            "description": "connect over TLS; files relative to the task folder",
+            "properties": {
+              "ca_file": {"type": "string", "minLength": 1,
+                          "description": "PEM CAs the broker's certificate must chain to; without it, the system's"},
+              "cert_file": {"type": "string", "minLength": 1, "description": "PEM client certificate"},
+              "key_file": {"type": "string", "minLength": 1, "description": "its unencrypted PEM private key"},
+              "insecure": {"type": "boolean", "default": false,
+                           "description": "skip the check that the broker's certificate names host"}
+            }}
   }
 })";
 
@@ -51,6 +63,7 @@ struct Config {
   std::vector<std::string> topic_filters() const;
 };
 
-Config parse_config(const nlohmann::json& config);
+// `task_dir`: where relative tls files are (empty: the working directory).
+Config parse_config(const nlohmann::json& config, const std::filesystem::path& task_dir = {});
 
 }  // namespace aura::mqtt_monitor
