@@ -8,7 +8,7 @@ add_library(Aura::core ALIAS aura_core)
 # "sdk" is the plugin ABI (<aura/plugin.h>, <aura/plugin.hpp>), kept at the plugin area's
 # boundary. docs/architecture.md draws this table; cmake/AuraLayering.cmake checks it at
 # configure time and in the test aura_layering.
-set(AURA_CORE_AREAS json mqtt decision source voice task action teleop model eval export world plugin twin runtime record api host)
+set(AURA_CORE_AREAS json mqtt decision source voice task action teleop model eval export world plugin twin runtime record api host site)
 set(AURA_LAYER_json "")
 set(AURA_LAYER_mqtt "")
 set(AURA_LAYER_decision "")
@@ -27,6 +27,7 @@ set(AURA_LAYER_runtime decision plugin source voice world task json)
 set(AURA_LAYER_record runtime source action)
 set(AURA_LAYER_api runtime source eval world task json)
 set(AURA_LAYER_host api runtime record twin plugin model eval action teleop source task json mqtt)
+set(AURA_LAYER_site api mqtt)
 
 include(${PROJECT_SOURCE_DIR}/cmake/AuraLayering.cmake)
 aura_check_layering(${PROJECT_SOURCE_DIR} "${AURA_CORE_AREAS}" layering_problems)

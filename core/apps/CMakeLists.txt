@@ -17,3 +17,7 @@ endif()
 add_executable(aura-plugin-runner aura-plugin-runner.cpp)
 target_link_libraries(aura-plugin-runner PRIVATE aura_plugin spdlog::spdlog)
 install(TARGETS aura-plugin-runner RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The site dashboard: every cell on a broker, read-only (docs/distributed.md, "Site dashboard").
+add_executable(aura-site aura-site.cpp)
+target_link_libraries(aura-site PRIVATE aura_site CLI11::CLI11 spdlog::spdlog)
+install(TARGETS aura-site RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

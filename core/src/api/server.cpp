@@ -53,8 +53,8 @@ struct Client {
 };
 
 struct Shared {
-  Shared(Api& a, ServerOptions o) : api(a), options(std::move(o)) {}
-  Api& api;
+  Shared(Service s, ServerOptions o) : service(std::move(s)), options(std::move(o)) {}
+  Service service;
   ServerOptions options;
   std::vector<std::string> hosts;  // accepted Host values, lower case (set once, after bind)
   std::string port_suffix;         // ":PORT"
@@ -189,13 +189,16 @@ class Session : public std::enable_shared_from_this<Session> {
     if (auto refusal = check_host(req)) return send(std::move(*refusal), version_, false);
     const Request request{view(req.method_string()), view(req.target()), view(req[http::field::authorization]),
                           view(req[http::field::content_type]), view(req.body()), view(req[http::field::cookie]), {}};
-    if (overflow_ && !(req.method() == http::verb::post && shared_->api.authorized(request.authorization)))
+    const Service& service = shared_->service;
+    if (overflow_ &&
+        !(req.method() == http::verb::post && service.authorized && service.authorized(request.authorization)))
       return send(full_reply(shared_->options), version_, false);
-    if (req.method() == http::verb::get && request.target.substr(0, request.target.find('?')) == "/api/events")
+    if (service.stream_update && req.method() == http::verb::get &&
+        request.target.substr(0, request.target.find('?')) == "/api/events")
       return start_stream(request);
     std::variant<Reply, PendingCommand> outcome;
     try {
-      outcome = shared_->api.handle(request);
+      outcome = service.handle(request);
     } catch (const std::exception& e) {  // never let a bug take the I/O thread down
       spdlog::error("api: {} {}: {}", request.method, request.target, e.what());
       outcome = error_reply(500, "internal_error", e.what());
@@ -216,7 +219,8 @@ class Session : public std::enable_shared_from_this<Session> {
     if (shared_->host_allowed(host)) return std::nullopt;
     return error_reply(421, "wrong_host",
                        "Host \"" + std::string(host) + "\" is not this server; expected one of " + host_list() +
-                           " (more names: ServerOptions::allowed_hosts, aura-host --http-allow-host)");
+                           " (more names: ServerOptions::allowed_hosts, aura-host --http-allow-host, aura-site "
+                           "--allow-host)");
   }
 
   std::string host_list() const {
@@ -250,7 +254,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void send(Reply reply, unsigned version, bool keep_alive) {
     auto res = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(reply.status), version);
-    res->set(http::field::server, "aura-host");
+    res->set(http::field::server, shared_->options.name);
     res->set(http::field::content_type, reply.content_type);
     res->set("X-Content-Type-Options", "nosniff");
     res->set("Content-Security-Policy", "frame-ancestors 'none'");  // no page may frame the dashboard
@@ -289,7 +293,7 @@ class Session : public std::enable_shared_from_this<Session> {
   // ---- GET /api/events: Server-Sent Events -------------------------------------------
 
   void start_stream(const Request& request) {
-    if (!shared_->api.read_authorized(request)) return send(unauthorized_reply(request.authorization), version_, false);
+    if (!shared_->service.read_authorized(request)) return send(unauthorized_reply(request.authorization), version_, false);
     {
       std::lock_guard lock(shared_->mutex);
       const auto& o = shared_->options;
@@ -305,7 +309,7 @@ class Session : public std::enable_shared_from_this<Session> {
       ++client.streams;
       streaming_ = true;
     }
-    std::string head = "HTTP/1.1 200 OK\r\nServer: aura-host\r\nContent-Type: text/event-stream\r\n"
+    std::string head = "HTTP/1.1 200 OK\r\nServer: " + shared_->options.name + "\r\nContent-Type: text/event-stream\r\n"
                        "Cache-Control: no-cache\r\nConnection: close\r\nX-Content-Type-Options: nosniff\r\n"
                        "Content-Security-Policy: frame-ancestors 'none'\r\nX-Frame-Options: DENY\r\n\r\n"
                        "retry: 1000\n\n";
@@ -328,7 +332,7 @@ class Session : public std::enable_shared_from_this<Session> {
   void stream_tick() {
     std::string update;
     try {
-      update = shared_->api.stream_update();
+      update = shared_->service.stream_update();
     } catch (const std::exception& e) {
       spdlog::error("api: event stream: {}", e.what());
       return close();
@@ -364,13 +368,14 @@ class Session : public std::enable_shared_from_this<Session> {
 
 }  // namespace
 
-std::pair<std::string, std::uint16_t> parse_listen_address(const std::string& spec) {
+std::pair<std::string, std::uint16_t> parse_listen_address(const std::string& spec, std::string_view flag) {
+  const std::string named = std::string(flag) + " " + spec;
   std::string host = "127.0.0.1";
   std::string port_text = spec;
   if (!spec.empty() && spec.front() == '[') {
     const auto close = spec.find(']');
     if (close == std::string::npos || close + 1 >= spec.size() || spec[close + 1] != ':')
-      throw std::invalid_argument("--http " + spec + ": expected [IPv6]:PORT");
+      throw std::invalid_argument(named + ": expected [IPv6]:PORT");
     host = spec.substr(1, close - 1);
     port_text = spec.substr(close + 2);
   } else if (const auto colon = spec.rfind(':'); colon != std::string::npos) {
@@ -380,11 +385,11 @@ std::pair<std::string, std::uint16_t> parse_listen_address(const std::string& sp
   unsigned port = 0;
   const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
   if (port_text.empty() || ec != std::errc() || end != port_text.data() + port_text.size() || port > 65535)
-    throw std::invalid_argument("--http " + spec + ": found port \"" + port_text +
+    throw std::invalid_argument(named + ": found port \"" + port_text +
                                 "\", expected HOST:PORT, :PORT or PORT with PORT in 0..65535");
   boost::system::error_code bad;
   net::ip::make_address(host, bad);
-  if (bad) throw std::invalid_argument("--http " + spec + ": \"" + host + "\" is not an IP address (e.g. 127.0.0.1, ::1, 0.0.0.0)");
+  if (bad) throw std::invalid_argument(named + ": \"" + host + "\" is not an IP address (e.g. 127.0.0.1, ::1, 0.0.0.0)");
   return {host, static_cast<std::uint16_t>(port)};
 }
 
@@ -418,8 +423,8 @@ struct Server::Impl {
   AcceptBackoff backoff;
   std::vector<std::thread> threads;
 
-  Impl(Api& api, ServerOptions options)
-      : shared(std::make_shared<Shared>(api, std::move(options))),
+  Impl(Service service, ServerOptions options)
+      : shared(std::make_shared<Shared>(std::move(service), std::move(options))),
         backoff(shared->options.accept_backoff_first, shared->options.accept_backoff_max) {
     const auto& o = shared->options;
     boost::system::error_code ec;
@@ -479,7 +484,25 @@ struct Server::Impl {
   }
 };
 
-Server::Server(Api& api, ServerOptions options) : impl_(std::make_unique<Impl>(api, std::move(options))) {}
+Service api_service(Api& api) {
+  return {[&api](const Request& r) { return api.handle(r); },
+          [&api](std::string_view authorization) { return api.authorized(authorization); },
+          [&api] { return api.stream_update(); }, [&api](const Request& r) { return api.read_authorized(r); }};
+}
+
+namespace {
+
+Service checked(Service service) {
+  if (!service.handle) throw std::invalid_argument("api::Server: the service has no handle");
+  if (static_cast<bool>(service.stream_update) != static_cast<bool>(service.read_authorized))
+    throw std::invalid_argument("api::Server: a service's stream_update and read_authorized go together");
+  return service;
+}
+
+}  // namespace
+
+Server::Server(Service service, ServerOptions options)
+    : impl_(std::make_unique<Impl>(checked(std::move(service)), std::move(options))) {}
 
 Server::~Server() = default;
 

@@ -14,6 +14,12 @@ if(TARGET test_mqtt_client)
   set_tests_properties(test_mqtt_client PROPERTIES TIMEOUT 300 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
 endif()
 
+aura_add_test(test_mqtt_tls SOURCES test_mqtt_tls.cpp LIBRARIES aura_mqtt aura_mqtt_monitor_core)
+if(TARGET test_mqtt_tls)
+  target_include_directories(test_mqtt_tls PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  set_tests_properties(test_mqtt_tls PROPERTIES TIMEOUT 300 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+endif()
+
 aura_add_test(test_mqtt_cells SOURCES test_mqtt_cells.cpp LIBRARIES aura_mqtt nlohmann_json::nlohmann_json)
 if(TARGET test_mqtt_cells AND TARGET aura-host)
   add_dependencies(test_mqtt_cells aura-host aura_plugins)
@@ -22,4 +28,21 @@ if(TARGET test_mqtt_cells AND TARGET aura-host)
   # Alone: under a parallel ctest on 2 cores one CI run saw a host end with 1 (an error or a
   # monitor past its stop deadline) instead of 130 after SIGINT; not reproduced alone (4/4).
   set_tests_properties(test_mqtt_cells PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+endif()
+
+# aura-site, the site dashboard, as a child process against the broker.
+aura_add_test(test_site_dashboard SOURCES test_site_dashboard.cpp LIBRARIES aura_mqtt nlohmann_json::nlohmann_json Boost::headers)
+if(TARGET test_site_dashboard AND TARGET aura-site)
+  add_dependencies(test_site_dashboard aura-site)
+  target_include_directories(test_site_dashboard PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_compile_definitions(test_site_dashboard PRIVATE AURA_SITE_EXE="$<TARGET_FILE:aura-site>")
+  set_tests_properties(test_site_dashboard PROPERTIES TIMEOUT 120 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+endif()
+
+aura_add_test(test_mqtt_tls_cell SOURCES test_mqtt_tls_cell.cpp LIBRARIES aura_mqtt nlohmann_json::nlohmann_json)
+if(TARGET test_mqtt_tls_cell AND TARGET aura-host)
+  add_dependencies(test_mqtt_tls_cell aura-host aura_plugins)
+  target_include_directories(test_mqtt_tls_cell PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_compile_definitions(test_mqtt_tls_cell PRIVATE AURA_HOST_EXE="$<TARGET_FILE:aura-host>")
+  set_tests_properties(test_mqtt_tls_cell PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
 endif()

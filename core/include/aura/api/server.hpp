@@ -14,14 +14,19 @@
 // overflow_timeout, and an authenticated POST (a stop above all) is served on it, anything
 // else gets 503, so a client that fills the server cannot lock the operator out. Accept
 // failures (descriptors exhausted) back off (AcceptBackoff) and are logged once.
+// What it serves is a Service: an Api (aura-host), or another read-only one (aura-site).
 #pragma once
 
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "aura/api/api.hpp"
@@ -50,7 +55,23 @@ struct ServerOptions {
   std::chrono::milliseconds accept_backoff_first{50};  // after a failed accept (EMFILE, ...)
   std::chrono::milliseconds accept_backoff_max{1000};
   unsigned threads = 1;
+  std::string name = "aura-host";  // the Server header of every answer
 };
+
+// What a Server answers, called on its I/O threads (so thread-safe). handle is required.
+struct Service {
+  std::function<std::variant<Reply, PendingCommand>(const Request&)> handle;
+  // Whether an Authorization header is a writer's: an over-limit connection still gets its
+  // POST served. Empty: no one's, an over-limit connection gets 503 for every request.
+  std::function<bool(std::string_view authorization)> authorized;
+  // GET /api/events as Server-Sent Events of stream_update(), opened when read_authorized
+  // says so (both or neither). Empty: no stream; /api/events goes to handle like any path.
+  std::function<std::string()> stream_update;
+  std::function<bool(const Request&)> read_authorized;
+};
+
+// The Service of an Api (`api` outlives it).
+Service api_service(Api& api);
 
 // The acceptor's policy after a failed accept (descriptors exhausted: EMFILE, ENFILE): wait
 // `first`, doubling up to `max`, and log only the first failure of an episode.
@@ -71,16 +92,19 @@ class AcceptBackoff {
   std::uint64_t failures_ = 0;
 };
 
-// "HOST:PORT", ":PORT" or "PORT" (then 127.0.0.1). Throws std::invalid_argument saying
-// what was found and what is expected.
-std::pair<std::string, std::uint16_t> parse_listen_address(const std::string& spec);
+// "HOST:PORT", ":PORT" or "PORT" (then 127.0.0.1). Throws std::invalid_argument naming
+// `flag`, what was found and what is expected.
+std::pair<std::string, std::uint16_t> parse_listen_address(const std::string& spec, std::string_view flag = "--http");
 
 // A fresh random bearer token (32 hex digits from std::random_device).
 std::string generate_token();
 
 class Server {
  public:
-  Server(Api& api, ServerOptions options);
+  Server(Api& api, ServerOptions options) : Server(api_service(api), std::move(options)) {}
+  // Throws std::invalid_argument when service.handle is empty or only one of
+  // stream_update / read_authorized is set.
+  Server(Service service, ServerOptions options);
   ~Server();
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
