@@ -9,7 +9,7 @@
 #include "aura/api/assets.hpp"
 #include "aura/api/server.hpp"
 #include "aura/json/parse.hpp"
-#include "http_text.hpp"
+#include "aura/api/http_text.hpp"
 #include "robot_api.hpp"
 #include "teleop_api.hpp"
 #include "speech_api.hpp"

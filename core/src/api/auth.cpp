@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aura/api/api.hpp"
-#include "http_text.hpp"
+#include "aura/api/http_text.hpp"
 
 namespace aura::api {
 

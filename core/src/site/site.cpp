@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "aura/api/http_text.hpp"
 #include "aura/site/assets.hpp"
 
 namespace aura::site {
@@ -14,24 +15,6 @@ namespace {
 using json = nlohmann::json;
 
 constexpr const char* kLeaves[] = {"status", "decisions", "snapshot"};
-
-// %XX decoded; a malformed escape stays as it is.
-std::string percent_decode(std::string_view in) {
-  std::string out;
-  for (std::size_t i = 0; i < in.size(); ++i) {
-    int value = 0;
-    if (in[i] == '%' && i + 2 < in.size()) {
-      const auto [end, ec] = std::from_chars(in.data() + i + 1, in.data() + i + 3, value, 16);
-      if (ec == std::errc() && end == in.data() + i + 3) {
-        out += static_cast<char>(value);
-        i += 2;
-        continue;
-      }
-    }
-    out += in[i];
-  }
-  return out;
-}
 
 api::Reply json_reply(const json& body) {
   api::Reply r;
@@ -103,7 +86,7 @@ api::Reply Site::handle(const api::Request& request) const {
   constexpr std::string_view kCell = "/api/cells/";
   if (path.size() > kCell.size() && path.substr(0, kCell.size()) == kCell &&
       path.find('/', kCell.size()) == std::string_view::npos)
-    return cell(percent_decode(path.substr(kCell.size())));
+    return cell(api::percent_decode(path.substr(kCell.size())));
   if (path.substr(0, 5) != "/api/") {
     if (const Asset* asset = find_asset(path == "/" ? "/index.html" : path)) {
       api::Reply r;

@@ -19,57 +19,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/host/host_run.hpp"
 #include "temp_dir.hpp"
+#include "twin_task_run.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
 
-const fs::path kTask = fs::path(AURA_SOURCE_DIR) / "tasks/hand_layup";
-
-// hand_layup without its episodes, its profile's workflow_config changed by `edit`.
-template <class Edit>
-fs::path task_with(const fs::path& dir, Edit edit) {
-  const fs::path task = dir / "task";
-  fs::create_directories(task);
-  for (const auto& e : fs::directory_iterator(kTask)) {
-    if (e.path().filename() == "episodes") continue;
-    fs::copy(e.path(), task / e.path().filename(), fs::copy_options::recursive);
-  }
-  json profile = json::parse(std::ifstream(task / "task_profile.json"));
-  edit(profile["workflow_config"]);
-  std::ofstream(task / "task_profile.json") << profile.dump(2);
-  return task;
-}
-
-struct Outcome {
-  int rc = -1;
-  std::string log;
-  json summary;
-};
-
-Outcome twin_run(const fs::path& task, const fs::path& out_dir) {
-  aura::host::HostRunOptions o;
-  o.task_dir = task;
-  o.plugin_paths = {fs::path(AURA_BINARY_DIR) / "lib/aura/plugins", fs::path(AURA_BINARY_DIR) / "fixtures/plugins"};
-  o.run.out_dir = out_dir;
-  std::ostringstream said;
-  aura::host::use_default_run(o, 0.0, said);
-  o.run.source = "twin:fps=2";
-  Outcome r;
-  std::ostringstream out, err;
-  r.rc = aura::host::run_task(o, out, err);
-  r.log = out.str() + err.str();
-  if (std::ifstream summary(out_dir / "summary.json"); summary) r.summary = json::parse(summary);
-  return r;
-}
-
-std::string read(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using aura::test::task_with;
+using aura::test::twin_run;
 
 // Every line of a .jsonl file, parsed (each must be an object).
 std::vector<json> rows(const fs::path& file) {
@@ -129,8 +88,8 @@ std::vector<Fault> faults(const char* count_key, int after) {
 
 TEST_CASE("the prog executor and the hybrid engine, isolated, act exactly as in-process") {
   aura::test::TempDir dir;
-  const Outcome local = twin_run(task_with(dir.path() / "local", [](json&) {}), dir.path() / "local/out");
-  const Outcome isolated = twin_run(task_with(dir.path() / "isolated",
+  const aura::test::TwinOutcome local = twin_run(task_with(dir.path() / "local", [](json&) {}), dir.path() / "local/out");
+  const aura::test::TwinOutcome isolated = twin_run(task_with(dir.path() / "isolated",
                                               [](json& w) {
                                                 w["skill_executors"][0]["isolation"] = "process";
                                                 w["decision_engine"]["isolation"] = "process";
@@ -139,10 +98,11 @@ TEST_CASE("the prog executor and the hybrid engine, isolated, act exactly as in-
   INFO(isolated.log);
   REQUIRE(local.rc == 0);
   REQUIRE(isolated.rc == 0);
-  const std::string decisions = read(dir.path() / "local/out/decisions.jsonl");
+  const std::string decisions = aura::test::read_file(dir.path() / "local/out/decisions.jsonl");
   CHECK(decisions.find("EXECUTE_ACTION") != std::string::npos);  // the robot helped
-  CHECK(read(dir.path() / "isolated/out/decisions.jsonl") == decisions);
-  CHECK(read(dir.path() / "isolated/out/evidence.jsonl") == read(dir.path() / "local/out/evidence.jsonl"));
+  CHECK(aura::test::read_file(dir.path() / "isolated/out/decisions.jsonl") == decisions);
+  CHECK(aura::test::read_file(dir.path() / "isolated/out/evidence.jsonl") ==
+        aura::test::read_file(dir.path() / "local/out/evidence.jsonl"));
   CHECK(isolated.summary["skills"] == local.summary["skills"]);
   CHECK(!local.summary["skills"].empty());
   const json& iso = isolated.summary["isolation"];
@@ -162,7 +122,7 @@ TEST_CASE("a faulty isolated skill executor in a full twin run: each fault stops
           {{{"name", "prog"}, {"plugin", "fixture_executor_" + f.name}, {"isolation", f.isolation}, {"config", f.config}}});
     });
     const fs::path out = dir.path() / "out";
-    const Outcome r = twin_run(task, out);
+    const aura::test::TwinOutcome r = twin_run(task, out);
     INFO(r.log);
     REQUIRE(r.rc == 0);
     CHECK(r.summary["stopped_by"] != "error");
@@ -185,7 +145,7 @@ TEST_CASE("a faulty isolated skill executor in a full twin run: each fault stops
     // The executor worked between faults, and a run a status call faulted in ended failed
     // with the reason (a fault in start -- the leak is measured after the call -- refuses
     // the start instead: no run began).
-    CHECK(read(out / "evidence.jsonl").find("fixture_run") != std::string::npos);
+    CHECK(aura::test::read_file(out / "evidence.jsonl").find("fixture_run") != std::string::npos);
     std::size_t status_faults = 0, failed_with_reason = 0;
     for (const auto& fault : iso["faults"])
       if (fault.get<std::string>().find("status") != std::string::npos) ++status_faults;
@@ -206,7 +166,7 @@ TEST_CASE("a faulty isolated decision engine in a full twin run: WAIT while it i
                               {"config", f.config}};
     });
     const fs::path out = dir.path() / "out";
-    const Outcome r = twin_run(task, out);
+    const aura::test::TwinOutcome r = twin_run(task, out);
     INFO(r.log);
     REQUIRE(r.rc == 0);
     const json& iso = r.summary["isolation"]["engine"];

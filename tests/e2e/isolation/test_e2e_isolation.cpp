@@ -14,50 +14,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aura/host/host_run.hpp"
 #include "temp_dir.hpp"
+#include "twin_task_run.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kTask = fs::path(AURA_SOURCE_DIR) / "tasks/hand_layup";
-
-// hand_layup without its episodes, with `monitor` appended to its monitors.
+// hand_layup with `monitor` appended to its monitors.
 fs::path task_with(const fs::path& dir, const nlohmann::json& monitor) {
-  const fs::path task = dir / "task";
-  fs::create_directories(task);
-  for (const auto& e : fs::directory_iterator(kTask)) {
-    if (e.path().filename() == "episodes") continue;
-    fs::copy(e.path(), task / e.path().filename(), fs::copy_options::recursive);
-  }
-  nlohmann::json profile = nlohmann::json::parse(std::ifstream(task / "task_profile.json"));
-  profile["workflow_config"]["monitors"].push_back(monitor);
-  std::ofstream(task / "task_profile.json") << profile.dump(2);
-  return task;
-}
-
-struct Outcome {
-  int rc = -1;
-  std::string out, err;
-  nlohmann::json summary;
-};
-
-Outcome twin_run(const fs::path& task, const fs::path& out_dir) {
-  aura::host::HostRunOptions o;
-  o.task_dir = task;
-  o.plugin_paths = {fs::path(AURA_BINARY_DIR) / "lib/aura/plugins", fs::path(AURA_BINARY_DIR) / "fixtures/plugins"};
-  o.run.out_dir = out_dir;
-  std::ostringstream said;
-  aura::host::use_default_run(o, 0.0, said);
-  o.run.source = "twin:fps=2";
-  Outcome r;
-  std::ostringstream out, err;
-  r.rc = aura::host::run_task(o, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  if (std::ifstream summary(out_dir / "summary.json"); summary) r.summary = nlohmann::json::parse(summary);
-  return r;
+  return aura::test::task_with(dir, [&](nlohmann::json& w) { w["monitors"].push_back(monitor); });
 }
 
 // Every line of every .jsonl file under `dir` is a JSON object; the number of lines.
@@ -91,10 +57,6 @@ std::vector<double> skill_starts(const fs::path& evidence) {
   return out;
 }
 
-std::string read(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 struct Case {
   std::string plugin;
@@ -127,8 +89,8 @@ TEST_CASE("a faulty isolated monitor in a full twin run: the run completes, rest
                                     {"isolation", c.isolation}, {"safety_critical", c.safety_critical},
                                     {"config", c.config}};
     const fs::path out = dir.path() / "out";
-    const Outcome r = twin_run(task_with(dir.path(), monitor), out);
-    INFO(r.out << r.err);
+    const aura::test::TwinOutcome r = aura::test::twin_run(task_with(dir.path(), monitor), out);
+    INFO(r.log);
     REQUIRE(r.rc == 0);
     CHECK(r.summary["stopped_by"] != "error");
     const auto& faulty = r.summary["monitors"]["faulty"];
@@ -166,7 +128,7 @@ TEST_CASE("a faulty isolated monitor in a full twin run: the run completes, rest
       CHECK(!skill_starts(out / "evidence.jsonl").empty());  // the robot helped throughout
     }
     // The isolated monitor's evidence came back and was logged; every output parses.
-    CHECK(read(out / "evidence.jsonl").find("fixture_frame") != std::string::npos);
+    CHECK(aura::test::read_file(out / "evidence.jsonl").find("fixture_frame") != std::string::npos);
     CHECK(check_jsonl(out) > 0);
   }
 }

@@ -1,4 +1,5 @@
-// http_text.hpp -- small text helpers of the API's request handling (internal to aura_api).
+// aura/api/http_text.hpp -- small text helpers of HTTP request handling: case-insensitive
+// compares, trimming, percent-decoding, path segments, query values (the API and aura-site).
 #pragma once
 
 #include <algorithm>
