@@ -1,6 +1,6 @@
 # MQTT (issue #22) with a real Mosquitto broker each test starts (tests/support/mosquitto_broker.hpp).
 # The mqtt monitor's message logic needs no broker.
-aura_add_test(test_remote_evidence SOURCES test_remote_evidence.cpp LIBRARIES aura_mqtt_monitor_core)
+aura_add_test(test_remote_evidence SOURCES test_remote_evidence.cpp test_clock_sync.cpp LIBRARIES aura_mqtt_monitor_core)
 
 find_program(AURA_MOSQUITTO mosquitto PATHS /usr/sbin)
 if(NOT AURA_MOSQUITTO)
@@ -12,6 +12,16 @@ aura_add_test(test_mqtt_client SOURCES test_mqtt_client.cpp LIBRARIES aura_mqtt)
 if(TARGET test_mqtt_client)
   target_include_directories(test_mqtt_client PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   set_tests_properties(test_mqtt_client PROPERTIES TIMEOUT 300 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+endif()
+
+# The mqtt monitor plugin with clock_sync and the example ping answerer.
+aura_add_test(test_mqtt_clock_sync SOURCES test_mqtt_clock_sync.cpp LIBRARIES aura_mqtt aura_plugin)
+if(TARGET test_mqtt_clock_sync)
+  target_include_directories(test_mqtt_clock_sync PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  set_tests_properties(test_mqtt_clock_sync PROPERTIES TIMEOUT 120 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+  if(TARGET aura_plugins)
+    add_dependencies(test_mqtt_clock_sync aura_plugins)
+  endif()
 endif()
 
 aura_add_test(test_mqtt_tls SOURCES test_mqtt_tls.cpp LIBRARIES aura_mqtt aura_mqtt_monitor_core)

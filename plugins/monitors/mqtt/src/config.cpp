@@ -11,6 +11,12 @@ std::vector<std::string> Config::topic_filters() const {
   return out;
 }
 
+std::vector<std::string> Config::pong_filters() const {
+  std::vector<std::string> out;
+  for (const std::string& m : monitors) out.push_back(prefix + "/" + cell + "/clock/pong/" + m);
+  return out;
+}
+
 namespace {
 
 mqtt::Tls parse_tls(const nlohmann::json& tls, const std::filesystem::path& task_dir) {
@@ -57,6 +63,16 @@ Config parse_config(const nlohmann::json& config, const std::filesystem::path& t
   if (config.contains("clock_offset_s")) c.evidence.clock_offset_s = config["clock_offset_s"].get<double>();
   c.connect_grace_s = config.value("connect_grace_s", c.connect_grace_s);
   c.status_every_s = config.value("status_every_s", c.status_every_s);
+  if (config.contains("clock_sync")) {
+    const nlohmann::json& sync = config["clock_sync"];
+    ClockSyncConfig k;
+    k.every_s = sync.value("every_s", k.every_s);
+    k.window = sync.value("window", k.window);
+    k.max_delay_s = sync.value("max_delay_s", k.max_delay_s);
+    if (c.evidence.clock_offset_s)
+      throw std::runtime_error("config /clock_sync: a fixed clock_offset_s is set; give one or the other");
+    c.clock_sync = k;
+  }
   return c;
 }
 

@@ -9,10 +9,12 @@
 // than connect_grace_s it fails (the runtime counts the failures and marks the monitor
 // degraded; the capability "recovers" lets a later successful call clear that), and
 // every status_every_s it emits extensions.mqtt with the connection, the per-sender
-// clock offsets and the refusal counters.
+// clock offsets and the refusal counters. With clock_sync, on_frame also publishes the
+// clock pings when due, and each sender's pongs (clock_sync.hpp) set its offset.
 #include <chrono>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include <aura/plugin.hpp>
@@ -53,7 +55,9 @@ class MqttMonitor final : public sdk::Monitor {
   MqttMonitor(sdk::Host host, std::string_view config_json)
       : Monitor(host),
         config_(parse_config(support::parse_object_or_throw(config_json, kName, "config"), task_dir(host, kName))),
-        evidence_(config_.evidence) {}
+        evidence_(config_.evidence) {
+    if (config_.clock_sync) sync_.emplace(*config_.clock_sync);
+  }
 
   ~MqttMonitor() override { stop(); }
 
@@ -67,6 +71,8 @@ class MqttMonitor final : public sdk::Monitor {
         config_.broker, [this](const mqtt::Message& m) { on_message(m); },
         [this](const mqtt::ConnectionEvent& e) { on_connection(e); });
     for (const std::string& filter : config_.topic_filters()) client_->subscribe(filter, config_.qos);
+    if (sync_)
+      for (const std::string& filter : config_.pong_filters()) client_->subscribe(filter, 0);
     client_->start();
     host().info("mqtt: subscribing to " + nlohmann::json(config_.topic_filters()).dump() + " on " + broker_name());
   }
@@ -93,12 +99,15 @@ class MqttMonitor final : public sdk::Monitor {
       else if (!down_since_) down_since_ = now;
       if (!client_) why = "not started";
       else if (!connected) why = client_->last_error();
+      if (connected && sync_)
+        if (const auto ping = sync_->ping_due(unix_now_s())) client_->publish(config_.ping_topic(), *ping, 0, false);
       if (!last_status_ || now - *last_status_ >= std::chrono::duration<double>(config_.status_every_s) ||
           connected != last_connected_) {
         last_status_ = now;
         last_connected_ = connected;
         status = {{"extensions", {{"mqtt", {{"cell", config_.cell}, {"broker", broker_name()}, {"connected", connected},
                                              {"senders", evidence_.status()}}}}}};
+        if (sync_) status["extensions"]["mqtt"]["clock_sync"] = sync_->status();
       }
     }
     if (!status.is_null() && host().emit_evidence(status.dump()) != AURA_OK)
@@ -122,6 +131,7 @@ class MqttMonitor final : public sdk::Monitor {
     const double arrival = unix_now_s();
     std::lock_guard lock(emit_mutex_);
     if (stopped_) return;
+    if (sync_ && m.topic.rfind(pong_prefix(), 0) == 0) return on_pong(m.topic.substr(pong_prefix().size()), m.payload, arrival);
     const Verdict v = evidence_.take(m.topic, m.payload, arrival);
     if (!v.patch) {
       host().warn("mqtt: refused: " + v.refusal);
@@ -134,8 +144,25 @@ class MqttMonitor final : public sdk::Monitor {
     if (status != AURA_OK) host().warn("mqtt: the host refused evidence from '" + v.sender + "': " + sdk::status_name(status));
   }
 
+  std::string pong_prefix() const { return config_.prefix + "/" + config_.cell + "/clock/pong/"; }
+
+  // Under emit_mutex_.
+  void on_pong(const std::string& sender, const std::string& payload, double arrival) {
+    const bool first = !sync_->estimate(sender);
+    if (const std::string refusal = sync_->take_pong(sender, payload, arrival); !refusal.empty()) {
+      host().warn("mqtt: refused: " + refusal);
+      return;
+    }
+    const ClockSample best = *sync_->estimate(sender);
+    evidence_.set_synced_offset(sender, best.offset_s);
+    if (first)
+      host().info("mqtt: clock of '" + sender + "' synchronised: offset " + std::to_string(best.offset_s) +
+                  " s (+/- " + std::to_string(best.delay_s / 2.0) + " s)");
+  }
+
   Config config_;
-  std::mutex emit_mutex_;  // evidence_, stopped_, client_, the status fields
+  std::mutex emit_mutex_;  // evidence_, sync_, stopped_, client_, the status fields
+  std::optional<ClockSync> sync_;
   RemoteEvidence evidence_;
   bool stopped_ = true;
   std::unique_ptr<mqtt::Client> client_;

@@ -14,8 +14,16 @@ std::string last_level(const std::string& topic) {
 
 }  // namespace
 
-double RemoteEvidence::offset_for(const std::string& sender, double delay_s) {
-  if (config_.clock_offset_s) return *config_.clock_offset_s;
+double RemoteEvidence::offset_for(const std::string& sender, double delay_s, std::string& source) {
+  if (config_.clock_offset_s) {
+    source = "fixed";
+    return *config_.clock_offset_s;
+  }
+  if (const auto synced = synced_.find(sender); synced != synced_.end()) {
+    source = "sync";
+    return synced->second;
+  }
+  source = "arrival";
   auto& window = delays_[sender];
   window.push_back(delay_s);
   while (window.size() > static_cast<std::size_t>(std::max(1, config_.offset_window))) window.pop_front();
@@ -43,7 +51,7 @@ Verdict RemoteEvidence::take(const std::string& topic, const std::string& payloa
   if (message.empty()) return refuse("no evidence besides \"sent_unix_s\"");
 
   const double delay_s = arrival_unix_s - sent_s;
-  v.offset_s = offset_for(v.sender, delay_s);
+  v.offset_s = offset_for(v.sender, delay_s, stats.offset_source);
   v.age_s = delay_s - v.offset_s;
   stats.clock_offset_s = v.offset_s;
   stats.last_age_s = v.age_s;
@@ -61,7 +69,8 @@ Verdict RemoteEvidence::take(const std::string& topic, const std::string& payloa
 nlohmann::json RemoteEvidence::status() const {
   nlohmann::json out = nlohmann::json::object();
   for (const auto& [sender, s] : senders_)
-    out[sender] = {{"clock_offset_s", s.clock_offset_s}, {"last_age_s", s.last_age_s}, {"accepted", s.accepted},
+    out[sender] = {{"clock_offset_s", s.clock_offset_s}, {"offset_source", s.offset_source},
+                   {"last_age_s", s.last_age_s}, {"accepted", s.accepted},
                    {"refused_old", s.refused_old}, {"refused_invalid", s.refused_invalid}};
   return out;
 }

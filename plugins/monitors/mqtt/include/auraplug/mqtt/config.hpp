@@ -5,12 +5,14 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "aura/mqtt/client.hpp"
+#include "auraplug/mqtt/clock_sync.hpp"
 #include "auraplug/mqtt/remote_evidence.hpp"
 
 namespace aura::mqtt_monitor {
@@ -36,6 +38,13 @@ inline constexpr const char* kConfigSchema = R"({
     "clock_offset_s": {"type": "number"},
     "connect_grace_s": {"type": "number", "minimum": 0, "default": 2.0},
     "status_every_s": {"type": "number", "exclusiveMinimum": 0, "default": 1.0},
+    "clock_sync": {"type": "object", "additionalProperties": false,
+                   "description": "measure each sender's clock offset by request/response on clock/ping and clock/pong/<monitor>",
+                   "properties": {
+                     "every_s": {"type": "number", "exclusiveMinimum": 0, "default": 1.0},
+                     "window": {"type": "integer", "minimum": 1, "maximum": 1024, "default": 8},
+                     "max_delay_s": {"type": "number", "exclusiveMinimum": 0, "default": 0.5}
+                   }},
     "tls": {"type": "object", "additionalProperties": false,
             "description": "connect over TLS; files relative to the task folder",
             "properties": {
@@ -58,9 +67,13 @@ struct Config {
   RemoteEvidenceConfig evidence;
   double connect_grace_s = 2.0;
   double status_every_s = 1.0;
+  std::optional<ClockSyncConfig> clock_sync;  // absent: offsets from arrival times only
 
   // <prefix>/<cell>/evidence/<monitor> for each configured monitor ('+' = any).
   std::vector<std::string> topic_filters() const;
+  // clock_sync: <prefix>/<cell>/clock/ping (published), <prefix>/<cell>/clock/pong/<monitor> (subscribed).
+  std::string ping_topic() const { return prefix + "/" + cell + "/clock/ping"; }
+  std::vector<std::string> pong_filters() const;
 };
 
 // `task_dir`: where relative tls files are (empty: the working directory).
