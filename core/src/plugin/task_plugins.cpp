@@ -71,8 +71,8 @@ TaskPlugins instantiate_task_plugins(const WorkflowConfig& workflow, const std::
                              "\": " + d.message);
       }
       if (diagnostics.empty()) {
+        row.status = plugin->isolated() ? "ok, isolated" : "ok";
         create_instance(*use, config, std::move(plugin), services, out);
-        row.status = "ok";
       }
     } catch (const PluginError& e) {
       out.errors.push_back(where + e.what());

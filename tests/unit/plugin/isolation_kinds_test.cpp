@@ -6,11 +6,13 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
+#include <map>
 #include <string>
 #include <thread>
 
 #include "aura/plugin/instance.hpp"
 #include "aura/plugin/isolation.hpp"
+#include "aura/plugin/task_plugins.hpp"
 #include "fixtures.hpp"
 
 using namespace aura::plugin;
@@ -152,4 +154,30 @@ TEST_CASE("an isolated engine that hangs in decide is killed at its deadline") {
   CHECK(e.instance.isolation()->gave_up);  // max_restarts 0
   const auto down = failure([&] { e.instance.decide("{}"); });
   CHECK(down.second.find("is down for good") != std::string::npos);
+}
+
+TEST_CASE("a workflow_config isolates the executor and the engine it marks, and the table says so") {
+  std::vector<aura::Diagnostic> diagnostics;
+  const auto workflow = aura::task::parse_workflow_config(nlohmann::json::parse(R"({
+    "skill_executors": [{"name": "arm", "plugin": "fixture_executor", "isolation": "process"}],
+    "decision_engine": {"plugin": "fixture_engine", "config": {"action": "fetch"}, "isolation": "process"},
+    "monitors": [{"name": "camera", "plugin": "fixture_monitor", "config": {"label": "x"}}]})"),
+                                                          "task_profile.json", "/workflow_config", diagnostics);
+  REQUIRE(diagnostics.empty());
+  Registry registry(SearchPath({{fixtures::plugin_dir(), "test"}}));
+  DefaultHostServices services;
+  const TaskPlugins plugins = instantiate_task_plugins(workflow, "task_profile.json", registry, services);
+  INFO((plugins.errors.empty() ? "" : plugins.errors.front()));
+  REQUIRE(plugins.ok());
+  REQUIRE(plugins.skill_executors.size() == 1);
+  CHECK(plugins.skill_executors[0]->isolation());
+  REQUIRE(plugins.decision_engine);
+  CHECK(plugins.decision_engine->isolation());
+  CHECK(plugins.decision_engine->decide(R"({"ready":true})").find("EXECUTE_ACTION") != std::string::npos);
+  CHECK_FALSE(plugins.monitors[0]->isolation());
+  std::map<std::string, std::string> status;
+  for (const auto& row : plugins.rows) status[row.instance] = row.status;
+  CHECK(status["arm"] == "ok, isolated");
+  CHECK(status["fixture_engine"] == "ok, isolated");
+  CHECK(status["camera"] == "ok");
 }
