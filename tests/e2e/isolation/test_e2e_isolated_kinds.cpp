@@ -184,7 +184,10 @@ TEST_CASE("a faulty isolated decision engine in a full twin run: WAIT while it i
       if (trace.find("fixture decide") != std::string::npos) ++own;
       if (trace.find("runtime: the engine failed") != std::string::npos) ++failed;
     }
-    CHECK(own == 9);  // three per process
+    // Three per process (the fault comes on the fourth), but a leak's process faults when
+    // its resident size passes the limit, earlier under a sanitizer: at least one each.
+    if (f.name == "leak") CHECK(own >= 3);
+    else CHECK(own == 9);
     CHECK(failed >= 3);
     CHECK(runtime_events(out / "evidence.jsonl", "plugin_fault").size() == 3);
     CHECK(runtime_events(out / "evidence.jsonl", "robot_stop").empty());  // an engine's fault stops nothing

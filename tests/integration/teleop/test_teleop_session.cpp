@@ -52,9 +52,11 @@ struct Session {
     if (!pred(last)) FAIL("timed out waiting on " << target << "; last answer: " << last.dump());
     return last;
   }
-  std::array<double, 3> tcp() const {
-    const json p = get("/api/robot/pose")["tcp"]["position"];
-    return {p[0].get<double>(), p[1].get<double>(), p[2].get<double>()};
+  // The flange position and the run time (s) of the snapshot it comes from.
+  std::array<double, 4> tcp() const {
+    const json pose = get("/api/robot/pose");
+    const json& p = pose["tcp"]["position"];
+    return {p[0].get<double>(), p[1].get<double>(), p[2].get<double>(), pose["t"].get<double>()};
   }
 };
 
@@ -71,7 +73,8 @@ std::uint16_t api_port(const aura::test::ChildProcess& host) {
   return 0;
 }
 
-double distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+// Between two tcp() readings: of the position only.
+double distance(const std::array<double, 4>& a, const std::array<double, 4>& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 }
 
@@ -110,13 +113,15 @@ TEST_CASE("a SpaceMouse-teleoperated, labeled session records an episode that re
   REQUIRE(daemon.send_motion({0, 0, 0, 0, 0, 0}, 8) == 1);
   std::this_thread::sleep_for(400ms);
   const auto moved = s.tcp();
-  INFO("moved by " << moved[0] - start[0] << " " << moved[1] - start[1] << " " << moved[2] - start[2]);
-  // 0.1 m/s for 1 s of wall time (1.4 s to this reading). The twin's clock, paced at 1x,
-  // may run slower or catch up faster than the wall under a sanitizer (0.137 m was seen
-  // there), so the bounds say it clearly moved, and at about the SpaceMouse's scale rather
-  // than the executor's 0.25 m/s maximum.
+  const double run_s = moved[3] - start[3];
+  INFO("moved by " << moved[0] - start[0] << " " << moved[1] - start[1] << " " << moved[2] - start[2] << " in "
+                   << run_s << " s of run time");
+  // 0.1 m/s for 1 s of wall time (1.4 s to this reading). Under a loaded sanitizer build the
+  // twin's paced clock lags the wall and catches up, and the zero may come late (0.244 m
+  // was seen in 1.4 s of wall time), so the speed is bounded in the run's own time: never
+  // above the SpaceMouse's 0.1 m/s (the executor's maximum, 0.25 m/s, would break it).
   CHECK(moved[0] - start[0] > 0.02);
-  CHECK(moved[0] - start[0] < 0.2);
+  CHECK(moved[0] - start[0] < 0.1 * run_s + 0.01);
   CHECK(std::abs(moved[1] - start[1]) < 0.01);
   CHECK(std::abs(moved[2] - start[2]) < 0.01);
 
