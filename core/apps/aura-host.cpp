@@ -255,7 +255,7 @@ bool set_up_mqtt(Flags& f) {
   if (f.mqtt_publish.empty()) return true;
   aura::host::MqttPublishOptions m;
   try {
-    aura::host::parse_broker_address(f.mqtt_publish, m);
+    std::tie(m.broker.host, m.broker.port) = aura::mqtt::parse_broker_address(f.mqtt_publish, "--mqtt-publish");
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return false;

@@ -62,7 +62,7 @@ aura::site::SiteOptions site_options(const Flags& f) {
   aura::site::SiteOptions o;
   std::tie(o.http.address, o.http.port) = aura::api::parse_listen_address(f.listen, "--listen");
   o.http.allowed_hosts = f.allowed_hosts;
-  std::tie(o.broker.host, o.broker.port) = aura::site::parse_broker_address(f.broker);
+  std::tie(o.broker.host, o.broker.port) = aura::mqtt::parse_broker_address(f.broker, "--broker");
   o.broker.username = f.username;
   if (!f.password_env.empty()) {
     const char* password = std::getenv(f.password_env.c_str());

@@ -8,25 +8,6 @@
 
 namespace aura::host {
 
-void parse_broker_address(const std::string& address, MqttPublishOptions& options) {
-  const auto colon = address.rfind(':');
-  options.broker.host = address.substr(0, colon);
-  if (options.broker.host.empty())
-    throw std::invalid_argument("--mqtt-publish: found \"" + address + "\", expected HOST:PORT (e.g. 127.0.0.1:1883)");
-  if (colon == std::string::npos) return;
-  const std::string port = address.substr(colon + 1);
-  std::size_t used = 0;
-  int value = 0;
-  try {
-    value = std::stoi(port, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != port.size() || port.empty() || value < 1 || value > 65535)
-    throw std::invalid_argument("--mqtt-publish: found port \"" + port + "\", expected 1..65535");
-  options.broker.port = value;
-}
-
 MqttPublisher::MqttPublisher(MqttPublishOptions options, std::shared_ptr<runtime::CycleTap> inner)
     : options_(std::move(options)), inner_(std::move(inner)) {
   if (options_.cell.empty() || options_.cell.find_first_of("/+#") != std::string::npos)

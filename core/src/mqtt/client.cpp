@@ -6,6 +6,7 @@
 #include <openssl/x509err.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -73,6 +74,20 @@ std::optional<TlsProblem> check_tls(const Tls& tls) {
     return TlsProblem{"key_file", "'" + tls.key_file + "' is not the key of cert_file '" + tls.cert_file + "'"};
   }
   return TlsProblem{"key_file", "'" + tls.key_file + "' holds no unencrypted PEM private key" + openssl_reason()};
+}
+
+std::pair<std::string, int> parse_broker_address(const std::string& spec, const std::string& flag) {
+  const auto colon = spec.rfind(':');
+  std::string host = spec.substr(0, colon);
+  if (host.empty())
+    throw std::invalid_argument(flag + ": found \"" + spec + "\", expected HOST:PORT (e.g. 127.0.0.1:1883)");
+  if (colon == std::string::npos) return {host, 1883};
+  const std::string port = spec.substr(colon + 1);
+  int value = 0;
+  const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
+  if (port.empty() || ec != std::errc() || end != port.data() + port.size() || value < 1 || value > 65535)
+    throw std::invalid_argument(flag + ": found port \"" + port + "\" in \"" + spec + "\", expected 1..65535");
+  return {host, value};
 }
 
 Client::Client(ClientOptions options, MessageHandler on_message, ConnectionHandler on_connection)

@@ -222,7 +222,7 @@ nlohmann::json RunReport::summary(const RunResult& result, double duration) cons
       {"evidence", evidence_summary()},
       {"safety", safety_summary()},
       {"teleop", teleop_},
-      {"isolation", isolation_},
+      {"isolation", isolation_ ? isolation_->summary() : nlohmann::json::object()},
       {"timing",
        {{"wall_s", std::chrono::duration<double>(clock_.wall_elapsed()).count()},
         {"cycle_us", {{"p50", percentile(cycle_us_, 50)}, {"p99", percentile(cycle_us_, 99)}, {"max", max_of(cycle_us_)}}},

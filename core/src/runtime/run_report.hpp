@@ -28,6 +28,7 @@
 #include "aura/runtime/skill_dispatcher.hpp"
 #include "aura/task/task.hpp"
 #include "aura/world/world_model.hpp"
+#include "isolation_watch.hpp"
 
 namespace aura::runtime {
 
@@ -64,8 +65,9 @@ class RunReport {
   void set_after_last_commit(std::map<std::string, std::uint64_t> counts) { after_last_commit_ = std::move(counts); }
   // summary.json's "teleop" (TeleopControl::summary), as of the last change.
   void set_teleop(nlohmann::json teleop) { teleop_ = std::move(teleop); }
-  // summary.json's "isolation" (IsolationWatch::summary): isolated executors and engine.
-  void set_isolation(nlohmann::json isolation) { isolation_ = std::move(isolation); }
+  // summary.json's "isolation" is `watch`'s summary as of each summary written (the
+  // watch outlives the report's use).
+  void set_isolation_watch(const IsolationWatch& watch) { isolation_ = &watch; }
   // The last snapshot, predicted_track.json and summary.json (also result.summary).
   void finish(RunResult& result, double last_t);
 
@@ -89,7 +91,7 @@ class RunReport {
   const RuntimeServices& services_;
   std::map<std::string, std::uint64_t> after_last_commit_;
   nlohmann::json teleop_ = {{"sessions", nlohmann::json::array()}, {"interventions", nlohmann::json::array()}};
-  nlohmann::json isolation_ = nlohmann::json::object();
+  const IsolationWatch* isolation_ = nullptr;
   std::chrono::steady_clock::time_point next_checkpoint_{};  // {}: no cycle yet
   bool checkpoint_failed_ = false;
   std::vector<double> cycle_us_;  // the framework's own time per cycle (no decode, no pacing)

@@ -126,6 +126,7 @@ struct Runtime::State {
         report(task, options, *source, world, clock, outputs, control, dispatcher, scheduler, decisions, safety,
                services) {
     configure_outputs();
+    report.set_isolation_watch(isolation);
     decisions.set_after_act([this](const decision::Decision& d, double t) { conversation.after_act(d, t); });
     outputs.set_tap(options.tap.get());
     control.set_stop_handler([this](const std::string& origin, const std::string& reason) {
@@ -343,7 +344,6 @@ struct Runtime::State {
       }
       apply_runtime_patch(world, outputs, {{"events", std::move(events)}}, t);
     }
-    report.set_isolation(isolation.summary());
   }
 
   // Stops sent from other threads (an operator, the watchdog, a signal) since the last

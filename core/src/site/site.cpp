@@ -25,20 +25,6 @@ api::Reply json_reply(const json& body) {
 
 }  // namespace
 
-std::pair<std::string, int> parse_broker_address(const std::string& spec) {
-  const auto colon = spec.rfind(':');
-  std::string host = spec.substr(0, colon);
-  if (host.empty())
-    throw std::invalid_argument("--broker: found \"" + spec + "\", expected HOST:PORT (e.g. 127.0.0.1:1883)");
-  if (colon == std::string::npos) return {host, 1883};
-  const std::string port = spec.substr(colon + 1);
-  int value = 0;
-  const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
-  if (port.empty() || ec != std::errc() || end != port.data() + port.size() || value < 1 || value > 65535)
-    throw std::invalid_argument("--broker: found port \"" + port + "\" in \"" + spec + "\", expected 1..65535");
-  return {host, value};
-}
-
 void check_prefix(const std::string& prefix) {
   if (prefix.empty() || prefix.front() == '/' || prefix.back() == '/' || prefix.find("//") != std::string::npos ||
       prefix.find_first_of("+#") != std::string::npos)

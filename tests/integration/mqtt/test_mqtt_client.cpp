@@ -18,6 +18,7 @@
 
 #include "aura/mqtt/client.hpp"
 #include "mosquitto_broker.hpp"
+#include "mqtt_inbox.hpp"
 
 using aura::mqtt::Client;
 using aura::mqtt::ClientOptions;
@@ -27,38 +28,7 @@ using aura::test::MosquittoBroker;
 
 namespace {
 
-// Collects what a client receives and its connection events.
-struct Inbox {
-  std::mutex mutex;
-  std::condition_variable changed;
-  std::vector<Message> messages;
-  std::vector<aura::mqtt::ConnectionEvent> events;
-
-  Client::MessageHandler on_message() {
-    return [this](const Message& m) {
-      std::lock_guard lock(mutex);
-      messages.push_back(m);
-      changed.notify_all();
-    };
-  }
-  Client::ConnectionHandler on_connection() {
-    return [this](const aura::mqtt::ConnectionEvent& e) {
-      std::lock_guard lock(mutex);
-      events.push_back(e);
-      changed.notify_all();
-    };
-  }
-  template <class Pred>
-  bool wait(Pred pred, double seconds = 20.0) {
-    std::unique_lock lock(mutex);
-    return changed.wait_for(lock, std::chrono::duration<double>(seconds), [&] { return pred(*this); });
-  }
-  bool has_payload(const std::string& payload) {
-    for (const auto& m : messages)
-      if (m.payload == payload) return true;
-    return false;
-  }
-};
+using Inbox = aura::test::MqttInbox;
 
 ClientOptions options(int port, const std::string& user, const std::string& password) {
   ClientOptions o;

@@ -24,6 +24,7 @@
 #include "aura/mqtt/client.hpp"
 #include "auraplug/mqtt/config.hpp"
 #include "mosquitto_broker.hpp"
+#include "mqtt_inbox.hpp"
 #include "temp_dir.hpp"
 #include "test_certs.hpp"
 
@@ -38,52 +39,7 @@ using aura::test::TestCa;
 
 namespace {
 
-// What a client receives and its connection events.
-struct Inbox {
-  std::mutex mutex;
-  std::condition_variable changed;
-  std::vector<Message> messages;
-  std::vector<ConnectionEvent> events;
-
-  Client::MessageHandler on_message() {
-    return [this](const Message& m) {
-      std::lock_guard lock(mutex);
-      messages.push_back(m);
-      changed.notify_all();
-    };
-  }
-  Client::ConnectionHandler on_connection() {
-    return [this](const ConnectionEvent& e) {
-      std::lock_guard lock(mutex);
-      events.push_back(e);
-      changed.notify_all();
-    };
-  }
-  template <class Pred>
-  bool wait(Pred pred, double seconds) {
-    std::unique_lock lock(mutex);
-    return changed.wait_for(lock, std::chrono::duration<double>(seconds), [&] { return pred(*this); });
-  }
-  // The first refusal's reason, or "" when none came within `seconds`.
-  std::string refusal(double seconds = 20.0) {
-    const auto refused = [](Inbox& b) {
-      for (const auto& e : b.events)
-        if (!e.connected) return true;
-      return false;
-    };
-    if (!wait(refused, seconds)) return "";
-    std::lock_guard lock(mutex);
-    for (const auto& e : events)
-      if (!e.connected) return e.reason;
-    return "";
-  }
-  bool ever_connected() {
-    std::lock_guard lock(mutex);
-    for (const auto& e : events)
-      if (e.connected) return true;
-    return false;
-  }
-};
+using Inbox = aura::test::MqttInbox;
 
 // The broker's CA, its server certificate, a client certificate, and another CA.
 struct Pki {

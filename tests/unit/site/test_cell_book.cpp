@@ -100,12 +100,12 @@ TEST_CASE("cell book: the snapshot summary takes only fields of the expected typ
 }
 
 TEST_CASE("site flags: --broker and --prefix") {
-  using aura::site::parse_broker_address;
-  CHECK(parse_broker_address("broker.local") == std::pair<std::string, int>{"broker.local", 1883});
-  CHECK(parse_broker_address("10.0.0.5:8883") == std::pair<std::string, int>{"10.0.0.5", 8883});
-  CHECK_THROWS_WITH(parse_broker_address("host:"), Catch::Contains("expected 1..65535"));
-  CHECK_THROWS_WITH(parse_broker_address("host:70000"), Catch::Contains("expected 1..65535"));
-  CHECK_THROWS_WITH(parse_broker_address(":1883"), Catch::Contains("expected HOST:PORT"));
+  const auto parse = [](const char* spec) { return aura::mqtt::parse_broker_address(spec, "--broker"); };
+  CHECK(parse("broker.local") == std::pair<std::string, int>{"broker.local", 1883});
+  CHECK(parse("10.0.0.5:8883") == std::pair<std::string, int>{"10.0.0.5", 8883});
+  CHECK_THROWS_WITH(parse("host:"), Catch::Contains("expected 1..65535"));
+  CHECK_THROWS_WITH(parse("host:70000"), Catch::Contains("expected 1..65535"));
+  CHECK_THROWS_WITH(parse(":1883"), Catch::Contains("expected HOST:PORT"));
   CHECK_NOTHROW(aura::site::check_prefix("site1/aura"));
   for (const char* bad : {"", "/aura", "aura/", "a//b", "aura/+", "#"})
     CHECK_THROWS_WITH(aura::site::check_prefix(bad), Catch::Contains("--prefix"));

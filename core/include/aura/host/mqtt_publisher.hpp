@@ -36,9 +36,6 @@ struct MqttPublishOptions {
   double status_every_s = 1.0;
 };
 
-// "HOST:PORT" (or "HOST", port 1883) into `options.broker`; throws std::invalid_argument
-// naming what was expected.
-void parse_broker_address(const std::string& address, MqttPublishOptions& options);
 
 class MqttPublisher final : public runtime::CycleTap {
  public:

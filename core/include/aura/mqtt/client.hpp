@@ -18,6 +18,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 struct mosquitto;
@@ -51,6 +52,10 @@ struct TlsProblem {
   std::string message;
 };
 std::optional<TlsProblem> check_tls(const Tls& tls);
+
+// A broker as the command lines take it: "HOST:PORT" or "HOST" (port 1883). Throws
+// std::invalid_argument naming `flag`, what was found and what is expected.
+std::pair<std::string, int> parse_broker_address(const std::string& spec, const std::string& flag);
 
 struct ClientOptions {
   std::string host = "127.0.0.1";

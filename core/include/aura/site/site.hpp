@@ -31,9 +31,6 @@ struct SiteOptions {
   api::ServerOptions http;     // address, port, allowed_hosts
 };
 
-// --broker "HOST:PORT" or "HOST" (port 1883). Throws std::invalid_argument saying what
-// was found and what is expected.
-std::pair<std::string, int> parse_broker_address(const std::string& spec);
 // --prefix: non-empty topic levels, no wildcard (+ #). Throws std::invalid_argument.
 void check_prefix(const std::string& prefix);
 
